@@ -1,0 +1,143 @@
+//! `softfold simulate`: fold one cell sequence from the straight chain, measure it, draw it.
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use serde::Serialize;
+
+use super::output::{write_atomic, write_json};
+use super::progress;
+use softfold::render;
+use softfold::sim::{fold, Backend, Cell, ChainModel, FoldOutcome, Sequence, Vec2};
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// The cell sequence (SEQ.json, see the README).
+    seq: PathBuf,
+    /// Write the measurements and all parameters as JSON here.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Draw the folded chain as SVG here.
+    #[arg(long)]
+    svg: Option<PathBuf>,
+    /// Draw the folded chain as PNG here.
+    #[arg(long)]
+    png: Option<PathBuf>,
+    /// Write an animated GIF of the fold here.
+    #[arg(long)]
+    anim: Option<PathBuf>,
+    /// Fold steps before measuring (overrides the sequence's `sim.fold_steps`).
+    #[arg(long)]
+    steps: Option<usize>,
+    /// Membrane bodies per cell (overrides `sim.membrane_bodies`; a multiple of 4).
+    #[arg(long)]
+    membrane_bodies: Option<usize>,
+    /// Keep folding until the chain has settled (up to `sim.max_steps`).
+    #[arg(long)]
+    until_settled: bool,
+    /// Integrator.
+    #[arg(long, value_enum, default_value = "rapier")]
+    backend: Backend,
+}
+
+/// Everything `--out` records: the measurements, the inputs and every parameter.
+#[derive(Serialize)]
+struct SimulationReport<'a> {
+    softfold_version: &'static str,
+    /// The simulation has no random input; recorded so every output file names its seed.
+    seed: Option<u64>,
+    input: &'a Path,
+    backend: Backend,
+    sequence: &'a Sequence,
+    /// The cells as simulated, with the pressure constant each softness maps to.
+    resolved_cells: &'a [Cell],
+    #[serde(flatten)]
+    outcome: &'a FoldOutcome,
+    wall_s: f64,
+}
+
+/// Frames kept for the animation.
+const ANIMATION_FRAMES: usize = 48;
+/// Width of the pictures, px.
+const PICTURE_WIDTH_PX: u32 = 1000;
+
+pub fn run(args: Args) -> Result<()> {
+    let sequence = read_sequence(&args)?;
+    let model = sequence.model()?;
+    let total = model.cfg.fold_steps + model.cfg.measure_steps;
+    let planned = if model.cfg.until_settled { model.cfg.max_steps.max(total) } else { total };
+    let bar = progress::bar(planned as u64, "folding");
+    let frame_every = (planned / ANIMATION_FRAMES).max(1);
+    let mut frames: Vec<Vec<Vec2>> = vec![model.straight_chain()];
+    let started = Instant::now();
+    let outcome = fold(&model, args.backend, &mut |step, positions| {
+        bar.set_position(step as u64);
+        if args.anim.is_some() && step % frame_every == 0 {
+            frames.push(positions.to_vec());
+        }
+    });
+    bar.finish_and_clear();
+    let outcome = outcome?;
+    let wall_s = started.elapsed().as_secs_f64();
+    print_summary(&model, &outcome, wall_s);
+
+    let report = SimulationReport {
+        softfold_version: env!("CARGO_PKG_VERSION"),
+        seed: None,
+        input: &args.seq,
+        backend: args.backend,
+        sequence: &sequence,
+        resolved_cells: &model.cells,
+        outcome: &outcome,
+        wall_s,
+    };
+    write_pictures(&args, &model, &outcome, &frames)?;
+    if let Some(path) = &args.out {
+        write_json(path, &report)?;
+    }
+    Ok(())
+}
+
+fn read_sequence(args: &Args) -> Result<Sequence> {
+    let text = std::fs::read_to_string(&args.seq).with_context(|| format!("cannot read {}", args.seq.display()))?;
+    let mut sequence = Sequence::from_json(&text).with_context(|| format!("{}", args.seq.display()))?;
+    if let Some(steps) = args.steps {
+        sequence.sim.fold_steps = steps;
+    }
+    if let Some(n) = args.membrane_bodies {
+        sequence.sim.membrane_bodies = n;
+    }
+    sequence.sim.until_settled |= args.until_settled;
+    Ok(sequence)
+}
+
+fn print_summary(model: &ChainModel, outcome: &FoldOutcome, wall_s: f64) {
+    let list = |v: &[f64], digits: usize| v.iter().map(|x| format!("{x:.digits$}")).collect::<Vec<_>>().join(" ");
+    eprintln!(
+        "{} cells, {} steps in {wall_s:.2} s ({:.0} steps/s), {}",
+        model.num_cells(),
+        outcome.steps,
+        outcome.steps as f64 / wall_s,
+        if outcome.settled { "settled" } else { "NOT settled (try --until-settled)" }
+    );
+    eprintln!("contact fraction per joint: {}", list(&outcome.contact_fraction, 2));
+    eprintln!("alpha per interior cell (deg): {}", list(&outcome.alpha_deg, 1));
+    let (lo, hi) = outcome.area_ratio.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), a| (lo.min(*a), hi.max(*a)));
+    eprintln!("area ratio V/V_init: {lo:.4} .. {hi:.4}");
+}
+
+fn write_pictures(args: &Args, model: &ChainModel, outcome: &FoldOutcome, frames: &[Vec<Vec2>]) -> Result<()> {
+    let picture = render::chain_picture(model, &outcome.final_positions);
+    let bounds = picture.bounds(model.cfg.cell_radius * 0.5);
+    if let Some(path) = &args.svg {
+        write_atomic(path, render::to_svg(&picture, bounds, PICTURE_WIDTH_PX).as_bytes())?;
+    }
+    if let Some(path) = &args.png {
+        let png = render::encode_png(&render::rasterize(&picture, bounds, PICTURE_WIDTH_PX)).map_err(anyhow::Error::msg)?;
+        write_atomic(path, &png)?;
+    }
+    if let Some(path) = &args.anim {
+        write_atomic(path, &render::fold_animation(model, frames, PICTURE_WIDTH_PX / 2).map_err(anyhow::Error::msg)?)?;
+    }
+    Ok(())
+}

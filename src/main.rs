@@ -1,0 +1,44 @@
+//! The `softfold` command line: parses arguments and dispatches to one module per subcommand.
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod cmd;
+
+/// Inverse design of self-folding chains of soft robotic cells.
+#[derive(Parser)]
+#[command(name = "softfold", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Fold a cell sequence (SEQ.json) from the straight chain and measure it.
+    Simulate(cmd::simulate::Args),
+    /// List the built-in target shapes.
+    Targets(cmd::targets::Args),
+    /// Curvature entropy of a folded chain or polyline; `--figure6` reproduces the paper's Fig. 6.
+    Entropy(cmd::entropy::Args),
+    /// Speed benchmarks of the forward simulator.
+    Bench(cmd::bench::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Simulate(args) => cmd::simulate::run(args),
+        Command::Targets(args) => cmd::targets::run(args),
+        Command::Entropy(args) => cmd::entropy::run(args),
+        Command::Bench(args) => cmd::bench::run(args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) => {
+            // One line, naming the problem: the whole context chain joined by ": ".
+            eprintln!("error: {err:#}");
+            ExitCode::from(2)
+        }
+    }
+}

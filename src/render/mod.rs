@@ -1,0 +1,72 @@
+//! Pictures of folded chains: SVG (vector), PNG and an animated GIF of the fold.
+//!
+//! A [`Picture`] is a list of primitives in world coordinates (y up); both the SVG writer and the
+//! raster writer draw the same list, so the two always show the same thing.
+mod chain;
+mod raster;
+mod svg;
+
+pub use chain::{add_chain, chain_picture, fold_animation};
+pub use raster::{encode_gif, encode_png, rasterize};
+pub use svg::to_svg;
+
+/// An RGB colour.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rgb(pub u8, pub u8, pub u8);
+
+pub const NORTH_RED: Rgb = Rgb(214, 39, 40);
+pub const SOUTH_BLUE: Rgb = Rgb(31, 119, 180);
+pub const MEMBRANE_GREY: Rgb = Rgb(90, 90, 90);
+pub const CELL_FILL: Rgb = Rgb(236, 236, 228);
+pub const SOFTNESS_DOT: Rgb = Rgb(255, 255, 255);
+pub const TARGET_FILL: Rgb = Rgb(255, 214, 153);
+pub const PATH_GREEN: Rgb = Rgb(44, 160, 44);
+
+/// One thing to draw, in world coordinates (y up).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Primitive {
+    /// A closed filled polygon with an outline.
+    Polygon { points: Vec<[f64; 2]>, fill: Rgb, stroke: Rgb, stroke_width: f64 },
+    /// An open polyline.
+    Polyline { points: Vec<[f64; 2]>, stroke: Rgb, stroke_width: f64 },
+    /// A filled disc with an optional outline.
+    Disc { centre: [f64; 2], radius: f64, fill: Rgb, stroke: Option<Rgb> },
+}
+
+/// Primitives and the world rectangle they are framed in.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Picture {
+    pub primitives: Vec<Primitive>,
+}
+
+/// World-space bounds (min x, min y, max x, max y).
+pub type Bounds = [f64; 4];
+
+impl Picture {
+    pub fn push(&mut self, p: Primitive) {
+        self.primitives.push(p);
+    }
+
+    /// The smallest rectangle holding every primitive, grown by `margin` on each side.
+    pub fn bounds(&self, margin: f64) -> Bounds {
+        let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+        let mut grow = |p: [f64; 2], r: f64| {
+            b = [b[0].min(p[0] - r), b[1].min(p[1] - r), b[2].max(p[0] + r), b[3].max(p[1] + r)];
+        };
+        for prim in &self.primitives {
+            match prim {
+                Primitive::Polygon { points, .. } | Primitive::Polyline { points, .. } => points.iter().for_each(|p| grow(*p, 0.0)),
+                Primitive::Disc { centre, radius, .. } => grow(*centre, *radius),
+            }
+        }
+        if !b[0].is_finite() {
+            return [0.0, 0.0, 1.0, 1.0];
+        }
+        [b[0] - margin, b[1] - margin, b[2] + margin, b[3] + margin]
+    }
+}
+
+/// Union of two bounds.
+pub fn union_bounds(a: Bounds, b: Bounds) -> Bounds {
+    [a[0].min(b[0]), a[1].min(b[1]), a[2].max(b[2]), a[3].max(b[3])]
+}

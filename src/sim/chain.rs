@@ -1,0 +1,292 @@
+//! The chain model shared by every backend: geometry of the straight chain, and the forces of the
+//! paper's model (ideal-gas pressure, magnetic connectors, damping) as functions of body states.
+use std::f64::consts::PI;
+
+use nalgebra::Vector2;
+
+use super::cell::Pole;
+use super::config::SimConfig;
+use super::sequence::Cell;
+use super::SimError;
+
+pub type Vec2 = Vector2<f64>;
+
+/// A chain of cells, ready to simulate. Bodies are numbered cell-major: body `k` of cell `i` is
+/// `i * n + k`, counter-clockwise from the front (+x) of the straight chain.
+#[derive(Clone, Debug)]
+pub struct ChainModel {
+    pub cfg: SimConfig,
+    pub cells: Vec<Cell>,
+    /// Force between two connectors in close contact, N (at the reference resolution).
+    pub magnet_force_n: f64,
+    /// Membrane bodies per cell.
+    pub n: usize,
+    /// Radius of a membrane body, simulation m.
+    pub body_radius: f64,
+    /// Mass of a membrane body, kg.
+    pub body_mass: f64,
+    /// Polygon area of a cell's body centres at rest, simulation m^2.
+    pub rest_area: f64,
+    /// Pole strength sign per body (+1 N, -1 S, 0 without connector).
+    pub charges: Vec<f64>,
+    /// Bodies that carry a connector.
+    connectors: Vec<u32>,
+}
+
+impl ChainModel {
+    pub fn new(cells: Vec<Cell>, magnet_force_n: f64, cfg: SimConfig) -> Result<Self, SimError> {
+        cfg.validate().map_err(SimError::InvalidConfig)?;
+        if cells.is_empty() {
+            return Err(SimError::InvalidSequence("the sequence has no cells".into()));
+        }
+        let n = cfg.membrane_bodies;
+        let body_radius = cfg.body_radius();
+        let charges: Vec<f64> = cells
+            .iter()
+            .flat_map(|cell| (0..n).map(move |k| connector_pole(cell, k, n).map_or(0.0, Pole::charge)))
+            .collect();
+        let connectors = (0..charges.len() as u32).filter(|&b| charges[b as usize] != 0.0).collect();
+        let rest_area = 0.5 * n as f64 * cfg.cell_radius.powi(2) * (2.0 * PI / n as f64).sin();
+        Ok(Self {
+            body_mass: cfg.body_density * PI * body_radius * body_radius,
+            cfg,
+            cells,
+            magnet_force_n,
+            n,
+            body_radius,
+            rest_area,
+            charges,
+            connectors,
+        })
+    }
+
+    pub fn num_cells(&self) -> usize {
+        self.cells.len()
+    }
+
+    pub fn num_bodies(&self) -> usize {
+        self.cells.len() * self.n
+    }
+
+    /// Distance between neighbouring cell centres in the straight chain, simulation m.
+    pub fn pitch(&self) -> f64 {
+        2.0 * (self.cfg.cell_radius + self.body_radius)
+    }
+
+    /// Body positions of the straight chain along +x, first cell centred at the origin.
+    pub fn straight_chain(&self) -> Vec<Vec2> {
+        let r = self.cfg.cell_radius;
+        (0..self.num_cells())
+            .flat_map(|i| {
+                let centre = Vec2::new(i as f64 * self.pitch(), 0.0);
+                (0..self.n).map(move |k| {
+                    let theta = 2.0 * PI * k as f64 / self.n as f64;
+                    centre + r * Vec2::new(theta.cos(), theta.sin())
+                })
+            })
+            .collect()
+    }
+
+    /// Hinges between neighbouring membrane bodies of the same cell, as body index pairs.
+    pub fn hinges(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        (0..self.num_cells()).flat_map(move |i| (0..self.n).map(move |k| (i * self.n + k, i * self.n + (k + 1) % self.n)))
+    }
+
+    /// Permanent free pivots between neighbouring cells: the front body of cell i and the back
+    /// body of cell i+1, which touch in the straight chain.
+    pub fn pivots(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        (0..self.num_cells().saturating_sub(1)).map(move |i| (i * self.n, (i + 1) * self.n + self.n / 2))
+    }
+
+    /// Bodies of cell `i`.
+    pub fn cell_bodies<'a>(&self, positions: &'a [Vec2], i: usize) -> &'a [Vec2] {
+        &positions[i * self.n..(i + 1) * self.n]
+    }
+
+    /// Adds the model's forces on every body to `forces` (which the caller zeroes): pressure,
+    /// connectors, drag and hinge-relative damping.
+    pub fn add_forces(&self, positions: &[Vec2], velocities: &[Vec2], grid: &mut ConnectorGrid, forces: &mut [Vec2]) {
+        self.add_pressure(positions, forces);
+        self.add_damping(positions, velocities, forces);
+        if self.magnet_force_n > 0.0 && self.num_cells() > 1 {
+            self.add_connector_forces(positions, grid, forces);
+        }
+    }
+
+    fn add_pressure(&self, positions: &[Vec2], forces: &mut [Vec2]) {
+        let n = self.n;
+        let scale = self.cfg.resolution_scale();
+        let rest_spacing = 2.0 * self.body_radius;
+        for (i, cell) in self.cells.iter().enumerate() {
+            let ring = self.cell_bodies(positions, i);
+            let area = polygon_area(ring);
+            // Eq. 4 of the paper: the reactive force of an ideal gas at constant temperature, the
+            // force on a body of the round cell. Each body takes the pressure on the two half
+            // segments beside it, so the forces on a cell sum to zero force and zero torque.
+            let magnitude = cell.pressure_constant * (self.rest_area / area - 1.0) * scale;
+            let per_length = magnitude / (2.0 * rest_spacing);
+            for k in 0..n {
+                let tangent = ring[(k + 1) % n] - ring[(k + n - 1) % n];
+                forces[i * n + k] += Vec2::new(tangent.y, -tangent.x) * per_length;
+            }
+        }
+    }
+
+    fn add_damping(&self, positions: &[Vec2], velocities: &[Vec2], forces: &mut [Vec2]) {
+        let drag = self.body_mass * self.cfg.drag_rate;
+        for (f, v) in forces.iter_mut().zip(velocities) {
+            *f -= v * drag;
+        }
+        let relative = self.body_mass * self.cfg.relative_damping_rate;
+        let motions: Vec<RigidMotion> = (0..self.num_cells())
+            .map(|i| RigidMotion::of(self.cell_bodies(positions, i), self.cell_bodies(velocities, i)))
+            .collect();
+        for (i, rigid) in motions.iter().enumerate() {
+            for b in i * self.n..(i + 1) * self.n {
+                forces[b] -= (velocities[b] - rigid.velocity_at(positions[b])) * relative;
+            }
+        }
+        // The pivots: a rotational damper between neighbouring cells, as a torque on each cell
+        // spread over its membrane bodies.
+        let inertia_rate = self.cfg.pivot_damping_rate * self.body_mass;
+        for (i, pair) in motions.windows(2).enumerate() {
+            let spin = pair[0].angular_velocity - pair[1].angular_velocity;
+            for (cell, sign) in [(i, -1.0), (i + 1, 1.0)] {
+                let rigid = &motions[cell];
+                for b in cell * self.n..(cell + 1) * self.n {
+                    let r = positions[b] - rigid.centre;
+                    forces[b] += Vec2::new(-r.y, r.x) * (sign * spin * inertia_rate);
+                }
+            }
+        }
+    }
+
+    fn add_connector_forces(&self, positions: &[Vec2], grid: &mut ConnectorGrid, forces: &mut [Vec2]) {
+        let contact = 2.0 * self.body_radius;
+        let strength = self.magnet_force_n * self.cfg.resolution_scale() * contact * contact;
+        let range2 = self.cfg.interaction_radius.powi(2);
+        grid.rebuild(&self.connectors, positions, self.cfg.interaction_radius);
+        let n = self.n;
+        grid.for_each_pair(|a, b| {
+            if a / n == b / n {
+                return;
+            }
+            let d = positions[a] - positions[b];
+            let r2 = d.norm_squared();
+            if r2 >= range2 || r2 == 0.0 {
+                return;
+            }
+            let r = r2.sqrt();
+            // Eq. 5 with r clamped at contact so the force stays finite; like poles repel.
+            let magnitude = strength * self.charges[a] * self.charges[b] / r2.max(contact * contact);
+            let f = d * (magnitude / r);
+            forces[a] += f;
+            forces[b] -= f;
+        });
+    }
+}
+
+/// The rigid-body part of a cell's motion: the velocity of its centroid and its angular velocity
+/// about it. Damping the rest leaves translation and rotation of cells free, so a chain folds at
+/// the rate its magnets set while the membrane's own vibrations die out.
+struct RigidMotion {
+    centre: Vec2,
+    velocity: Vec2,
+    angular_velocity: f64,
+}
+
+impl RigidMotion {
+    fn of(positions: &[Vec2], velocities: &[Vec2]) -> Self {
+        let n = positions.len() as f64;
+        let centre = positions.iter().sum::<Vec2>() / n;
+        let velocity = velocities.iter().sum::<Vec2>() / n;
+        let (mut spin, mut inertia) = (0.0, 0.0);
+        for (p, v) in positions.iter().zip(velocities) {
+            let r = p - centre;
+            spin += r.perp(&(v - velocity));
+            inertia += r.norm_squared();
+        }
+        Self { centre, velocity, angular_velocity: if inertia > 0.0 { spin / inertia } else { 0.0 } }
+    }
+
+    fn velocity_at(&self, p: Vec2) -> Vec2 {
+        let r = p - self.centre;
+        self.velocity + self.angular_velocity * Vec2::new(-r.y, r.x)
+    }
+}
+
+/// The pole of body `k`'s connector, or `None` for the bodies on quadrant boundaries.
+fn connector_pole(cell: &Cell, k: usize, n: usize) -> Option<Pole> {
+    let quarter = n / 4;
+    if k % quarter == 0 {
+        return None;
+    }
+    let q = cell.cell_type.quadrants();
+    Some(match k / quarter {
+        0 => q.upper_front,
+        1 => q.upper_back,
+        2 => q.lower_back,
+        _ => q.lower_front,
+    })
+}
+
+/// Signed polygon area (shoelace), positive for counter-clockwise vertices.
+pub fn polygon_area(ring: &[Vec2]) -> f64 {
+    let n = ring.len();
+    0.5 * (0..n).map(|k| ring[k].perp(&ring[(k + 1) % n])).sum::<f64>()
+}
+
+/// A uniform grid over connector positions (the broad phase): only connectors in neighbouring
+/// grid cells are tested, so distant cells cost nothing. Sorting by grid key keeps the pair order,
+/// and so the floating-point sums, deterministic.
+#[derive(Default, Clone, Debug)]
+pub struct ConnectorGrid {
+    /// (grid x, grid y, body), sorted.
+    entries: Vec<(i64, i64, u32)>,
+    /// (grid x, grid y, start, end) of each occupied grid cell's run in `entries`, sorted.
+    runs: Vec<(i64, i64, usize, usize)>,
+}
+
+impl ConnectorGrid {
+    fn rebuild(&mut self, connectors: &[u32], positions: &[Vec2], cell_size: f64) {
+        self.entries.clear();
+        self.entries.extend(connectors.iter().map(|&b| {
+            let p = positions[b as usize];
+            ((p.x / cell_size).floor() as i64, (p.y / cell_size).floor() as i64, b)
+        }));
+        self.entries.sort_unstable();
+        self.runs.clear();
+        let mut start = 0;
+        for end in 1..=self.entries.len() {
+            let key = |i: usize| (self.entries[i].0, self.entries[i].1);
+            if end == self.entries.len() || key(end) != key(start) {
+                self.runs.push((self.entries[start].0, self.entries[start].1, start, end));
+                start = end;
+            }
+        }
+    }
+
+    /// Calls `f(a, b)` once for every pair of connectors in the same or adjacent grid cells.
+    fn for_each_pair(&self, mut f: impl FnMut(usize, usize)) {
+        let body = |i: usize| self.entries[i].2 as usize;
+        for (r, &(gx, gy, start, end)) in self.runs.iter().enumerate() {
+            for i in start..end {
+                for j in i + 1..end {
+                    f(body(i), body(j));
+                }
+            }
+            // The "forward" neighbours (gx, gy+1) and (gx+1, gy-1..=gy+1) visit every pair of
+            // adjacent grid cells once.
+            let above = self.runs.get(r + 1).filter(|n| (n.0, n.1) == (gx, gy + 1));
+            let first_right = self.runs.partition_point(|n| (n.0, n.1) < (gx + 1, gy - 1));
+            let right = self.runs[first_right..].iter().take_while(|n| (n.0, n.1) <= (gx + 1, gy + 1));
+            for &(_, _, ns, ne) in above.into_iter().chain(right) {
+                for i in start..end {
+                    for j in ns..ne {
+                        f(body(i), body(j));
+                    }
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,145 @@
+//! Every parameter of the forward simulator, in one serde struct with documented units and defaults.
+use serde::{Deserialize, Serialize};
+
+/// Membrane resolution the paper's constants refer to (Supp. 1.1: "a hundred rigid bodies").
+pub const REFERENCE_MEMBRANE_BODIES: usize = 100;
+
+/// Simulation parameters. Lengths are in simulation metres (the paper's simulator works with cells
+/// a few units across and forces in N); [`SimConfig::hardware_cell_diameter_m`] maps them to the
+/// 55 mm hardware cells for fabrication output.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SimConfig {
+    /// Number of rigid bodies in each cell membrane; a multiple of 4, at least 16 (default 100).
+    pub membrane_bodies: usize,
+    /// Radius of the ring of membrane body centres, simulation m (default 2.0).
+    pub cell_radius: f64,
+    /// Diameter of a hardware cell, m, used only to scale output for fabrication (default 0.055).
+    pub hardware_cell_diameter_m: f64,
+    /// Areal density of a membrane body, kg/m^2 (default 5.0): heavy enough that the stiffest
+    /// preset stays stable at the default time step, light enough to fold in 2000 steps.
+    pub body_density: f64,
+    /// Time step of one simulation step, s (default 1/60, the Box2D step of the paper's simulator).
+    pub dt: f64,
+    /// Substeps per step; pressure and connector forces are recomputed at every substep
+    /// (default 2). Holding forces constant over a step makes stiff cells blow up.
+    pub substeps: usize,
+    /// Constraint-solver iterations per substep (rapier `num_solver_iterations`, default 1).
+    pub solver_iterations: usize,
+    /// Internal PGS iterations per solver iteration (rapier `num_internal_pgs_iterations`, default 2).
+    pub pgs_iterations: usize,
+    /// Steps run to let the chain fold before measuring (default 2000, the paper's protocol).
+    pub fold_steps: usize,
+    /// Steps over which measurements are averaged after folding (default 200).
+    pub measure_steps: usize,
+    /// Keep folding past `fold_steps` until the chain has settled, up to `max_steps` in all
+    /// (default false: the paper's fixed protocol). A long chain folds from its ends inwards and
+    /// can need several times 2000 steps.
+    pub until_settled: bool,
+    /// Most steps a run may take with `until_settled`, folding and measuring (default 20000).
+    pub max_steps: usize,
+    /// Range of a magnetic connector, simulation m (default 0.5, a quarter of the cell radius).
+    pub interaction_radius: f64,
+    /// Drag on each membrane body relative to the still surroundings, 1/s (default 0.05). Kept
+    /// small: drag on a long swinging arm of the chain slows its folding as the cube of its length.
+    pub drag_rate: f64,
+    /// Relative-velocity damping of the membrane, 1/s (default 5.0): each body is damped towards
+    /// the rigid motion (translation + rotation) of its cell, `F = -m * rate * (v - v_rigid)`, so
+    /// membrane vibrations die out while whole cells stay free to swing about their pivots.
+    pub relative_damping_rate: f64,
+    /// Rotational damping at the pivots between cells, 1/s (default 2.0): the torque on each cell
+    /// is `-rate * I * (omega_i - omega_neighbour)`, `I` the cell's moment of inertia, so folds
+    /// come to rest instead of swinging on frictionless pivots.
+    pub pivot_damping_rate: f64,
+    /// Gap between membrane body surfaces below which two cells count as in contact, in body
+    /// radii (default 0.5).
+    pub contact_tolerance_body_radii: f64,
+    /// A chain has settled when no cell centre moves faster than this over the measurement
+    /// window, simulation m/s (default 0.02).
+    pub settle_speed: f64,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        Self {
+            membrane_bodies: REFERENCE_MEMBRANE_BODIES,
+            cell_radius: 2.0,
+            hardware_cell_diameter_m: 0.055,
+            body_density: 5.0,
+            dt: 1.0 / 60.0,
+            substeps: 2,
+            solver_iterations: 1,
+            pgs_iterations: 2,
+            fold_steps: 2000,
+            measure_steps: 200,
+            until_settled: false,
+            max_steps: 20000,
+            interaction_radius: 0.5,
+            drag_rate: 0.05,
+            relative_damping_rate: 5.0,
+            pivot_damping_rate: 2.0,
+            contact_tolerance_body_radii: 0.5,
+            settle_speed: 0.02,
+        }
+    }
+}
+
+impl SimConfig {
+    /// Radius of one membrane body, chosen so that hinged neighbours just touch, simulation m.
+    pub fn body_radius(&self) -> f64 {
+        self.cell_radius * (std::f64::consts::PI / self.membrane_bodies as f64).sin()
+    }
+
+    /// Per-body forces (pressure, connectors) are scaled by this so that a cell's softness and a
+    /// quadrant's total magnetic pull do not depend on the membrane resolution.
+    pub fn resolution_scale(&self) -> f64 {
+        REFERENCE_MEMBRANE_BODIES as f64 / self.membrane_bodies as f64
+    }
+
+    /// Duration of one substep, s.
+    pub fn substep_dt(&self) -> f64 {
+        self.dt / self.substeps as f64
+    }
+
+    /// Checks that every parameter is usable; the message names the field.
+    pub fn validate(&self) -> Result<(), String> {
+        let n = self.membrane_bodies;
+        if n < 16 || n % 4 != 0 {
+            return Err(format!("membrane_bodies must be a multiple of 4 and at least 16, got {n}"));
+        }
+        let positive = [
+            ("cell_radius", self.cell_radius),
+            ("hardware_cell_diameter_m", self.hardware_cell_diameter_m),
+            ("body_density", self.body_density),
+            ("dt", self.dt),
+            ("interaction_radius", self.interaction_radius),
+            ("contact_tolerance_body_radii", self.contact_tolerance_body_radii),
+            ("settle_speed", self.settle_speed),
+        ];
+        for (name, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(format!("{name} must be a positive number, got {value}"));
+            }
+        }
+        for (name, value) in [
+            ("drag_rate", self.drag_rate),
+            ("relative_damping_rate", self.relative_damping_rate),
+            ("pivot_damping_rate", self.pivot_damping_rate),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(format!("{name} must be a non-negative number, got {value}"));
+            }
+        }
+        for (name, value) in [
+            ("substeps", self.substeps),
+            ("solver_iterations", self.solver_iterations),
+            ("pgs_iterations", self.pgs_iterations),
+            ("measure_steps", self.measure_steps),
+        ] {
+            if value == 0 {
+                return Err(format!("{name} must be at least 1"));
+            }
+        }
+        Ok(())
+    }
+}

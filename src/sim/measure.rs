@@ -1,0 +1,117 @@
+//! Geometric measurements of a chain, from membrane body positions only (backend independent).
+use super::chain::{polygon_area, ChainModel, Vec2};
+
+/// Centre of every cell: the centroid of its membrane bodies.
+pub fn cell_centres(model: &ChainModel, positions: &[Vec2]) -> Vec<Vec2> {
+    (0..model.num_cells())
+        .map(|i| {
+            let ring = model.cell_bodies(positions, i);
+            ring.iter().sum::<Vec2>() / ring.len() as f64
+        })
+        .collect()
+}
+
+/// Area of every cell relative to its rest area, V / V_init.
+pub fn area_ratios(model: &ChainModel, positions: &[Vec2]) -> Vec<f64> {
+    (0..model.num_cells()).map(|i| polygon_area(model.cell_bodies(positions, i)) / model.rest_area).collect()
+}
+
+/// Contact fraction at every joint (paper Fig. 4a): the membrane length of a cell that touches its
+/// neighbour, over a quarter circumference, averaged over the two cells of the joint. A body
+/// touches when its surface is within the contact tolerance of a body of the other cell.
+pub fn contact_fractions(model: &ChainModel, positions: &[Vec2]) -> Vec<f64> {
+    let reach = model.body_radius * (2.0 + model.cfg.contact_tolerance_body_radii);
+    let segment = 2.0 * std::f64::consts::PI * model.cfg.cell_radius / model.n as f64;
+    let quarter = 0.5 * std::f64::consts::PI * model.cfg.cell_radius;
+    (0..model.num_cells().saturating_sub(1))
+        .map(|i| {
+            let a = model.cell_bodies(positions, i);
+            let b = model.cell_bodies(positions, i + 1);
+            let touching = bodies_within(a, b, reach) + bodies_within(b, a, reach);
+            0.5 * touching as f64 * segment / quarter
+        })
+        .collect()
+}
+
+/// How many bodies of `a` have a body of `b` within `reach` (centre to centre).
+fn bodies_within(a: &[Vec2], b: &[Vec2], reach: f64) -> usize {
+    let reach2 = reach * reach;
+    a.iter().filter(|p| b.iter().any(|q| (*p - q).norm_squared() <= reach2)).count()
+}
+
+/// Angle alpha at every interior cell between the lines to its two neighbours' centres, degrees
+/// (paper Fig. S3a; 180 = straight).
+pub fn alpha_deg(centres: &[Vec2]) -> Vec<f64> {
+    centres
+        .windows(3)
+        .map(|w| {
+            let (u, v) = (w[0] - w[1], w[2] - w[1]);
+            u.angle(&v).to_degrees()
+        })
+        .collect()
+}
+
+/// Signed turning angle at every interior cell, degrees: positive where the chain turns left
+/// (counter-clockwise), 0 where it runs straight.
+pub fn turning_deg(centres: &[Vec2]) -> Vec<f64> {
+    centres
+        .windows(3)
+        .map(|w| {
+            let (u, v) = (w[1] - w[0], w[2] - w[1]);
+            u.perp(&v).atan2(u.dot(&v)).to_degrees()
+        })
+        .collect()
+}
+
+/// The widest opening of any hinge or pivot: distance between the two body centres minus one
+/// body diameter (hinged bodies touch at rest), with the cell it belongs to.
+pub fn widest_hinge_gap(model: &ChainModel, positions: &[Vec2]) -> (f64, usize) {
+    model
+        .hinges()
+        .chain(model.pivots())
+        .map(|(a, b)| ((positions[a] - positions[b]).norm() - 2.0 * model.body_radius, a / model.n))
+        .fold((f64::NEG_INFINITY, 0), |best, x| if x.0 > best.0 { x } else { best })
+}
+
+/// Membrane bodies of one cell found inside the membrane polygon of another: (body's cell, other
+/// cell) pairs. Empty for a chain without interpenetration.
+pub fn interpenetrations(model: &ChainModel, positions: &[Vec2]) -> Vec<(usize, usize)> {
+    let centres = cell_centres(model, positions);
+    let reach = 2.0 * (model.cfg.cell_radius + model.body_radius);
+    let mut found = Vec::new();
+    for i in 0..model.num_cells() {
+        let ring = model.cell_bodies(positions, i);
+        for j in (0..model.num_cells()).filter(|&j| j != i && (centres[j] - centres[i]).norm() < reach) {
+            if model.cell_bodies(positions, j).iter().any(|p| inside_polygon(*p, ring)) {
+                found.push((j, i));
+            }
+        }
+    }
+    found
+}
+
+/// Even-odd rule point-in-polygon test.
+fn inside_polygon(p: Vec2, ring: &[Vec2]) -> bool {
+    let mut inside = false;
+    let n = ring.len();
+    for k in 0..n {
+        let (a, b) = (ring[k], ring[(k + 1) % n]);
+        if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) * (b.x - a.x) / (b.y - a.y) {
+            inside = !inside;
+        }
+    }
+    inside
+}
+
+/// Translational kinetic energy of all bodies, J, and the largest body speed, simulation m/s.
+pub fn kinetic_energy_and_max_speed(model: &ChainModel, velocities: &[Vec2]) -> (f64, f64) {
+    velocities.iter().fold((0.0, 0.0), |(ke, vmax), v| {
+        let s2 = v.norm_squared();
+        (ke + 0.5 * model.body_mass * s2, f64::max(vmax, s2.sqrt()))
+    })
+}
+
+/// The largest speed of a cell centre, simulation m/s.
+pub fn max_cell_speed(model: &ChainModel, velocities: &[Vec2]) -> f64 {
+    cell_centres(model, velocities).iter().map(|v| v.norm()).fold(0.0, f64::max)
+}

@@ -1,0 +1,58 @@
+//! Forward simulator: chains of soft cells fold from the straight configuration (paper, Supp. 1).
+//!
+//! [`ChainModel`] holds the model shared by all backends (geometry, pressure, connectors,
+//! damping); a [`ForwardSim`] backend integrates it; [`fold`] runs the paper's protocol on any
+//! backend and measures the result.
+pub mod cell;
+pub mod chain;
+pub mod config;
+pub mod measure;
+pub mod protocol;
+pub mod rapier_backend;
+pub mod sequence;
+
+pub use cell::{CellType, FoldDirection, Pole, SoftnessPreset};
+pub use chain::{ChainModel, Vec2};
+pub use config::SimConfig;
+pub use protocol::{fold, FoldOutcome, SettlingSample};
+pub use sequence::{Cell, CellSpec, Sequence, Softness};
+
+use serde::{Deserialize, Serialize};
+
+/// Errors of the forward simulator; each message is one line naming the problem.
+#[derive(Debug, thiserror::Error)]
+pub enum SimError {
+    #[error("invalid sequence: {0}")]
+    InvalidSequence(String),
+    #[error("invalid simulation parameters: {0}")]
+    InvalidConfig(String),
+    #[error("simulation unstable at step {step}, cell {cell}: {reason}")]
+    Unstable { step: usize, cell: usize, reason: String },
+}
+
+/// A time integrator of a [`ChainModel`].
+pub trait ForwardSim {
+    /// Advances the chain by one step of `cfg.dt`.
+    fn step(&mut self);
+    /// Centres of all membrane bodies, cell-major, simulation m.
+    fn positions(&self) -> &[Vec2];
+    /// Velocities of all membrane bodies, simulation m/s.
+    fn velocities(&self) -> &[Vec2];
+}
+
+/// The available integrators.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Backend {
+    /// rapier2d rigid bodies and impulse joints: the reference.
+    Rapier,
+}
+
+impl Backend {
+    /// A new integrator of `model`, starting from the straight chain at rest.
+    pub fn start<'a>(self, model: &'a ChainModel) -> Box<dyn ForwardSim + 'a> {
+        match self {
+            Backend::Rapier => Box::new(rapier_backend::RapierSim::new(model)),
+        }
+    }
+}

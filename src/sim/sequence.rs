@@ -1,0 +1,157 @@
+//! The cell sequence a user gives (`SEQ.json`), and its resolution into simulated cells.
+use std::fmt;
+
+use serde::de::{self, Deserializer, Visitor};
+use serde::{Deserialize, Serialize, Serializer};
+
+use super::cell::{pressure_constant_for_softness, softness_for_pressure_constant, CellType, SoftnessPreset};
+use super::config::SimConfig;
+use super::SimError;
+
+/// Softness of a cell: one of the paper's presets by name, or a value in m/N.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Softness {
+    Preset(SoftnessPreset),
+    MetresPerNewton(f64),
+}
+
+impl Softness {
+    pub fn metres_per_newton(self) -> f64 {
+        match self {
+            Softness::Preset(p) => p.paper_softness_m_per_n(),
+            Softness::MetresPerNewton(s) => s,
+        }
+    }
+}
+
+impl Serialize for Softness {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            Softness::Preset(p) => s.serialize_str(p.name()),
+            Softness::MetresPerNewton(v) => s.serialize_f64(*v),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Softness {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct SoftnessVisitor;
+        impl Visitor<'_> for SoftnessVisitor {
+            type Value = Softness;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a preset name (max_soft, soft, mid, stiff, max_stiff) or a softness in m/N")
+            }
+            fn visit_str<E: de::Error>(self, v: &str) -> Result<Softness, E> {
+                SoftnessPreset::ALL
+                    .into_iter()
+                    .find(|p| p.name() == v)
+                    .map(Softness::Preset)
+                    .ok_or_else(|| E::custom(format!("unknown softness preset {v:?}: expected max_soft, soft, mid, stiff or max_stiff")))
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Softness, E> {
+                Ok(Softness::MetresPerNewton(v))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Softness, E> {
+                Ok(Softness::MetresPerNewton(v as f64))
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Softness, E> {
+                Ok(Softness::MetresPerNewton(v as f64))
+            }
+        }
+        d.deserialize_any(SoftnessVisitor)
+    }
+}
+
+/// One cell as written in `SEQ.json`: its magnet type and either a softness or a pressure constant.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CellSpec {
+    #[serde(rename = "type")]
+    pub cell_type: CellType,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub softness: Option<Softness>,
+    /// Pressure constant C, N per membrane body at the reference resolution.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub pressure_constant: Option<f64>,
+}
+
+/// The contents of `SEQ.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sequence {
+    pub cells: Vec<CellSpec>,
+    /// Force between two connectors in close contact (r = one body diameter), N (default 1.5).
+    #[serde(default = "default_magnet_force_n")]
+    pub magnet_force_n: f64,
+    /// Overrides of the simulation parameters.
+    #[serde(default)]
+    pub sim: SimConfig,
+}
+
+fn default_magnet_force_n() -> f64 {
+    1.5
+}
+
+/// A cell ready to simulate.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Cell {
+    pub cell_type: CellType,
+    /// Pressure constant C, N per membrane body at the reference resolution.
+    pub pressure_constant: f64,
+    /// Softness of the cell, m/N.
+    pub softness_m_per_n: f64,
+}
+
+impl CellSpec {
+    /// Resolves the softness into a pressure constant; `index` names the cell in errors.
+    pub fn resolve(&self, index: usize) -> Result<Cell, SimError> {
+        let bad = |why: String| SimError::InvalidSequence(format!("cell {index}: {why}"));
+        let (pressure_constant, softness_m_per_n) = match (self.softness, self.pressure_constant) {
+            (Some(_), Some(_)) => return Err(bad("give either softness or pressure_constant, not both".into())),
+            (None, None) => return Err(bad("needs a softness or a pressure_constant".into())),
+            (Some(s), None) => {
+                let v = s.metres_per_newton();
+                if !(v.is_finite() && v > 0.0) {
+                    return Err(bad(format!("softness must be a positive number of m/N, got {v}")));
+                }
+                (pressure_constant_for_softness(v), v)
+            }
+            (None, Some(c)) => {
+                if !(c.is_finite() && c > 0.0) {
+                    return Err(bad(format!("pressure_constant must be a positive number of N, got {c}")));
+                }
+                (c, softness_for_pressure_constant(c))
+            }
+        };
+        Ok(Cell { cell_type: self.cell_type, pressure_constant, softness_m_per_n })
+    }
+}
+
+impl Sequence {
+    /// Parses `SEQ.json` text; the message of an error names the problem.
+    pub fn from_json(text: &str) -> Result<Self, SimError> {
+        serde_json::from_str(text).map_err(|e| SimError::InvalidSequence(e.to_string()))
+    }
+
+    /// Checks the sequence and resolves every cell.
+    pub fn resolve(&self) -> Result<Vec<Cell>, SimError> {
+        if self.cells.is_empty() {
+            return Err(SimError::InvalidSequence("the sequence has no cells".into()));
+        }
+        if !(self.magnet_force_n.is_finite() && self.magnet_force_n >= 0.0) {
+            return Err(SimError::InvalidSequence(format!(
+                "magnet_force_n must be a non-negative number of N, got {}",
+                self.magnet_force_n
+            )));
+        }
+        self.sim.validate().map_err(SimError::InvalidConfig)?;
+        self.cells.iter().enumerate().map(|(i, c)| c.resolve(i)).collect()
+    }
+}
+
+impl Sequence {
+    /// The chain model of this sequence, with its own simulation parameters.
+    pub fn model(&self) -> Result<super::ChainModel, SimError> {
+        super::ChainModel::new(self.resolve()?, self.magnet_force_n, self.sim.clone())
+    }
+}
