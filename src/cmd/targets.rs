@@ -1,0 +1,240 @@
+//! `softfold targets`: list the built-in targets, or load one and show what the design search
+//! gets from it (centreline, chain path, cell centres), optionally as JSON and a PNG preview.
+use std::path::PathBuf;
+
+use anyhow::{bail, Context, Result};
+use serde::Serialize;
+
+use softfold::shape::plot::Canvas;
+use softfold::shape::{
+    turning_angles, CentrelineGraph, ChainPath, SourceKind, Target, BUILTIN_TARGETS,
+};
+
+use super::output::{write_atomic, write_json};
+
+/// Longer side of the preview PNG, pixels.
+const PREVIEW_SIDE_PX: f64 = 480.0;
+
+/// List the built-in targets, or load a target and show its centreline, chain path and cells.
+#[derive(clap::Args)]
+pub struct Args {
+    /// Built-in target name (see the list) or a .png, .svg or .json polyline file; omit to
+    /// list the built-in targets.
+    pub target: Option<String>,
+    /// Resample the chain path into exactly this many cells.
+    #[arg(long, conflicts_with = "pitch")]
+    pub cells: Option<usize>,
+    /// Resample the chain path one cell pitch apart (target units; default: the stroke width
+    /// of a picture, the points as given for a polyline).
+    #[arg(long)]
+    pub pitch: Option<f64>,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Also write the JSON description to this file.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Draw the target region, centreline, chain path and cells to this PNG.
+    #[arg(long)]
+    pub png: Option<PathBuf>,
+}
+
+#[derive(Serialize)]
+struct Listing {
+    name: &'static str,
+    description: &'static str,
+}
+
+#[derive(Serialize)]
+struct Cells {
+    pitch: f64,
+    count: usize,
+    centers: Vec<[f64; 2]>,
+    turning_angles_deg: Vec<f64>,
+}
+
+#[derive(Serialize)]
+struct Description<'a> {
+    name: &'a str,
+    kind: SourceKind,
+    bbox: [[f64; 2]; 2],
+    stroke_width: Option<f64>,
+    centreline: &'a CentrelineGraph,
+    chain_path: &'a ChainPath,
+    chain_path_length: f64,
+    cells: Cells,
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let Some(spec) = args.target.as_deref() else {
+        if args.cells.is_some() || args.pitch.is_some() || args.out.is_some() || args.png.is_some()
+        {
+            bail!("--cells, --pitch, --out and --png need a TARGET");
+        }
+        return list(args.json);
+    };
+    let target = Target::load(spec)?;
+    let path = target.chain_path()?;
+    let cells = resample(&target, &path, &args)?;
+    let description = Description {
+        name: target.name(),
+        kind: target.kind(),
+        bbox: target.bbox(),
+        stroke_width: target.stroke_width(),
+        centreline: target.centreline_graph(),
+        chain_path: &path,
+        chain_path_length: path.length(),
+        cells,
+    };
+    // Build every output before writing any, so an error leaves no file behind.
+    let preview = args
+        .png
+        .as_ref()
+        .map(|_| preview_png(&target, &path, &description.cells))
+        .transpose()?;
+    if let Some(out) = &args.out {
+        write_json(out, &description)?;
+    }
+    if let (Some(png), Some(bytes)) = (&args.png, preview) {
+        write_atomic(png, &bytes)?;
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&description)?);
+    } else {
+        print_summary(&description);
+    }
+    Ok(())
+}
+
+fn list(json: bool) -> Result<()> {
+    let listing: Vec<Listing> = BUILTIN_TARGETS
+        .iter()
+        .map(|&(name, description, _)| Listing { name, description })
+        .collect();
+    if json {
+        println!("{}", serde_json::to_string_pretty(&listing)?);
+    } else {
+        for l in &listing {
+            println!("{:<8} {}", l.name, l.description);
+        }
+    }
+    Ok(())
+}
+
+fn resample(target: &Target, path: &ChainPath, args: &Args) -> Result<Cells> {
+    let (centers, pitch) = match (args.cells, args.pitch.or(target.stroke_width())) {
+        (Some(n), _) => target.chain_points_n(n)?,
+        (None, Some(pitch)) => {
+            if !(pitch > 0.0 && pitch.is_finite()) {
+                bail!("--pitch must be a positive number, got {pitch}");
+            }
+            (target.chain_points_pitch(pitch)?, pitch)
+        }
+        (None, None) => {
+            let pitch = path
+                .points
+                .windows(2)
+                .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+                .sum::<f64>()
+                / (path.points.len().max(2) - 1) as f64;
+            (path.points.clone(), pitch)
+        }
+    };
+    let turning_angles_deg = turning_angles(&centers, path.closed)
+        .into_iter()
+        .map(f64::to_degrees)
+        .collect();
+    Ok(Cells {
+        pitch,
+        count: centers.len(),
+        centers,
+        turning_angles_deg,
+    })
+}
+
+fn print_summary(d: &Description) {
+    let g = d.centreline;
+    println!("target      {} ({:?})", d.name, d.kind);
+    println!(
+        "size        {:.2} x {:.2}",
+        d.bbox[1][0] - d.bbox[0][0],
+        d.bbox[1][1] - d.bbox[0][1]
+    );
+    if let Some(w) = d.stroke_width {
+        println!("stroke      {w:.2} wide");
+    }
+    println!(
+        "centreline  {} nodes, {} strokes, {:.2} long",
+        g.nodes.len(),
+        g.edges.len(),
+        g.total_length()
+    );
+    let retraced: Vec<String> = d
+        .chain_path
+        .retraced()
+        .iter()
+        .map(|r| format!("{}..{}", r.start, r.end))
+        .collect();
+    println!(
+        "chain path  {} points, {:.2} long, {}, doubles back at points [{}], hairpins at {:?}",
+        d.chain_path.points.len(),
+        d.chain_path_length,
+        if d.chain_path.closed {
+            "closed"
+        } else {
+            "open"
+        },
+        retraced.join(", "),
+        d.chain_path.reversals
+    );
+    let angles: Vec<String> = d
+        .cells
+        .turning_angles_deg
+        .iter()
+        .map(|a| format!("{a:.0}"))
+        .collect();
+    println!(
+        "cells       {} at pitch {:.3}",
+        d.cells.count, d.cells.pitch
+    );
+    println!("turns (deg) [{}]", angles.join(", "));
+}
+
+fn preview_png(target: &Target, path: &ChainPath, cells: &Cells) -> Result<Vec<u8>> {
+    let r = 0.5 * cells.pitch;
+    let [[x0, y0], [x1, y1]] = target.bbox();
+    let world = [[x0 - r, y0 - r], [x1 + r, y1 + r]];
+    let aspect = (world[1][0] - world[0][0]) / (world[1][1] - world[0][1]);
+    let (w, h) = if aspect >= 1.0 {
+        (PREVIEW_SIDE_PX, PREVIEW_SIDE_PX / aspect)
+    } else {
+        (PREVIEW_SIDE_PX * aspect, PREVIEW_SIDE_PX)
+    };
+    let mut canvas = Canvas::new(
+        w.ceil() as u32 + 20,
+        h.ceil() as u32 + 20,
+        world,
+        10.0,
+        true,
+    )?;
+    canvas.fill_loops(&target.outline(), [200, 200, 200, 255]);
+    for c in &cells.centers {
+        canvas.circle(*c, r, [220, 60, 40, 255], false);
+    }
+    for e in &target.centreline_graph().edges {
+        canvas.polyline(&e.points, false, [40, 90, 220, 255], 1.5);
+    }
+    canvas.polyline(
+        &path.separate_retraces(r).points,
+        path.closed,
+        [30, 160, 60, 255],
+        1.0,
+    );
+    for c in &cells.centers {
+        let (x, y) = canvas.to_px(*c);
+        canvas.circle_px(x, y, 2.5, [220, 60, 40, 255], true);
+    }
+    canvas
+        .encode_png()
+        .with_context(|| format!("cannot draw {}", target.name()))
+}

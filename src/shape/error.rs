@@ -1,0 +1,40 @@
+//! The library's error type: every message is one line naming the input and the problem.
+use std::path::PathBuf;
+
+#[derive(Debug, thiserror::Error)]
+pub enum ShapeError {
+    #[error("{}: cannot read: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{name}: not a valid {format} file: {detail}")]
+    BadFormat {
+        name: String,
+        format: &'static str,
+        detail: String,
+    },
+    #[error("{name}: unsupported target extension (expected .png, .svg or .json)")]
+    UnknownExtension { name: String },
+    #[error("unknown target `{name}`: not a built-in ({builtins}) nor an existing file")]
+    UnknownTarget { name: String, builtins: String },
+    #[error("{name}: image is empty (a single colour, no shape)")]
+    EmptyImage { name: String },
+    #[error("{name}: {count} disconnected shapes; a target must be one connected shape")]
+    Disconnected { name: String, count: usize },
+    #[error("{name}: SVG has no drawable geometry")]
+    NoGeometry { name: String },
+    #[error("{name}: target too small for one cell ({detail})")]
+    TooSmall { name: String, detail: String },
+    #[error(
+        "{name}: centreline too complex for the chain planner ({odd} branch ends, at most {max})"
+    )]
+    TooComplex {
+        name: String,
+        odd: usize,
+        max: usize,
+    },
+    #[error("invalid input: {0}")]
+    InvalidInput(String),
+}

@@ -1,0 +1,199 @@
+//! Shape error between a folded chain (cell centres, cell radius) and a target.
+use super::error::ShapeError;
+use super::target::{Region, Target};
+
+/// Samples per cell radius when a polyline target's region (the band a chain of that radius
+/// covers) has to be rasterized for IoU.
+const POLYLINE_IOU_SAMPLES_PER_RADIUS: f64 = 8.0;
+
+fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [a[0] - b[0], a[1] - b[1]]
+}
+
+fn norm2(a: [f64; 2]) -> f64 {
+    a[0] * a[0] + a[1] * a[1]
+}
+
+fn centroid(points: &[[f64; 2]]) -> [f64; 2] {
+    let n = points.len() as f64;
+    points
+        .iter()
+        .fold([0.0, 0.0], |acc, p| [acc[0] + p[0] / n, acc[1] + p[1] / n])
+}
+
+/// Root-mean-square distance between `a[i]` and `b[i]` after the rigid motion (rotation and
+/// translation, no scaling, no mirroring) of `a` that minimizes it (Kabsch in 2-D, where the
+/// optimal angle has a closed form). Same units as the input; divide by the pitch to report
+/// it in pitches.
+pub fn procrustes_rmsd(a: &[[f64; 2]], b: &[[f64; 2]]) -> Result<f64, ShapeError> {
+    if a.len() != b.len() || a.is_empty() {
+        return Err(ShapeError::InvalidInput(format!(
+            "RMSD needs two equally long, non-empty point lists (got {} and {})",
+            a.len(),
+            b.len()
+        )));
+    }
+    let (ca, cb) = (centroid(a), centroid(b));
+    let (mut dot, mut cross) = (0.0, 0.0);
+    for (&p, &q) in a.iter().zip(b) {
+        let (p, q) = (sub(p, ca), sub(q, cb));
+        dot += p[0] * q[0] + p[1] * q[1];
+        cross += p[0] * q[1] - p[1] * q[0];
+    }
+    let theta = cross.atan2(dot);
+    let (s, c) = theta.sin_cos();
+    let sum: f64 = a
+        .iter()
+        .zip(b)
+        .map(|(&p, &q)| {
+            let (p, q) = (sub(p, ca), sub(q, cb));
+            norm2(sub([c * p[0] - s * p[1], s * p[0] + c * p[1]], q))
+        })
+        .sum();
+    Ok((sum / a.len() as f64).sqrt())
+}
+
+/// Distance from point p to segment a-b.
+fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let d = sub(b, a);
+    let len2 = norm2(d);
+    let t = if len2 == 0.0 {
+        0.0
+    } else {
+        (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / len2).clamp(0.0, 1.0)
+    };
+    norm2(sub(p, [a[0] + t * d[0], a[1] + t * d[1]])).sqrt()
+}
+
+fn segments(curves: &[Vec<[f64; 2]>]) -> impl Iterator<Item = ([f64; 2], [f64; 2])> + '_ {
+    curves.iter().flat_map(|c| {
+        let single = (c.len() == 1).then(|| (c[0], c[0]));
+        c.windows(2).map(|w| (w[0], w[1])).chain(single)
+    })
+}
+
+/// Distance from a point to the nearest point of the curves.
+fn to_curves(p: [f64; 2], curves: &[Vec<[f64; 2]>]) -> f64 {
+    segments(curves)
+        .map(|(a, b)| point_segment(p, a, b))
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// Farthest any point of segment a-b is from its nearest point in `points`. The distance to
+/// one fixed point is convex along the segment, so the maximum sits at an end or where the
+/// nearest point changes; walk the segment from one change to the next.
+fn segment_to_points(a: [f64; 2], b: [f64; 2], points: &[[f64; 2]]) -> f64 {
+    let d = sub(b, a);
+    let at = |t: f64| [a[0] + t * d[0], a[1] + t * d[1]];
+    let nearest = |p: [f64; 2]| {
+        (0..points.len())
+            .min_by(|&i, &j| norm2(sub(p, points[i])).total_cmp(&norm2(sub(p, points[j]))))
+            .expect("non-empty points")
+    };
+    let (mut t, mut best) = (0.0f64, 0.0f64);
+    let mut current = nearest(a);
+    // Each step moves to a point strictly closer along the segment, so at most n steps.
+    for _ in 0..=points.len() {
+        best = best.max(norm2(sub(at(t), points[current])).sqrt());
+        let c = points[current];
+        let switch = points
+            .iter()
+            .enumerate()
+            .filter_map(|(j, &q)| {
+                let toward = 2.0 * (d[0] * (q[0] - c[0]) + d[1] * (q[1] - c[1]));
+                if toward <= 0.0 {
+                    return None;
+                }
+                // |P(s) - c|^2 = |P(s) - q|^2 is linear in s.
+                let s = (norm2(q) - norm2(c) - 2.0 * (a[0] * (q[0] - c[0]) + a[1] * (q[1] - c[1])))
+                    / toward;
+                (s > t && s < 1.0).then_some((s, j))
+            })
+            .min_by(|x, y| x.0.total_cmp(&y.0));
+        match switch {
+            Some((s, j)) => (t, current) = (s, j),
+            None => break,
+        }
+    }
+    best.max(norm2(sub(b, points[nearest(b)])).sqrt())
+}
+
+/// Symmetric Hausdorff distance between a point set (cell centres) and curves (a target
+/// centreline: polylines; a single-point polyline is a point). Exact, not sampled. Same units
+/// as the input. Returns infinity if either side is empty.
+pub fn hausdorff(points: &[[f64; 2]], curves: &[Vec<[f64; 2]>]) -> f64 {
+    if points.is_empty() || segments(curves).next().is_none() {
+        return f64::INFINITY;
+    }
+    let forward = points
+        .iter()
+        .map(|&p| to_curves(p, curves))
+        .fold(0.0, f64::max);
+    let backward = segments(curves)
+        .map(|(a, b)| segment_to_points(a, b, points))
+        .fold(0.0, f64::max);
+    forward.max(backward)
+}
+
+/// Membership test of a target region.
+type Inside<'a> = Box<dyn Fn([f64; 2]) -> bool + 'a>;
+
+/// Intersection over union of the union of discs (centres, common radius) with the target
+/// region, measured on a grid: the target's own pixels for a raster target; for a polyline
+/// target, whose region is the band of half-width `radius` around it, a grid of radius/8.
+pub fn iou_discs(centres: &[[f64; 2]], radius: f64, target: &Target) -> f64 {
+    let (origin, step, inside): ([f64; 2], f64, Inside<'_>) = match target.region() {
+        Region::Mask { mask, frame } => (
+            frame.pixel_centre(0.0, 0.0),
+            frame.pixel_size,
+            Box::new(move |p| {
+                let (c, r) = frame.pixel_of(p);
+                mask.get_signed(c, r)
+            }),
+        ),
+        Region::Polyline { points, closed } => {
+            let mut curve = points.clone();
+            if *closed {
+                curve.push(points[0]);
+            }
+            let curves = vec![curve];
+            (
+                points[0],
+                radius / POLYLINE_IOU_SAMPLES_PER_RADIUS,
+                Box::new(move |p| to_curves(p, &curves) <= radius),
+            )
+        }
+    };
+    // Grid cells are indexed relative to `origin` so that both shapes are sampled at the
+    // same points; the box covers the target and every disc.
+    let [[tx0, ty0], [tx1, ty1]] = target.bbox();
+    let r = radius.max(0.0);
+    let (x0, y0, x1, y1) = centres
+        .iter()
+        .fold((tx0, ty0, tx1, ty1), |(a, b, c, d), p| {
+            (
+                a.min(p[0] - r),
+                b.min(p[1] - r),
+                c.max(p[0] + r),
+                d.max(p[1] + r),
+            )
+        });
+    let index = |v: f64, o: f64| ((v - o) / step).floor() as i64;
+    let (i0, i1) = (index(x0, origin[0]) - 1, index(x1, origin[0]) + 1);
+    let (j0, j1) = (index(y0, origin[1]) - 1, index(y1, origin[1]) + 1);
+    let (mut both, mut either) = (0u64, 0u64);
+    for j in j0..=j1 {
+        for i in i0..=i1 {
+            let p = [origin[0] + i as f64 * step, origin[1] + j as f64 * step];
+            let in_target = inside(p);
+            let in_discs = centres.iter().any(|&c| norm2(sub(p, c)) <= r * r);
+            both += u64::from(in_target && in_discs);
+            either += u64::from(in_target || in_discs);
+        }
+    }
+    if either == 0 {
+        0.0
+    } else {
+        both as f64 / either as f64
+    }
+}

@@ -1,0 +1,34 @@
+//! Shapes: loading targets (built-in letters, PNG, SVG, JSON polylines), extracting their outline
+//! and centreline, planning the chain path that covers the centreline, resampling it one cell
+//! pitch apart, and measuring shapes (turning angles, curvature entropy, shape error).
+//!
+//! Coordinates: every target lives in a y-up world frame (x right, y up) so that a positive
+//! turning angle is a counter-clockwise (left) turn as seen on screen, whatever the source.
+//! PNG and SVG sources are y-down; their world coordinates are the source coordinates with y
+//! negated (PNG: original image pixels; SVG: canvas units after `viewBox` and transforms), and
+//! [`Target::to_source`] maps a world point back. JSON polylines are taken as given.
+mod builtin;
+mod complexity;
+mod entropy;
+mod error;
+mod graph;
+mod mask;
+mod metrics;
+mod outline;
+mod path;
+pub mod plot;
+mod raster;
+mod resample;
+mod skeleton;
+mod target;
+
+pub use builtin::{builtin_names, builtin_svg, BUILTIN_TARGETS};
+pub use complexity::{max_entropy_curves, uniform_distinct_angles, ComplexityPoint};
+pub use entropy::{curvature_entropy, turning_angles, Entropy};
+pub use error::ShapeError;
+pub use graph::{CentrelineGraph, GraphEdge};
+pub use mask::{Frame, Mask};
+pub use metrics::{hausdorff, iou_discs, procrustes_rmsd};
+pub use path::{ChainPath, Traversal};
+pub use resample::{path_length, resample_chord, resample_n};
+pub use target::{PolylineFile, Region, SourceKind, Target};

@@ -1,0 +1,328 @@
+//! A target shape: where it came from, its region and its centreline.
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use super::builtin::{builtin_names, builtin_svg};
+use super::error::ShapeError;
+use super::graph::CentrelineGraph;
+use super::mask::{Frame, Mask};
+use super::outline::trace_outline;
+use super::path::{plan, ChainPath};
+use super::raster::{png_region, svg_region};
+use super::resample::{resample_chord, resample_n};
+
+/// Fewest region pixels from which a centreline can be extracted.
+const MIN_REGION_PIXELS: usize = 4;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SourceKind {
+    Builtin,
+    Png,
+    Svg,
+    Polyline,
+    Mask,
+}
+
+/// The JSON polyline target format: `{"points": [[x, y], ...], "closed": false}`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PolylineFile {
+    pub points: Vec<[f64; 2]>,
+    #[serde(default)]
+    pub closed: bool,
+}
+
+/// What a target covers: a raster region, or a polyline whose region is the band a chain of
+/// cells covers along it (so it depends on the cell radius).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Region {
+    Mask { mask: Mask, frame: Frame },
+    Polyline { points: Vec<[f64; 2]>, closed: bool },
+}
+
+#[derive(Clone, Debug)]
+pub struct Target {
+    name: String,
+    kind: SourceKind,
+    region: Region,
+    graph: CentrelineGraph,
+}
+
+impl Target {
+    /// Loads a built-in target by name (see [`builtin_names`]) or a file by its extension:
+    /// `.png`, `.svg` or `.json` (polyline).
+    pub fn load(spec: &str) -> Result<Target, ShapeError> {
+        if let Some(svg) = builtin_svg(spec) {
+            let (mask, frame) = svg_region(spec, svg.as_bytes())?;
+            return Target::from_mask(spec, SourceKind::Builtin, mask, frame);
+        }
+        let path = Path::new(spec);
+        let ext = path
+            .extension()
+            .map(|e| e.to_string_lossy().to_ascii_lowercase());
+        let Some(ext @ ("png" | "svg" | "json")) = ext.as_deref() else {
+            return Err(if path.exists() {
+                ShapeError::UnknownExtension {
+                    name: spec.to_string(),
+                }
+            } else {
+                ShapeError::UnknownTarget {
+                    name: spec.to_string(),
+                    builtins: builtin_names().join(", "),
+                }
+            });
+        };
+        let bytes = std::fs::read(path).map_err(|source| ShapeError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        match ext {
+            "png" => {
+                let (mask, frame) = png_region(spec, &bytes)?;
+                Target::from_mask(spec, SourceKind::Png, mask, frame)
+            }
+            "svg" => {
+                let (mask, frame) = svg_region(spec, &bytes)?;
+                Target::from_mask(spec, SourceKind::Svg, mask, frame)
+            }
+            _ => {
+                let file: PolylineFile =
+                    serde_json::from_slice(&bytes).map_err(|e| ShapeError::BadFormat {
+                        name: spec.to_string(),
+                        format: "JSON polyline",
+                        detail: e.to_string(),
+                    })?;
+                Target::from_polyline(spec, file.points, file.closed)
+            }
+        }
+    }
+
+    /// A target from a region mask (one 8-connected shape) placed by `frame`.
+    pub fn from_mask(
+        name: &str,
+        kind: SourceKind,
+        mask: Mask,
+        frame: Frame,
+    ) -> Result<Target, ShapeError> {
+        match mask.components().len() {
+            0 => {
+                return Err(ShapeError::EmptyImage {
+                    name: name.to_string(),
+                })
+            }
+            1 => {}
+            count => {
+                return Err(ShapeError::Disconnected {
+                    name: name.to_string(),
+                    count,
+                })
+            }
+        }
+        if mask.count() < MIN_REGION_PIXELS {
+            return Err(ShapeError::TooSmall {
+                name: name.to_string(),
+                detail: format!("{} pixels, need {MIN_REGION_PIXELS}", mask.count()),
+            });
+        }
+        let graph = CentrelineGraph::from_region(&mask, &frame);
+        Ok(Target {
+            name: name.to_string(),
+            kind,
+            region: Region::Mask { mask, frame },
+            graph,
+        })
+    }
+
+    /// A target from a polyline (its own centreline; points in world units, y up).
+    pub fn from_polyline(
+        name: &str,
+        points: Vec<[f64; 2]>,
+        closed: bool,
+    ) -> Result<Target, ShapeError> {
+        let bad = |detail: String| ShapeError::BadFormat {
+            name: name.to_string(),
+            format: "JSON polyline",
+            detail,
+        };
+        let min = if closed { 3 } else { 2 };
+        if points.len() < min {
+            return Err(bad(format!(
+                "needs at least {min} points, has {}",
+                points.len()
+            )));
+        }
+        if points.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(bad("coordinates must be finite numbers".into()));
+        }
+        let graph = CentrelineGraph::from_polyline(&points, closed);
+        if graph.total_length() <= 0.0 {
+            return Err(ShapeError::TooSmall {
+                name: name.to_string(),
+                detail: "all points coincide".into(),
+            });
+        }
+        Ok(Target {
+            name: name.to_string(),
+            kind: SourceKind::Polyline,
+            region: Region::Polyline { points, closed },
+            graph,
+        })
+    }
+
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    pub fn kind(&self) -> SourceKind {
+        self.kind
+    }
+
+    pub fn region(&self) -> &Region {
+        &self.region
+    }
+
+    pub fn centreline_graph(&self) -> &CentrelineGraph {
+        &self.graph
+    }
+
+    /// The centreline's strokes as polylines (e.g. for [`super::hausdorff`]).
+    pub fn centreline_polylines(&self) -> Vec<Vec<[f64; 2]>> {
+        if self.graph.edges.is_empty() {
+            return self.graph.nodes.iter().map(|&p| vec![p]).collect();
+        }
+        self.graph.edges.iter().map(|e| e.points.clone()).collect()
+    }
+
+    /// Typical stroke width of a raster target (world units): the median over centreline
+    /// points of twice the distance to the background, less the pixel-centre offset. It is the
+    /// natural cell pitch: a chain one cell wide fills such a stroke. None for polylines.
+    pub fn stroke_width(&self) -> Option<f64> {
+        let Region::Mask { mask, frame } = &self.region else {
+            return None;
+        };
+        let mut widths: Vec<f64> = self
+            .graph
+            .edges
+            .iter()
+            .flat_map(|e| e.points.iter())
+            .chain(&self.graph.nodes)
+            .filter_map(|&p| {
+                let (c, r) = frame.pixel_of(p);
+                mask.get_signed(c, r).then(|| {
+                    (2.0 * mask.distance_to_background(c as usize, r as usize) - 1.0)
+                        * frame.pixel_size
+                })
+            })
+            .collect();
+        widths.sort_by(f64::total_cmp);
+        widths.get(widths.len() / 2).copied()
+    }
+
+    /// Boundary loops of a raster target (outer counter-clockwise, holes clockwise); none for
+    /// a polyline target, whose region depends on the cell radius.
+    pub fn outline(&self) -> Vec<Vec<[f64; 2]>> {
+        match &self.region {
+            Region::Mask { mask, frame } => trace_outline(mask, frame),
+            Region::Polyline { .. } => Vec::new(),
+        }
+    }
+
+    /// Axis-aligned bounding box [[xmin, ymin], [xmax, ymax]] of the region (raster) or the
+    /// polyline, world units.
+    pub fn bbox(&self) -> [[f64; 2]; 2] {
+        let points: Vec<[f64; 2]> = match &self.region {
+            Region::Mask { mask, frame } => {
+                let h = 0.5 * frame.pixel_size;
+                mask.pixels()
+                    .flat_map(|(c, r)| {
+                        let p = frame.pixel_centre(c as f64, r as f64);
+                        [[p[0] - h, p[1] - h], [p[0] + h, p[1] + h]]
+                    })
+                    .collect()
+            }
+            Region::Polyline { points, .. } => points.clone(),
+        };
+        points.iter().fold(
+            [[f64::INFINITY; 2], [f64::NEG_INFINITY; 2]],
+            |[lo, hi], p| {
+                [
+                    [lo[0].min(p[0]), lo[1].min(p[1])],
+                    [hi[0].max(p[0]), hi[1].max(p[1])],
+                ]
+            },
+        )
+    }
+
+    /// Maps a world point back to source coordinates: PNG pixels or SVG canvas units (x right,
+    /// y down), or polyline units as given.
+    pub fn to_source(&self, p: [f64; 2]) -> [f64; 2] {
+        match self.kind {
+            SourceKind::Polyline => p,
+            _ => [p[0], -p[1]],
+        }
+    }
+
+    /// The ordered path covering every stroke, doubling back where needed.
+    pub fn chain_path(&self) -> Result<ChainPath, ShapeError> {
+        // A polyline's graph has its first point as node 0: keep the direction it was given.
+        let start = (self.kind == SourceKind::Polyline).then_some(0);
+        plan(&self.graph, start, &self.name)
+    }
+
+    /// Cell centres one chord `pitch` apart along the chain path, passes along a doubled-back
+    /// stroke moved half a pitch to either side of it.
+    pub fn chain_points_pitch(&self, pitch: f64) -> Result<Vec<[f64; 2]>, ShapeError> {
+        let path = self.chain_path()?.separate_retraces(0.5 * pitch);
+        let points = resample_chord(&path.points, path.closed, pitch);
+        if points.len() < 2 {
+            return Err(self.too_small(format!(
+                "centreline {:.3} long, pitch {pitch}",
+                path.length()
+            )));
+        }
+        Ok(points)
+    }
+
+    /// Exactly `cells` centres with equal chords spanning the chain path; returns them and the
+    /// pitch. The half-pitch separation of doubled-back passes uses the pitch estimated from
+    /// the path length, refined once.
+    pub fn chain_points_n(&self, cells: usize) -> Result<(Vec<[f64; 2]>, f64), ShapeError> {
+        let path = self.chain_path()?;
+        if path.length() <= 0.0 {
+            return Err(self.too_small("its centreline is a single point".into()));
+        }
+        let intervals = if path.closed {
+            cells
+        } else {
+            cells.saturating_sub(1)
+        }
+        .max(1);
+        let mut pitch = path.length() / intervals as f64;
+        let mut result = None;
+        for _ in 0..2 {
+            let separated = path.separate_retraces(0.5 * pitch);
+            let (points, p) = resample_n(&separated.points, separated.closed, cells)?;
+            pitch = p;
+            result = Some(points);
+        }
+        let frame_pixel = match &self.region {
+            Region::Mask { frame, .. } => frame.pixel_size,
+            Region::Polyline { .. } => 0.0,
+        };
+        if pitch < frame_pixel {
+            return Err(self.too_small(format!(
+                "{cells} cells would be {pitch:.3} apart, less than one pixel ({frame_pixel:.3})"
+            )));
+        }
+        Ok((result.expect("two refinement rounds"), pitch))
+    }
+
+    fn too_small(&self, detail: String) -> ShapeError {
+        ShapeError::TooSmall {
+            name: self.name.clone(),
+            detail,
+        }
+    }
+}

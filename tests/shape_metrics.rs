@@ -1,0 +1,73 @@
+//! Shape error metrics against hand-computed cases.
+use softfold::shape::{hausdorff, iou_discs, procrustes_rmsd, Frame, Mask, SourceKind, Target};
+
+const SQUARE: [[f64; 2]; 4] = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]];
+
+#[test]
+fn rmsd_ignores_rotation_and_translation_but_not_scale() {
+    let (s, c) = 30f64.to_radians().sin_cos();
+    let moved: Vec<[f64; 2]> = SQUARE
+        .iter()
+        .map(|p| [c * p[0] - s * p[1] + 5.0, s * p[0] + c * p[1] - 3.0])
+        .collect();
+    assert!(procrustes_rmsd(&SQUARE, &moved).unwrap() < 1e-12);
+    // Doubled about its centre: centred corners (+-1, +-1) vs (+-2, +-2), each off by sqrt 2.
+    let doubled: Vec<[f64; 2]> = SQUARE
+        .iter()
+        .map(|p| [2.0 * p[0] - 1.0, 2.0 * p[1] - 1.0])
+        .collect();
+    assert!((procrustes_rmsd(&SQUARE, &doubled).unwrap() - 2f64.sqrt()).abs() < 1e-12);
+    // One corner moved by 1 along x: best fit leaves residuals; by index, it is not zero.
+    let mut bent = SQUARE;
+    bent[2][0] += 1.0;
+    assert!(procrustes_rmsd(&SQUARE, &bent).unwrap() > 0.3);
+    assert!(procrustes_rmsd(&SQUARE, &SQUARE[..3]).is_err());
+}
+
+#[test]
+fn hausdorff_between_centres_and_a_centreline() {
+    let perimeter = vec![SQUARE.to_vec(), vec![SQUARE[3], SQUARE[0]]];
+    // Corners against the square's sides: the side midpoints are 1 from the nearest corner.
+    assert!((hausdorff(&SQUARE, &perimeter) - 1.0).abs() < 1e-12);
+    // Shifted by 0.5 along x: the midpoints of the vertical sides are sqrt(0.5^2 + 1) away.
+    let shifted: Vec<[f64; 2]> = SQUARE.iter().map(|p| [p[0] + 0.5, p[1]]).collect();
+    assert!((hausdorff(&shifted, &perimeter) - 1.25f64.sqrt()).abs() < 1e-12);
+    // A point far off dominates the forward direction.
+    let mut far = SQUARE.to_vec();
+    far.push([1.0, 7.0]);
+    assert!((hausdorff(&far, &perimeter) - 5.0).abs() < 1e-12);
+}
+
+fn square_target() -> Target {
+    // 10 x 10 square at [0, 10]^2, 0.05 per pixel.
+    let mask = Mask::from_fn(200, 200, |_, _| true);
+    let mut framed = Mask::new(204, 204);
+    for r in 0..200 {
+        for c in 0..200 {
+            framed.set(c + 2, r + 2, mask.get(c, r));
+        }
+    }
+    let frame = Frame {
+        origin: [-0.1, 10.1],
+        pixel_size: 0.05,
+    };
+    Target::from_mask("square", SourceKind::Mask, framed, frame).unwrap()
+}
+
+#[test]
+fn iou_of_discs_with_a_region() {
+    let t = square_target();
+    let pi = std::f64::consts::PI;
+    let inside = iou_discs(&[[5.0, 5.0]], 3.0, &t);
+    assert!((inside - 9.0 * pi / 100.0).abs() < 0.003, "{inside}");
+    // Centred on an edge: half the disc inside.
+    let half = 4.5 * pi;
+    let edge = iou_discs(&[[10.0, 5.0]], 3.0, &t);
+    assert!((edge - half / (100.0 + half)).abs() < 0.003, "{edge}");
+    // Far away: no overlap.
+    assert_eq!(iou_discs(&[[50.0, 50.0]], 3.0, &t), 0.0);
+    // A polyline target's region is the band a chain of that radius covers.
+    let line = Target::from_polyline("line", vec![[0.0, 0.0], [10.0, 0.0]], false).unwrap();
+    let band = iou_discs(&[[5.0, 0.0]], 1.0, &line);
+    assert!((band - pi / (20.0 + pi)).abs() < 0.01, "{band}");
+}
