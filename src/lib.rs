@@ -1,4 +1,6 @@
 //! softfold: inverse design of self-folding chains of soft robotic cells.
+pub mod characterize;
+pub mod design;
 pub mod render;
 pub mod shape;
 pub mod sim;

@@ -15,12 +15,16 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Design a cell sequence that folds into a target shape (the main job; default target E).
+    Design(cmd::design::Args),
     /// Fold a cell sequence (SEQ.json) from the straight chain and measure it.
     Simulate(cmd::simulate::Args),
     /// List the built-in target shapes.
     Targets(cmd::targets::Args),
     /// Curvature entropy of a folded chain or polyline; `--figure6` reproduces the paper's Fig. 6.
     Entropy(cmd::entropy::Args),
+    /// Characterization sweeps of the paper (Fig. S1, Fig. 4, Fig. S3) and the fold lookup table.
+    Characterize(cmd::characterize::Args),
     /// Speed benchmarks of the forward simulator.
     Bench(cmd::bench::Args),
 }
@@ -28,9 +32,11 @@ enum Command {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Design(args) => cmd::design::run(args),
         Command::Simulate(args) => cmd::simulate::run(args),
         Command::Targets(args) => cmd::targets::run(args),
         Command::Entropy(args) => cmd::entropy::run(args),
+        Command::Characterize(args) => cmd::characterize::run(args),
         Command::Bench(args) => cmd::bench::run(args),
     };
     match result {

@@ -5,7 +5,9 @@ use anyhow::Result;
 use serde::Serialize;
 
 use super::output::write_json;
-use softfold::sim::{fold, Backend, CellSpec, CellType, ChainModel, SimConfig, Softness, SoftnessPreset};
+use softfold::sim::{
+    fold, Backend, CellSpec, CellType, ChainModel, SimConfig, Softness, SoftnessPreset,
+};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -44,21 +46,48 @@ struct SpeedReport {
 
 /// A mixed chain: types cycling so that folds alternate in runs, softness cycling the presets.
 fn mixed_chain(cells: usize, membrane_bodies: usize, steps: usize) -> Result<ChainModel> {
-    let types = [CellType::A, CellType::B, CellType::B, CellType::A, CellType::C, CellType::D, CellType::D, CellType::C];
+    let types = [
+        CellType::A,
+        CellType::B,
+        CellType::B,
+        CellType::A,
+        CellType::C,
+        CellType::D,
+        CellType::D,
+        CellType::C,
+    ];
     let specs: Vec<_> = (0..cells)
         .map(|i| {
-            let softness = Some(Softness::Preset(SoftnessPreset::ALL[i % SoftnessPreset::ALL.len()]));
-            CellSpec { cell_type: types[i % types.len()], softness, pressure_constant: None }.resolve(i)
+            let softness = Some(Softness::Preset(
+                SoftnessPreset::ALL[i % SoftnessPreset::ALL.len()],
+            ));
+            CellSpec {
+                cell_type: types[i % types.len()],
+                softness,
+                pressure_constant: None,
+            }
+            .resolve(i)
         })
         .collect::<Result<_, _>>()?;
-    let cfg = SimConfig { membrane_bodies, fold_steps: steps.saturating_sub(1), measure_steps: 1, ..SimConfig::default() };
+    let cfg = SimConfig {
+        membrane_bodies,
+        fold_steps: steps.saturating_sub(1),
+        measure_steps: 1,
+        ..SimConfig::default()
+    };
     Ok(ChainModel::new(specs, 1.5, cfg)?)
 }
 
 pub fn run(args: Args) -> Result<()> {
-    anyhow::ensure!(args.steps >= 2 && args.repeats >= 1, "--steps must be at least 2 and --repeats at least 1");
+    anyhow::ensure!(
+        args.steps >= 2 && args.repeats >= 1,
+        "--steps must be at least 2 and --repeats at least 1"
+    );
     let mut rows = Vec::new();
-    eprintln!("{:>6} {:>10} {:>7} {:>12} {:>10}", "cells", "membrane N", "steps", "median s", "steps/s");
+    eprintln!(
+        "{:>6} {:>10} {:>7} {:>12} {:>10}",
+        "cells", "membrane N", "steps", "median s", "steps/s"
+    );
     for (cells, membrane_bodies) in [(2, 100), (16, 100), (2, 48), (16, 48)] {
         let model = mixed_chain(cells, membrane_bodies, args.steps)?;
         let mut walls: Vec<f64> = (0..args.repeats)
@@ -69,12 +98,27 @@ pub fn run(args: Args) -> Result<()> {
             .collect::<Result<_, _>>()?;
         walls.sort_by(f64::total_cmp);
         let median_wall_s = walls[walls.len() / 2];
-        let row = SpeedRow { cells, membrane_bodies, steps: args.steps, median_wall_s, steps_per_s: args.steps as f64 / median_wall_s };
-        eprintln!("{:>6} {:>10} {:>7} {:>12.3} {:>10.0}", row.cells, row.membrane_bodies, row.steps, row.median_wall_s, row.steps_per_s);
+        let row = SpeedRow {
+            cells,
+            membrane_bodies,
+            steps: args.steps,
+            median_wall_s,
+            steps_per_s: args.steps as f64 / median_wall_s,
+        };
+        eprintln!(
+            "{:>6} {:>10} {:>7} {:>12.3} {:>10.0}",
+            row.cells, row.membrane_bodies, row.steps, row.median_wall_s, row.steps_per_s
+        );
         rows.push(row);
     }
     if let Some(path) = &args.out {
-        let report = SpeedReport { softfold_version: env!("CARGO_PKG_VERSION"), backend: args.backend, repeats: args.repeats, sim: SimConfig::default(), rows };
+        let report = SpeedReport {
+            softfold_version: env!("CARGO_PKG_VERSION"),
+            backend: args.backend,
+            repeats: args.repeats,
+            sim: SimConfig::default(),
+            rows,
+        };
         write_json(path, &report)?;
     }
     Ok(())

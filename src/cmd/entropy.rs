@@ -6,7 +6,7 @@ use anyhow::{bail, Context, Result};
 use serde::Serialize;
 use serde_json::Value;
 
-use softfold::shape::plot::{Canvas, Rgba};
+use softfold::render::plot::{Canvas, Rgba};
 use softfold::shape::{
     curvature_entropy, max_entropy_curves, turning_angles, ComplexityPoint, Entropy, PolylineFile,
 };

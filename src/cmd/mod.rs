@@ -1,5 +1,7 @@
 //! One module per subcommand; each exposes `Args` (clap) and `run(Args) -> anyhow::Result<()>`.
 pub mod bench;
+pub mod characterize;
+pub mod design;
 pub mod entropy;
 pub mod output;
 pub mod progress;

@@ -65,7 +65,11 @@ pub fn run(args: Args) -> Result<()> {
     let sequence = read_sequence(&args)?;
     let model = sequence.model()?;
     let total = model.cfg.fold_steps + model.cfg.measure_steps;
-    let planned = if model.cfg.until_settled { model.cfg.max_steps.max(total) } else { total };
+    let planned = if model.cfg.until_settled {
+        model.cfg.max_steps.max(total)
+    } else {
+        total
+    };
     let bar = progress::bar(planned as u64, "folding");
     let frame_every = (planned / ANIMATION_FRAMES).max(1);
     let mut frames: Vec<Vec<Vec2>> = vec![model.straight_chain()];
@@ -99,8 +103,10 @@ pub fn run(args: Args) -> Result<()> {
 }
 
 fn read_sequence(args: &Args) -> Result<Sequence> {
-    let text = std::fs::read_to_string(&args.seq).with_context(|| format!("cannot read {}", args.seq.display()))?;
-    let mut sequence = Sequence::from_json(&text).with_context(|| format!("{}", args.seq.display()))?;
+    let text = std::fs::read_to_string(&args.seq)
+        .with_context(|| format!("cannot read {}", args.seq.display()))?;
+    let mut sequence =
+        Sequence::from_json(&text).with_context(|| format!("{}", args.seq.display()))?;
     if let Some(steps) = args.steps {
         sequence.sim.fold_steps = steps;
     }
@@ -112,32 +118,63 @@ fn read_sequence(args: &Args) -> Result<Sequence> {
 }
 
 fn print_summary(model: &ChainModel, outcome: &FoldOutcome, wall_s: f64) {
-    let list = |v: &[f64], digits: usize| v.iter().map(|x| format!("{x:.digits$}")).collect::<Vec<_>>().join(" ");
+    let list = |v: &[f64], digits: usize| {
+        v.iter()
+            .map(|x| format!("{x:.digits$}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
     eprintln!(
         "{} cells, {} steps in {wall_s:.2} s ({:.0} steps/s), {}",
         model.num_cells(),
         outcome.steps,
         outcome.steps as f64 / wall_s,
-        if outcome.settled { "settled" } else { "NOT settled (try --until-settled)" }
+        if outcome.settled {
+            "settled"
+        } else {
+            "NOT settled (try --until-settled)"
+        }
     );
-    eprintln!("contact fraction per joint: {}", list(&outcome.contact_fraction, 2));
-    eprintln!("alpha per interior cell (deg): {}", list(&outcome.alpha_deg, 1));
-    let (lo, hi) = outcome.area_ratio.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), a| (lo.min(*a), hi.max(*a)));
+    eprintln!(
+        "contact fraction per joint: {}",
+        list(&outcome.contact_fraction, 2)
+    );
+    eprintln!(
+        "alpha per interior cell (deg): {}",
+        list(&outcome.alpha_deg, 1)
+    );
+    let (lo, hi) = outcome
+        .area_ratio
+        .iter()
+        .fold((f64::INFINITY, 0.0_f64), |(lo, hi), a| {
+            (lo.min(*a), hi.max(*a))
+        });
     eprintln!("area ratio V/V_init: {lo:.4} .. {hi:.4}");
 }
 
-fn write_pictures(args: &Args, model: &ChainModel, outcome: &FoldOutcome, frames: &[Vec<Vec2>]) -> Result<()> {
+fn write_pictures(
+    args: &Args,
+    model: &ChainModel,
+    outcome: &FoldOutcome,
+    frames: &[Vec<Vec2>],
+) -> Result<()> {
     let picture = render::chain_picture(model, &outcome.final_positions);
     let bounds = picture.bounds(model.cfg.cell_radius * 0.5);
     if let Some(path) = &args.svg {
-        write_atomic(path, render::to_svg(&picture, bounds, PICTURE_WIDTH_PX).as_bytes())?;
+        write_atomic(
+            path,
+            render::to_svg(&picture, bounds, PICTURE_WIDTH_PX).as_bytes(),
+        )?;
     }
     if let Some(path) = &args.png {
-        let png = render::encode_png(&render::rasterize(&picture, bounds, PICTURE_WIDTH_PX)).map_err(anyhow::Error::msg)?;
+        let png = render::encode_png(&render::rasterize(&picture, bounds, PICTURE_WIDTH_PX))?;
         write_atomic(path, &png)?;
     }
     if let Some(path) = &args.anim {
-        write_atomic(path, &render::fold_animation(model, frames, PICTURE_WIDTH_PX / 2).map_err(anyhow::Error::msg)?)?;
+        write_atomic(
+            path,
+            &render::fold_animation(model, frames, PICTURE_WIDTH_PX / 2)?,
+        )?;
     }
     Ok(())
 }

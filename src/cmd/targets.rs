@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::{bail, Context, Result};
 use serde::Serialize;
 
-use softfold::shape::plot::Canvas;
+use softfold::render::plot::Canvas;
 use softfold::shape::{
     turning_angles, CentrelineGraph, ChainPath, SourceKind, Target, BUILTIN_TARGETS,
 };

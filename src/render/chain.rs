@@ -1,32 +1,63 @@
 //! Drawing a chain of cells as the paper does (Fig. 5b): membranes, connectors coloured by pole,
 //! and a white dot per cell that is bigger for stiffer cells.
-use super::{Picture, Primitive, CELL_FILL, MEMBRANE_GREY, NORTH_RED, SOFTNESS_DOT, SOUTH_BLUE};
+use super::{
+    Picture, Primitive, RenderError, CELL_FILL, MEMBRANE_GREY, NORTH_RED, SOFTNESS_DOT, SOUTH_BLUE,
+};
 use crate::sim::{ChainModel, SoftnessPreset, Vec2};
 
 /// The chain at `positions`.
 pub fn chain_picture(model: &ChainModel, positions: &[Vec2]) -> Picture {
     let mut picture = Picture::default();
-    add_chain(&mut picture, model, positions);
+    add_chain(&mut picture, model, positions, &|p| p, 1.0);
     picture
 }
 
-/// Adds the chain at `positions` to `picture`.
-pub fn add_chain(picture: &mut Picture, model: &ChainModel, positions: &[Vec2]) {
-    let r = model.body_radius;
+/// Adds the chain at `positions` to `picture`, each point mapped by `to_world`, a similarity
+/// that scales lengths by `scale`.
+pub fn add_chain(
+    picture: &mut Picture,
+    model: &ChainModel,
+    positions: &[Vec2],
+    to_world: &dyn Fn([f64; 2]) -> [f64; 2],
+    scale: f64,
+) {
+    let r = model.body_radius * scale;
     for i in 0..model.num_cells() {
-        let ring: Vec<[f64; 2]> = model.cell_bodies(positions, i).iter().map(|p| [p.x, p.y]).collect();
-        let centre = ring.iter().fold([0.0, 0.0], |a, p| [a[0] + p[0], a[1] + p[1]]);
+        let ring: Vec<[f64; 2]> = model
+            .cell_bodies(positions, i)
+            .iter()
+            .map(|p| to_world([p.x, p.y]))
+            .collect();
+        let centre = ring
+            .iter()
+            .fold([0.0, 0.0], |a, p| [a[0] + p[0], a[1] + p[1]]);
         let centre = [centre[0] / ring.len() as f64, centre[1] / ring.len() as f64];
-        picture.push(Primitive::Polygon { points: ring.clone(), fill: CELL_FILL, stroke: MEMBRANE_GREY, stroke_width: r });
+        picture.push(Primitive::Polygon {
+            points: ring.clone(),
+            fill: CELL_FILL,
+            stroke: MEMBRANE_GREY,
+            stroke_width: r,
+        });
         for (k, p) in ring.iter().enumerate() {
             let charge = model.charges[i * model.n + k];
             if charge != 0.0 {
                 let fill = if charge > 0.0 { NORTH_RED } else { SOUTH_BLUE };
-                picture.push(Primitive::Disc { centre: *p, radius: 0.8 * r, fill, stroke: None });
+                picture.push(Primitive::Disc {
+                    centre: *p,
+                    radius: 0.8 * r,
+                    fill,
+                    stroke: None,
+                });
             }
         }
-        let dot = stiffness_dot_radius(model.cells[i].softness_m_per_n) * model.cfg.cell_radius;
-        picture.push(Primitive::Disc { centre, radius: dot, fill: SOFTNESS_DOT, stroke: Some(MEMBRANE_GREY) });
+        let dot =
+            stiffness_dot_radius(model.cells[i].softness_m_per_n) * model.cfg.cell_radius * scale;
+        picture.push(Primitive::Disc {
+            centre,
+            radius: dot,
+            fill: SOFTNESS_DOT,
+            stroke: Some(MEMBRANE_GREY),
+        });
     }
 }
 
@@ -40,10 +71,21 @@ fn stiffness_dot_radius(softness_m_per_n: f64) -> f64 {
 }
 
 /// An animated GIF of a fold: one frame per set of body positions, all framed alike.
-pub fn fold_animation(model: &ChainModel, frames: &[Vec<Vec2>], width_px: u32) -> Result<Vec<u8>, String> {
+pub fn fold_animation(
+    model: &ChainModel,
+    frames: &[Vec<Vec2>],
+    width_px: u32,
+) -> Result<Vec<u8>, RenderError> {
     let pictures: Vec<Picture> = frames.iter().map(|p| chain_picture(model, p)).collect();
     let margin = model.cfg.cell_radius * 0.5;
-    let bounds = pictures.iter().map(|p| p.bounds(margin)).reduce(super::union_bounds).ok_or("no frames to animate")?;
-    let pixmaps: Vec<_> = pictures.iter().map(|p| super::rasterize(p, bounds, width_px)).collect();
+    let bounds = pictures
+        .iter()
+        .map(|p| p.bounds(margin))
+        .reduce(super::union_bounds)
+        .ok_or_else(|| RenderError::Encode("no frames to animate".into()))?;
+    let pixmaps: Vec<_> = pictures
+        .iter()
+        .map(|p| super::rasterize(p, bounds, width_px))
+        .collect();
     super::encode_gif(&pixmaps, 80)
 }

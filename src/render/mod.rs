@@ -3,12 +3,22 @@
 //! A [`Picture`] is a list of primitives in world coordinates (y up); both the SVG writer and the
 //! raster writer draw the same list, so the two always show the same thing.
 mod chain;
+pub mod plot;
 mod raster;
 mod svg;
 
 pub use chain::{add_chain, chain_picture, fold_animation};
 pub use raster::{encode_gif, encode_png, rasterize};
 pub use svg::to_svg;
+
+/// Errors of picture making; one line each.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    #[error("cannot make a {width}x{height} image")]
+    Size { width: u32, height: u32 },
+    #[error("cannot encode the picture: {0}")]
+    Encode(String),
+}
 
 /// An RGB colour.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -26,11 +36,30 @@ pub const PATH_GREEN: Rgb = Rgb(44, 160, 44);
 #[derive(Clone, Debug, PartialEq)]
 pub enum Primitive {
     /// A closed filled polygon with an outline.
-    Polygon { points: Vec<[f64; 2]>, fill: Rgb, stroke: Rgb, stroke_width: f64 },
+    Polygon {
+        points: Vec<[f64; 2]>,
+        fill: Rgb,
+        stroke: Rgb,
+        stroke_width: f64,
+    },
     /// An open polyline.
-    Polyline { points: Vec<[f64; 2]>, stroke: Rgb, stroke_width: f64 },
+    Polyline {
+        points: Vec<[f64; 2]>,
+        stroke: Rgb,
+        stroke_width: f64,
+    },
+    /// A filled region bounded by closed loops (holes by the even-odd rule), no outline.
+    Region {
+        loops: Vec<Vec<[f64; 2]>>,
+        fill: Rgb,
+    },
     /// A filled disc with an optional outline.
-    Disc { centre: [f64; 2], radius: f64, fill: Rgb, stroke: Option<Rgb> },
+    Disc {
+        centre: [f64; 2],
+        radius: f64,
+        fill: Rgb,
+        stroke: Option<Rgb>,
+    },
 }
 
 /// Primitives and the world rectangle they are framed in.
@@ -49,13 +78,28 @@ impl Picture {
 
     /// The smallest rectangle holding every primitive, grown by `margin` on each side.
     pub fn bounds(&self, margin: f64) -> Bounds {
-        let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+        let mut b = [
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        ];
         let mut grow = |p: [f64; 2], r: f64| {
-            b = [b[0].min(p[0] - r), b[1].min(p[1] - r), b[2].max(p[0] + r), b[3].max(p[1] + r)];
+            b = [
+                b[0].min(p[0] - r),
+                b[1].min(p[1] - r),
+                b[2].max(p[0] + r),
+                b[3].max(p[1] + r),
+            ];
         };
         for prim in &self.primitives {
             match prim {
-                Primitive::Polygon { points, .. } | Primitive::Polyline { points, .. } => points.iter().for_each(|p| grow(*p, 0.0)),
+                Primitive::Polygon { points, .. } | Primitive::Polyline { points, .. } => {
+                    points.iter().for_each(|p| grow(*p, 0.0))
+                }
+                Primitive::Region { loops, .. } => {
+                    loops.iter().flatten().for_each(|p| grow(*p, 0.0))
+                }
                 Primitive::Disc { centre, radius, .. } => grow(*centre, *radius),
             }
         }
@@ -68,5 +112,10 @@ impl Picture {
 
 /// Union of two bounds.
 pub fn union_bounds(a: Bounds, b: Bounds) -> Bounds {
-    [a[0].min(b[0]), a[1].min(b[1]), a[2].max(b[2]), a[3].max(b[3])]
+    [
+        a[0].min(b[0]),
+        a[1].min(b[1]),
+        a[2].max(b[2]),
+        a[3].max(b[3]),
+    ]
 }

@@ -21,14 +21,32 @@ fn centroid(points: &[[f64; 2]]) -> [f64; 2] {
         .fold([0.0, 0.0], |acc, p| [acc[0] + p[0] / n, acc[1] + p[1] / n])
 }
 
-/// Root-mean-square distance between `a[i]` and `b[i]` after the rigid motion (rotation and
-/// translation, no scaling, no mirroring) of `a` that minimizes it (Kabsch in 2-D, where the
-/// optimal angle has a closed form). Same units as the input; divide by the pitch to report
-/// it in pitches.
-pub fn procrustes_rmsd(a: &[[f64; 2]], b: &[[f64; 2]]) -> Result<f64, ShapeError> {
+/// A rotation about `from` followed by a move of `from` onto `to`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RigidMotion {
+    pub angle: f64,
+    pub from: [f64; 2],
+    pub to: [f64; 2],
+}
+
+impl RigidMotion {
+    pub fn apply(&self, p: [f64; 2]) -> [f64; 2] {
+        let (s, c) = self.angle.sin_cos();
+        let p = sub(p, self.from);
+        [
+            c * p[0] - s * p[1] + self.to[0],
+            s * p[0] + c * p[1] + self.to[1],
+        ]
+    }
+}
+
+/// The rigid motion (rotation and translation, no scaling, no mirroring) that brings `a`
+/// closest to `b` index by index, in the least-squares sense (Kabsch in 2-D, where the optimal
+/// angle has a closed form).
+pub fn kabsch(a: &[[f64; 2]], b: &[[f64; 2]]) -> Result<RigidMotion, ShapeError> {
     if a.len() != b.len() || a.is_empty() {
         return Err(ShapeError::InvalidInput(format!(
-            "RMSD needs two equally long, non-empty point lists (got {} and {})",
+            "alignment needs two equally long, non-empty point lists (got {} and {})",
             a.len(),
             b.len()
         )));
@@ -40,16 +58,25 @@ pub fn procrustes_rmsd(a: &[[f64; 2]], b: &[[f64; 2]]) -> Result<f64, ShapeError
         dot += p[0] * q[0] + p[1] * q[1];
         cross += p[0] * q[1] - p[1] * q[0];
     }
-    let theta = cross.atan2(dot);
-    let (s, c) = theta.sin_cos();
-    let sum: f64 = a
-        .iter()
-        .zip(b)
-        .map(|(&p, &q)| {
-            let (p, q) = (sub(p, ca), sub(q, cb));
-            norm2(sub([c * p[0] - s * p[1], s * p[0] + c * p[1]], q))
-        })
-        .sum();
+    Ok(RigidMotion {
+        angle: cross.atan2(dot),
+        from: ca,
+        to: cb,
+    })
+}
+
+/// `a` moved by [`kabsch`]`(a, b)`.
+pub fn kabsch_align(a: &[[f64; 2]], b: &[[f64; 2]]) -> Result<Vec<[f64; 2]>, ShapeError> {
+    let motion = kabsch(a, b)?;
+    Ok(a.iter().map(|&p| motion.apply(p)).collect())
+}
+
+/// Root-mean-square distance between `a[i]` and `b[i]` after the rigid motion of `a` that
+/// minimizes it ([`kabsch_align`]). Same units as the input; divide by the pitch to report it in
+/// pitches.
+pub fn procrustes_rmsd(a: &[[f64; 2]], b: &[[f64; 2]]) -> Result<f64, ShapeError> {
+    let aligned = kabsch_align(a, b)?;
+    let sum: f64 = aligned.iter().zip(b).map(|(&p, &q)| norm2(sub(p, q))).sum();
     Ok((sum / a.len() as f64).sqrt())
 }
 

@@ -1,6 +1,8 @@
 //! Cells: magnet types (Griffith-style quadrant patterns), fold directions and softness.
 use serde::{Deserialize, Serialize};
 
+use super::SimError;
+
 /// A magnetic pole of a connector section.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Pole {
@@ -68,7 +70,12 @@ impl CellType {
             CellType::C => (S, N, S),
             CellType::D => (S, S, N),
         };
-        QuadrantPoles { upper_front: front, lower_front: front, upper_back, lower_back }
+        QuadrantPoles {
+            upper_front: front,
+            lower_front: front,
+            upper_back,
+            lower_back,
+        }
     }
 
     /// The fold at the joint between `self` (behind) and `next` (in front): towards the side where
@@ -133,23 +140,59 @@ impl SoftnessPreset {
     }
 
     /// Pressure constant C (N per body at the reference resolution) of this preset.
-    pub fn pressure_constant(self) -> f64 {
+    pub fn pressure_constant(self) -> Result<f64, SimError> {
         pressure_constant_for_softness(self.paper_softness_m_per_n())
     }
 }
 
-/// Placeholder mapping softness (m/N) -> pressure constant C (N), until the deflection sweep
-/// calibrates it: a cell pressed flat between two plates keeps its perimeter, so its area drops
-/// as `pi*d^2/4` with deflection d and the plate force grows as `6.25 * C * d^3 / R^3`; the
-/// secant softness at d = R/4 (R = 2 m) is then `5.12 / C`.
-pub fn pressure_constant_for_softness(softness_m_per_n: f64) -> f64 {
-    PLACEHOLDER_SOFTNESS_TIMES_C / softness_m_per_n
+/// Pressure constant C (N) of a cell of the given softness (m/N), interpolated (log-log, linear)
+/// in the deflection calibration. Softness outside the calibrated range is an error.
+pub fn pressure_constant_for_softness(softness_m_per_n: f64) -> Result<f64, SimError> {
+    let points = &CALIBRATION;
+    // Softness falls as C grows: walk the calibration from the stiff end.
+    let (s_lo, s_hi) = (points[points.len() - 1].1, points[0].1);
+    if !(softness_m_per_n >= s_lo * (1.0 - 1e-9) && softness_m_per_n <= s_hi * (1.0 + 1e-9)) {
+        return Err(SimError::InvalidSequence(format!(
+            "softness {softness_m_per_n} m/N is outside the calibrated range [{s_lo:.3e}, {s_hi:.3e}] m/N"
+        )));
+    }
+    let x = softness_m_per_n.ln();
+    let k = points
+        .windows(2)
+        .position(|w| x <= w[0].1.ln() && x >= w[1].1.ln())
+        .unwrap_or(points.len() - 2);
+    let ((c0, s0), (c1, s1)) = (points[k], points[k + 1]);
+    let t = (x - s0.ln()) / (s1.ln() - s0.ln());
+    Ok((c0.ln() + t * (c1.ln() - c0.ln())).exp())
 }
 
-/// Softness (m/N) of a cell with pressure constant `c` (N), inverse of
-/// [`pressure_constant_for_softness`].
+/// Softness (m/N) of a cell with pressure constant `c` (N), interpolated log-log in the
+/// calibration; extrapolated from its end segments for C outside it.
 pub fn softness_for_pressure_constant(c: f64) -> f64 {
-    PLACEHOLDER_SOFTNESS_TIMES_C / c
+    let points = &CALIBRATION;
+    let x = c.ln();
+    let k = points
+        .windows(2)
+        .position(|w| x <= w[1].0.ln())
+        .unwrap_or(points.len() - 2);
+    let ((c0, s0), (c1, s1)) = (points[k], points[k + 1]);
+    let t = (x - c0.ln()) / (c1.ln() - c0.ln());
+    (s0.ln() + t * (s1.ln() - s0.ln())).exp()
 }
 
-const PLACEHOLDER_SOFTNESS_TIMES_C: f64 = 5.12;
+/// The softness calibration: (pressure constant C in N, softness in m/N measured by the
+/// force-deflection test, `softfold characterize deflection`), C increasing.
+const CALIBRATION: [(f64, f64); 12] = [
+    (1.0, 5.12),
+    (2.07, 2.47),
+    (4.29, 1.19),
+    (8.88, 0.577),
+    (18.4, 0.278),
+    (38.1, 0.134),
+    (78.9, 0.0649),
+    (163.0, 0.0314),
+    (338.0, 0.0151),
+    (700.0, 0.00731),
+    (1450.0, 0.00353),
+    (3000.0, 0.00171),
+];

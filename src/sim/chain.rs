@@ -37,15 +37,21 @@ impl ChainModel {
     pub fn new(cells: Vec<Cell>, magnet_force_n: f64, cfg: SimConfig) -> Result<Self, SimError> {
         cfg.validate().map_err(SimError::InvalidConfig)?;
         if cells.is_empty() {
-            return Err(SimError::InvalidSequence("the sequence has no cells".into()));
+            return Err(SimError::InvalidSequence(
+                "the sequence has no cells".into(),
+            ));
         }
         let n = cfg.membrane_bodies;
         let body_radius = cfg.body_radius();
         let charges: Vec<f64> = cells
             .iter()
-            .flat_map(|cell| (0..n).map(move |k| connector_pole(cell, k, n).map_or(0.0, Pole::charge)))
+            .flat_map(|cell| {
+                (0..n).map(move |k| connector_pole(cell, k, n).map_or(0.0, Pole::charge))
+            })
             .collect();
-        let connectors = (0..charges.len() as u32).filter(|&b| charges[b as usize] != 0.0).collect();
+        let connectors = (0..charges.len() as u32)
+            .filter(|&b| charges[b as usize] != 0.0)
+            .collect();
         let rest_area = 0.5 * n as f64 * cfg.cell_radius.powi(2) * (2.0 * PI / n as f64).sin();
         Ok(Self {
             body_mass: cfg.body_density * PI * body_radius * body_radius,
@@ -70,7 +76,7 @@ impl ChainModel {
 
     /// Distance between neighbouring cell centres in the straight chain, simulation m.
     pub fn pitch(&self) -> f64 {
-        2.0 * (self.cfg.cell_radius + self.body_radius)
+        self.cfg.rest_pitch()
     }
 
     /// Body positions of the straight chain along +x, first cell centred at the origin.
@@ -89,13 +95,16 @@ impl ChainModel {
 
     /// Hinges between neighbouring membrane bodies of the same cell, as body index pairs.
     pub fn hinges(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
-        (0..self.num_cells()).flat_map(move |i| (0..self.n).map(move |k| (i * self.n + k, i * self.n + (k + 1) % self.n)))
+        (0..self.num_cells()).flat_map(move |i| {
+            (0..self.n).map(move |k| (i * self.n + k, i * self.n + (k + 1) % self.n))
+        })
     }
 
     /// Permanent free pivots between neighbouring cells: the front body of cell i and the back
     /// body of cell i+1, which touch in the straight chain.
     pub fn pivots(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
-        (0..self.num_cells().saturating_sub(1)).map(move |i| (i * self.n, (i + 1) * self.n + self.n / 2))
+        (0..self.num_cells().saturating_sub(1))
+            .map(move |i| (i * self.n, (i + 1) * self.n + self.n / 2))
     }
 
     /// Bodies of cell `i`.
@@ -105,7 +114,13 @@ impl ChainModel {
 
     /// Adds the model's forces on every body to `forces` (which the caller zeroes): pressure,
     /// connectors, drag and hinge-relative damping.
-    pub fn add_forces(&self, positions: &[Vec2], velocities: &[Vec2], grid: &mut ConnectorGrid, forces: &mut [Vec2]) {
+    pub fn add_forces(
+        &self,
+        positions: &[Vec2],
+        velocities: &[Vec2],
+        grid: &mut ConnectorGrid,
+        forces: &mut [Vec2],
+    ) {
         self.add_pressure(positions, forces);
         self.add_damping(positions, velocities, forces);
         if self.magnet_force_n > 0.0 && self.num_cells() > 1 {
@@ -139,7 +154,12 @@ impl ChainModel {
         }
         let relative = self.body_mass * self.cfg.relative_damping_rate;
         let motions: Vec<RigidMotion> = (0..self.num_cells())
-            .map(|i| RigidMotion::of(self.cell_bodies(positions, i), self.cell_bodies(velocities, i)))
+            .map(|i| {
+                RigidMotion::of(
+                    self.cell_bodies(positions, i),
+                    self.cell_bodies(velocities, i),
+                )
+            })
             .collect();
         for (i, rigid) in motions.iter().enumerate() {
             for b in i * self.n..(i + 1) * self.n {
@@ -161,7 +181,12 @@ impl ChainModel {
         }
     }
 
-    fn add_connector_forces(&self, positions: &[Vec2], grid: &mut ConnectorGrid, forces: &mut [Vec2]) {
+    fn add_connector_forces(
+        &self,
+        positions: &[Vec2],
+        grid: &mut ConnectorGrid,
+        forces: &mut [Vec2],
+    ) {
         let contact = 2.0 * self.body_radius;
         let strength = self.magnet_force_n * self.cfg.resolution_scale() * contact * contact;
         let range2 = self.cfg.interaction_radius.powi(2);
@@ -178,7 +203,8 @@ impl ChainModel {
             }
             let r = r2.sqrt();
             // Eq. 5 with r clamped at contact so the force stays finite; like poles repel.
-            let magnitude = strength * self.charges[a] * self.charges[b] / r2.max(contact * contact);
+            let magnitude =
+                strength * self.charges[a] * self.charges[b] / r2.max(contact * contact);
             let f = d * (magnitude / r);
             forces[a] += f;
             forces[b] -= f;
@@ -206,7 +232,11 @@ impl RigidMotion {
             spin += r.perp(&(v - velocity));
             inertia += r.norm_squared();
         }
-        Self { centre, velocity, angular_velocity: if inertia > 0.0 { spin / inertia } else { 0.0 } }
+        Self {
+            centre,
+            velocity,
+            angular_velocity: if inertia > 0.0 { spin / inertia } else { 0.0 },
+        }
     }
 
     fn velocity_at(&self, p: Vec2) -> Vec2 {
@@ -233,7 +263,9 @@ fn connector_pole(cell: &Cell, k: usize, n: usize) -> Option<Pole> {
 /// Signed polygon area (shoelace), positive for counter-clockwise vertices.
 pub fn polygon_area(ring: &[Vec2]) -> f64 {
     let n = ring.len();
-    0.5 * (0..n).map(|k| ring[k].perp(&ring[(k + 1) % n])).sum::<f64>()
+    0.5 * (0..n)
+        .map(|k| ring[k].perp(&ring[(k + 1) % n]))
+        .sum::<f64>()
 }
 
 /// A uniform grid over connector positions (the broad phase): only connectors in neighbouring
@@ -252,7 +284,11 @@ impl ConnectorGrid {
         self.entries.clear();
         self.entries.extend(connectors.iter().map(|&b| {
             let p = positions[b as usize];
-            ((p.x / cell_size).floor() as i64, (p.y / cell_size).floor() as i64, b)
+            (
+                (p.x / cell_size).floor() as i64,
+                (p.y / cell_size).floor() as i64,
+                b,
+            )
         }));
         self.entries.sort_unstable();
         self.runs.clear();
@@ -260,7 +296,8 @@ impl ConnectorGrid {
         for end in 1..=self.entries.len() {
             let key = |i: usize| (self.entries[i].0, self.entries[i].1);
             if end == self.entries.len() || key(end) != key(start) {
-                self.runs.push((self.entries[start].0, self.entries[start].1, start, end));
+                self.runs
+                    .push((self.entries[start].0, self.entries[start].1, start, end));
                 start = end;
             }
         }
@@ -279,7 +316,9 @@ impl ConnectorGrid {
             // adjacent grid cells once.
             let above = self.runs.get(r + 1).filter(|n| (n.0, n.1) == (gx, gy + 1));
             let first_right = self.runs.partition_point(|n| (n.0, n.1) < (gx + 1, gy - 1));
-            let right = self.runs[first_right..].iter().take_while(|n| (n.0, n.1) <= (gx + 1, gy + 1));
+            let right = self.runs[first_right..]
+                .iter()
+                .take_while(|n| (n.0, n.1) <= (gx + 1, gy + 1));
             for &(_, _, ns, ne) in above.into_iter().chain(right) {
                 for i in start..end {
                     for j in ns..ne {

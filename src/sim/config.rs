@@ -26,7 +26,10 @@ pub struct SimConfig {
     pub substeps: usize,
     /// Constraint-solver iterations per substep (rapier `num_solver_iterations`, default 1).
     pub solver_iterations: usize,
-    /// Internal PGS iterations per solver iteration (rapier `num_internal_pgs_iterations`, default 2).
+    /// Internal PGS iterations per solver iteration (rapier `num_internal_pgs_iterations`, default
+    /// 32). The membrane must stay inextensible for the pressure model to set the cell's shape: a
+    /// ring stretched by 2 % (as with 2 iterations) changes shape at constant area, whatever its
+    /// pressure constant. 32 iterations keep the stretch near 0.5 %.
     pub pgs_iterations: usize,
     /// Steps run to let the chain fold before measuring (default 2000, the paper's protocol).
     pub fold_steps: usize,
@@ -69,7 +72,7 @@ impl Default for SimConfig {
             dt: 1.0 / 60.0,
             substeps: 2,
             solver_iterations: 1,
-            pgs_iterations: 2,
+            pgs_iterations: 32,
             fold_steps: 2000,
             measure_steps: 200,
             until_settled: false,
@@ -90,6 +93,12 @@ impl SimConfig {
         self.cell_radius * (std::f64::consts::PI / self.membrane_bodies as f64).sin()
     }
 
+    /// Distance between neighbouring cell centres in the straight chain, simulation m: the cells'
+    /// outer radii touch.
+    pub fn rest_pitch(&self) -> f64 {
+        2.0 * (self.cell_radius + self.body_radius())
+    }
+
     /// Per-body forces (pressure, connectors) are scaled by this so that a cell's softness and a
     /// quadrant's total magnetic pull do not depend on the membrane resolution.
     pub fn resolution_scale(&self) -> f64 {
@@ -105,7 +114,9 @@ impl SimConfig {
     pub fn validate(&self) -> Result<(), String> {
         let n = self.membrane_bodies;
         if n < 16 || n % 4 != 0 {
-            return Err(format!("membrane_bodies must be a multiple of 4 and at least 16, got {n}"));
+            return Err(format!(
+                "membrane_bodies must be a multiple of 4 and at least 16, got {n}"
+            ));
         }
         let positive = [
             ("cell_radius", self.cell_radius),
@@ -113,7 +124,10 @@ impl SimConfig {
             ("body_density", self.body_density),
             ("dt", self.dt),
             ("interaction_radius", self.interaction_radius),
-            ("contact_tolerance_body_radii", self.contact_tolerance_body_radii),
+            (
+                "contact_tolerance_body_radii",
+                self.contact_tolerance_body_radii,
+            ),
             ("settle_speed", self.settle_speed),
         ];
         for (name, value) in positive {

@@ -13,7 +13,9 @@ pub fn cell_centres(model: &ChainModel, positions: &[Vec2]) -> Vec<Vec2> {
 
 /// Area of every cell relative to its rest area, V / V_init.
 pub fn area_ratios(model: &ChainModel, positions: &[Vec2]) -> Vec<f64> {
-    (0..model.num_cells()).map(|i| polygon_area(model.cell_bodies(positions, i)) / model.rest_area).collect()
+    (0..model.num_cells())
+        .map(|i| polygon_area(model.cell_bodies(positions, i)) / model.rest_area)
+        .collect()
 }
 
 /// Contact fraction at every joint (paper Fig. 4a): the membrane length of a cell that touches its
@@ -36,7 +38,9 @@ pub fn contact_fractions(model: &ChainModel, positions: &[Vec2]) -> Vec<f64> {
 /// How many bodies of `a` have a body of `b` within `reach` (centre to centre).
 fn bodies_within(a: &[Vec2], b: &[Vec2], reach: f64) -> usize {
     let reach2 = reach * reach;
-    a.iter().filter(|p| b.iter().any(|q| (*p - q).norm_squared() <= reach2)).count()
+    a.iter()
+        .filter(|p| b.iter().any(|q| (*p - q).norm_squared() <= reach2))
+        .count()
 }
 
 /// Angle alpha at every interior cell between the lines to its two neighbours' centres, degrees
@@ -69,8 +73,16 @@ pub fn widest_hinge_gap(model: &ChainModel, positions: &[Vec2]) -> (f64, usize) 
     model
         .hinges()
         .chain(model.pivots())
-        .map(|(a, b)| ((positions[a] - positions[b]).norm() - 2.0 * model.body_radius, a / model.n))
-        .fold((f64::NEG_INFINITY, 0), |best, x| if x.0 > best.0 { x } else { best })
+        .map(|(a, b)| {
+            (
+                (positions[a] - positions[b]).norm() - 2.0 * model.body_radius,
+                a / model.n,
+            )
+        })
+        .fold(
+            (f64::NEG_INFINITY, 0),
+            |best, x| if x.0 > best.0 { x } else { best },
+        )
 }
 
 /// Membrane bodies of one cell found inside the membrane polygon of another: (body's cell, other
@@ -81,8 +93,14 @@ pub fn interpenetrations(model: &ChainModel, positions: &[Vec2]) -> Vec<(usize, 
     let mut found = Vec::new();
     for i in 0..model.num_cells() {
         let ring = model.cell_bodies(positions, i);
-        for j in (0..model.num_cells()).filter(|&j| j != i && (centres[j] - centres[i]).norm() < reach) {
-            if model.cell_bodies(positions, j).iter().any(|p| inside_polygon(*p, ring)) {
+        for j in
+            (0..model.num_cells()).filter(|&j| j != i && (centres[j] - centres[i]).norm() < reach)
+        {
+            if model
+                .cell_bodies(positions, j)
+                .iter()
+                .any(|p| inside_polygon(*p, ring))
+            {
                 found.push((j, i));
             }
         }
@@ -113,5 +131,8 @@ pub fn kinetic_energy_and_max_speed(model: &ChainModel, velocities: &[Vec2]) -> 
 
 /// The largest speed of a cell centre, simulation m/s.
 pub fn max_cell_speed(model: &ChainModel, velocities: &[Vec2]) -> f64 {
-    cell_centres(model, velocities).iter().map(|v| v.norm()).fold(0.0, f64::max)
+    cell_centres(model, velocities)
+        .iter()
+        .map(|v| v.norm())
+        .fold(0.0, f64::max)
 }

@@ -6,12 +6,14 @@
 pub mod cell;
 pub mod chain;
 pub mod config;
+pub mod deflection;
 pub mod measure;
 pub mod protocol;
 pub mod rapier_backend;
 pub mod sequence;
+pub mod xpbd_backend;
 
-pub use cell::{CellType, FoldDirection, Pole, SoftnessPreset};
+pub use cell::{CellType, FoldDirection, Pole, QuadrantPoles, SoftnessPreset};
 pub use chain::{ChainModel, Vec2};
 pub use config::SimConfig;
 pub use protocol::{fold, FoldOutcome, SettlingSample};
@@ -27,7 +29,11 @@ pub enum SimError {
     #[error("invalid simulation parameters: {0}")]
     InvalidConfig(String),
     #[error("simulation unstable at step {step}, cell {cell}: {reason}")]
-    Unstable { step: usize, cell: usize, reason: String },
+    Unstable {
+        step: usize,
+        cell: usize,
+        reason: String,
+    },
 }
 
 /// A time integrator of a [`ChainModel`].
@@ -46,6 +52,9 @@ pub trait ForwardSim {
 pub enum Backend {
     /// rapier2d rigid bodies and impulse joints: the reference.
     Rapier,
+    /// Position-based dynamics (XPBD) on the same model: several times faster, and stable at
+    /// stiffer cells ([`xpbd_backend`]).
+    Fast,
 }
 
 impl Backend {
@@ -53,6 +62,7 @@ impl Backend {
     pub fn start<'a>(self, model: &'a ChainModel) -> Box<dyn ForwardSim + 'a> {
         match self {
             Backend::Rapier => Box::new(rapier_backend::RapierSim::new(model)),
+            Backend::Fast => Box::new(xpbd_backend::XpbdSim::new(model)),
         }
     }
 }

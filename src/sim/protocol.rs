@@ -52,30 +52,50 @@ const AREA_RATIO_BAND: (f64, f64) = (0.5, 1.5);
 /// Runs the protocol on `backend`: `fold_steps` steps (more with `until_settled`, until the max
 /// body speed has stayed below `settle_speed` for a whole measurement window), then
 /// `measure_steps` steps of measurement. `observer` sees the body positions after every step.
-pub fn fold(model: &ChainModel, backend: Backend, observer: &mut dyn FnMut(usize, &[Vec2])) -> Result<FoldOutcome, SimError> {
+pub fn fold(
+    model: &ChainModel,
+    backend: Backend,
+    observer: &mut dyn FnMut(usize, &[Vec2]),
+) -> Result<FoldOutcome, SimError> {
     let cfg = &model.cfg;
     let mut sim = backend.start(model);
     let mut settling = Vec::new();
     let mut peak_energy = 0.0_f64;
     let mut calm_steps = 0;
     let mut step = 0;
-    let mut run_step = |step: usize, sim: &mut Box<dyn super::ForwardSim + '_>| -> Result<(f64, f64), SimError> {
-        sim.step();
-        let (positions, velocities) = (sim.positions(), sim.velocities());
-        check_stability(model, step, positions, velocities)?;
-        let (ke, vmax) = measure::kinetic_energy_and_max_speed(model, velocities);
-        let cell_speed = measure::max_cell_speed(model, velocities);
-        if step % SETTLING_SAMPLE_EVERY == 0 {
-            settling.push(SettlingSample { step, kinetic_energy_j: ke, max_speed: vmax, max_cell_speed: cell_speed });
-        }
-        observer(step, positions);
-        Ok((ke, cell_speed))
+    let mut run_step =
+        |step: usize, sim: &mut Box<dyn super::ForwardSim + '_>| -> Result<(f64, f64), SimError> {
+            sim.step();
+            let (positions, velocities) = (sim.positions(), sim.velocities());
+            check_stability(model, step, positions, velocities)?;
+            let (ke, vmax) = measure::kinetic_energy_and_max_speed(model, velocities);
+            let cell_speed = measure::max_cell_speed(model, velocities);
+            if step % SETTLING_SAMPLE_EVERY == 0 {
+                settling.push(SettlingSample {
+                    step,
+                    kinetic_energy_j: ke,
+                    max_speed: vmax,
+                    max_cell_speed: cell_speed,
+                });
+            }
+            observer(step, positions);
+            Ok((ke, cell_speed))
+        };
+    let fold_limit = if cfg.until_settled {
+        cfg.max_steps
+            .saturating_sub(cfg.measure_steps)
+            .max(cfg.fold_steps)
+    } else {
+        cfg.fold_steps
     };
-    let fold_limit = if cfg.until_settled { cfg.max_steps.saturating_sub(cfg.measure_steps).max(cfg.fold_steps) } else { cfg.fold_steps };
     while step < fold_limit && (step < cfg.fold_steps || calm_steps < cfg.measure_steps) {
         step += 1;
         let (ke, vmax) = run_step(step, &mut sim)?;
-        calm_steps = if vmax < cfg.settle_speed { calm_steps + 1 } else { 0 };
+        calm_steps = if vmax < cfg.settle_speed {
+            calm_steps + 1
+        } else {
+            0
+        };
         peak_energy = peak_energy.max(ke);
     }
     let mut window = Window::new(model);
@@ -93,34 +113,71 @@ pub fn fold(model: &ChainModel, backend: Backend, observer: &mut dyn FnMut(usize
         window_max_speed = window_max_speed.max(vmax);
         window.add(model, sim.positions());
     }
-    Ok(window.finish(sim.positions().to_vec(), window_max_speed < cfg.settle_speed, step, settling))
+    Ok(window.finish(
+        sim.positions().to_vec(),
+        window_max_speed < cfg.settle_speed,
+        step,
+        settling,
+    ))
 }
 
 /// Stops a run that has gone wrong, naming the cell: non-finite state, a body that moves more than
 /// its radius in one substep, a torn hinge, or a collapsed or burst cell.
-fn check_stability(model: &ChainModel, step: usize, positions: &[Vec2], velocities: &[Vec2]) -> Result<(), SimError> {
+fn check_stability(
+    model: &ChainModel,
+    step: usize,
+    positions: &[Vec2],
+    velocities: &[Vec2],
+) -> Result<(), SimError> {
     let unstable = |cell: usize, reason: String| Err(SimError::Unstable { step, cell, reason });
-    if let Some(b) = (0..positions.len()).find(|&b| !(positions[b].iter().all(|x| x.is_finite()) && velocities[b].iter().all(|x| x.is_finite()))) {
-        return unstable(b / model.n, "a membrane body's position or velocity is not a number".into());
+    if let Some(b) = (0..positions.len()).find(|&b| {
+        !(positions[b].iter().all(|x| x.is_finite()) && velocities[b].iter().all(|x| x.is_finite()))
+    }) {
+        return unstable(
+            b / model.n,
+            "a membrane body's position or velocity is not a number".into(),
+        );
     }
     let step_limit = model.body_radius / model.cfg.substep_dt();
     if let Some(b) = (0..velocities.len()).find(|&b| velocities[b].norm() > step_limit) {
-        return unstable(b / model.n, format!("a membrane body moves faster ({:.3} m/s) than one body radius per substep", velocities[b].norm()));
+        return unstable(
+            b / model.n,
+            format!(
+                "a membrane body moves faster ({:.3} m/s) than one body radius per substep",
+                velocities[b].norm()
+            ),
+        );
     }
     let (gap, cell) = measure::widest_hinge_gap(model, positions);
     if gap > model.body_radius {
-        return unstable(cell, format!("a hinge is torn open by {gap:.4} m, more than a body radius ({:.4} m)", model.body_radius));
+        return unstable(
+            cell,
+            format!(
+                "a hinge is torn open by {gap:.4} m, more than a body radius ({:.4} m)",
+                model.body_radius
+            ),
+        );
     }
-    for (cell, ratio) in measure::area_ratios(model, positions).into_iter().enumerate() {
+    for (cell, ratio) in measure::area_ratios(model, positions)
+        .into_iter()
+        .enumerate()
+    {
         if !(AREA_RATIO_BAND.0..=AREA_RATIO_BAND.1).contains(&ratio) {
-            return unstable(cell, format!("area ratio {ratio:.3} is outside [{}, {}]", AREA_RATIO_BAND.0, AREA_RATIO_BAND.1));
+            return unstable(
+                cell,
+                format!(
+                    "area ratio {ratio:.3} is outside [{}, {}]",
+                    AREA_RATIO_BAND.0, AREA_RATIO_BAND.1
+                ),
+            );
         }
     }
     Ok(())
 }
 
 fn fastest_cell(model: &ChainModel, velocities: &[Vec2]) -> usize {
-    let fastest = (0..velocities.len()).max_by(|&a, &b| velocities[a].norm().total_cmp(&velocities[b].norm()));
+    let fastest = (0..velocities.len())
+        .max_by(|&a, &b| velocities[a].norm().total_cmp(&velocities[b].norm()));
     fastest.unwrap_or(0) / model.n
 }
 
@@ -135,17 +192,31 @@ struct Window {
 impl Window {
     fn new(model: &ChainModel) -> Self {
         let cells = model.num_cells();
-        Self { samples: 0, centres: vec![Vec2::zeros(); cells], contact: vec![0.0; cells.saturating_sub(1)], area: vec![0.0; cells] }
+        Self {
+            samples: 0,
+            centres: vec![Vec2::zeros(); cells],
+            contact: vec![0.0; cells.saturating_sub(1)],
+            area: vec![0.0; cells],
+        }
     }
 
     fn add(&mut self, model: &ChainModel, positions: &[Vec2]) {
         self.samples += 1;
         add_into(&mut self.centres, measure::cell_centres(model, positions));
-        add_into(&mut self.contact, measure::contact_fractions(model, positions));
+        add_into(
+            &mut self.contact,
+            measure::contact_fractions(model, positions),
+        );
         add_into(&mut self.area, measure::area_ratios(model, positions));
     }
 
-    fn finish(self, final_positions: Vec<Vec2>, settled: bool, steps: usize, settling: Vec<SettlingSample>) -> FoldOutcome {
+    fn finish(
+        self,
+        final_positions: Vec<Vec2>,
+        settled: bool,
+        steps: usize,
+        settling: Vec<SettlingSample>,
+    ) -> FoldOutcome {
         let k = self.samples.max(1) as f64;
         let centres: Vec<Vec2> = self.centres.iter().map(|c| c / k).collect();
         FoldOutcome {

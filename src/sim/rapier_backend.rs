@@ -1,7 +1,8 @@
 //! The reference backend: membrane bodies as rapier2d balls, hinges and pivots as impulse revolute
 //! joints. Forces of the model are recomputed before every rapier step (one per substep).
 use rapier2d::prelude::{
-    ColliderBuilder, ImpulseJointSet, PhysicsWorld, RevoluteJointBuilder, RigidBodyBuilder, RigidBodyHandle,
+    ColliderBuilder, ImpulseJointSet, PhysicsWorld, RevoluteJointBuilder, RigidBodyBuilder,
+    RigidBodyHandle,
 };
 
 use super::chain::{ChainModel, ConnectorGrid, Vec2};
@@ -44,8 +45,13 @@ impl<'a> RapierSim<'a> {
         let handles: Vec<RigidBodyHandle> = positions
             .iter()
             .map(|p| {
-                let body = RigidBodyBuilder::dynamic().translation(to_glam(*p)).can_sleep(false);
-                let ball = ColliderBuilder::ball(r).density(cfg.body_density as f32).friction(0.0).restitution(0.0);
+                let body = RigidBodyBuilder::dynamic()
+                    .translation(to_glam(*p))
+                    .can_sleep(false);
+                let ball = ColliderBuilder::ball(r)
+                    .density(cfg.body_density as f32)
+                    .friction(0.0)
+                    .restitution(0.0);
                 world.insert(body, ball).0
             })
             .collect();
@@ -53,7 +59,15 @@ impl<'a> RapierSim<'a> {
             add_touching_hinge(&mut world.impulse_joints, &handles, &positions, a, b);
         }
         let velocities = vec![Vec2::zeros(); positions.len()];
-        Self { model, world, handles, forces: vec![Vec2::zeros(); positions.len()], positions, velocities, grid: ConnectorGrid::default() }
+        Self {
+            model,
+            world,
+            handles,
+            forces: vec![Vec2::zeros(); positions.len()],
+            positions,
+            velocities,
+            grid: ConnectorGrid::default(),
+        }
     }
 
     /// The rapier world the chain lives in, for scenes that add bodies of their own around the
@@ -78,10 +92,19 @@ impl<'a> RapierSim<'a> {
 }
 
 /// A free pivot at the point where two touching bodies meet; hinged bodies never collide.
-fn add_touching_hinge(joints: &mut ImpulseJointSet, handles: &[RigidBodyHandle], positions: &[Vec2], a: usize, b: usize) {
+fn add_touching_hinge(
+    joints: &mut ImpulseJointSet,
+    handles: &[RigidBodyHandle],
+    positions: &[Vec2],
+    a: usize,
+    b: usize,
+) {
     // Bodies start unrotated, so local anchors are world offsets from each centre.
     let half = (positions[b] - positions[a]) * 0.5;
-    let joint = RevoluteJointBuilder::new().local_anchor1(to_glam(half)).local_anchor2(to_glam(-half)).contacts_enabled(false);
+    let joint = RevoluteJointBuilder::new()
+        .local_anchor1(to_glam(half))
+        .local_anchor2(to_glam(-half))
+        .contacts_enabled(false);
     joints.insert(handles[a], handles[b], joint, true);
 }
 
@@ -89,7 +112,12 @@ impl ForwardSim for RapierSim<'_> {
     fn step(&mut self) {
         for _ in 0..self.model.cfg.substeps {
             self.forces.iter_mut().for_each(|f| *f = Vec2::zeros());
-            self.model.add_forces(&self.positions, &self.velocities, &mut self.grid, &mut self.forces);
+            self.model.add_forces(
+                &self.positions,
+                &self.velocities,
+                &mut self.grid,
+                &mut self.forces,
+            );
             for (h, f) in self.handles.iter().zip(&self.forces) {
                 let body = &mut self.world.bodies[*h];
                 body.reset_forces(false);

@@ -4,7 +4,9 @@ use std::fmt;
 use serde::de::{self, Deserializer, Visitor};
 use serde::{Deserialize, Serialize, Serializer};
 
-use super::cell::{pressure_constant_for_softness, softness_for_pressure_constant, CellType, SoftnessPreset};
+use super::cell::{
+    pressure_constant_for_softness, softness_for_pressure_constant, CellType, SoftnessPreset,
+};
 use super::config::SimConfig;
 use super::SimError;
 
@@ -39,7 +41,9 @@ impl<'de> Deserialize<'de> for Softness {
         impl Visitor<'_> for SoftnessVisitor {
             type Value = Softness;
             fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a preset name (max_soft, soft, mid, stiff, max_stiff) or a softness in m/N")
+                f.write_str(
+                    "a preset name (max_soft, soft, mid, stiff, max_stiff) or a softness in m/N",
+                )
             }
             fn visit_str<E: de::Error>(self, v: &str) -> Result<Softness, E> {
                 SoftnessPreset::ALL
@@ -107,36 +111,67 @@ impl CellSpec {
     pub fn resolve(&self, index: usize) -> Result<Cell, SimError> {
         let bad = |why: String| SimError::InvalidSequence(format!("cell {index}: {why}"));
         let (pressure_constant, softness_m_per_n) = match (self.softness, self.pressure_constant) {
-            (Some(_), Some(_)) => return Err(bad("give either softness or pressure_constant, not both".into())),
+            (Some(_), Some(_)) => {
+                return Err(bad(
+                    "give either softness or pressure_constant, not both".into()
+                ))
+            }
             (None, None) => return Err(bad("needs a softness or a pressure_constant".into())),
             (Some(s), None) => {
                 let v = s.metres_per_newton();
                 if !(v.is_finite() && v > 0.0) {
-                    return Err(bad(format!("softness must be a positive number of m/N, got {v}")));
+                    return Err(bad(format!(
+                        "softness must be a positive number of m/N, got {v}"
+                    )));
                 }
-                (pressure_constant_for_softness(v), v)
+                let c = pressure_constant_for_softness(v).map_err(|e| match e {
+                    SimError::InvalidSequence(why) => bad(why),
+                    other => other,
+                })?;
+                (c, v)
             }
             (None, Some(c)) => {
                 if !(c.is_finite() && c > 0.0) {
-                    return Err(bad(format!("pressure_constant must be a positive number of N, got {c}")));
+                    return Err(bad(format!(
+                        "pressure_constant must be a positive number of N, got {c}"
+                    )));
                 }
                 (c, softness_for_pressure_constant(c))
             }
         };
-        Ok(Cell { cell_type: self.cell_type, pressure_constant, softness_m_per_n })
+        Ok(Cell {
+            cell_type: self.cell_type,
+            pressure_constant,
+            softness_m_per_n,
+        })
     }
 }
 
 impl Sequence {
-    /// Parses `SEQ.json` text; the message of an error names the problem.
+    /// Parses `SEQ.json` text, or a `design.json` (marked by its `softfold_design` field), whose
+    /// sequence and simulation parameters it takes; the message of an error names the problem.
     pub fn from_json(text: &str) -> Result<Self, SimError> {
-        serde_json::from_str(text).map_err(|e| SimError::InvalidSequence(e.to_string()))
+        let invalid = |e: serde_json::Error| SimError::InvalidSequence(e.to_string());
+        let value: serde_json::Value = serde_json::from_str(text).map_err(invalid)?;
+        match value.as_object() {
+            Some(design) if design.contains_key("softfold_design") => {
+                let part = |key: &str| design.get(key).cloned().map(|v| (key.to_string(), v));
+                let sequence: serde_json::Map<_, _> = ["cells", "magnet_force_n", "sim"]
+                    .into_iter()
+                    .filter_map(part)
+                    .collect();
+                serde_json::from_value(serde_json::Value::Object(sequence)).map_err(invalid)
+            }
+            _ => serde_json::from_value(value).map_err(invalid),
+        }
     }
 
     /// Checks the sequence and resolves every cell.
     pub fn resolve(&self) -> Result<Vec<Cell>, SimError> {
         if self.cells.is_empty() {
-            return Err(SimError::InvalidSequence("the sequence has no cells".into()));
+            return Err(SimError::InvalidSequence(
+                "the sequence has no cells".into(),
+            ));
         }
         if !(self.magnet_force_n.is_finite() && self.magnet_force_n >= 0.0) {
             return Err(SimError::InvalidSequence(format!(
@@ -145,7 +180,11 @@ impl Sequence {
             )));
         }
         self.sim.validate().map_err(SimError::InvalidConfig)?;
-        self.cells.iter().enumerate().map(|(i, c)| c.resolve(i)).collect()
+        self.cells
+            .iter()
+            .enumerate()
+            .map(|(i, c)| c.resolve(i))
+            .collect()
     }
 }
 

@@ -2,7 +2,7 @@
 //! (y up) mapped onto a pixmap with independent x and y scales. No text: tiny-skia has none.
 use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Rect, Stroke, Transform};
 
-use super::error::ShapeError;
+use super::RenderError;
 
 pub struct Canvas {
     pixmap: Pixmap,
@@ -29,10 +29,9 @@ impl Canvas {
         world: [[f64; 2]; 2],
         margin: f64,
         keep_aspect: bool,
-    ) -> Result<Canvas, ShapeError> {
-        let mut pixmap = Pixmap::new(width, height).ok_or_else(|| {
-            ShapeError::InvalidInput(format!("cannot make a {width}x{height} image"))
-        })?;
+    ) -> Result<Canvas, RenderError> {
+        let mut pixmap =
+            Pixmap::new(width, height).ok_or_else(|| RenderError::Size { width, height })?;
         pixmap.fill(Color::WHITE);
         let span = [
             (world[1][0] - world[0][0]).max(1e-12),
@@ -184,9 +183,9 @@ impl Canvas {
         }
     }
 
-    pub fn encode_png(&self) -> Result<Vec<u8>, ShapeError> {
+    pub fn encode_png(&self) -> Result<Vec<u8>, RenderError> {
         self.pixmap
             .encode_png()
-            .map_err(|e| ShapeError::InvalidInput(format!("cannot encode PNG: {e}")))
+            .map_err(|e| RenderError::Encode(e.to_string()))
     }
 }

@@ -1,0 +1,555 @@
+//! `softfold characterize`: the paper's characterization sweeps (Fig. S1, Fig. 4, Fig. S3) and the
+//! fold lookup table built from them. Every sweep runs its folds in parallel (`--jobs`); results
+//! do not depend on the number of threads.
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use serde::Serialize;
+
+use super::output::{write_atomic, write_json};
+use super::progress;
+use softfold::characterize::generate::{generate_table, TableGrid};
+use softfold::characterize::sweep::{chain, fold_all};
+use softfold::render::plot::{Canvas, Rgba};
+use softfold::sim::cell::{pressure_constant_for_softness, SoftnessPreset};
+use softfold::sim::deflection::{deflection_curve, linearized_softness, DeflectionPoint};
+use softfold::sim::{Backend, CellSpec, CellType, FoldDirection, SimConfig};
+
+#[derive(clap::Args)]
+pub struct Args {
+    #[command(subcommand)]
+    sweep: Sweep,
+    /// Worker threads (default: all cores). Results are identical for any value.
+    #[arg(long, global = true)]
+    jobs: Option<usize>,
+    /// Integrator.
+    #[arg(long, value_enum, default_value = "rapier", global = true)]
+    backend: Backend,
+}
+
+#[derive(clap::Subcommand)]
+enum Sweep {
+    /// Force-deflection of single cells (Fig. S1b) and the softness of each pressure constant.
+    Deflection(DeflectionArgs),
+    /// Contact fraction of two cells vs softness and magnet force (Fig. 4b/c).
+    Pair(GridArgs),
+    /// Angle alpha of three cells vs softness and magnet force (Fig. S3b), same and opposite folds.
+    Triple(GridArgs),
+    /// The fold lookup table the design search uses (`data/fold_table.json`).
+    Table(TableArgs),
+    /// Deflection, pair and triple at the paper's resolution, into one directory.
+    All(AllArgs),
+}
+
+#[derive(clap::Args)]
+struct DeflectionArgs {
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[arg(long)]
+    png: Option<PathBuf>,
+}
+
+#[derive(clap::Args, Clone)]
+struct GridArgs {
+    /// Magnet forces between two connectors in contact, N.
+    #[arg(long, value_delimiter = ',', default_value = "0.5,1,1.5,2,2.5,3")]
+    forces: Vec<f64>,
+    /// Softness levels per cell: 5 = the paper's presets; otherwise log-spaced from max_stiff to max_soft.
+    #[arg(long, default_value_t = 5)]
+    levels: usize,
+    #[arg(long)]
+    out: Option<PathBuf>,
+    #[arg(long)]
+    png: Option<PathBuf>,
+}
+
+#[derive(clap::Args)]
+struct TableArgs {
+    /// Magnet forces of the table, N.
+    #[arg(long, value_delimiter = ',', default_value = "1.5")]
+    forces: Vec<f64>,
+    /// Pressure-constant levels per cell, log-spaced across the presets' range.
+    #[arg(long, default_value_t = 7)]
+    levels: usize,
+    /// Where to write the table.
+    #[arg(long, default_value = "data/fold_table.json")]
+    out: PathBuf,
+}
+
+#[derive(clap::Args)]
+struct AllArgs {
+    /// Directory for the JSON files and pictures.
+    #[arg(long, default_value = "out/characterize")]
+    dir: PathBuf,
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(jobs) = args.jobs {
+        anyhow::ensure!(jobs >= 1, "--jobs must be at least 1");
+        pool = pool.num_threads(jobs);
+    }
+    let pool = pool.build().context("cannot start worker threads")?;
+    let backend = args.backend;
+    pool.install(|| match args.sweep {
+        Sweep::Deflection(a) => deflection(&a.out, &a.png),
+        Sweep::Pair(a) => pair(&a, backend),
+        Sweep::Triple(a) => triple(&a, backend),
+        Sweep::Table(a) => table(&a, backend),
+        Sweep::All(a) => all(&a, backend),
+    })
+}
+
+fn all(args: &AllArgs, backend: Backend) -> Result<()> {
+    let started = Instant::now();
+    let file = |name: &str| Some(args.dir.join(name));
+    deflection(&file("deflection.json"), &file("s1.png"))?;
+    let grid = GridArgs {
+        forces: vec![0.5, 1.0, 1.5, 2.0, 2.5, 3.0],
+        levels: 5,
+        out: file("pair.json"),
+        png: file("fig4.png"),
+    };
+    pair(&grid, backend)?;
+    triple(
+        &GridArgs {
+            out: file("triple.json"),
+            png: file("s3.png"),
+            ..grid
+        },
+        backend,
+    )?;
+    eprintln!(
+        "all sweeps done in {:.0} s; results in {}",
+        started.elapsed().as_secs_f64(),
+        args.dir.display()
+    );
+    Ok(())
+}
+
+/// Softness values of a sweep, m/N, stiffest first.
+fn softness_levels(levels: usize) -> Result<Vec<f64>> {
+    anyhow::ensure!(levels >= 2, "--levels must be at least 2");
+    if levels == SoftnessPreset::ALL.len() {
+        return Ok(SoftnessPreset::ALL
+            .iter()
+            .rev()
+            .map(|p| p.paper_softness_m_per_n())
+            .collect());
+    }
+    let (lo, hi) = (
+        SoftnessPreset::MaxStiff.paper_softness_m_per_n().ln(),
+        SoftnessPreset::MaxSoft.paper_softness_m_per_n().ln(),
+    );
+    Ok((0..levels)
+        .map(|i| (lo + (hi - lo) * i as f64 / (levels - 1) as f64).exp())
+        .collect())
+}
+
+fn check_forces(forces: &[f64]) -> Result<()> {
+    anyhow::ensure!(!forces.is_empty(), "give at least one magnet force");
+    if let Some(f) = forces.iter().find(|f| !(f.is_finite() && **f > 0.0)) {
+        anyhow::bail!("magnet forces must be positive numbers of N, got {f}");
+    }
+    Ok(())
+}
+
+// ---- deflection (Fig. S1) ----
+
+/// Loads of the deflection test, N: gradually increasing, as in the paper.
+const DEFLECTION_FORCES_N: [f64; 8] = [0.5, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 10.0];
+/// Pressure constants of the deflection sweep (12, as in Fig. S1b), N, log-spaced.
+fn deflection_pressure_constants() -> Vec<f64> {
+    let (lo, hi) = (1.0_f64.ln(), 3000.0_f64.ln());
+    (0..12)
+        .map(|i| (lo + (hi - lo) * i as f64 / 11.0).exp())
+        .collect()
+}
+
+#[derive(Serialize)]
+struct DeflectionCurve {
+    pressure_constant: f64,
+    softness_m_per_n: f64,
+    points: Vec<DeflectionPoint>,
+}
+
+#[derive(Serialize)]
+struct DeflectionReport {
+    softfold_version: &'static str,
+    seed: Option<u64>,
+    sim: SimConfig,
+    forces_n: Vec<f64>,
+    curves: Vec<DeflectionCurve>,
+}
+
+fn deflection(out: &Option<PathBuf>, png: &Option<PathBuf>) -> Result<()> {
+    use rayon::prelude::*;
+    let cfg = SimConfig::default();
+    let constants = deflection_pressure_constants();
+    let bar = progress::bar(constants.len() as u64, "deflection");
+    let curves = constants
+        .par_iter()
+        .map(|&c| {
+            let cell = CellSpec {
+                cell_type: CellType::A,
+                softness: None,
+                pressure_constant: Some(c),
+            }
+            .resolve(0)?;
+            let points = deflection_curve(cell, &DEFLECTION_FORCES_N, &cfg)?;
+            bar.inc(1);
+            Ok(DeflectionCurve {
+                pressure_constant: c,
+                softness_m_per_n: linearized_softness(&points),
+                points,
+            })
+        })
+        .collect::<Result<Vec<_>, softfold::sim::SimError>>()?;
+    bar.finish_and_clear();
+    eprintln!(
+        "{:>10} {:>14}  deflection (m) at {:?} N",
+        "C (N)", "softness (m/N)", DEFLECTION_FORCES_N
+    );
+    for c in &curves {
+        let d: Vec<String> = c
+            .points
+            .iter()
+            .map(|p| format!("{:.3}", p.deflection_m))
+            .collect();
+        eprintln!(
+            "{:>10.2} {:>14.3e}  {}",
+            c.pressure_constant,
+            c.softness_m_per_n,
+            d.join(" ")
+        );
+    }
+    if let Some(path) = png {
+        write_atomic(path, &deflection_figure(&curves)?)?;
+    }
+    if let Some(path) = out {
+        let report = DeflectionReport {
+            softfold_version: env!("CARGO_PKG_VERSION"),
+            seed: None,
+            sim: cfg,
+            forces_n: DEFLECTION_FORCES_N.to_vec(),
+            curves,
+        };
+        write_json(path, &report)?;
+    }
+    Ok(())
+}
+
+fn deflection_figure(curves: &[DeflectionCurve]) -> Result<Vec<u8>> {
+    let max_d = curves
+        .iter()
+        .flat_map(|c| c.points.iter().map(|p| p.deflection_m))
+        .fold(0.0, f64::max)
+        .max(1e-3);
+    let max_f = DEFLECTION_FORCES_N.iter().copied().fold(0.0, f64::max);
+    let mut canvas = Canvas::new(720, 480, [[0.0, 0.0], [max_d, max_f]], 40.0, false)?;
+    axes(&mut canvas, [max_d, max_f]);
+    for (i, c) in curves.iter().enumerate() {
+        let mut points = vec![[0.0, 0.0]];
+        points.extend(c.points.iter().map(|p| [p.deflection_m, p.force_n]));
+        canvas.polyline(
+            &points,
+            false,
+            ramp(i as f64 / (curves.len() - 1).max(1) as f64),
+            2.0,
+        );
+    }
+    Ok(canvas.encode_png()?)
+}
+
+// ---- pair (Fig. 4) ----
+
+#[derive(Serialize)]
+struct PairForce {
+    magnet_force_n: f64,
+    /// `contact_fraction[i][j]`: cell 1 at softness level i, cell 2 at level j.
+    contact_fraction: Vec<Vec<f64>>,
+    min: f64,
+    max: f64,
+    range: f64,
+}
+
+#[derive(Serialize)]
+struct PairReport {
+    softfold_version: &'static str,
+    seed: Option<u64>,
+    sim: SimConfig,
+    softness_levels_m_per_n: Vec<f64>,
+    forces: Vec<PairForce>,
+    /// The force with the widest range of contact fraction over softness pairs, N.
+    widest_range_force_n: f64,
+}
+
+fn pair(args: &GridArgs, backend: Backend) -> Result<()> {
+    check_forces(&args.forces)?;
+    let levels = softness_levels(args.levels)?;
+    let cfg = SimConfig::default();
+    let mut models = Vec::new();
+    for &force in &args.forces {
+        for &s1 in &levels {
+            for &s2 in &levels {
+                let c = [
+                    pressure_constant_for_softness(s1)?,
+                    pressure_constant_for_softness(s2)?,
+                ];
+                models.push(chain(&c, &[FoldDirection::Up], force, &cfg)?);
+            }
+        }
+    }
+    let bar = progress::bar(models.len() as u64, "pairs");
+    let outcomes = fold_all(&models, backend, &|| bar.inc(1));
+    bar.finish_and_clear();
+    let k = levels.len();
+    let mut forces = Vec::new();
+    for (fi, &force) in args.forces.iter().enumerate() {
+        let grid = (0..k)
+            .map(|i| {
+                (0..k)
+                    .map(|j| {
+                        Ok(outcomes[(fi * k + i) * k + j]
+                            .as_ref()
+                            .map_err(|e| anyhow::anyhow!("{e}"))?
+                            .contact_fraction[0])
+                    })
+                    .collect::<Result<Vec<f64>>>()
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let (min, max) = min_max(grid.iter().flatten().copied());
+        forces.push(PairForce {
+            magnet_force_n: force,
+            contact_fraction: grid,
+            min,
+            max,
+            range: max - min,
+        });
+    }
+    let widest = forces
+        .iter()
+        .max_by(|a, b| a.range.total_cmp(&b.range))
+        .map_or(f64::NAN, |f| f.magnet_force_n);
+    eprintln!("{:>8} {:>8} {:>8} {:>8}", "force N", "min", "max", "range");
+    for f in &forces {
+        eprintln!(
+            "{:>8.2} {:>8.3} {:>8.3} {:>8.3}",
+            f.magnet_force_n, f.min, f.max, f.range
+        );
+    }
+    eprintln!("widest range of contact fraction at {widest} N");
+    if let Some(path) = &args.png {
+        let maps: Vec<&Vec<Vec<f64>>> = forces.iter().map(|f| &f.contact_fraction).collect();
+        write_atomic(path, &heatmaps(&maps, 0.0, 1.0)?)?;
+    }
+    if let Some(path) = &args.out {
+        write_json(
+            path,
+            &PairReport {
+                softfold_version: env!("CARGO_PKG_VERSION"),
+                seed: None,
+                sim: cfg,
+                softness_levels_m_per_n: levels,
+                forces,
+                widest_range_force_n: widest,
+            },
+        )?;
+    }
+    Ok(())
+}
+
+// ---- triple (Fig. S3) ----
+
+#[derive(Serialize)]
+struct TripleReport {
+    softfold_version: &'static str,
+    seed: Option<u64>,
+    sim: SimConfig,
+    softness_levels_m_per_n: Vec<f64>,
+    magnet_forces_n: Vec<f64>,
+    /// `alpha_same_deg[force][level]`: three cells of one softness, both joints folding up.
+    alpha_same_deg: Vec<Vec<f64>>,
+    /// `alpha_opposite_deg[force][level]`: first joint up, second down.
+    alpha_opposite_deg: Vec<Vec<f64>>,
+    /// The force with the widest range of alpha (same folds) over softness, N.
+    widest_range_force_n: f64,
+}
+
+fn triple(args: &GridArgs, backend: Backend) -> Result<()> {
+    check_forces(&args.forces)?;
+    let levels = softness_levels(args.levels)?;
+    let cfg = SimConfig::default();
+    let mut models = Vec::new();
+    for after in [FoldDirection::Up, FoldDirection::Down] {
+        for &force in &args.forces {
+            for &s in &levels {
+                let c = pressure_constant_for_softness(s)?;
+                models.push(chain(&[c, c, c], &[FoldDirection::Up, after], force, &cfg)?);
+            }
+        }
+    }
+    let bar = progress::bar(models.len() as u64, "triples");
+    let outcomes = fold_all(&models, backend, &|| bar.inc(1));
+    bar.finish_and_clear();
+    let alphas = outcomes
+        .into_iter()
+        .map(|o| {
+            o.map(|o| o.alpha_deg[0])
+                .map_err(|e| anyhow::anyhow!("{e}"))
+        })
+        .collect::<Result<Vec<f64>>>()?;
+    let (same, opposite) = alphas.split_at(alphas.len() / 2);
+    let rows = |v: &[f64]| {
+        v.chunks(levels.len())
+            .map(<[f64]>::to_vec)
+            .collect::<Vec<_>>()
+    };
+    let (same, opposite) = (rows(same), rows(opposite));
+    let ranges: Vec<f64> = same
+        .iter()
+        .map(|r| {
+            let (lo, hi) = min_max(r.iter().copied());
+            hi - lo
+        })
+        .collect();
+    let widest = ranges
+        .iter()
+        .zip(&args.forces)
+        .max_by(|a, b| a.0.total_cmp(b.0))
+        .map_or(f64::NAN, |x| *x.1);
+    eprintln!(
+        "alpha (deg), same folds; rows = force, columns = softness {:?} m/N",
+        levels
+            .iter()
+            .map(|s| format!("{s:.1e}"))
+            .collect::<Vec<_>>()
+    );
+    for (f, r) in args.forces.iter().zip(&same) {
+        eprintln!(
+            "{f:>6.2} N: {}",
+            r.iter().map(|a| format!("{a:6.1}")).collect::<String>()
+        );
+    }
+    eprintln!("alpha (deg), opposite folds:");
+    for (f, r) in args.forces.iter().zip(&opposite) {
+        eprintln!(
+            "{f:>6.2} N: {}",
+            r.iter().map(|a| format!("{a:6.1}")).collect::<String>()
+        );
+    }
+    let (lo, hi) = min_max(same.iter().flatten().copied());
+    eprintln!("alpha from {lo:.1} to {hi:.1} deg (paper: 87 to 148); widest range at {widest} N");
+    if let Some(path) = &args.png {
+        write_atomic(path, &heatmaps(&[&same, &opposite], 80.0, 180.0)?)?;
+    }
+    if let Some(path) = &args.out {
+        let report = TripleReport {
+            softfold_version: env!("CARGO_PKG_VERSION"),
+            seed: None,
+            sim: cfg,
+            softness_levels_m_per_n: levels,
+            magnet_forces_n: args.forces.clone(),
+            alpha_same_deg: same,
+            alpha_opposite_deg: opposite,
+            widest_range_force_n: widest,
+        };
+        write_json(path, &report)?;
+    }
+    Ok(())
+}
+
+// ---- table ----
+
+fn table(args: &TableArgs, backend: Backend) -> Result<()> {
+    check_forces(&args.forces)?;
+    anyhow::ensure!(args.levels >= 2, "--levels must be at least 2");
+    let mut forces = args.forces.clone();
+    forces.sort_by(f64::total_cmp);
+    forces.dedup();
+    let (lo, hi) = (
+        SoftnessPreset::MaxSoft.pressure_constant()?.ln(),
+        SoftnessPreset::MaxStiff.pressure_constant()?.ln(),
+    );
+    let pressure_constants = (0..args.levels)
+        .map(|i| (lo + (hi - lo) * i as f64 / (args.levels - 1) as f64).exp())
+        .collect();
+    let grid = TableGrid {
+        magnet_forces_n: forces,
+        pressure_constants,
+    };
+    let bar = progress::bar(grid.runs() as u64, "table");
+    let started = Instant::now();
+    let table = generate_table(&grid, &SimConfig::default(), backend, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    eprintln!(
+        "{} three-cell folds in {:.0} s",
+        grid.runs(),
+        started.elapsed().as_secs_f64()
+    );
+    write_json(&args.out, &table)
+}
+
+// ---- figure helpers ----
+
+fn min_max(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    })
+}
+
+/// Blue (0) to yellow (1) through green, a perceptually ordered ramp.
+fn ramp(t: f64) -> Rgba {
+    let t = t.clamp(0.0, 1.0);
+    let stops = [
+        [68.0, 1.0, 84.0],
+        [59.0, 82.0, 139.0],
+        [33.0, 145.0, 140.0],
+        [94.0, 201.0, 98.0],
+        [253.0, 231.0, 37.0],
+    ];
+    let x = t * (stops.len() - 1) as f64;
+    let i = (x.floor() as usize).min(stops.len() - 2);
+    let f = x - i as f64;
+    let c = |k: usize| (stops[i][k] + (stops[i + 1][k] - stops[i][k]) * f).round() as u8;
+    [c(0), c(1), c(2), 255]
+}
+
+fn axes(canvas: &mut Canvas, top_right: [f64; 2]) {
+    let grey = [60, 60, 60, 255];
+    canvas.polyline(
+        &[[0.0, top_right[1]], [0.0, 0.0], [top_right[0], 0.0]],
+        false,
+        grey,
+        1.5,
+    );
+}
+
+/// Heatmaps side by side, one per grid (`grid[row][col]`, row 0 at the bottom), coloured from
+/// `lo` (blue) to `hi` (yellow).
+fn heatmaps(grids: &[&Vec<Vec<f64>>], lo: f64, hi: f64) -> Result<Vec<u8>> {
+    let rows = grids.first().map_or(0, |g| g.len());
+    let cols = grids.first().and_then(|g| g.first()).map_or(0, |r| r.len());
+    let gap = 1.0;
+    let width = grids.len() as f64 * (cols as f64 + gap) - gap;
+    let px = 60.0;
+    let mut canvas = Canvas::new(
+        (width * px) as u32 + 40,
+        (rows as f64 * px) as u32 + 40,
+        [[0.0, 0.0], [width, rows as f64]],
+        20.0,
+        true,
+    )?;
+    for (g, grid) in grids.iter().enumerate() {
+        let x0 = g as f64 * (cols as f64 + gap);
+        for (r, row) in grid.iter().enumerate() {
+            for (c, v) in row.iter().enumerate() {
+                let (x, y) = (x0 + c as f64, r as f64);
+                let cell = vec![[x, y], [x + 1.0, y], [x + 1.0, y + 1.0], [x, y + 1.0]];
+                canvas.fill_loops(&[cell], ramp((v - lo) / (hi - lo)));
+            }
+        }
+    }
+    Ok(canvas.encode_png()?)
+}

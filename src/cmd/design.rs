@@ -1,0 +1,283 @@
+//! `softfold design`: target shape in, verified cell sequence out.
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, Result};
+use serde::Serialize;
+
+use super::output::{write_atomic, write_json};
+use super::progress;
+use softfold::characterize::FoldModel;
+use softfold::design::fabrication::{fabricate, CellFabrication};
+use softfold::design::verify::{ShapeScore, ENTROPY_BIN_DEG};
+use softfold::design::{design, DesignConfig, DesignRun, SoftnessMode, Timing};
+use softfold::render::{self, Picture, Primitive, PATH_GREEN, TARGET_FILL};
+use softfold::shape::{kabsch, Target};
+use softfold::sim::{Backend, CellSpec, FoldDirection, SimConfig};
+
+#[derive(clap::Args)]
+pub struct Args {
+    /// A built-in target (see `softfold targets`) or a PNG, SVG or JSON polyline file.
+    #[arg(default_value = "E")]
+    target: String,
+    /// Most cells the chain may have; the search may use fewer.
+    #[arg(long, default_value_t = 16)]
+    cells: usize,
+    /// Softness values a cell may take.
+    #[arg(long, value_enum, default_value = "continuous")]
+    softness: SoftnessMode,
+    /// Seed of the search; the same seed gives the same design.json (timing aside).
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Worker threads (default: all cores); the result does not depend on it.
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Output directory (default out/<target>/).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Also print design.json on stdout.
+    #[arg(long)]
+    json: bool,
+    /// Integrator of the verification.
+    #[arg(long, value_enum, default_value = "rapier")]
+    backend: Backend,
+}
+
+/// `design.json`: the sequence in the `SEQ.json` schema (cells, magnet_force_n, sim) plus
+/// everything needed to judge and rebuild it.
+#[derive(Serialize)]
+struct DesignReport<'a> {
+    /// Marks the file as a design, so `softfold simulate` takes its sequence.
+    softfold_design: u32,
+    softfold_version: &'static str,
+    seed: u64,
+    cells: &'a [CellSpec],
+    magnet_force_n: f64,
+    sim: &'a SimConfig,
+    parameters: &'a DesignConfig,
+    backend: Backend,
+    target: TargetReport,
+    directions: Vec<FoldDirection>,
+    required_turning_deg: &'a [f64],
+    /// The fold table's prediction of this sequence.
+    predicted: &'a ShapeScore,
+    /// The full simulation of this sequence from the straight chain.
+    verification: Verification<'a>,
+    fabrication: Vec<CellFabrication>,
+    warnings: &'a [String],
+    timing: TimingReport<'a>,
+}
+
+#[derive(Serialize)]
+struct TargetReport {
+    name: String,
+    /// Target units per simulation metre (one cell radius is `cell_radius` simulation m).
+    scale_target_per_m: f64,
+    /// Distance between neighbouring target cell centres, target units.
+    pitch_target: f64,
+    /// Metres of hardware per target unit (55 mm cells).
+    hardware_m_per_target: f64,
+}
+
+#[derive(Serialize)]
+struct Verification<'a> {
+    #[serde(flatten)]
+    score: &'a ShapeScore,
+    entropy_bin_deg: f64,
+    settled: bool,
+    steps: usize,
+    model: String,
+    /// Hausdorff distance (pitches) of every candidate verified.
+    candidates_hausdorff_pitch: &'a [f64],
+}
+
+#[derive(Serialize)]
+struct TimingReport<'a> {
+    #[serde(flatten)]
+    stages: &'a Timing,
+    total_s: f64,
+}
+
+pub fn run(args: Args) -> Result<()> {
+    let started = Instant::now();
+    let target = Target::load(&args.target)?;
+    let cfg = DesignConfig {
+        max_cells: args.cells,
+        softness: args.softness,
+        seed: args.seed,
+        ..DesignConfig::default()
+    };
+    let model = FoldModel::builtin()?;
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(jobs) = args.jobs {
+        anyhow::ensure!(jobs >= 1, "--jobs must be at least 1");
+        pool = pool.num_threads(jobs);
+    }
+    let pool = pool.build().context("cannot start worker threads")?;
+    let bar = progress::bar(cfg.generations as u64, "searching");
+    let run = pool.install(|| design(&target, &cfg, model, args.backend, &|| bar.inc(1)));
+    bar.finish_and_clear();
+    let run = run?;
+    let total_s = started.elapsed().as_secs_f64();
+
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("out").join(safe_name(target.name())));
+    let report = report(&run, &target, &cfg, args.backend, total_s)?;
+    write_pictures(&dir, &run, &target)?;
+    write_json(&dir.join("design.json"), &report)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    }
+    print_summary(&run, &dir, total_s);
+    Ok(())
+}
+
+/// A directory name for a target: its name without path separators.
+fn safe_name(name: &str) -> String {
+    let stem = Path::new(name)
+        .file_stem()
+        .map_or(name.to_string(), |s| s.to_string_lossy().into_owned());
+    stem.chars()
+        .map(|c| {
+            if c.is_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+fn report<'a>(
+    run: &'a DesignRun,
+    target: &Target,
+    cfg: &'a DesignConfig,
+    backend: Backend,
+    total_s: f64,
+) -> Result<DesignReport<'a>> {
+    let seq = &run.verified.sequence;
+    let model = seq.model()?;
+    let types: Vec<_> = seq.cells.iter().map(|c| c.cell_type).collect();
+    let directions = types.windows(2).map(|w| w[0].fold_towards(w[1])).collect();
+    let fabrication = model
+        .cells
+        .iter()
+        .map(|c| fabricate(c.cell_type, c.softness_m_per_n))
+        .collect();
+    let cell_diameter_m = 2.0 * (model.cfg.cell_radius + model.body_radius);
+    Ok(DesignReport {
+        softfold_design: 1,
+        softfold_version: env!("CARGO_PKG_VERSION"),
+        seed: cfg.seed,
+        cells: &seq.cells,
+        magnet_force_n: seq.magnet_force_n,
+        sim: &seq.sim,
+        parameters: cfg,
+        backend,
+        target: TargetReport {
+            name: target.name().to_string(),
+            scale_target_per_m: run.scale,
+            pitch_target: run.layout.pitch,
+            hardware_m_per_target: model.cfg.hardware_cell_diameter_m
+                / (cell_diameter_m * run.scale),
+        },
+        directions,
+        required_turning_deg: &run.layout.required_deg,
+        predicted: &run.predicted,
+        verification: Verification {
+            score: &run.verified.score,
+            entropy_bin_deg: ENTROPY_BIN_DEG,
+            settled: run.verified.outcome.settled,
+            steps: run.verified.outcome.steps,
+            model: format!(
+                "{backend:?} backend, {} membrane bodies per cell",
+                model.cfg.membrane_bodies
+            ),
+            candidates_hausdorff_pitch: &run.candidates_verified,
+        },
+        fabrication,
+        warnings: &run.warnings,
+        timing: TimingReport {
+            stages: &run.timing,
+            total_s,
+        },
+    })
+}
+
+/// The target region, the designed path and the simulated chain over it.
+fn overlay(run: &DesignRun, target: &Target, positions: &[softfold::sim::Vec2]) -> Result<Picture> {
+    let model = run.verified.sequence.model()?;
+    let mut picture = Picture::default();
+    picture.push(Primitive::Region {
+        loops: target.outline(),
+        fill: TARGET_FILL,
+    });
+    let sim_centres: Vec<[f64; 2]> = softfold::sim::measure::cell_centres(&model, positions)
+        .iter()
+        .map(|c| [c.x * run.scale, c.y * run.scale])
+        .collect();
+    let motion = kabsch(&sim_centres, &run.layout.points)?;
+    let scale = run.scale;
+    render::add_chain(
+        &mut picture,
+        &model,
+        positions,
+        &|p| motion.apply([p[0] * scale, p[1] * scale]),
+        scale,
+    );
+    picture.push(Primitive::Polyline {
+        points: run.layout.points.clone(),
+        stroke: PATH_GREEN,
+        stroke_width: 0.08 * run.layout.pitch,
+    });
+    for p in &run.layout.points {
+        picture.push(Primitive::Disc {
+            centre: *p,
+            radius: 0.08 * run.layout.pitch,
+            fill: PATH_GREEN,
+            stroke: None,
+        });
+    }
+    Ok(picture)
+}
+
+fn write_pictures(dir: &Path, run: &DesignRun, target: &Target) -> Result<()> {
+    let picture = overlay(run, target, &run.verified.outcome.final_positions)?;
+    let bounds = picture.bounds(0.3 * run.layout.pitch);
+    write_atomic(
+        &dir.join("overlay.svg"),
+        render::to_svg(&picture, bounds, 800).as_bytes(),
+    )?;
+    write_atomic(
+        &dir.join("overlay.png"),
+        &render::encode_png(&render::rasterize(&picture, bounds, 800))?,
+    )?;
+    let model = run.verified.sequence.model()?;
+    write_atomic(
+        &dir.join("fold.gif"),
+        &render::fold_animation(&model, &run.verified.frames, 480)?,
+    )?;
+    Ok(())
+}
+
+fn print_summary(run: &DesignRun, dir: &Path, total_s: f64) {
+    let v = &run.verified.score;
+    let p = &run.predicted;
+    eprintln!("{} cells; verified by full simulation: RMSD {:.2} pitch, Hausdorff {:.2} pitch, IoU {:.2}, curvature entropy {:.2} bits",
+        run.verified.sequence.cells.len(), v.rmsd_pitch, v.hausdorff_pitch, v.iou, v.entropy_bits);
+    eprintln!(
+        "fold-table prediction: RMSD {:.2} pitch, Hausdorff {:.2} pitch, IoU {:.2}",
+        p.rmsd_pitch, p.hausdorff_pitch, p.iou
+    );
+    eprintln!(
+        "time: {total_s:.1} s (search {:.1} s, verification {:.1} s); written to {}",
+        run.timing.search_s,
+        run.timing.verification_s,
+        dir.display()
+    );
+    for w in &run.warnings {
+        eprintln!("warning: {w}");
+    }
+}

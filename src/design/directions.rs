@@ -1,0 +1,72 @@
+//! Fold directions (the magnet types) from the signs of the required turning: a dynamic programme
+//! over the joints picks the up/down pattern whose best-case turning at every interior cell is
+//! closest to the required one.
+use crate::characterize::FoldModel;
+use crate::sim::FoldDirection;
+
+use super::DesignError;
+
+const DIRECTIONS: [FoldDirection; 2] = [FoldDirection::Up, FoldDirection::Down];
+
+/// Pressure-constant levels tried per cell when costing a direction pair.
+const LEVELS: usize = 7;
+
+/// Squared error (deg^2) of the best uniform-softness fold of a cell between joints `before`,
+/// `after` against `required_deg`.
+fn cell_cost(
+    model: &FoldModel,
+    before: FoldDirection,
+    after: FoldDirection,
+    required_deg: f64,
+    force: f64,
+) -> Result<f64, DesignError> {
+    let (lo, hi) = model.pressure_constant_range();
+    let mut best = f64::INFINITY;
+    for l in 0..LEVELS {
+        let c = (lo.ln() + (hi.ln() - lo.ln()) * l as f64 / (LEVELS - 1) as f64).exp();
+        let t = model.triple(before, after, [c, c, c], force)?.turning_deg;
+        best = best.min((t - required_deg).powi(2));
+    }
+    Ok(best)
+}
+
+/// Joint directions for a chain of `required_deg.len()` cells (turning wanted at each cell; the
+/// end cells' values are ignored).
+pub fn choose_directions(
+    model: &FoldModel,
+    required_deg: &[f64],
+    force: f64,
+) -> Result<Vec<FoldDirection>, DesignError> {
+    let n = required_deg.len();
+    if n < 2 {
+        return Ok(Vec::new());
+    }
+    let joints = n - 1;
+    // cost[j][d]: best total cost of cells 1..=j with joint j folding DIRECTIONS[d].
+    let mut cost = vec![[0.0_f64; 2]; joints];
+    let mut from = vec![[0_usize; 2]; joints];
+    for j in 1..joints {
+        for (d, &after) in DIRECTIONS.iter().enumerate() {
+            let mut best = (f64::INFINITY, 0);
+            for (p, &before) in DIRECTIONS.iter().enumerate() {
+                let c = cost[j - 1][p] + cell_cost(model, before, after, required_deg[j], force)?;
+                if c < best.0 {
+                    best = (c, p);
+                }
+            }
+            cost[j][d] = best.0;
+            from[j][d] = best.1;
+        }
+    }
+    let mut d = if cost[joints - 1][0] <= cost[joints - 1][1] {
+        0
+    } else {
+        1
+    };
+    let mut dirs = vec![DIRECTIONS[d]; joints];
+    for j in (1..joints).rev() {
+        d = from[j][d];
+        dirs[j - 1] = DIRECTIONS[d];
+    }
+    Ok(dirs)
+}

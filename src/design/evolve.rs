@@ -1,0 +1,272 @@
+//! The evolutionary search over fold directions, softness and the number of cells, scored by the
+//! fold table's forward model. Candidates are scored in parallel; all randomness is drawn in one
+//! sequential stream from the seed, so the result does not depend on the number of threads.
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+
+use crate::characterize::FoldModel;
+use crate::shape::{hausdorff, kabsch_align, turning_angles, Target};
+use crate::sim::{FoldDirection, SoftnessPreset};
+
+use super::directions::choose_directions;
+use super::qp::{assign_softness, QpWeights};
+use super::{DesignConfig, DesignError, SoftnessMode};
+
+/// The target resampled into a given number of cells.
+#[derive(Clone, Debug)]
+pub struct Layout {
+    /// Target cell centres, target units.
+    pub points: Vec<[f64; 2]>,
+    /// Distance between consecutive target centres, target units.
+    pub pitch: f64,
+    /// Turning wanted at every cell, degrees (0 at the two ends).
+    pub required_deg: Vec<f64>,
+}
+
+impl Layout {
+    pub fn new(target: &Target, cells: usize) -> Result<Self, DesignError> {
+        let (points, pitch) = target.chain_points_n(cells)?;
+        let mut required_deg = vec![0.0; points.len()];
+        for (slot, t) in required_deg[1..]
+            .iter_mut()
+            .zip(turning_angles(&points, false))
+        {
+            *slot = t.to_degrees();
+        }
+        Ok(Self {
+            points,
+            pitch,
+            required_deg,
+        })
+    }
+
+    pub fn cells(&self) -> usize {
+        self.points.len()
+    }
+}
+
+/// One point of the search space.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Candidate {
+    /// Index of its layout.
+    pub layout: usize,
+    /// Fold direction of every joint.
+    pub directions: Vec<FoldDirection>,
+    /// ln of every cell's pressure constant (N).
+    pub log_c: Vec<f64>,
+}
+
+/// A candidate's surrogate prediction and score.
+#[derive(Clone, Debug)]
+pub struct Scored {
+    pub candidate: Candidate,
+    /// Predicted centres aligned onto the layout's points, target units.
+    pub centres_target: Vec<[f64; 2]>,
+    /// Target units per simulation metre that make the predicted pitch the layout's pitch.
+    pub scale: f64,
+    pub rmsd_pitch: f64,
+    pub hausdorff_pitch: f64,
+}
+
+impl Scored {
+    /// What the search minimizes: index-wise and shape-wise misfit together, pitches.
+    pub fn score(&self) -> f64 {
+        self.rmsd_pitch + self.hausdorff_pitch
+    }
+}
+
+/// What the search needs to score and mutate candidates.
+pub struct Search<'a> {
+    pub model: &'a FoldModel,
+    pub layouts: Vec<Layout>,
+    pub centreline: Vec<Vec<[f64; 2]>>,
+    pub cfg: &'a DesignConfig,
+    /// Rest distance between neighbouring cell centres, simulation m.
+    pub rest_pitch_m: f64,
+}
+
+impl Search<'_> {
+    fn bounds(&self) -> (f64, f64) {
+        let (lo, hi) = self.model.pressure_constant_range();
+        (lo.ln(), hi.ln())
+    }
+
+    fn weights(&self) -> QpWeights {
+        QpWeights {
+            smoothness: self.cfg.qp_smoothness,
+            trust: self.cfg.qp_trust,
+        }
+    }
+
+    /// The allowed ln C nearest to `x`: itself, or in presets mode the nearest preset inside the
+    /// table's range.
+    fn allowed(&self, x: f64) -> Result<f64, DesignError> {
+        match self.cfg.softness {
+            SoftnessMode::Continuous => Ok(x),
+            SoftnessMode::Presets => {
+                let (lo, hi) = self.bounds();
+                let mut best = (f64::INFINITY, x);
+                for p in SoftnessPreset::ALL {
+                    let c = p.pressure_constant()?.ln();
+                    if c >= lo - 1e-9 && c <= hi + 1e-9 && (c - x).abs() < best.0 {
+                        best = ((c - x).abs(), c);
+                    }
+                }
+                Ok(best.1.clamp(lo, hi))
+            }
+        }
+    }
+
+    /// The QP's softness for `directions` on `layout`, from `start`.
+    fn fit_softness(
+        &self,
+        layout: usize,
+        directions: &[FoldDirection],
+        start: &[f64],
+        iterations: usize,
+    ) -> Result<Vec<f64>, DesignError> {
+        let l = &self.layouts[layout];
+        let x = assign_softness(
+            self.model,
+            directions,
+            &l.required_deg,
+            start,
+            self.bounds(),
+            self.cfg.magnet_force_n,
+            self.weights(),
+            iterations,
+        )?;
+        x.into_iter().map(|v| self.allowed(v)).collect()
+    }
+
+    /// The seed candidate of a layout: directions by dynamic programming, softness by QP.
+    pub fn seed(&self, layout: usize) -> Result<Candidate, DesignError> {
+        let l = &self.layouts[layout];
+        let directions = choose_directions(self.model, &l.required_deg, self.cfg.magnet_force_n)?;
+        let (lo, hi) = self.bounds();
+        let start = vec![0.5 * (lo + hi); l.cells()];
+        let log_c = self.fit_softness(layout, &directions, &start, self.cfg.qp_iterations)?;
+        Ok(Candidate {
+            layout,
+            directions,
+            log_c,
+        })
+    }
+
+    /// Predicts a candidate with the fold table and scores it against its layout.
+    pub fn score(&self, candidate: Candidate) -> Result<Scored, DesignError> {
+        let l = &self.layouts[candidate.layout];
+        let c: Vec<f64> = candidate.log_c.iter().map(|x| x.exp()).collect();
+        let centres = self.model.predict_centres(
+            &c,
+            &candidate.directions,
+            self.cfg.magnet_force_n,
+            self.rest_pitch_m,
+        )?;
+        let length: f64 = centres
+            .windows(2)
+            .map(|w| ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt())
+            .sum();
+        let scale = l.pitch * (centres.len() - 1) as f64 / length;
+        let scaled: Vec<[f64; 2]> = centres
+            .iter()
+            .map(|p| [p[0] * scale, p[1] * scale])
+            .collect();
+        let aligned = kabsch_align(&scaled, &l.points)?;
+        let sq: f64 = aligned
+            .iter()
+            .zip(&l.points)
+            .map(|(a, b)| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2))
+            .sum();
+        let rmsd_pitch = (sq / aligned.len() as f64).sqrt() / l.pitch;
+        let hausdorff_pitch = hausdorff(&aligned, &self.centreline) / l.pitch;
+        Ok(Scored {
+            candidate,
+            centres_target: aligned,
+            scale,
+            rmsd_pitch,
+            hausdorff_pitch,
+        })
+    }
+
+    /// A mutated copy of `parent`.
+    fn mutate(&self, parent: &Candidate, rng: &mut ChaCha8Rng) -> Result<Candidate, DesignError> {
+        let mut child = parent.clone();
+        let n = child.log_c.len();
+        let (lo, hi) = self.bounds();
+        match rng.random_range(0..4) {
+            // Re-plan on a neighbouring number of cells.
+            0 if self.layouts.len() > 1 => {
+                let layout = if child.layout == 0 {
+                    1
+                } else if child.layout + 1 == self.layouts.len() || rng.random_bool(0.5) {
+                    child.layout - 1
+                } else {
+                    child.layout + 1
+                };
+                return self.seed(layout);
+            }
+            // Turn one fold over and refit the softness.
+            1 if n > 2 => {
+                let j = rng.random_range(0..n - 1);
+                child.directions[j] = match child.directions[j] {
+                    FoldDirection::Up => FoldDirection::Down,
+                    FoldDirection::Down => FoldDirection::Up,
+                };
+                child.log_c =
+                    self.fit_softness(child.layout, &child.directions, &child.log_c, 2)?;
+            }
+            // Nudge the softness of a few cells.
+            _ => {
+                for _ in 0..rng.random_range(1..=3) {
+                    let i = rng.random_range(0..n);
+                    let step = (hi - lo) * rng.random_range(-0.25..0.25);
+                    child.log_c[i] = self.allowed((child.log_c[i] + step).clamp(lo, hi))?;
+                }
+            }
+        }
+        Ok(child)
+    }
+
+    /// Runs the search and returns the best distinct candidates, best first.
+    pub fn run(&self, on_generation: &(dyn Fn() + Sync)) -> Result<Vec<Scored>, DesignError> {
+        let mut rng = ChaCha8Rng::seed_from_u64(self.cfg.seed);
+        let mut population: Vec<Candidate> = (0..self.layouts.len())
+            .map(|l| self.seed(l))
+            .collect::<Result<_, _>>()?;
+        while population.len() < self.cfg.population {
+            let parent = population[rng.random_range(0..self.layouts.len())].clone();
+            population.push(self.mutate(&parent, &mut rng)?);
+        }
+        let mut scored = self.score_all(population)?;
+        for _ in 0..self.cfg.generations {
+            let elites = (self.cfg.population / 2).max(1);
+            scored.truncate(elites);
+            let mut children = Vec::with_capacity(self.cfg.population - elites);
+            while elites + children.len() < self.cfg.population {
+                let parent = &scored[rng.random_range(0..elites)].candidate;
+                children.push(self.mutate(parent, &mut rng)?);
+            }
+            scored.extend(self.score_all(children)?);
+            sort_and_dedup(&mut scored);
+            on_generation();
+        }
+        Ok(scored)
+    }
+
+    fn score_all(&self, candidates: Vec<Candidate>) -> Result<Vec<Scored>, DesignError> {
+        let mut scored = candidates
+            .into_par_iter()
+            .map(|c| self.score(c))
+            .collect::<Result<Vec<_>, _>>()?;
+        sort_and_dedup(&mut scored);
+        Ok(scored)
+    }
+}
+
+/// Best first; exact duplicates removed (the sort is stable, so ties keep their order).
+fn sort_and_dedup(scored: &mut Vec<Scored>) {
+    scored.sort_by(|a, b| a.score().total_cmp(&b.score()));
+    scored.dedup_by(|a, b| a.candidate == b.candidate);
+}

@@ -1,0 +1,131 @@
+//! Verification: a candidate as a cell sequence, folded by full simulation from the straight
+//! chain, aligned to the target and measured.
+use serde::Serialize;
+
+use crate::characterize::sweep::types_for;
+use crate::shape::{curvature_entropy, hausdorff, iou_discs, kabsch_align, turning_angles, Target};
+use crate::sim::cell::softness_for_pressure_constant;
+use crate::sim::{fold, Backend, CellSpec, FoldOutcome, Sequence, SimConfig, Softness, Vec2};
+
+use super::evolve::{Candidate, Layout};
+use super::{DesignError, SoftnessMode};
+
+/// Bin width of the reported curvature entropy, degrees (the `softfold entropy` default).
+pub const ENTROPY_BIN_DEG: f64 = 5.0;
+
+/// Shape errors of a chain of centres against the target, and its curvature entropy.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ShapeScore {
+    /// Cell centres in the target's own frame (PNG pixels x right y down, SVG user units,
+    /// polyline units).
+    pub centers_target: Vec<[f64; 2]>,
+    /// Cell radius in the same frame.
+    pub cell_radius_target: f64,
+    pub rmsd_pitch: f64,
+    pub hausdorff_pitch: f64,
+    pub iou: f64,
+    pub entropy_bits: f64,
+}
+
+/// Scores centres (already in the target's world frame, y up) against the layout and target.
+pub fn shape_score(
+    world: &[[f64; 2]],
+    cell_radius_world: f64,
+    layout: &Layout,
+    target: &Target,
+) -> Result<ShapeScore, DesignError> {
+    let aligned = kabsch_align(world, &layout.points)?;
+    let sq: f64 = aligned
+        .iter()
+        .zip(&layout.points)
+        .map(|(a, b)| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2))
+        .sum();
+    let entropy = curvature_entropy(
+        &turning_angles(&aligned, false),
+        ENTROPY_BIN_DEG.to_radians(),
+    );
+    Ok(ShapeScore {
+        centers_target: aligned.iter().map(|p| target.to_source(*p)).collect(),
+        cell_radius_target: cell_radius_world,
+        rmsd_pitch: (sq / aligned.len() as f64).sqrt() / layout.pitch,
+        hausdorff_pitch: hausdorff(&aligned, &target.centreline_polylines()) / layout.pitch,
+        iou: iou_discs(&aligned, cell_radius_world, target),
+        entropy_bits: entropy.bits,
+    })
+}
+
+/// The cell sequence of a candidate, in the `SEQ.json` schema.
+pub fn sequence_of(
+    candidate: &Candidate,
+    mode: SoftnessMode,
+    magnet_force_n: f64,
+    sim: &SimConfig,
+) -> Sequence {
+    let cells = types_for(&candidate.directions)
+        .into_iter()
+        .zip(&candidate.log_c)
+        .map(|(cell_type, x)| {
+            let softness = softness_for_pressure_constant(x.exp());
+            let softness = match mode {
+                SoftnessMode::Continuous => Softness::MetresPerNewton(softness),
+                SoftnessMode::Presets => {
+                    Softness::Preset(super::fabrication::nearest_preset(softness))
+                }
+            };
+            CellSpec {
+                cell_type,
+                softness: Some(softness),
+                pressure_constant: None,
+            }
+        })
+        .collect();
+    Sequence {
+        cells,
+        magnet_force_n,
+        sim: sim.clone(),
+    }
+}
+
+/// A verified candidate.
+#[derive(Clone, Debug)]
+pub struct Verified {
+    pub sequence: Sequence,
+    pub outcome: FoldOutcome,
+    pub score: ShapeScore,
+    /// Body positions along the fold, for the animation (simulation m).
+    pub frames: Vec<Vec<Vec2>>,
+}
+
+/// Frames kept of a verification fold.
+const FRAMES: usize = 40;
+
+/// Folds `sequence` in full and scores it at `scale` target units per simulation metre.
+pub fn verify(
+    sequence: Sequence,
+    scale: f64,
+    layout: &Layout,
+    target: &Target,
+    backend: Backend,
+) -> Result<Verified, DesignError> {
+    let model = sequence.model()?;
+    let every = ((model.cfg.max_steps.max(model.cfg.fold_steps)) / FRAMES).max(1);
+    let mut frames = vec![model.straight_chain()];
+    let outcome = fold(&model, backend, &mut |step, p| {
+        if step % every == 0 {
+            frames.push(p.to_vec());
+        }
+    })?;
+    let world: Vec<[f64; 2]> = outcome
+        .centers
+        .iter()
+        .map(|c| [c[0] * scale, c[1] * scale])
+        .collect();
+    let radius = (model.cfg.cell_radius + model.body_radius) * scale;
+    let score = shape_score(&world, radius, layout, target)?;
+    Ok(Verified {
+        sequence,
+        outcome,
+        score,
+        frames,
+    })
+}
