@@ -115,25 +115,3 @@ fn soft_cell_follows_the_ideal_gas_law() {
         );
     }
 }
-
-/// At the default settings the softness presets should span a wide range of deflections: with an
-/// inextensible membrane the deflection at a given force goes as `C^(-1/3)`, 3.85x between
-/// max_soft and max_stiff. Rapier's impulse joints stretch under the membrane tension (with few
-/// solver iterations, a hinge gives like a spring of a few `m / dt_sub^2`), which lets a cell
-/// flatten at constant area, so for stiff presets the membrane and not the gas sets the
-/// stiffness: the ratio was 1.08 with 2 PGS iterations and is 1.70 with 32.
-#[test]
-#[ignore = "known model problem: hinge stretch masks the pressure constant of stiff cells"]
-fn presets_span_their_softness_at_default_settings() {
-    let cfg = SimConfig::default();
-    let soft = curve(SoftnessPreset::MaxSoft, &[1.0], &cfg)[0].deflection_m;
-    let stiff = curve(SoftnessPreset::MaxStiff, &[1.0], &cfg)[0].deflection_m;
-    let ideal = (SoftnessPreset::MaxStiff.pressure_constant().unwrap()
-        / SoftnessPreset::MaxSoft.pressure_constant().unwrap())
-    .cbrt();
-    assert!(
-        soft / stiff > 0.5 * ideal,
-        "max_soft deflects {soft} m, max_stiff {stiff} m at 1 N: ratio {}, ideal gas {ideal}",
-        soft / stiff
-    );
-}

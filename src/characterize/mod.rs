@@ -1,5 +1,6 @@
 //! Characterization of single folds (paper Fig. 4, Fig. S1, Fig. S3) and the fold lookup table
 //! that the design search queries instead of simulating.
+pub mod calibration;
 pub mod generate;
 pub mod sweep;
 pub mod table;

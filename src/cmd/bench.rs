@@ -7,6 +7,7 @@ use serde::Serialize;
 use super::output::write_json;
 use softfold::sim::{
     fold, Backend, CellSpec, CellType, ChainModel, SimConfig, Softness, SoftnessPreset,
+    DEFAULT_MAGNET_FORCE_N,
 };
 
 #[derive(clap::Args)]
@@ -75,7 +76,7 @@ fn mixed_chain(cells: usize, membrane_bodies: usize, steps: usize) -> Result<Cha
         measure_steps: 1,
         ..SimConfig::default()
     };
-    Ok(ChainModel::new(specs, 1.5, cfg)?)
+    Ok(ChainModel::new(specs, DEFAULT_MAGNET_FORCE_N, cfg)?)
 }
 
 pub fn run(args: Args) -> Result<()> {

@@ -1,7 +1,7 @@
 //! `softfold characterize`: the paper's characterization sweeps (Fig. S1, Fig. 4, Fig. S3) and the
 //! fold lookup table built from them. Every sweep runs its folds in parallel (`--jobs`); results
 //! do not depend on the number of threads.
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result};
@@ -9,12 +9,13 @@ use serde::Serialize;
 
 use super::output::{write_atomic, write_json};
 use super::progress;
+use softfold::characterize::calibration;
 use softfold::characterize::generate::{generate_table, TableGrid};
 use softfold::characterize::sweep::{chain, fold_all};
-use softfold::render::plot::{Canvas, Rgba};
+use softfold::render::figure::{ramp, svg_to_png, Heatmaps, Plot};
 use softfold::sim::cell::{pressure_constant_for_softness, SoftnessPreset};
-use softfold::sim::deflection::{deflection_curve, linearized_softness, DeflectionPoint};
-use softfold::sim::{Backend, CellSpec, CellType, FoldDirection, SimConfig};
+use softfold::sim::deflection::DeflectionPoint;
+use softfold::sim::{Backend, FoldDirection, SimConfig};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -66,11 +67,11 @@ struct GridArgs {
 
 #[derive(clap::Args)]
 struct TableArgs {
-    /// Magnet forces of the table, N.
-    #[arg(long, value_delimiter = ',', default_value = "1.5")]
+    /// Magnet forces of the table, N (default: the project\'s magnet force).
+    #[arg(long, value_delimiter = ',', default_value = "2.5")]
     forces: Vec<f64>,
     /// Pressure-constant levels per cell, log-spaced across the presets' range.
-    #[arg(long, default_value_t = 7)]
+    #[arg(long, default_value_t = 6)]
     levels: usize,
     /// Where to write the table.
     #[arg(long, default_value = "data/fold_table.json")]
@@ -157,11 +158,9 @@ fn check_forces(forces: &[f64]) -> Result<()> {
 
 // ---- deflection (Fig. S1) ----
 
-/// Loads of the deflection test, N: gradually increasing, as in the paper.
-const DEFLECTION_FORCES_N: [f64; 8] = [0.5, 1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 10.0];
 /// Pressure constants of the deflection sweep (12, as in Fig. S1b), N, log-spaced.
 fn deflection_pressure_constants() -> Vec<f64> {
-    let (lo, hi) = (1.0_f64.ln(), 3000.0_f64.ln());
+    let (lo, hi) = (10.0_f64.ln(), 4000.0_f64.ln());
     (0..12)
         .map(|i| (lo + (hi - lo) * i as f64 / 11.0).exp())
         .collect()
@@ -175,91 +174,128 @@ struct DeflectionCurve {
 }
 
 #[derive(Serialize)]
+struct PresetCalibration {
+    pressure_constant: f64,
+    softness_m_per_n: f64,
+}
+
+#[derive(Serialize)]
 struct DeflectionReport {
     softfold_version: &'static str,
     seed: Option<u64>,
     sim: SimConfig,
-    forces_n: Vec<f64>,
+    range_end_radii: f64,
     curves: Vec<DeflectionCurve>,
+    /// Pressure constant giving each preset its Table S1 softness, interpolated log-log.
+    presets: std::collections::BTreeMap<&'static str, PresetCalibration>,
 }
 
 fn deflection(out: &Option<PathBuf>, png: &Option<PathBuf>) -> Result<()> {
     use rayon::prelude::*;
-    let cfg = SimConfig::default();
     let constants = deflection_pressure_constants();
     let bar = progress::bar(constants.len() as u64, "deflection");
     let curves = constants
         .par_iter()
         .map(|&c| {
-            let cell = CellSpec {
-                cell_type: CellType::A,
-                softness: None,
-                pressure_constant: Some(c),
-            }
-            .resolve(0)?;
-            let points = deflection_curve(cell, &DEFLECTION_FORCES_N, &cfg)?;
+            let (softness, points) = calibration::measure_softness(c)?;
             bar.inc(1);
             Ok(DeflectionCurve {
                 pressure_constant: c,
-                softness_m_per_n: linearized_softness(&points),
+                softness_m_per_n: softness,
                 points,
             })
         })
         .collect::<Result<Vec<_>, softfold::sim::SimError>>()?;
     bar.finish_and_clear();
-    eprintln!(
-        "{:>10} {:>14}  deflection (m) at {:?} N",
-        "C (N)", "softness (m/N)", DEFLECTION_FORCES_N
-    );
+    eprintln!("{:>10} {:>14}", "C (N)", "softness (m/N)");
     for c in &curves {
-        let d: Vec<String> = c
-            .points
-            .iter()
-            .map(|p| format!("{:.3}", p.deflection_m))
-            .collect();
         eprintln!(
-            "{:>10.2} {:>14.3e}  {}",
-            c.pressure_constant,
-            c.softness_m_per_n,
-            d.join(" ")
+            "{:>10.2} {:>14.4e}",
+            c.pressure_constant, c.softness_m_per_n
+        );
+    }
+    let mut presets = std::collections::BTreeMap::new();
+    for p in SoftnessPreset::ALL {
+        let s = p.paper_softness_m_per_n();
+        let c = interpolate_log_log(&curves, s).with_context(|| {
+            format!(
+                "preset {} ({s} m/N) is outside the measured softness range",
+                p.name()
+            )
+        })?;
+        eprintln!(
+            "preset {:<9} softness {s:.1e} m/N -> C = {c:.1} N",
+            p.name()
+        );
+        presets.insert(
+            p.name(),
+            PresetCalibration {
+                pressure_constant: c,
+                softness_m_per_n: s,
+            },
         );
     }
     if let Some(path) = png {
-        write_atomic(path, &deflection_figure(&curves)?)?;
+        write_figure(path, &deflection_figure(&curves))?;
     }
     if let Some(path) = out {
         let report = DeflectionReport {
             softfold_version: env!("CARGO_PKG_VERSION"),
             seed: None,
-            sim: cfg,
-            forces_n: DEFLECTION_FORCES_N.to_vec(),
+            sim: calibration::calibration_config(),
+            range_end_radii: calibration::RANGE_END_RADII,
             curves,
+            presets,
         };
         write_json(path, &report)?;
     }
     Ok(())
 }
 
-fn deflection_figure(curves: &[DeflectionCurve]) -> Result<Vec<u8>> {
-    let max_d = curves
-        .iter()
-        .flat_map(|c| c.points.iter().map(|p| p.deflection_m))
-        .fold(0.0, f64::max)
-        .max(1e-3);
-    let max_f = DEFLECTION_FORCES_N.iter().copied().fold(0.0, f64::max);
-    let mut canvas = Canvas::new(720, 480, [[0.0, 0.0], [max_d, max_f]], 40.0, false)?;
-    axes(&mut canvas, [max_d, max_f]);
+/// The pressure constant of softness `s` (m/N) on the measured curves, log-log linear.
+fn interpolate_log_log(curves: &[DeflectionCurve], s: f64) -> Option<f64> {
+    curves.windows(2).find_map(|w| {
+        let (a, b) = (&w[0], &w[1]);
+        let (sa, sb) = (a.softness_m_per_n.ln(), b.softness_m_per_n.ln());
+        let x = s.ln();
+        ((x <= sa && x >= sb) || (x >= sa && x <= sb)).then(|| {
+            let t = if sa == sb { 0.0 } else { (x - sa) / (sb - sa) };
+            (a.pressure_constant.ln() + t * (b.pressure_constant.ln() - a.pressure_constant.ln()))
+                .exp()
+        })
+    })
+}
+
+fn deflection_figure(curves: &[DeflectionCurve]) -> String {
+    let all = || curves.iter().flat_map(|c| c.points.iter());
+    let (dlo, dhi) = min_max(all().map(|p| p.deflection_m));
+    let (flo, fhi) = min_max(all().map(|p| p.force_n));
+    let mut plot = Plot::new(
+        "Force-deflection of single cells (Fig. S1b)",
+        "deflection (simulation m)",
+        "force (N)",
+        (dlo, dhi),
+        (flo, fhi),
+    )
+    .log_y();
     for (i, c) in curves.iter().enumerate() {
-        let mut points = vec![[0.0, 0.0]];
-        points.extend(c.points.iter().map(|p| [p.deflection_m, p.force_n]));
-        canvas.polyline(
+        let points: Vec<[f64; 2]> = c
+            .points
+            .iter()
+            .map(|p| [p.deflection_m, p.force_n])
+            .collect();
+        let label = format!(
+            "C={:.0} N: {:.1e} m/N",
+            c.pressure_constant, c.softness_m_per_n
+        );
+        plot.line(
             &points,
-            false,
             ramp(i as f64 / (curves.len() - 1).max(1) as f64),
-            2.0,
+            &label,
+            true,
         );
     }
-    Ok(canvas.encode_png()?)
+    plot.to_svg()
 }
 
 // ---- pair (Fig. 4) ----
@@ -341,8 +377,24 @@ fn pair(args: &GridArgs, backend: Backend) -> Result<()> {
     }
     eprintln!("widest range of contact fraction at {widest} N");
     if let Some(path) = &args.png {
-        let maps: Vec<&Vec<Vec<f64>>> = forces.iter().map(|f| &f.contact_fraction).collect();
-        write_atomic(path, &heatmaps(&maps, 0.0, 1.0)?)?;
+        let figure = Heatmaps {
+            title: "Contact fraction of two folded cells (Fig. 4b)".into(),
+            x_label: "softness of cell 2, per magnet force".into(),
+            y_label: "softness of cell 1".into(),
+            col_labels: level_labels(&levels),
+            row_labels: level_labels(&levels),
+            panels: forces
+                .iter()
+                .map(|f| {
+                    (
+                        format!("{} N", f.magnet_force_n),
+                        f.contact_fraction.clone(),
+                    )
+                })
+                .collect(),
+            value_label: "contact".into(),
+        };
+        write_figure(path, &figure.to_svg())?;
     }
     if let Some(path) = &args.out {
         write_json(
@@ -442,7 +494,10 @@ fn triple(args: &GridArgs, backend: Backend) -> Result<()> {
     let (lo, hi) = min_max(same.iter().flatten().copied());
     eprintln!("alpha from {lo:.1} to {hi:.1} deg (paper: 87 to 148); widest range at {widest} N");
     if let Some(path) = &args.png {
-        write_atomic(path, &heatmaps(&[&same, &opposite], 80.0, 180.0)?)?;
+        write_figure(
+            path,
+            &triple_figure(&levels, &args.forces, &same, &opposite),
+        )?;
     }
     if let Some(path) = &args.out {
         let report = TripleReport {
@@ -458,6 +513,44 @@ fn triple(args: &GridArgs, backend: Backend) -> Result<()> {
         write_json(path, &report)?;
     }
     Ok(())
+}
+
+/// Alpha against softness, one line per force, for same (solid) and opposite folds.
+fn triple_figure(
+    levels: &[f64],
+    forces: &[f64],
+    same: &[Vec<f64>],
+    opposite: &[Vec<f64>],
+) -> String {
+    let (lo, hi) = min_max(levels.iter().copied());
+    let (alo, ahi) = min_max(same.iter().chain(opposite).flatten().copied());
+    let mut plot = Plot::new(
+        "Angle alpha of three cells (Fig. S3b)",
+        "softness of the three cells (m/N)",
+        "alpha (deg)",
+        (lo, hi),
+        (alo.min(80.0), ahi.max(180.0)),
+    )
+    .log_x();
+    for (k, (f, row)) in forces.iter().zip(same).enumerate() {
+        let points: Vec<[f64; 2]> = levels.iter().zip(row).map(|(s, a)| [*s, *a]).collect();
+        plot.line(
+            &points,
+            ramp(k as f64 / (forces.len() - 1).max(1) as f64),
+            &format!("{f} N, same folds"),
+            true,
+        );
+    }
+    for (k, row) in opposite.iter().enumerate() {
+        let points: Vec<[f64; 2]> = levels.iter().zip(row).map(|(s, a)| [*s, *a]).collect();
+        plot.line(
+            &points,
+            ramp(k as f64 / (forces.len() - 1).max(1) as f64),
+            if k == 0 { "opposite folds" } else { "" },
+            false,
+        );
+    }
+    plot.to_svg()
 }
 
 // ---- table ----
@@ -499,57 +592,20 @@ fn min_max(values: impl Iterator<Item = f64>) -> (f64, f64) {
     })
 }
 
-/// Blue (0) to yellow (1) through green, a perceptually ordered ramp.
-fn ramp(t: f64) -> Rgba {
-    let t = t.clamp(0.0, 1.0);
-    let stops = [
-        [68.0, 1.0, 84.0],
-        [59.0, 82.0, 139.0],
-        [33.0, 145.0, 140.0],
-        [94.0, 201.0, 98.0],
-        [253.0, 231.0, 37.0],
-    ];
-    let x = t * (stops.len() - 1) as f64;
-    let i = (x.floor() as usize).min(stops.len() - 2);
-    let f = x - i as f64;
-    let c = |k: usize| (stops[i][k] + (stops[i + 1][k] - stops[i][k]) * f).round() as u8;
-    [c(0), c(1), c(2), 255]
+/// Writes a figure as PNG at `png` and as SVG beside it.
+fn write_figure(png: &Path, svg: &str) -> Result<()> {
+    write_atomic(&png.with_extension("svg"), svg.as_bytes())?;
+    write_atomic(png, &svg_to_png(svg)?)
 }
 
-fn axes(canvas: &mut Canvas, top_right: [f64; 2]) {
-    let grey = [60, 60, 60, 255];
-    canvas.polyline(
-        &[[0.0, top_right[1]], [0.0, 0.0], [top_right[0], 0.0]],
-        false,
-        grey,
-        1.5,
-    );
-}
-
-/// Heatmaps side by side, one per grid (`grid[row][col]`, row 0 at the bottom), coloured from
-/// `lo` (blue) to `hi` (yellow).
-fn heatmaps(grids: &[&Vec<Vec<f64>>], lo: f64, hi: f64) -> Result<Vec<u8>> {
-    let rows = grids.first().map_or(0, |g| g.len());
-    let cols = grids.first().and_then(|g| g.first()).map_or(0, |r| r.len());
-    let gap = 1.0;
-    let width = grids.len() as f64 * (cols as f64 + gap) - gap;
-    let px = 60.0;
-    let mut canvas = Canvas::new(
-        (width * px) as u32 + 40,
-        (rows as f64 * px) as u32 + 40,
-        [[0.0, 0.0], [width, rows as f64]],
-        20.0,
-        true,
-    )?;
-    for (g, grid) in grids.iter().enumerate() {
-        let x0 = g as f64 * (cols as f64 + gap);
-        for (r, row) in grid.iter().enumerate() {
-            for (c, v) in row.iter().enumerate() {
-                let (x, y) = (x0 + c as f64, r as f64);
-                let cell = vec![[x, y], [x + 1.0, y], [x + 1.0, y + 1.0], [x, y + 1.0]];
-                canvas.fill_loops(&[cell], ramp((v - lo) / (hi - lo)));
-            }
-        }
-    }
-    Ok(canvas.encode_png()?)
+fn level_labels(levels: &[f64]) -> Vec<String> {
+    levels
+        .iter()
+        .map(|s| {
+            SoftnessPreset::ALL
+                .iter()
+                .find(|p| p.paper_softness_m_per_n() == *s)
+                .map_or(format!("{s:.1e}"), |p| p.name().to_string())
+        })
+        .collect()
 }

@@ -9,6 +9,7 @@ use super::output::{write_atomic, write_json};
 use super::progress;
 use softfold::characterize::FoldModel;
 use softfold::design::fabrication::{fabricate, CellFabrication};
+use softfold::design::robustness::{robustness, Robustness, RobustnessConfig};
 use softfold::design::verify::{ShapeScore, ENTROPY_BIN_DEG};
 use softfold::design::{design, DesignConfig, DesignRun, SoftnessMode, Timing};
 use softfold::render::{self, Picture, Primitive, PATH_GREEN, TARGET_FILL};
@@ -41,6 +42,10 @@ pub struct Args {
     /// Integrator of the verification.
     #[arg(long, value_enum, default_value = "rapier")]
     backend: Backend,
+    /// Re-simulate K perturbed copies of the design (each cell's softness and the magnet force
+    /// x U(0.9, 1.1)) and report the fraction within the error tolerance (0: none).
+    #[arg(long, value_name = "K", default_value_t = 0)]
+    robustness: usize,
 }
 
 /// `design.json`: the sequence in the `SEQ.json` schema (cells, magnet_force_n, sim) plus
@@ -65,6 +70,9 @@ struct DesignReport<'a> {
     verification: Verification<'a>,
     fabrication: Vec<CellFabrication>,
     warnings: &'a [String],
+    /// The design re-simulated under perturbations (`--robustness K`); absent when K = 0.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    robustness: Option<&'a Robustness>,
     timing: TimingReport<'a>,
 }
 
@@ -95,6 +103,8 @@ struct Verification<'a> {
 struct TimingReport<'a> {
     #[serde(flatten)]
     stages: &'a Timing,
+    /// Seconds spent on the perturbed copies (0 without `--robustness`).
+    robustness_s: f64,
     total_s: f64,
 }
 
@@ -118,19 +128,41 @@ pub fn run(args: Args) -> Result<()> {
     let run = pool.install(|| design(&target, &cfg, model, args.backend, &|| bar.inc(1)));
     bar.finish_and_clear();
     let run = run?;
+    let robust_started = Instant::now();
+    let robust = if args.robustness > 0 {
+        let rcfg = RobustnessConfig::new(args.robustness, cfg.seed, cfg.hausdorff_tolerance_pitch);
+        let bar = progress::bar(rcfg.copies as u64, "robustness");
+        let result = pool.install(|| {
+            robustness(
+                &run.verified.sequence,
+                run.scale,
+                &run.layout,
+                &target,
+                args.backend,
+                &rcfg,
+                &|| bar.inc(1),
+            )
+        });
+        bar.finish_and_clear();
+        Some(result?)
+    } else {
+        None
+    };
+    let robustness_s = robust_started.elapsed().as_secs_f64();
     let total_s = started.elapsed().as_secs_f64();
 
     let dir = args
         .out
         .clone()
         .unwrap_or_else(|| Path::new("out").join(safe_name(target.name())));
-    let report = report(&run, &target, &cfg, args.backend, total_s)?;
+    let times = (robustness_s, total_s);
+    let report = report(&run, &target, &cfg, args.backend, robust.as_ref(), times)?;
     write_pictures(&dir, &run, &target)?;
     write_json(&dir.join("design.json"), &report)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     }
-    print_summary(&run, &dir, total_s);
+    print_summary(&run, robust.as_ref(), &dir, times);
     Ok(())
 }
 
@@ -155,7 +187,8 @@ fn report<'a>(
     target: &Target,
     cfg: &'a DesignConfig,
     backend: Backend,
-    total_s: f64,
+    robustness: Option<&'a Robustness>,
+    (robustness_s, total_s): (f64, f64),
 ) -> Result<DesignReport<'a>> {
     let seq = &run.verified.sequence;
     let model = seq.model()?;
@@ -199,8 +232,10 @@ fn report<'a>(
         },
         fabrication,
         warnings: &run.warnings,
+        robustness,
         timing: TimingReport {
             stages: &run.timing,
+            robustness_s,
             total_s,
         },
     })
@@ -262,7 +297,12 @@ fn write_pictures(dir: &Path, run: &DesignRun, target: &Target) -> Result<()> {
     Ok(())
 }
 
-fn print_summary(run: &DesignRun, dir: &Path, total_s: f64) {
+fn print_summary(
+    run: &DesignRun,
+    robust: Option<&Robustness>,
+    dir: &Path,
+    (robustness_s, total_s): (f64, f64),
+) {
     let v = &run.verified.score;
     let p = &run.predicted;
     eprintln!("{} cells; verified by full simulation: RMSD {:.2} pitch, Hausdorff {:.2} pitch, IoU {:.2}, curvature entropy {:.2} bits",
@@ -271,8 +311,39 @@ fn print_summary(run: &DesignRun, dir: &Path, total_s: f64) {
         "fold-table prediction: RMSD {:.2} pitch, Hausdorff {:.2} pitch, IoU {:.2}",
         p.rmsd_pitch, p.hausdorff_pitch, p.iou
     );
+    if let Some(r) = robust {
+        let h = |x: Option<f64>| x.map_or("-".into(), |x| format!("{x:.2}"));
+        let failed = r.hausdorff_pitch.iter().filter(|h| h.is_none()).count();
+        eprintln!(
+            "robustness: {}/{} perturbed copies within {:.2} pitch Hausdorff ({:.0}%; softness and magnet force x U(0.9, 1.1), no joint noise); median {}, worst {} pitch{}{}",
+            r.within(),
+            r.copies,
+            r.hausdorff_tolerance_pitch,
+            100.0 * r.within_tolerance_fraction,
+            h(r.median_hausdorff_pitch()),
+            h(r.worst_hausdorff_pitch()),
+            if failed > 0 {
+                format!(", {failed} failed to simulate")
+            } else {
+                String::new()
+            },
+            if r.clamped_softness_values > 0 {
+                format!(
+                    ", {} softness values clamped to the calibrated range",
+                    r.clamped_softness_values
+                )
+            } else {
+                String::new()
+            },
+        );
+    }
+    let robust_time = if robust.is_some() {
+        format!(", robustness {robustness_s:.1} s")
+    } else {
+        String::new()
+    };
     eprintln!(
-        "time: {total_s:.1} s (search {:.1} s, verification {:.1} s); written to {}",
+        "time: {total_s:.1} s (search {:.1} s, verification {:.1} s{robust_time}); written to {}",
         run.timing.search_s,
         run.timing.verification_s,
         dir.display()

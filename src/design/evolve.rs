@@ -118,19 +118,18 @@ impl Search<'_> {
         }
     }
 
-    /// The QP's softness for `directions` on `layout`, from `start`.
+    /// The QP's softness for `directions` and the turning `required_deg`, from `start`.
     fn fit_softness(
         &self,
-        layout: usize,
+        required_deg: &[f64],
         directions: &[FoldDirection],
         start: &[f64],
         iterations: usize,
     ) -> Result<Vec<f64>, DesignError> {
-        let l = &self.layouts[layout];
         let x = assign_softness(
             self.model,
             directions,
-            &l.required_deg,
+            required_deg,
             start,
             self.bounds(),
             self.cfg.magnet_force_n,
@@ -146,7 +145,8 @@ impl Search<'_> {
         let directions = choose_directions(self.model, &l.required_deg, self.cfg.magnet_force_n)?;
         let (lo, hi) = self.bounds();
         let start = vec![0.5 * (lo + hi); l.cells()];
-        let log_c = self.fit_softness(layout, &directions, &start, self.cfg.qp_iterations)?;
+        let log_c =
+            self.fit_softness(&l.required_deg, &directions, &start, self.cfg.qp_iterations)?;
         Ok(Candidate {
             layout,
             directions,
@@ -190,6 +190,48 @@ impl Search<'_> {
         })
     }
 
+    /// `candidate` with its softness refitted so that the fold model produces `required_deg`
+    /// (used to correct the model by what a simulation actually folded).
+    pub fn refit(
+        &self,
+        candidate: &Candidate,
+        required_deg: &[f64],
+    ) -> Result<Candidate, DesignError> {
+        let log_c = self.fit_softness(
+            required_deg,
+            &candidate.directions,
+            &candidate.log_c,
+            self.cfg.qp_iterations,
+        )?;
+        Ok(Candidate {
+            log_c,
+            ..candidate.clone()
+        })
+    }
+
+    /// The fold model's turning at every cell of `candidate`, degrees (0 at the two ends).
+    pub fn predicted_turning(&self, candidate: &Candidate) -> Result<Vec<f64>, DesignError> {
+        let n = candidate.log_c.len();
+        let mut turning = vec![0.0; n];
+        for i in 1..n.saturating_sub(1) {
+            let c = [
+                candidate.log_c[i - 1].exp(),
+                candidate.log_c[i].exp(),
+                candidate.log_c[i + 1].exp(),
+            ];
+            turning[i] = self
+                .model
+                .triple(
+                    candidate.directions[i - 1],
+                    candidate.directions[i],
+                    c,
+                    self.cfg.magnet_force_n,
+                )?
+                .turning_deg;
+        }
+        Ok(turning)
+    }
+
     /// A mutated copy of `parent`.
     fn mutate(&self, parent: &Candidate, rng: &mut ChaCha8Rng) -> Result<Candidate, DesignError> {
         let mut child = parent.clone();
@@ -214,8 +256,12 @@ impl Search<'_> {
                     FoldDirection::Up => FoldDirection::Down,
                     FoldDirection::Down => FoldDirection::Up,
                 };
-                child.log_c =
-                    self.fit_softness(child.layout, &child.directions, &child.log_c, 2)?;
+                child.log_c = self.fit_softness(
+                    &self.layouts[child.layout].required_deg,
+                    &child.directions,
+                    &child.log_c,
+                    2,
+                )?;
             }
             // Nudge the softness of a few cells.
             _ => {

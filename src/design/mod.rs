@@ -10,13 +10,14 @@ pub mod directions;
 pub mod evolve;
 pub mod fabrication;
 pub mod qp;
+pub mod robustness;
 pub mod verify;
 
 use serde::{Deserialize, Serialize};
 
 use crate::characterize::TableError;
 use crate::shape::ShapeError;
-use crate::sim::{SimConfig, SimError};
+use crate::sim::{Backend, SimConfig, SimError, DEFAULT_MAGNET_FORCE_N};
 
 /// Errors of the design search; one line each.
 #[derive(Debug, thiserror::Error)]
@@ -59,13 +60,23 @@ pub struct DesignConfig {
     pub softness: SoftnessMode,
     /// Seed of the evolutionary search (default 0).
     pub seed: u64,
-    /// Force between two connectors in contact, N (default 1.5).
+    /// Force between two connectors in contact, N (default 2.5, the project's magnet force).
     pub magnet_force_n: f64,
     /// Candidates per generation (default 48).
     pub population: usize,
     /// Generations of the evolutionary search (default 40).
     pub generations: usize,
-    /// Best candidates simulated in full; the best verified one is the design (default 3).
+    /// Best candidates of the search folded by the screening backend (default 8).
+    pub screen_candidates: usize,
+    /// Integrator of the screening folds (default fast: checked against rapier in
+    /// tests/backend_crosscheck.rs, about 5x faster).
+    pub screen_backend: Backend,
+    /// Rounds of correcting the best screened design by what its simulation folded: the fold
+    /// model's error at every cell is taken off the required turning and the softness refitted
+    /// (default 2).
+    pub refine_rounds: usize,
+    /// Best screened candidates simulated by the verification backend; the best verified one is
+    /// the design (default 2).
     pub verify_candidates: usize,
     /// QP penalty on ln C differences between neighbours, deg^2 (default 4.0).
     pub qp_smoothness: f64,
@@ -87,10 +98,13 @@ impl Default for DesignConfig {
             max_cells: 16,
             softness: SoftnessMode::Continuous,
             seed: 0,
-            magnet_force_n: 1.5,
+            magnet_force_n: DEFAULT_MAGNET_FORCE_N,
             population: 48,
             generations: 40,
-            verify_candidates: 3,
+            screen_candidates: 8,
+            screen_backend: Backend::Fast,
+            refine_rounds: 2,
+            verify_candidates: 2,
             qp_smoothness: 4.0,
             qp_trust: 20.0,
             qp_iterations: 4,
@@ -128,9 +142,8 @@ use rayon::prelude::*;
 
 use crate::characterize::FoldModel;
 use crate::shape::Target;
-use crate::sim::Backend;
 
-use evolve::{Layout, Scored, Search};
+use evolve::{Candidate, Layout, Search};
 use verify::{sequence_of, shape_score, verify, ShapeScore, Verified};
 
 /// Seconds spent per stage.
@@ -205,53 +218,90 @@ pub fn design(
     let ranked = search.run(on_generation)?;
     let search_s = started.elapsed().as_secs_f64() - plan_s;
 
-    let best: Vec<&Scored> = ranked.iter().take(cfg.verify_candidates).collect();
-    let verified = best
-        .par_iter()
-        .map(|s| {
-            let sequence = sequence_of(&s.candidate, cfg.softness, cfg.magnet_force_n, &cfg.sim);
-            verify(
-                sequence,
-                s.scale,
-                &search.layouts[s.candidate.layout],
-                target,
-                backend,
-            )
-        })
-        .collect::<Vec<_>>();
-    let mut results: Vec<(usize, Verified)> = Vec::new();
     let mut failures = Vec::new();
-    for (i, v) in verified.into_iter().enumerate() {
-        match v {
-            Ok(v) => results.push((i, v)),
-            Err(e) => failures.push(format!("candidate {i} failed verification: {e}")),
-        }
-    }
-    let candidates_verified: Vec<f64> = results
+    let fold_all = |picks: Vec<(Candidate, f64)>,
+                    backend: Backend,
+                    failures: &mut Vec<String>|
+     -> Vec<Folded> {
+        let results: Vec<_> = picks
+            .into_par_iter()
+            .map(|(candidate, scale)| {
+                let sequence = sequence_of(&candidate, cfg.softness, cfg.magnet_force_n, &cfg.sim);
+                verify(
+                    sequence,
+                    scale,
+                    &search.layouts[candidate.layout],
+                    target,
+                    backend,
+                )
+                .map(|verified| Folded {
+                    candidate,
+                    scale,
+                    verified,
+                })
+            })
+            .collect();
+        let mut ok: Vec<Folded> = results
+            .into_iter()
+            .filter_map(|r| {
+                r.map_err(|e| failures.push(format!("a candidate failed to fold: {e}")))
+                    .ok()
+            })
+            .collect();
+        ok.sort_by(|a, b| a.misfit().total_cmp(&b.misfit()));
+        ok
+    };
+    let picks = ranked
         .iter()
-        .map(|(_, v)| v.score.hausdorff_pitch)
+        .take(cfg.screen_candidates)
+        .map(|s| (s.candidate.clone(), s.scale))
         .collect();
-    let (index, verified) = results
-        .into_iter()
-        .min_by(|a, b| {
-            (a.1.score.hausdorff_pitch + a.1.score.rmsd_pitch)
-                .total_cmp(&(b.1.score.hausdorff_pitch + b.1.score.rmsd_pitch))
-        })
-        .ok_or_else(|| {
-            DesignError::Qp(
-                failures
-                    .first()
-                    .cloned()
-                    .unwrap_or_else(|| "no candidate to verify".into()),
-            )
-        })?;
-    let chosen = best[index];
-    let layout = search.layouts[chosen.candidate.layout].clone();
+    let mut screened = fold_all(picks, cfg.screen_backend, &mut failures);
+    for _ in 0..cfg.refine_rounds {
+        let Some(best) = screened.first() else { break };
+        let layout = &search.layouts[best.candidate.layout];
+        let predicted = search.predicted_turning(&best.candidate)?;
+        // What the simulation folded beyond (or short of) the model, taken off what is asked of it.
+        let mut corrected = layout.required_deg.clone();
+        for (i, measured) in best.verified.outcome.turning_deg.iter().enumerate() {
+            corrected[i + 1] -= measured - predicted[i + 1];
+        }
+        let refined = search.refit(&best.candidate, &corrected)?;
+        let scale = search.score(refined.clone())?.scale;
+        screened.extend(fold_all(
+            vec![(refined, scale)],
+            cfg.screen_backend,
+            &mut failures,
+        ));
+        screened.sort_by(|a, b| a.misfit().total_cmp(&b.misfit()));
+    }
+    screened.dedup_by(|a, b| a.candidate == b.candidate);
+    let picks = screened
+        .iter()
+        .take(cfg.verify_candidates)
+        .map(|f| (f.candidate.clone(), f.scale))
+        .collect();
+    let verified = fold_all(picks, backend, &mut failures);
+    let candidates_verified: Vec<f64> = verified
+        .iter()
+        .map(|f| f.verified.score.hausdorff_pitch)
+        .collect();
+    let chosen = verified.into_iter().next().ok_or_else(|| {
+        DesignError::Qp(
+            failures
+                .first()
+                .cloned()
+                .unwrap_or_else(|| "no candidate to verify".into()),
+        )
+    })?;
     let verification_s = started.elapsed().as_secs_f64() - plan_s - search_s;
 
+    let layout = search.layouts[chosen.candidate.layout].clone();
+    let verified = chosen.verified;
+    let predicted_centres = search.score(chosen.candidate.clone())?.centres_target;
     let seq_model = verified.sequence.model()?;
     let radius = (seq_model.cfg.cell_radius + seq_model.body_radius) * chosen.scale;
-    let predicted = shape_score(&chosen.centres_target, radius, &layout, target)?;
+    let predicted = shape_score(&predicted_centres, radius, &layout, target)?;
     let mut warnings = failures;
     if !verified.outcome.settled {
         warnings.push(format!(
@@ -278,4 +328,18 @@ pub fn design(
             verification_s,
         },
     })
+}
+
+/// A candidate folded by a simulator.
+struct Folded {
+    candidate: Candidate,
+    scale: f64,
+    verified: Verified,
+}
+
+impl Folded {
+    /// Index-wise and shape-wise misfit together, pitches.
+    fn misfit(&self) -> f64 {
+        self.verified.score.hausdorff_pitch + self.verified.score.rmsd_pitch
+    }
 }

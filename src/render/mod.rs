@@ -3,6 +3,7 @@
 //! A [`Picture`] is a list of primitives in world coordinates (y up); both the SVG writer and the
 //! raster writer draw the same list, so the two always show the same thing.
 mod chain;
+pub mod figure;
 pub mod plot;
 mod raster;
 mod svg;

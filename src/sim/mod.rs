@@ -17,7 +17,7 @@ pub use cell::{CellType, FoldDirection, Pole, QuadrantPoles, SoftnessPreset};
 pub use chain::{ChainModel, Vec2};
 pub use config::SimConfig;
 pub use protocol::{fold, FoldOutcome, SettlingSample};
-pub use sequence::{Cell, CellSpec, Sequence, Softness};
+pub use sequence::{Cell, CellSpec, Sequence, Softness, DEFAULT_MAGNET_FORCE_N};
 
 use serde::{Deserialize, Serialize};
 

@@ -84,7 +84,8 @@ pub struct CellSpec {
 #[serde(deny_unknown_fields)]
 pub struct Sequence {
     pub cells: Vec<CellSpec>,
-    /// Force between two connectors in close contact (r = one body diameter), N (default 1.5).
+    /// Force between two connectors in close contact (r = one body diameter), N (default 2.5,
+    /// [`DEFAULT_MAGNET_FORCE_N`]).
     #[serde(default = "default_magnet_force_n")]
     pub magnet_force_n: f64,
     /// Overrides of the simulation parameters.
@@ -92,8 +93,13 @@ pub struct Sequence {
     pub sim: SimConfig,
 }
 
+/// The project's magnet force, N: the one at which the two-cell sweep (`softfold characterize
+/// pair`, paper Fig. 4b) finds the widest range of contact fraction over softness. The paper's
+/// simulator found 1.5 N; this model finds 2.5 N (see the README).
+pub const DEFAULT_MAGNET_FORCE_N: f64 = 2.5;
+
 fn default_magnet_force_n() -> f64 {
-    1.5
+    DEFAULT_MAGNET_FORCE_N
 }
 
 /// A cell ready to simulate.

@@ -1,0 +1,93 @@
+//! `softfold design` is deterministic: the same seed writes the same design.json (its `timing`
+//! aside) whatever the number of worker threads, robustness copies included.
+use std::path::Path;
+use std::process::Command;
+
+use serde_json::Value;
+use sha2::{Digest, Sha256};
+
+/// Runs `softfold design arc --cells 8` with `--jobs jobs` and returns design.json without its
+/// `timing`, as canonical JSON text (serde_json sorts object keys).
+fn design_json(out: &Path, jobs: &str, extra: &[&str]) -> String {
+    let output = Command::new(env!("CARGO_BIN_EXE_softfold"))
+        .args([
+            "design", "arc", "--cells", "8", "--seed", "3", "--jobs", jobs,
+        ])
+        .arg("--out")
+        .arg(out)
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "design --jobs {jobs} failed: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let text = std::fs::read_to_string(out.join("design.json")).unwrap();
+    let mut value: Value = serde_json::from_str(&text).unwrap();
+    let timing = value.as_object_mut().unwrap().remove("timing");
+    assert!(timing.is_some(), "design.json has a timing section");
+    serde_json::to_string(&value).unwrap()
+}
+
+fn sha256_hex(text: &str) -> String {
+    Sha256::digest(text.as_bytes())
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// Names of the top-level fields that differ, for a readable failure.
+fn differing_fields(a: &str, b: &str) -> Vec<String> {
+    let (a, b): (Value, Value) = (
+        serde_json::from_str(a).unwrap(),
+        serde_json::from_str(b).unwrap(),
+    );
+    let (a, b) = (a.as_object().unwrap(), b.as_object().unwrap());
+    a.keys()
+        .chain(b.keys())
+        .filter(|k| a.get(*k) != b.get(*k))
+        .cloned()
+        .collect()
+}
+
+#[test]
+fn same_seed_gives_the_same_design_with_one_or_two_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    // Two perturbed copies: enough to show that the robustness run does not depend on the
+    // threads either (with one thread they are folded one after the other, with two at once).
+    let robust = ["--robustness", "2"];
+    let one = design_json(&dir.path().join("j1"), "1", &robust);
+    let two = design_json(&dir.path().join("j2"), "2", &robust);
+    assert_eq!(
+        sha256_hex(&one),
+        sha256_hex(&two),
+        "design.json differs between --jobs 1 and --jobs 2 in {:?}",
+        differing_fields(&one, &two)
+    );
+
+    let d: Value = serde_json::from_str(&one).unwrap();
+    assert_eq!(d["seed"], 3);
+    let r = &d["robustness"];
+    assert_eq!(r["copies"], 2);
+    assert_eq!(r["seed"], 3);
+    assert_eq!(r["hausdorff_pitch"].as_array().unwrap().len(), 2);
+    let fraction = r["within_tolerance_fraction"].as_f64().unwrap();
+    assert!(
+        [0.0, 0.5, 1.0].contains(&fraction),
+        "fraction of 2 copies: {fraction}"
+    );
+    let p = &r["perturbation"];
+    for key in ["softness", "magnet_force", "joint_noise"] {
+        assert!(p[key].is_string(), "perturbation.{key} missing: {p}");
+    }
+    assert!(p["joint_noise"].as_str().unwrap().contains("not modelled"));
+    // The copies are perturbed: softness and force differ from the design's, by at most 10 %.
+    let force = d["magnet_force_n"].as_f64().unwrap();
+    for copy in r["per_copy"].as_array().unwrap() {
+        let f = copy["magnet_force_n"].as_f64().unwrap();
+        assert!(f != force && (f / force - 1.0).abs() <= 0.1, "force {f}");
+        let softness = copy["softness_m_per_n"].as_array().unwrap();
+        assert_eq!(softness.len(), d["cells"].as_array().unwrap().len());
+    }
+}

@@ -1,0 +1,240 @@
+//! `softfold design` on simple targets, as a user runs it: the design reaches its error bound,
+//! writes every documented file and field, and re-simulates (`softfold simulate design.json`) to
+//! the fold it reports.
+//!
+//! Each test runs one full design (search on the fold table, then full-simulation verification of
+//! a few candidates); the verification folds are what takes the time.
+use std::path::Path;
+use std::process::Command;
+
+use serde_json::Value;
+
+/// Runs `softfold design TARGET --out DIR ARGS...`; returns (exit code, stderr).
+fn design(target: &str, out: &Path, args: &[&str]) -> (i32, String) {
+    let output = Command::new(env!("CARGO_BIN_EXE_softfold"))
+        .arg("design")
+        .arg(target)
+        .arg("--out")
+        .arg(out)
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        output.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&output.stderr).into_owned(),
+    )
+}
+
+fn read_json(path: &Path) -> Value {
+    let text = std::fs::read_to_string(path)
+        .unwrap_or_else(|e| panic!("cannot read {}: {e}", path.display()));
+    serde_json::from_str(&text).unwrap()
+}
+
+fn num(v: &Value, what: &str) -> f64 {
+    v.as_f64()
+        .unwrap_or_else(|| panic!("{what} should be a number, got {v}"))
+}
+
+fn points(v: &Value, what: &str) -> Vec<[f64; 2]> {
+    v.as_array()
+        .unwrap_or_else(|| panic!("{what} should be an array"))
+        .iter()
+        .map(|p| [num(&p[0], what), num(&p[1], what)])
+        .collect()
+}
+
+/// Distances between every pair of points: unchanged by any rotation, reflection and
+/// translation, so it compares two copies of a chain given in different frames.
+fn distance_matrix(p: &[[f64; 2]]) -> Vec<f64> {
+    let mut d = Vec::new();
+    for (i, a) in p.iter().enumerate() {
+        for b in &p[i + 1..] {
+            d.push(((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt());
+        }
+    }
+    d
+}
+
+/// Designs `target`, checks its verified error against the bounds, its files and fields, and
+/// that it re-simulates to the fold it reports. Returns design.json.
+fn design_and_check(target: &str, args: &[&str], max_hausdorff: f64, min_iou: f64) -> Value {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("design");
+    let (code, stderr) = design(target, &out, args);
+    assert_eq!(code, 0, "design {target} failed: {stderr}");
+    let d = read_json(&out.join("design.json"));
+    let v = &d["verification"];
+    let (h, iou) = (
+        num(&v["hausdorff_pitch"], "hausdorff"),
+        num(&v["iou"], "iou"),
+    );
+    eprintln!(
+        "{target}: {} cells, Hausdorff {h:.3} pitch, IoU {iou:.3}, RMSD {:.3} pitch",
+        d["cells"].as_array().map_or(0, Vec::len),
+        num(&v["rmsd_pitch"], "rmsd")
+    );
+    assert!(
+        h <= max_hausdorff,
+        "{target}: verified Hausdorff {h:.3} pitch > {max_hausdorff}"
+    );
+    assert!(
+        iou >= min_iou,
+        "{target}: verified IoU {iou:.3} < {min_iou}"
+    );
+    // Within the tolerance, so no warning about the fit.
+    assert!(
+        !stderr.contains("poorly"),
+        "{target}: unexpected warning: {stderr}"
+    );
+
+    check_files(&out);
+    check_fields(&d, target);
+    check_resimulation(&d, &out, dir.path());
+    d
+}
+
+fn check_files(out: &Path) {
+    let bytes = |name: &str| {
+        std::fs::read(out.join(name)).unwrap_or_else(|e| panic!("{name} not written: {e}"))
+    };
+    let svg = String::from_utf8(bytes("overlay.svg")).unwrap();
+    assert!(svg.contains("<svg"), "overlay.svg is not an SVG");
+    assert!(
+        bytes("overlay.png").starts_with(b"\x89PNG\r\n\x1a\n"),
+        "overlay.png lacks the PNG signature"
+    );
+    assert!(
+        bytes("fold.gif").starts_with(b"GIF89a") || bytes("fold.gif").starts_with(b"GIF87a"),
+        "fold.gif lacks the GIF signature"
+    );
+    // No partial files left behind by the atomic writes.
+    for entry in std::fs::read_dir(out).unwrap() {
+        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(!name.ends_with(".partial"), "partial file {name} left");
+    }
+}
+
+fn check_fields(d: &Value, target: &str) {
+    assert_eq!(d["softfold_design"], 1);
+    assert_eq!(d["softfold_version"], env!("CARGO_PKG_VERSION"));
+    assert!(d["seed"].is_u64(), "seed missing");
+    assert!(d["parameters"].is_object(), "parameters missing");
+    assert!(
+        d["parameters"]["hausdorff_tolerance_pitch"].is_number(),
+        "parameters lack the tolerance"
+    );
+    // The sequence in the SEQ.json schema: every cell exactly {type, softness}.
+    let cells = d["cells"].as_array().expect("cells");
+    assert!(cells.len() >= 3);
+    for (i, c) in cells.iter().enumerate() {
+        let obj = c.as_object().unwrap();
+        let mut keys: Vec<&str> = obj.keys().map(String::as_str).collect();
+        keys.sort_unstable();
+        assert_eq!(keys, ["softness", "type"], "cell {i}: {c}");
+        assert!(
+            matches!(c["type"].as_str(), Some("A" | "B" | "C" | "D")),
+            "cell {i} type {}",
+            c["type"]
+        );
+        assert!(
+            c["softness"].as_f64().is_some_and(|s| s > 0.0) || c["softness"].is_string(),
+            "cell {i} softness {}",
+            c["softness"]
+        );
+    }
+    assert!(d["magnet_force_n"].as_f64().is_some_and(|f| f > 0.0));
+    assert!(d["sim"].is_object());
+
+    let t = &d["target"];
+    assert_eq!(t["name"], target);
+    assert!(num(&t["scale_target_per_m"], "scale") > 0.0);
+
+    let v = &d["verification"];
+    for key in [
+        "cell_radius_target",
+        "rmsd_pitch",
+        "hausdorff_pitch",
+        "iou",
+        "entropy_bits",
+    ] {
+        assert!(v[key].is_number(), "verification.{key} missing: {v}");
+    }
+    assert_eq!(
+        points(&v["centers_target"], "centers_target").len(),
+        cells.len()
+    );
+    for key in ["rmsd_pitch", "hausdorff_pitch", "iou", "centers_target"] {
+        assert!(!d["predicted"][key].is_null(), "predicted.{key} missing");
+    }
+    let fab = d["fabrication"].as_array().expect("fabrication");
+    assert_eq!(fab.len(), cells.len());
+    for (f, c) in fab.iter().zip(cells) {
+        assert_eq!(f["type"], c["type"]);
+        for key in ["poles", "preset", "ring"] {
+            assert!(!f[key].is_null(), "fabrication lacks {key}: {f}");
+        }
+        assert!(f["ring"]["wall_thickness_mm"].as_f64().unwrap() > 0.0);
+    }
+    for key in ["plan_s", "search_s", "verification_s", "total_s"] {
+        assert!(d["timing"][key].is_number(), "timing.{key} missing");
+    }
+    assert!(
+        d.get("robustness").is_none_or(Value::is_null),
+        "no robustness without --robustness"
+    );
+}
+
+/// `softfold simulate design.json` folds the design's own sequence with its own simulation
+/// parameters, and the simulator is deterministic, so it must reproduce the verification
+/// exactly: the same number of steps and settled flag, and the same cell centres. The
+/// re-simulation reports centres in simulation metres, the design in the target frame (scaled by
+/// `target.scale_target_per_m`, then rigidly aligned onto the target and mapped to the source's
+/// y-down frame: both rigid), so the centres are compared by their pairwise distances, which the
+/// rigid maps preserve; the only difference left is floating-point rounding of the alignment.
+fn check_resimulation(d: &Value, out: &Path, tmp: &Path) {
+    let result = tmp.join("r.json");
+    let status = Command::new(env!("CARGO_BIN_EXE_softfold"))
+        .arg("simulate")
+        .arg(out.join("design.json"))
+        .arg("--out")
+        .arg(&result)
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "simulate design.json failed: {}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let r = read_json(&result);
+    let v = &d["verification"];
+    assert_eq!(r["steps"], v["steps"], "re-simulation took other steps");
+    assert_eq!(r["settled"], v["settled"]);
+    let scale = num(&d["target"]["scale_target_per_m"], "scale");
+    let sim: Vec<[f64; 2]> = points(&r["centers"], "centers")
+        .iter()
+        .map(|p| [p[0] * scale, p[1] * scale])
+        .collect();
+    let design = points(&v["centers_target"], "centers_target");
+    assert_eq!(sim.len(), design.len());
+    let (a, b) = (distance_matrix(&sim), distance_matrix(&design));
+    let worst = a
+        .iter()
+        .zip(&b)
+        .map(|(x, y)| (x - y).abs() / y.max(1e-12))
+        .fold(0.0, f64::max);
+    assert!(
+        worst < 1e-6,
+        "re-simulated centres differ from the design's: relative {worst:e}"
+    );
+}
+
+#[test]
+fn arc_reaches_its_error_bound_and_resimulates() {
+    design_and_check("arc", &["--cells", "8"], 0.75, 0.5);
+}
+
+#[test]
+fn letter_l_reaches_its_error_bound_and_resimulates() {
+    design_and_check("L", &["--cells", "8"], 0.75, 0.5);
+}
