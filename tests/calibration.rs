@@ -37,6 +37,17 @@ fn softness_maps_to_pressure_constants_monotonically_and_rejects_the_uncalibrate
         c.windows(2).all(|w| w[1] > w[0]),
         "softer presets have lower pressure constants: {c:?}"
     );
-    assert!(softfold::sim::cell::pressure_constant_for_softness(10.0).is_err());
-    assert!(softfold::sim::cell::pressure_constant_for_softness(1e-5).is_err());
+    use softfold::sim::cell::{calibrated_softness_range, pressure_constant_for_softness};
+    let (lo, hi) = calibrated_softness_range();
+    assert!(
+        pressure_constant_for_softness(lo).is_ok() && pressure_constant_for_softness(hi).is_ok()
+    );
+    assert!(
+        pressure_constant_for_softness(lo * (1.0 - 1e-6)).is_err(),
+        "stiffer than calibrated"
+    );
+    assert!(
+        pressure_constant_for_softness(hi * (1.0 + 1e-6)).is_err(),
+        "softer than calibrated"
+    );
 }

@@ -85,19 +85,22 @@ fn unreadable_files_are_refused() {
     assert_refused(bad_json.to_str().unwrap(), &[], "not a valid JSON polyline");
 }
 
-/// A zig-zag with a right-angle corner at every cell: far sharper than any fold the magnets make.
+/// A T: the chain can cover its three arms only by folding back on itself at the junction, and
+/// no fold comes near 180 degrees (a cell turns at most about 65 degrees), so the fit is poor
+/// (measured: 7 cells, Hausdorff 1.07 pitches against the 0.75 tolerance, IoU 0.30). A JSON
+/// polyline zig-zag is no good here: a polyline has no stroke width, the search may then use
+/// as few as `--cells` - 4 cells at a long pitch, and its Hausdorff distance in pitches stays
+/// within the tolerance.
 #[test]
 fn poorly_designable_target_gives_a_design_with_a_warning() {
     let dir = tempfile::tempdir().unwrap();
-    let mut points = Vec::new();
-    for i in 0..8 {
-        let (x, y) = (i / 2, (i + 1) / 2);
-        points.push(format!("[{x}, {y}]"));
-    }
-    let polyline = format!("{{\"points\": [{}]}}", points.join(", "));
-    let target = input(dir.path(), "zigzag.json", polyline.as_bytes());
+    let svg = r#"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 60 45" width="60" height="45">
+  <path fill="none" stroke="black" stroke-width="10" stroke-linecap="round" d="M5 10 H55 M30 10 V30"/>
+</svg>
+"#;
+    let target = input(dir.path(), "T.svg", svg.as_bytes());
     let out = dir.path().join("out");
-    let (code, stderr) = design(target.to_str().unwrap(), &out, &["--cells", "8"]);
+    let (code, stderr) = design(target.to_str().unwrap(), &out, &["--cells", "7"]);
     assert_eq!(code, 0, "a poor design is still a design: {stderr}");
     let warning = stderr
         .lines()
@@ -110,7 +113,8 @@ fn poorly_designable_target_gives_a_design_with_a_warning() {
         .as_f64()
         .unwrap();
     eprintln!(
-        "zig-zag: Hausdorff {h:.3} pitch, IoU {}",
+        "T: {} cells, Hausdorff {h:.3} pitch, IoU {}",
+        d["cells"].as_array().unwrap().len(),
         d["verification"]["iou"]
     );
     assert!(h > tolerance);
@@ -123,6 +127,7 @@ fn poorly_designable_target_gives_a_design_with_a_warning() {
     assert!(warnings
         .iter()
         .any(|w| w.as_str().unwrap().contains("poorly")));
+    assert!(out.join("overlay.png").exists() && out.join("fold.gif").exists());
 }
 
 /// A letter C drawn here (a thick stroked arc, black on white), not one of the tuned built-ins.

@@ -223,18 +223,29 @@ fn check_resimulation(d: &Value, out: &Path, tmp: &Path) {
         .zip(&b)
         .map(|(x, y)| (x - y).abs() / y.max(1e-12))
         .fold(0.0, f64::max);
+    eprintln!("re-simulated pairwise centre distances agree to {worst:.1e} (relative)");
     assert!(
         worst < 1e-6,
         "re-simulated centres differ from the design's: relative {worst:e}"
     );
 }
 
+// Bounds: the design tolerance (Hausdorff 0.75 pitch, `hausdorff_tolerance_pitch`) and an IoU
+// floor, a little below what the designs get now (seed 0, built-in fold table at 2.5 N, rapier
+// verification), so that a real regression fails but re-tuning noise does not.
+
+/// Measured: 8 cells, Hausdorff 0.65 pitch, IoU 0.60, RMSD 0.24 pitch. The arc needs about 19
+/// degrees of turning per cell, which no cell makes (in the current fold table a cell turns 0-6
+/// degrees between opposite folds, 49-64 between like ones), so the chain approximates it by a
+/// polygon.
 #[test]
 fn arc_reaches_its_error_bound_and_resimulates() {
     design_and_check("arc", &["--cells", "8"], 0.75, 0.5);
 }
 
+/// Measured: 6 cells, Hausdorff 0.53 pitch, IoU 0.66, RMSD 0.12 pitch (the same with the default
+/// 16 cells allowed, where the verification fold is reported unsettled; `--cells 8` settles).
 #[test]
 fn letter_l_reaches_its_error_bound_and_resimulates() {
-    design_and_check("L", &["--cells", "8"], 0.75, 0.5);
+    design_and_check("L", &["--cells", "8"], 0.6, 0.6);
 }

@@ -99,5 +99,10 @@ fn cli_draws_the_figure_with_stars() {
     assert_eq!(v["curves"].as_array().unwrap().len(), 16);
     assert_eq!(v["stars"][0]["parts"], 5);
     let img = image::open(&png).unwrap();
-    assert_eq!((img.width(), img.height()), (720, 480));
+    assert!(
+        img.width() >= 600 && img.height() >= 400,
+        "a readable figure"
+    );
+    let svg = std::fs::read_to_string(png.with_extension("svg")).unwrap();
+    assert!(svg.contains("<polygon"), "the design's star is drawn");
 }

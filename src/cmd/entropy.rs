@@ -6,7 +6,7 @@ use anyhow::{bail, Context, Result};
 use serde::Serialize;
 use serde_json::Value;
 
-use softfold::render::plot::{Canvas, Rgba};
+use softfold::render::figure::{svg_to_png, Plot};
 use softfold::shape::{
     curvature_entropy, max_entropy_curves, turning_angles, ComplexityPoint, Entropy, PolylineFile,
 };
@@ -17,11 +17,9 @@ use super::output::write_atomic;
 const COMPARED_BIN_WIDTHS_DEG: [f64; 3] = [2.0, 5.0, 10.0];
 /// Longest chain `--figure6` computes (the uniform curve's exact search grows as n^3).
 const MAX_FIGURE_PARTS: usize = 64;
-const RED: Rgba = [205, 40, 40, 255];
-const BLUE: Rgba = [40, 80, 210, 255];
-const STAR: Rgba = [240, 170, 0, 255];
-const INK: Rgba = [0, 0, 0, 255];
-const GRID: Rgba = [225, 225, 225, 255];
+const RED: [u8; 3] = [205, 40, 40];
+const BLUE: [u8; 3] = [40, 80, 210];
+const STAR: [u8; 3] = [240, 170, 0];
 
 /// Curvature entropy of cell centres, or `--figure6` for the paper's Fig. 6.
 #[derive(clap::Args)]
@@ -247,7 +245,9 @@ fn figure6(args: &Args) -> Result<()> {
         stars,
     };
     if let Some(png) = &args.png {
-        write_atomic(png, &draw_figure6(&figure)?)?;
+        let svg = draw_figure6(&figure);
+        write_atomic(&png.with_extension("svg"), svg.as_bytes())?;
+        write_atomic(png, &svg_to_png(&svg)?)?;
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&figure)?);
@@ -269,56 +269,52 @@ fn figure6(args: &Args) -> Result<()> {
     Ok(())
 }
 
-/// Fig. 6 as a PNG: connected circles for both curves (non-uniform red, uniform blue), stars
-/// for designs, integer grid and ticks on both axes (no text: tiny-skia draws none).
-fn draw_figure6(f: &Figure6) -> Result<Vec<u8>> {
-    let max_n = f.curves.len() as f64;
+/// A star's label: the directory of a `design.json` (`out/E/design.json` -> `E`), else the file stem.
+fn star_label(file: &str) -> String {
+    let path = std::path::Path::new(file);
+    let name = if path.file_name().is_some_and(|n| n == "design.json") {
+        path.parent().and_then(|p| p.file_name())
+    } else {
+        path.file_stem()
+    };
+    name.map_or_else(|| file.to_string(), |n| n.to_string_lossy().into_owned())
+}
+
+/// Fig. 6: connected circles for both curves (non-uniform red, uniform blue), stars for designs.
+fn draw_figure6(f: &Figure6) -> String {
+    let max_n = f
+        .stars
+        .iter()
+        .map(|s| s.parts as f64)
+        .fold(f.curves.len() as f64, f64::max);
     let top = f
         .curves
         .iter()
         .map(|p| p.non_uniform_bits)
         .chain(f.stars.iter().map(|s| s.entropy_bits))
-        .fold(1.0, f64::max)
-        .ceil();
-    let right = f.stars.iter().map(|s| s.parts as f64).fold(max_n, f64::max);
-    let mut c = Canvas::new(720, 480, [[0.0, 0.0], [right + 1.0, top]], 40.0, false)?;
-    let (ox, oy) = c.to_px([0.0, 0.0]);
-    let (ex, ey) = c.to_px([right + 1.0, top]);
-    for n in 1..=(right as usize) {
-        let (x, _) = c.to_px([n as f64, 0.0]);
-        c.rect_px(x - 0.5, ey, 1.0, oy - ey, GRID);
-        c.rect_px(x - 1.0, oy, 2.0, if n % 5 == 0 { 12.0 } else { 7.0 }, INK);
-    }
-    for b in 1..=(top as usize) {
-        let (_, y) = c.to_px([0.0, b as f64]);
-        c.rect_px(ox, y - 0.5, ex - ox, 1.0, GRID);
-        c.rect_px(ox - 8.0, y - 1.0, 8.0, 2.0, INK);
-    }
-    c.rect_px(ox - 1.0, ey, 2.0, oy - ey, INK);
-    c.rect_px(ox, oy - 1.0, ex - ox, 2.0, INK);
+        .fold(1.0, f64::max);
+    let mut plot = Plot::new(
+        "Maximum shape complexity vs number of parts (Fig. 6)",
+        "number of parts (cells)",
+        "curvature entropy (bits)",
+        (0.0, max_n + 1.0),
+        (0.0, top.ceil()),
+    );
     let curve = |select: fn(&ComplexityPoint) -> f64| -> Vec<[f64; 2]> {
         f.curves
             .iter()
             .map(|p| [p.parts as f64, select(p)])
             .collect()
     };
-    for (points, colour) in [
-        (curve(|p| p.non_uniform_bits), RED),
-        (curve(|p| p.uniform_bits), BLUE),
-    ] {
-        c.polyline(&points, false, colour, 2.0);
-        for p in &points {
-            let (x, y) = c.to_px(*p);
-            c.circle_px(x, y, 5.0, [255, 255, 255, 255], true);
-            c.circle_px(x, y, 5.0, colour, false);
-        }
-    }
+    plot.line(
+        &curve(|p| p.non_uniform_bits),
+        RED,
+        "non-uniform softness",
+        true,
+    );
+    plot.line(&curve(|p| p.uniform_bits), BLUE, "uniform softness", true);
     for s in &f.stars {
-        let (x, y) = c.to_px([s.parts as f64, s.entropy_bits]);
-        c.star_px(x, y, 10.0, STAR);
+        plot.star([s.parts as f64, s.entropy_bits], STAR, &star_label(&s.file));
     }
-    // Legend swatches, top left: red = non-uniform, blue = uniform.
-    c.rect_px(ox + 20.0, ey + 10.0, 30.0, 4.0, RED);
-    c.rect_px(ox + 20.0, ey + 24.0, 30.0, 4.0, BLUE);
-    Ok(c.encode_png()?)
+    plot.to_svg()
 }

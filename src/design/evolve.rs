@@ -10,7 +10,7 @@ use crate::shape::{hausdorff, kabsch_align, turning_angles, Target};
 use crate::sim::{FoldDirection, SoftnessPreset};
 
 use super::directions::choose_directions;
-use super::qp::{assign_softness, QpWeights};
+use super::qp::{assign_softness, QpWeights, SoftnessProblem};
 use super::{DesignConfig, DesignError, SoftnessMode};
 
 /// The target resampled into a given number of cells.
@@ -26,7 +26,8 @@ pub struct Layout {
 
 impl Layout {
     pub fn new(target: &Target, cells: usize) -> Result<Self, DesignError> {
-        let (points, pitch) = target.chain_points_n(cells)?;
+        let (mut points, pitch) = target.chain_points_n(cells)?;
+        trim_revisited_ends(&mut points, pitch);
         let mut required_deg = vec![0.0; points.len()];
         for (slot, t) in required_deg[1..]
             .iter_mut()
@@ -43,6 +44,24 @@ impl Layout {
 
     pub fn cells(&self) -> usize {
         self.points.len()
+    }
+}
+
+/// Drops chain ends that come back onto the chain (a path that ends, or starts, at a junction it
+/// passes again, like the P's bowl closing on its stem): two cells cannot share a place.
+fn trim_revisited_ends(points: &mut Vec<[f64; 2]>, pitch: f64) {
+    let crowded = |points: &[[f64; 2]], i: usize| {
+        points.iter().enumerate().any(|(j, q)| {
+            i.abs_diff(j) > 1
+                && ((points[i][0] - q[0]).powi(2) + (points[i][1] - q[1]).powi(2)).sqrt()
+                    < 0.75 * pitch
+        })
+    };
+    while points.len() > 3 && crowded(points, points.len() - 1) {
+        points.pop();
+    }
+    while points.len() > 3 && crowded(points, 0) {
+        points.remove(0);
     }
 }
 
@@ -126,16 +145,13 @@ impl Search<'_> {
         start: &[f64],
         iterations: usize,
     ) -> Result<Vec<f64>, DesignError> {
-        let x = assign_softness(
-            self.model,
-            directions,
-            required_deg,
-            start,
-            self.bounds(),
-            self.cfg.magnet_force_n,
-            self.weights(),
-            iterations,
-        )?;
+        let problem = SoftnessProblem {
+            model: self.model,
+            bounds: self.bounds(),
+            magnet_force_n: self.cfg.magnet_force_n,
+            weights: self.weights(),
+        };
+        let x = assign_softness(&problem, directions, required_deg, start, iterations)?;
         x.into_iter().map(|v| self.allowed(v)).collect()
     }
 
@@ -213,17 +229,13 @@ impl Search<'_> {
     pub fn predicted_turning(&self, candidate: &Candidate) -> Result<Vec<f64>, DesignError> {
         let n = candidate.log_c.len();
         let mut turning = vec![0.0; n];
-        for i in 1..n.saturating_sub(1) {
-            let c = [
-                candidate.log_c[i - 1].exp(),
-                candidate.log_c[i].exp(),
-                candidate.log_c[i + 1].exp(),
-            ];
-            turning[i] = self
+        for (i, w) in candidate.log_c.windows(3).enumerate() {
+            let c = [w[0].exp(), w[1].exp(), w[2].exp()];
+            turning[i + 1] = self
                 .model
                 .triple(
-                    candidate.directions[i - 1],
                     candidate.directions[i],
+                    candidate.directions[i + 1],
                     c,
                     self.cfg.magnet_force_n,
                 )?

@@ -20,6 +20,16 @@ pub struct QpWeights {
     pub trust: f64,
 }
 
+/// What stays fixed while softness is assigned.
+#[derive(Clone, Copy)]
+pub struct SoftnessProblem<'a> {
+    pub model: &'a FoldModel,
+    /// Bounds of ln C.
+    pub bounds: (f64, f64),
+    pub magnet_force_n: f64,
+    pub weights: QpWeights,
+}
+
 /// Step of ln C for the finite-difference gradient of the fold model.
 const GRADIENT_STEP: f64 = 1e-3;
 
@@ -38,15 +48,18 @@ fn turning(
 /// Re-linearizes `iterations` times and returns the ln C per cell within `[lo, hi]`.
 /// `required_deg[i]` is the turning wanted at cell i (ignored at the two end cells).
 pub fn assign_softness(
-    model: &FoldModel,
+    problem: &SoftnessProblem,
     dirs: &[FoldDirection],
     required_deg: &[f64],
     start: &[f64],
-    bounds: (f64, f64),
-    force: f64,
-    weights: QpWeights,
     iterations: usize,
 ) -> Result<Vec<f64>, DesignError> {
+    let SoftnessProblem {
+        model,
+        bounds,
+        magnet_force_n: force,
+        weights,
+    } = *problem;
     let n = start.len();
     let mut x: Vec<f64> = start.iter().map(|v| v.clamp(bounds.0, bounds.1)).collect();
     if n < 3 {

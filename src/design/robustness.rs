@@ -11,16 +11,14 @@
 //! so it does not repeat the search's draws) before any copy is simulated; the copies are then
 //! folded in parallel and collected in order, so the result does not depend on the number of
 //! threads.
-use std::sync::OnceLock;
-
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::shape::Target;
-use crate::sim::cell::pressure_constant_for_softness;
-use crate::sim::{Backend, CellSpec, Sequence, Softness, SoftnessPreset};
+use crate::sim::cell::calibrated_softness_range;
+use crate::sim::{Backend, CellSpec, Sequence, Softness};
 
 use super::evolve::Layout;
 use super::verify::verify;
@@ -146,32 +144,6 @@ impl Robustness {
             0.5 * (h[m - 1] + h[m])
         })
     }
-}
-
-/// The softness range (m/N) the simulator's calibration covers: softness outside it is rejected
-/// by [`pressure_constant_for_softness`]. Found once by bisection on that check, so that it follows
-/// the calibration without a second copy of its end points.
-pub fn calibrated_softness_range() -> (f64, f64) {
-    static RANGE: OnceLock<(f64, f64)> = OnceLock::new();
-    *RANGE.get_or_init(|| {
-        let inside = |s: f64| pressure_constant_for_softness(s).is_ok();
-        let start = SoftnessPreset::Mid.paper_softness_m_per_n();
-        debug_assert!(inside(start));
-        // Geometric bisection between a softness inside the range and one far outside; keeps the
-        // inside end, so the result is always accepted.
-        let edge = |mut inner: f64, mut outer: f64| {
-            for _ in 0..200 {
-                let mid = (inner * outer).sqrt();
-                if inside(mid) {
-                    inner = mid;
-                } else {
-                    outer = mid;
-                }
-            }
-            inner
-        };
-        (edge(start, 1e-12), edge(start, 1e12))
-    })
 }
 
 /// The perturbed copies of `sequence`, drawn in order from the seed; no simulation.
@@ -325,16 +297,6 @@ mod tests {
             magnet_force_n: 2.0,
             sim: SimConfig::default(),
         }
-    }
-
-    #[test]
-    fn calibrated_range_ends_are_accepted_and_tight() {
-        let (lo, hi) = calibrated_softness_range();
-        assert!(lo < hi);
-        assert!(pressure_constant_for_softness(lo).is_ok());
-        assert!(pressure_constant_for_softness(hi).is_ok());
-        assert!(pressure_constant_for_softness(lo * (1.0 - 1e-6)).is_err());
-        assert!(pressure_constant_for_softness(hi * (1.0 + 1e-6)).is_err());
     }
 
     #[test]

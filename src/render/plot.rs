@@ -30,8 +30,7 @@ impl Canvas {
         margin: f64,
         keep_aspect: bool,
     ) -> Result<Canvas, RenderError> {
-        let mut pixmap =
-            Pixmap::new(width, height).ok_or_else(|| RenderError::Size { width, height })?;
+        let mut pixmap = Pixmap::new(width, height).ok_or(RenderError::Size { width, height })?;
         pixmap.fill(Color::WHITE);
         let span = [
             (world[1][0] - world[0][0]).max(1e-12),

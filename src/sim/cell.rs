@@ -149,9 +149,8 @@ impl SoftnessPreset {
 /// in the deflection calibration. Softness outside the calibrated range is an error.
 pub fn pressure_constant_for_softness(softness_m_per_n: f64) -> Result<f64, SimError> {
     let points = &CALIBRATION;
-    // Softness falls as C grows: walk the calibration from the stiff end.
-    let (s_lo, s_hi) = (points[points.len() - 1].1, points[0].1);
-    if !(softness_m_per_n >= s_lo * (1.0 - 1e-9) && softness_m_per_n <= s_hi * (1.0 + 1e-9)) {
+    let (s_lo, s_hi) = calibrated_softness_range();
+    if !(softness_m_per_n >= s_lo && softness_m_per_n <= s_hi) {
         return Err(SimError::InvalidSequence(format!(
             "softness {softness_m_per_n} m/N is outside the calibrated range [{s_lo:.3e}, {s_hi:.3e}] m/N"
         )));
@@ -164,6 +163,11 @@ pub fn pressure_constant_for_softness(softness_m_per_n: f64) -> Result<f64, SimE
     let ((c0, s0), (c1, s1)) = (points[k], points[k + 1]);
     let t = (x - s0.ln()) / (s1.ln() - s0.ln());
     Ok((c0.ln() + t * (c1.ln() - c0.ln())).exp())
+}
+
+/// The softness range the calibration covers, m/N (stiffest, softest).
+pub fn calibrated_softness_range() -> (f64, f64) {
+    (CALIBRATION[CALIBRATION.len() - 1].1, CALIBRATION[0].1)
 }
 
 /// Softness (m/N) of a cell with pressure constant `c` (N), interpolated log-log in the
