@@ -13,10 +13,12 @@ use SoftnessPreset::{MaxSoft, MaxStiff, Mid, Soft, Stiff};
 /// Tolerances on fold angle alpha (per interior cell) and contact fraction (per joint) against
 /// the reference, for states at rest. Measured (default SimConfig, N = 100): mean |d alpha| 3.3
 /// deg (3 cells), 2.5 deg with max 3.8 (6 cells), 3.8 deg with max 7.8 (16 cells); |d contact| at
-/// most 0.02 (pairs) and 0.06 (6 and 16 cells). The fast backend folds slightly tighter.
+/// most 0.02 (pairs) and 0.06 (6 and 16 cells); after the softness calibration (presets C = 39.5
+/// to 2310 N) at 2.5 N, 16 cells: 3.8 deg mean, 7.7 max, contact 0.10 at one joint (five membrane
+/// bodies). The fast backend folds slightly tighter.
 const MEAN_ALPHA_DEG: f64 = 5.0;
 const MAX_ALPHA_DEG: f64 = 10.0;
-const MAX_CONTACT: f64 = 0.1;
+const MAX_CONTACT: f64 = 0.12;
 /// Area ratio every cell of the fast backend must keep.
 const AREA_BAND: (f64, f64) = (0.95, 1.05);
 

@@ -6,10 +6,10 @@ use std::sync::{Arc, OnceLock};
 use super::RenderError;
 
 /// Size of a line-plot figure, px.
-const WIDTH: f64 = 760.0;
+const WIDTH: f64 = 800.0;
 const HEIGHT: f64 = 500.0;
 /// Plot area margins, px: left, right, top, bottom.
-const MARGIN: [f64; 4] = [80.0, 170.0, 50.0, 60.0];
+const MARGIN: [f64; 4] = [80.0, 210.0, 50.0, 60.0];
 
 fn escape(s: &str) -> String {
     s.replace('&', "&amp;")
