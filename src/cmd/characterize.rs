@@ -176,7 +176,11 @@ struct DeflectionCurve {
 #[derive(Serialize)]
 struct PresetCalibration {
     pressure_constant: f64,
+    /// Table S1's software softness, m/N.
     softness_m_per_n: f64,
+    /// The softness the test measures again at the interpolated pressure constant, m/N.
+    measured_softness_m_per_n: f64,
+    points: Vec<DeflectionPoint>,
 }
 
 #[derive(Serialize)]
@@ -214,29 +218,23 @@ fn deflection(out: &Option<PathBuf>, png: &Option<PathBuf>) -> Result<()> {
             c.pressure_constant, c.softness_m_per_n
         );
     }
-    let mut presets = std::collections::BTreeMap::new();
+    let mut constants = Vec::new();
     for p in SoftnessPreset::ALL {
         let s = p.paper_softness_m_per_n();
-        let c = interpolate_log_log(&curves, s).with_context(|| {
-            format!(
-                "preset {} ({s} m/N) is outside the measured softness range",
-                p.name()
-            )
-        })?;
-        eprintln!(
-            "preset {:<9} softness {s:.1e} m/N -> C = {c:.1} N",
-            p.name()
-        );
-        presets.insert(
-            p.name(),
-            PresetCalibration {
-                pressure_constant: c,
-                softness_m_per_n: s,
-            },
-        );
+        let c = interpolate_log_log(&curves, s).with_context(|| format!("preset {} ({s} m/N) is outside the measured softness range", p.name()))?;
+        constants.push((p, c));
+    }
+    // Each preset is measured again at its interpolated pressure constant: the check of the
+    // calibration, and the marks on the figure.
+    let measured = constants.par_iter().map(|(_, c)| calibration::measure_softness(*c)).collect::<Result<Vec<_>, _>>()?;
+    let mut presets = std::collections::BTreeMap::new();
+    for ((p, c), (measured, points)) in constants.into_iter().zip(measured) {
+        let s = p.paper_softness_m_per_n();
+        eprintln!("preset {:<9} softness {s:.1e} m/N -> C = {c:.1} N, measured again {measured:.3e} m/N", p.name());
+        presets.insert(p.name(), PresetCalibration { pressure_constant: c, softness_m_per_n: s, measured_softness_m_per_n: measured, points });
     }
     if let Some(path) = png {
-        write_figure(path, &deflection_figure(&curves))?;
+        write_figure(path, &deflection_figure(&curves, &presets))?;
     }
     if let Some(path) = out {
         let report = DeflectionReport {
@@ -266,7 +264,7 @@ fn interpolate_log_log(curves: &[DeflectionCurve], s: f64) -> Option<f64> {
     })
 }
 
-fn deflection_figure(curves: &[DeflectionCurve]) -> String {
+fn deflection_figure(curves: &[DeflectionCurve], presets: &std::collections::BTreeMap<&'static str, PresetCalibration>) -> String {
     let all = || curves.iter().flat_map(|c| c.points.iter());
     let (dlo, dhi) = min_max(all().map(|p| p.deflection_m));
     let (flo, fhi) = min_max(all().map(|p| p.force_n));
@@ -294,6 +292,12 @@ fn deflection_figure(curves: &[DeflectionCurve]) -> String {
             &label,
             true,
         );
+    }
+    // The presets, each marked at the end of its own (re-measured) curve.
+    for (name, preset) in presets {
+        if let Some(last) = preset.points.last() {
+            plot.star([last.deflection_m, last.force_n], [214, 39, 40], name);
+        }
     }
     plot.to_svg()
 }

@@ -159,7 +159,7 @@ impl Plot {
         }
     }
 
-    /// A five-pointed star at `p`, with a text label beside it.
+    /// A five-pointed star at `p`, with a text label to its upper left.
     pub fn star(&mut self, p: [f64; 2], colour: [u8; 3], label: &str) {
         let (x, y) = self.to_px(p);
         let pts: Vec<String> = (0..10)
@@ -177,8 +177,8 @@ impl Plot {
         );
         let _ = writeln!(
             self.body,
-            "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"13\">{}</text>",
-            x + 10.0,
+            "<text x=\"{:.1}\" y=\"{:.1}\" font-size=\"13\" text-anchor=\"end\">{}</text>",
+            x - 10.0,
             y - 6.0,
             escape(label)
         );

@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use super::chain::ChainModel;
 use super::config::SimConfig;
-use super::measure;
+use super::protocol::check_stability;
 use super::rapier_backend::RapierSim;
 use super::sequence::Cell;
 use super::{ForwardSim, SimError};
@@ -198,30 +198,9 @@ impl<'a> Scene<'a> {
     }
 
     fn check(&self) -> Result<(), SimError> {
-        let unstable = |reason: String| {
-            Err(SimError::Unstable {
-                step: self.step,
-                cell: 0,
-                reason,
-            })
-        };
-        let positions = self.sim.positions();
-        let x = self.plate_x();
-        if !(x.is_finite() && positions.iter().all(|p| p.x.is_finite() && p.y.is_finite())) {
-            return unstable("a position in the deflection test is not a number".into());
+        if !self.plate_x().is_finite() {
+            return Err(SimError::Unstable { step: self.step, cell: 0, reason: "the deflection plate's position is not a number".into() });
         }
-        let (gap, _) = measure::widest_hinge_gap(self.model, positions);
-        if gap > self.model.body_radius {
-            return unstable(format!(
-                "a hinge is torn open by {gap:.4} m under the deflection plate"
-            ));
-        }
-        let area = measure::area_ratios(self.model, positions)[0];
-        if !(0.5..=1.5).contains(&area) {
-            return unstable(format!(
-                "the cell's area ratio {area:.3} under the deflection plate is outside [0.5, 1.5]"
-            ));
-        }
-        Ok(())
+        check_stability(self.model, self.step, self.sim.positions(), self.sim.velocities())
     }
 }

@@ -123,7 +123,7 @@ pub fn fold(
 
 /// Stops a run that has gone wrong, naming the cell: non-finite state, a body that moves more than
 /// its radius in one substep, a torn hinge, or a collapsed or burst cell.
-fn check_stability(
+pub(crate) fn check_stability(
     model: &ChainModel,
     step: usize,
     positions: &[Vec2],
