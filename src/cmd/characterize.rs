@@ -1,18 +1,18 @@
 //! `softfold characterize`: the paper's characterization sweeps (Fig. S1, Fig. 4, Fig. S3) and the
 //! fold lookup table built from them. Every sweep runs its folds in parallel (`--jobs`); results
 //! do not depend on the number of threads.
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, Result};
 use serde::Serialize;
 
-use super::output::{write_atomic, write_json};
+use super::output::{write_figure, write_json};
 use super::progress;
 use softfold::characterize::calibration;
 use softfold::characterize::generate::{generate_table, TableGrid};
 use softfold::characterize::sweep::{chain, fold_all};
-use softfold::render::figure::{ramp, svg_to_png, Heatmaps, Plot};
+use softfold::render::figure::{ramp, Heatmaps, Plot};
 use softfold::sim::cell::{pressure_constant_for_softness, SoftnessPreset};
 use softfold::sim::deflection::DeflectionPoint;
 use softfold::sim::{Backend, FoldDirection, SimConfig};
@@ -221,17 +221,36 @@ fn deflection(out: &Option<PathBuf>, png: &Option<PathBuf>) -> Result<()> {
     let mut constants = Vec::new();
     for p in SoftnessPreset::ALL {
         let s = p.paper_softness_m_per_n();
-        let c = interpolate_log_log(&curves, s).with_context(|| format!("preset {} ({s} m/N) is outside the measured softness range", p.name()))?;
+        let c = interpolate_log_log(&curves, s).with_context(|| {
+            format!(
+                "preset {} ({s} m/N) is outside the measured softness range",
+                p.name()
+            )
+        })?;
         constants.push((p, c));
     }
     // Each preset is measured again at its interpolated pressure constant: the check of the
     // calibration, and the marks on the figure.
-    let measured = constants.par_iter().map(|(_, c)| calibration::measure_softness(*c)).collect::<Result<Vec<_>, _>>()?;
+    let measured = constants
+        .par_iter()
+        .map(|(_, c)| calibration::measure_softness(*c))
+        .collect::<Result<Vec<_>, _>>()?;
     let mut presets = std::collections::BTreeMap::new();
     for ((p, c), (measured, points)) in constants.into_iter().zip(measured) {
         let s = p.paper_softness_m_per_n();
-        eprintln!("preset {:<9} softness {s:.1e} m/N -> C = {c:.1} N, measured again {measured:.3e} m/N", p.name());
-        presets.insert(p.name(), PresetCalibration { pressure_constant: c, softness_m_per_n: s, measured_softness_m_per_n: measured, points });
+        eprintln!(
+            "preset {:<9} softness {s:.1e} m/N -> C = {c:.1} N, measured again {measured:.3e} m/N",
+            p.name()
+        );
+        presets.insert(
+            p.name(),
+            PresetCalibration {
+                pressure_constant: c,
+                softness_m_per_n: s,
+                measured_softness_m_per_n: measured,
+                points,
+            },
+        );
     }
     if let Some(path) = png {
         write_figure(path, &deflection_figure(&curves, &presets))?;
@@ -264,7 +283,10 @@ fn interpolate_log_log(curves: &[DeflectionCurve], s: f64) -> Option<f64> {
     })
 }
 
-fn deflection_figure(curves: &[DeflectionCurve], presets: &std::collections::BTreeMap<&'static str, PresetCalibration>) -> String {
+fn deflection_figure(
+    curves: &[DeflectionCurve],
+    presets: &std::collections::BTreeMap<&'static str, PresetCalibration>,
+) -> String {
     let all = || curves.iter().flat_map(|c| c.points.iter());
     let (dlo, dhi) = min_max(all().map(|p| p.deflection_m));
     let (flo, fhi) = min_max(all().map(|p| p.force_n));
@@ -594,12 +616,6 @@ fn min_max(values: impl Iterator<Item = f64>) -> (f64, f64) {
     values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
         (lo.min(v), hi.max(v))
     })
-}
-
-/// Writes a figure as PNG at `png` and as SVG beside it.
-fn write_figure(png: &Path, svg: &str) -> Result<()> {
-    write_atomic(&png.with_extension("svg"), svg.as_bytes())?;
-    write_atomic(png, &svg_to_png(svg)?)
 }
 
 fn level_labels(levels: &[f64]) -> Vec<String> {

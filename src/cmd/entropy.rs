@@ -6,12 +6,12 @@ use anyhow::{bail, Context, Result};
 use serde::Serialize;
 use serde_json::Value;
 
-use softfold::render::figure::{svg_to_png, Plot};
+use softfold::render::figure::Plot;
 use softfold::shape::{
     curvature_entropy, max_entropy_curves, turning_angles, ComplexityPoint, Entropy, PolylineFile,
 };
 
-use super::output::write_atomic;
+use super::output::write_figure;
 
 /// Bin widths, degrees, at which the entropy is always also reported, to show its dependence.
 const COMPARED_BIN_WIDTHS_DEG: [f64; 3] = [2.0, 5.0, 10.0];
@@ -245,9 +245,7 @@ fn figure6(args: &Args) -> Result<()> {
         stars,
     };
     if let Some(png) = &args.png {
-        let svg = draw_figure6(&figure);
-        write_atomic(&png.with_extension("svg"), svg.as_bytes())?;
-        write_atomic(png, &svg_to_png(&svg)?)?;
+        write_figure(png, &draw_figure6(&figure))?;
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&figure)?);

@@ -26,3 +26,9 @@ pub fn write_json<T: serde::Serialize>(path: &Path, value: &T) -> Result<()> {
     text.push('\n');
     write_atomic(path, text.as_bytes())
 }
+
+/// Writes a figure as PNG at `png` and as SVG beside it.
+pub fn write_figure(png: &Path, svg: &str) -> Result<()> {
+    write_atomic(&png.with_extension("svg"), svg.as_bytes())?;
+    write_atomic(png, &softfold::render::figure::svg_to_png(svg)?)
+}

@@ -199,8 +199,17 @@ impl<'a> Scene<'a> {
 
     fn check(&self) -> Result<(), SimError> {
         if !self.plate_x().is_finite() {
-            return Err(SimError::Unstable { step: self.step, cell: 0, reason: "the deflection plate's position is not a number".into() });
+            return Err(SimError::Unstable {
+                step: self.step,
+                cell: 0,
+                reason: "the deflection plate's position is not a number".into(),
+            });
         }
-        check_stability(self.model, self.step, self.sim.positions(), self.sim.velocities())
+        check_stability(
+            self.model,
+            self.step,
+            self.sim.positions(),
+            self.sim.velocities(),
+        )
     }
 }

@@ -49,6 +49,10 @@ pub const SETTLING_SAMPLE_EVERY: usize = 10;
 /// Area ratios outside this band mean a collapsed or burst cell.
 const AREA_RATIO_BAND: (f64, f64) = (0.5, 1.5);
 
+/// Kinetic energy below this, J, is rounding noise (a lone cell at rest carries about 1e-25 J):
+/// it never counts as energy growing after the fold.
+const KINETIC_ENERGY_FLOOR_J: f64 = 1e-12;
+
 /// Runs the protocol on `backend`: `fold_steps` steps (more with `until_settled`, until the max
 /// body speed has stayed below `settle_speed` for a whole measurement window), then
 /// `measure_steps` steps of measurement. `observer` sees the body positions after every step.
@@ -103,7 +107,7 @@ pub fn fold(
     for _ in 0..cfg.measure_steps {
         step += 1;
         let (ke, vmax) = run_step(step, &mut sim)?;
-        if ke > peak_energy && ke > 0.0 {
+        if ke > peak_energy && ke > KINETIC_ENERGY_FLOOR_J {
             return Err(SimError::Unstable {
                 step,
                 cell: fastest_cell(model, sim.velocities()),
