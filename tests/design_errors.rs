@@ -3,25 +3,11 @@
 //! design, with a warning naming the error; a target drawn by hand (nobody tuned for it) designs
 //! without manual steps.
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use serde_json::Value;
 
-/// Runs `softfold design TARGET --out OUT ARGS...`; returns (exit code, stderr).
-fn design(target: &str, out: &Path, args: &[&str]) -> (i32, String) {
-    let output = Command::new(env!("CARGO_BIN_EXE_softfold"))
-        .arg("design")
-        .arg(target)
-        .arg("--out")
-        .arg(out)
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        output.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&output.stderr).into_owned(),
-    )
-}
+mod common;
+use common::design;
 
 /// The design of `target` is refused: exit code 2, one stderr line containing `expect`, and
 /// no output directory.

@@ -9,21 +9,8 @@ use std::process::Command;
 
 use serde_json::Value;
 
-/// Runs `softfold design TARGET --out DIR ARGS...`; returns (exit code, stderr).
-fn design(target: &str, out: &Path, args: &[&str]) -> (i32, String) {
-    let output = Command::new(env!("CARGO_BIN_EXE_softfold"))
-        .arg("design")
-        .arg(target)
-        .arg("--out")
-        .arg(out)
-        .args(args)
-        .output()
-        .unwrap();
-    (
-        output.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&output.stderr).into_owned(),
-    )
-}
+mod common;
+use common::design;
 
 fn read_json(path: &Path) -> Value {
     let text = std::fs::read_to_string(path)

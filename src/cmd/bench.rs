@@ -83,18 +83,21 @@ struct SpeedReport {
     rows: Vec<SpeedRow>,
 }
 
-/// A mixed chain: types cycling so that folds alternate in runs, softness cycling the presets.
+/// Types of the benchmark chains, cycled: folds come in runs of both directions.
+const MIXED_TYPES: [CellType; 8] = [
+    CellType::A,
+    CellType::B,
+    CellType::B,
+    CellType::A,
+    CellType::C,
+    CellType::D,
+    CellType::D,
+    CellType::C,
+];
+
+/// A mixed chain: types cycling through [`MIXED_TYPES`], softness cycling the presets.
 fn mixed_chain(cells: usize, membrane_bodies: usize, steps: usize) -> Result<ChainModel> {
-    let types = [
-        CellType::A,
-        CellType::B,
-        CellType::B,
-        CellType::A,
-        CellType::C,
-        CellType::D,
-        CellType::D,
-        CellType::C,
-    ];
+    let types = MIXED_TYPES;
     let specs: Vec<_> = (0..cells)
         .map(|i| {
             let softness = Some(Softness::Preset(
@@ -693,17 +696,7 @@ fn hard_cases() -> Result<Vec<HardCase>> {
     let stiff = c(SoftnessPreset::MaxStiff)?;
     let soft = c(SoftnessPreset::MaxSoft)?;
     let types = |n: usize| -> Vec<CellType> {
-        let cycle = [
-            CellType::A,
-            CellType::B,
-            CellType::B,
-            CellType::A,
-            CellType::C,
-            CellType::D,
-            CellType::D,
-            CellType::C,
-        ];
-        (0..n).map(|i| cycle[i % cycle.len()]).collect()
+        (0..n).map(|i| MIXED_TYPES[i % MIXED_TYPES.len()]).collect()
     };
     let mixed: Vec<CellType> = types(6);
     let presets = |n: usize| -> Result<Vec<f64>> {
