@@ -144,3 +144,28 @@ fn a_good_sequence_writes_the_documented_result() {
     let png = std::fs::read(dir.path().join("pic.png")).unwrap();
     assert_eq!(&png[1..4], b"PNG");
 }
+
+#[test]
+fn an_unstable_stiff_chain_is_rerun_with_more_substeps_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    // Ten times the stiffest preset: rapier goes unstable within a few steps at 2 substeps.
+    let seq = r#"{"cells": [{"type": "A", "pressure_constant": 23100}, {"type": "B", "pressure_constant": 23100}]}"#;
+    let (code, stderr) = simulate(Some(seq), dir.path(), &["--steps", "400"]);
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        stderr.contains("warning: unstable with 2 substeps"),
+        "{stderr}"
+    );
+    let result: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("result.json")).unwrap()).unwrap();
+    let substeps = result["safe_settings"]["substeps"].as_u64().unwrap();
+    assert!(substeps > 2, "re-run with more substeps: {substeps}");
+    assert!(
+        result["area_ratio"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|a| (a.as_f64().unwrap() - 1.0).abs() < 0.01),
+        "a stiff cell holds its area"
+    );
+}

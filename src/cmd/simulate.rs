@@ -8,7 +8,9 @@ use serde::Serialize;
 use super::output::{write_atomic, write_json};
 use super::progress;
 use softfold::render;
-use softfold::sim::{fold, Backend, Cell, ChainModel, FoldOutcome, Sequence, Vec2};
+use softfold::sim::{
+    fold, Backend, Cell, ChainModel, FoldOutcome, Sequence, SimConfig, SimError, Vec2,
+};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -49,6 +51,9 @@ struct SimulationReport<'a> {
     input: &'a Path,
     backend: Backend,
     sequence: &'a Sequence,
+    /// Present when the given settings went unstable and the run was repeated with more substeps.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    safe_settings: Option<SafeSettings>,
     /// The cells as simulated, with the pressure constant each softness maps to.
     resolved_cells: &'a [Cell],
     #[serde(flatten)]
@@ -56,14 +61,21 @@ struct SimulationReport<'a> {
     wall_s: f64,
 }
 
-/// Frames kept for the animation.
-const ANIMATION_FRAMES: usize = 48;
-/// Width of the pictures, px.
-const PICTURE_WIDTH_PX: u32 = 1000;
+/// Most substeps the automatic retry of an unstable run goes to.
+const MAX_SUBSTEPS: usize = 16;
 
-pub fn run(args: Args) -> Result<()> {
-    let sequence = read_sequence(&args)?;
-    let model = sequence.model()?;
+/// Settings chosen because the given ones went unstable.
+#[derive(Serialize)]
+struct SafeSettings {
+    substeps: usize,
+    reason: String,
+}
+
+/// Folds `model` with a progress bar, keeping frames for the animation if one is asked for.
+fn fold_with_frames(
+    model: &ChainModel,
+    args: &Args,
+) -> Result<(FoldOutcome, Vec<Vec<Vec2>>), SimError> {
     let total = model.cfg.fold_steps + model.cfg.measure_steps;
     let planned = if model.cfg.until_settled {
         model.cfg.max_steps.max(total)
@@ -73,15 +85,48 @@ pub fn run(args: Args) -> Result<()> {
     let bar = progress::bar(planned as u64, "folding");
     let frame_every = (planned / ANIMATION_FRAMES).max(1);
     let mut frames: Vec<Vec<Vec2>> = vec![model.straight_chain()];
-    let started = Instant::now();
-    let outcome = fold(&model, args.backend, &mut |step, positions| {
+    let outcome = fold(model, args.backend, &mut |step, positions| {
         bar.set_position(step as u64);
         if args.anim.is_some() && step % frame_every == 0 {
             frames.push(positions.to_vec());
         }
     });
     bar.finish_and_clear();
-    let outcome = outcome?;
+    Ok((outcome?, frames))
+}
+
+/// Frames kept for the animation.
+const ANIMATION_FRAMES: usize = 48;
+/// Width of the pictures, px.
+const PICTURE_WIDTH_PX: u32 = 1000;
+
+pub fn run(args: Args) -> Result<()> {
+    let sequence = read_sequence(&args)?;
+    let mut model = sequence.model()?;
+    let started = Instant::now();
+    let mut safe_settings = None;
+    // A run that goes unstable is repeated with twice the substeps (stiff cells need them), up
+    // to MAX_SUBSTEPS; the output says so.
+    let (outcome, frames) = loop {
+        match fold_with_frames(&model, &args) {
+            Err(SimError::Unstable { step, cell, reason })
+                if model.cfg.substeps * 2 <= MAX_SUBSTEPS =>
+            {
+                let note = format!("unstable with {} substeps (step {step}, cell {cell}: {reason}); re-run with {}", model.cfg.substeps, model.cfg.substeps * 2);
+                eprintln!("warning: {note}");
+                let cfg = SimConfig {
+                    substeps: model.cfg.substeps * 2,
+                    ..model.cfg.clone()
+                };
+                model = ChainModel::new(model.cells.clone(), model.magnet_force_n, cfg)?;
+                safe_settings = Some(SafeSettings {
+                    substeps: model.cfg.substeps,
+                    reason: note,
+                });
+            }
+            result => break result?,
+        }
+    };
     let wall_s = started.elapsed().as_secs_f64();
     print_summary(&model, &outcome, wall_s);
 
@@ -91,6 +136,7 @@ pub fn run(args: Args) -> Result<()> {
         input: &args.seq,
         backend: args.backend,
         sequence: &sequence,
+        safe_settings,
         resolved_cells: &model.cells,
         outcome: &outcome,
         wall_s,
