@@ -1,6 +1,6 @@
 //! Minimal raster plotting (tiny-skia) for target previews and figures: world coordinates
 //! (y up) mapped onto a pixmap with independent x and y scales. No text: tiny-skia has none.
-use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Rect, Stroke, Transform};
+use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Stroke, Transform};
 
 use super::RenderError;
 
@@ -141,44 +141,6 @@ impl Canvas {
             };
             self.pixmap
                 .stroke_path(&path, &paint(color), &stroke, Transform::identity(), None);
-        }
-    }
-
-    /// A filled five-pointed star marker of outer radius `r` pixels.
-    pub fn star_px(&mut self, x: f32, y: f32, r: f32, color: Rgba) {
-        let mut pb = PathBuilder::new();
-        for k in 0..10 {
-            let radius = if k % 2 == 0 { r } else { 0.4 * r };
-            let a = std::f32::consts::PI * (0.5 + 0.2 * k as f32);
-            let (px, py) = (x + radius * a.cos(), y - radius * a.sin());
-            if k == 0 {
-                pb.move_to(px, py);
-            } else {
-                pb.line_to(px, py);
-            }
-        }
-        pb.close();
-        if let Some(path) = pb.finish() {
-            self.pixmap.fill_path(
-                &path,
-                &paint(color),
-                FillRule::Winding,
-                Transform::identity(),
-                None,
-            );
-        }
-    }
-
-    /// An axis-aligned filled rectangle in pixels (tick marks, legend swatches).
-    pub fn rect_px(&mut self, x: f32, y: f32, w: f32, h: f32, color: Rgba) {
-        // Snapped and not anti-aliased: tiny-skia's anti-aliased rectangle filler trips a debug
-        // assertion on sub-pixel widths.
-        let mut p = paint(color);
-        p.anti_alias = false;
-        let (x0, y0) = (x.round(), y.round());
-        let (w, h) = ((x + w).round() - x0, (y + h).round() - y0);
-        if let Some(rect) = Rect::from_xywh(x0, y0, w.max(1.0), h.max(1.0)) {
-            self.pixmap.fill_rect(rect, &p, Transform::identity(), None);
         }
     }
 
