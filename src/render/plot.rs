@@ -1,4 +1,4 @@
-//! Minimal raster plotting (tiny-skia) for target previews and figures: world coordinates
+//! Minimal raster plotting (tiny-skia) for target previews: world coordinates
 //! (y up) mapped onto a pixmap with independent x and y scales. No text: tiny-skia has none.
 use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Stroke, Transform};
 
