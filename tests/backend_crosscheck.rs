@@ -100,11 +100,10 @@ fn cross_check(name: &str, model: &ChainModel) {
     );
 }
 
-/// The default configuration, folding at least `fold_steps` and on until the chain has settled,
-/// so that both backends are compared at rest rather than mid-swing.
-fn settled(fold_steps: usize) -> SimConfig {
+/// The default configuration, folding until the chain has settled, so that both backends are
+/// compared at rest rather than mid-swing.
+fn settled() -> SimConfig {
     SimConfig {
-        fold_steps,
         until_settled: true,
         ..SimConfig::default()
     }
@@ -116,7 +115,7 @@ fn rounded(values: &[f64], step: f64) -> Vec<f64> {
 
 #[test]
 fn pairs() {
-    let cfg = settled(1500);
+    let cfg = settled();
     cross_check(
         "A-B max_soft",
         &chain(&[(A, MaxSoft), (B, MaxSoft)], cfg.clone()),
@@ -129,7 +128,7 @@ fn pairs() {
 
 #[test]
 fn triple() {
-    let cfg = settled(1500);
+    let cfg = settled();
     cross_check(
         "A-B-B soft/stiff/soft",
         &chain(&[(A, Soft), (B, Stiff), (B, Soft)], cfg),
@@ -146,7 +145,7 @@ fn six_cells() {
         (C, MaxStiff),
         (D, MaxSoft),
     ];
-    cross_check("6 cells", &chain(&cells, settled(2000)));
+    cross_check("6 cells", &chain(&cells, settled()));
 }
 
 /// A 16-cell chain folds from its ends inwards and needs several thousand steps to settle.
@@ -156,7 +155,7 @@ fn sixteen_cells() {
     let cells: Vec<_> = (0..16)
         .map(|i| (types[i % 8], SoftnessPreset::ALL[i % 5]))
         .collect();
-    cross_check("16 cells", &chain(&cells, settled(4000)));
+    cross_check("16 cells", &chain(&cells, settled()));
 }
 
 /// Cells ten times stiffer than the stiffest preset, beyond the reference's stable range at the
@@ -177,7 +176,7 @@ fn ten_times_the_stiffest_preset() {
             .unwrap()
         })
         .collect();
-    let model = ChainModel::new(cells, 1.5, settled(1500)).unwrap();
+    let model = ChainModel::new(cells, 1.5, settled()).unwrap();
     let fast = fold(&model, Backend::Fast, &mut |_, _| {}).unwrap();
     assert!(
         fast.settled && fast.contact_fraction.iter().all(|&c| c > 0.2),

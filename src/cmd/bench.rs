@@ -1,6 +1,7 @@
 //! `softfold bench`: the forward simulator measured. `speed` (the default) prints steps per
-//! second; `accuracy` compares backends and resolutions against a fine reference (and the fold
-//! table), with a Pareto plot of time against error; `stability` runs hard cases on each backend.
+//! second and how long a 16-cell chain takes to settle; `accuracy` compares backends and
+//! resolutions against a fine reference (and the fold table), with a Pareto plot of time against
+//! error; `stability` runs hard cases on each backend.
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -31,7 +32,8 @@ pub struct Args {
 
 #[derive(clap::Subcommand)]
 enum BenchCommand {
-    /// Steps per second, 2 and 16 cells at N = 100 and 48 (the default).
+    /// Steps per second, 2 and 16 cells at N = 100 and 48, and the steps and time for 16 cells
+    /// at N = 100 to settle (the default).
     Speed(SpeedArgs),
     /// Time against error of both backends at several resolutions, and of the fold table.
     Accuracy(AccuracyArgs),
@@ -74,6 +76,16 @@ struct SpeedRow {
     steps_per_s: f64,
 }
 
+/// A chain folded until settled: the steps the settle criterion takes, and the time to get there.
+#[derive(Serialize)]
+struct SettleRow {
+    cells: usize,
+    membrane_bodies: usize,
+    steps: usize,
+    settled: bool,
+    median_wall_s: f64,
+}
+
 #[derive(Serialize)]
 struct SpeedReport {
     softfold_version: &'static str,
@@ -81,6 +93,8 @@ struct SpeedReport {
     repeats: usize,
     sim: SimConfig,
     rows: Vec<SpeedRow>,
+    /// The 16-cell chain at N = 100 with `until_settled` (and otherwise the `sim` above).
+    until_settled: SettleRow,
 }
 
 /// Types of the benchmark chains, cycled: folds come in runs of both directions.
@@ -95,8 +109,11 @@ const MIXED_TYPES: [CellType; 8] = [
     CellType::C,
 ];
 
+/// Cells of the chain folded until settled by the speed benchmark (at N = 100).
+const SETTLE_CELLS: usize = 16;
+
 /// A mixed chain: types cycling through [`MIXED_TYPES`], softness cycling the presets.
-fn mixed_chain(cells: usize, membrane_bodies: usize, steps: usize) -> Result<ChainModel> {
+fn mixed_chain(cells: usize, cfg: SimConfig) -> Result<ChainModel> {
     let types = MIXED_TYPES;
     let specs: Vec<_> = (0..cells)
         .map(|i| {
@@ -111,13 +128,21 @@ fn mixed_chain(cells: usize, membrane_bodies: usize, steps: usize) -> Result<Cha
             .resolve(i)
         })
         .collect::<Result<_, _>>()?;
-    let cfg = SimConfig {
-        membrane_bodies,
-        fold_steps: steps.saturating_sub(1),
-        measure_steps: 1,
-        ..SimConfig::default()
-    };
     Ok(ChainModel::new(specs, DEFAULT_MAGNET_FORCE_N, cfg)?)
+}
+
+/// Folds `model` `repeats` times; the median wall time and the outcome (the same every time).
+fn median_fold(model: &ChainModel, backend: Backend, repeats: usize) -> Result<(f64, FoldOutcome)> {
+    let mut walls = Vec::with_capacity(repeats);
+    let mut outcome = None;
+    for _ in 0..repeats {
+        let started = Instant::now();
+        outcome = Some(fold(model, backend, &mut |_, _| {})?);
+        walls.push(started.elapsed().as_secs_f64());
+    }
+    walls.sort_by(f64::total_cmp);
+    let outcome = outcome.context("at least one repeat")?;
+    Ok((walls[walls.len() / 2], outcome))
 }
 
 fn run_speed(args: SpeedArgs) -> Result<()> {
@@ -131,15 +156,14 @@ fn run_speed(args: SpeedArgs) -> Result<()> {
         "cells", "membrane N", "steps", "median s", "steps/s"
     );
     for (cells, membrane_bodies) in [(2, 100), (16, 100), (2, 48), (16, 48)] {
-        let model = mixed_chain(cells, membrane_bodies, args.steps)?;
-        let mut walls: Vec<f64> = (0..args.repeats)
-            .map(|_| {
-                let started = Instant::now();
-                fold(&model, args.backend, &mut |_, _| {}).map(|_| started.elapsed().as_secs_f64())
-            })
-            .collect::<Result<_, _>>()?;
-        walls.sort_by(f64::total_cmp);
-        let median_wall_s = walls[walls.len() / 2];
+        let cfg = SimConfig {
+            membrane_bodies,
+            fold_steps: args.steps - 1,
+            measure_steps: 1,
+            ..SimConfig::default()
+        };
+        let model = mixed_chain(cells, cfg)?;
+        let (median_wall_s, _) = median_fold(&model, args.backend, args.repeats)?;
         let row = SpeedRow {
             cells,
             membrane_bodies,
@@ -153,6 +177,19 @@ fn run_speed(args: SpeedArgs) -> Result<()> {
         );
         rows.push(row);
     }
+    let until_settled = settle_row(&args)?;
+    eprintln!(
+        "{} cells, N = {}, fold until settled: {} steps ({}), median {:.2} s",
+        until_settled.cells,
+        until_settled.membrane_bodies,
+        until_settled.steps,
+        if until_settled.settled {
+            "settled"
+        } else {
+            "NOT settled within max_steps"
+        },
+        until_settled.median_wall_s
+    );
     if let Some(path) = &args.out {
         let report = SpeedReport {
             softfold_version: env!("CARGO_PKG_VERSION"),
@@ -160,10 +197,30 @@ fn run_speed(args: SpeedArgs) -> Result<()> {
             repeats: args.repeats,
             sim: SimConfig::default(),
             rows,
+            until_settled,
         };
         write_json(path, &report)?;
     }
     Ok(())
+}
+
+/// Folds the 16-cell chain at N = 100 until settled: how many steps, and how long, a full fold
+/// really takes (rather than the paper's fixed 2200 steps).
+fn settle_row(args: &SpeedArgs) -> Result<SettleRow> {
+    let cfg = SimConfig {
+        until_settled: true,
+        ..SimConfig::default()
+    };
+    let membrane_bodies = cfg.membrane_bodies;
+    let model = mixed_chain(SETTLE_CELLS, cfg)?;
+    let (median_wall_s, outcome) = median_fold(&model, args.backend, args.repeats)?;
+    Ok(SettleRow {
+        cells: SETTLE_CELLS,
+        membrane_bodies,
+        steps: outcome.steps,
+        settled: outcome.settled,
+        median_wall_s,
+    })
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -858,12 +915,11 @@ fn stability_row(case: &HardCase, backend: Backend) -> Result<StabilityRow> {
     if !finite {
         failed.push("a non-finite number in the outcome".to_string());
     }
-    let final_speed = o.settling.last().map_or(f64::NAN, |s| s.max_cell_speed);
     if !o.settled {
         failed.push(format!(
-            "not settled: a cell centre moved faster than {} m/s in the measurement window \
-             ending at step {} (last sampled {final_speed:.3} m/s)",
-            case.sim.settle_speed, o.steps
+            "not settled: in the last {} of {} steps a cell centre moved, rigid motion taken out, \
+             faster than {} m/s or farther than {} m",
+            case.sim.settle_window_steps, o.steps, case.sim.settle_speed, case.sim.settle_distance
         ));
     }
     if !(lo >= CONVERGED_AREA_BAND.0 && hi <= CONVERGED_AREA_BAND.1) {

@@ -28,13 +28,15 @@ pub struct Args {
     /// Write an animated GIF of the fold here.
     #[arg(long)]
     anim: Option<PathBuf>,
-    /// Fold steps before measuring (overrides the sequence's `sim.fold_steps`).
+    /// Fold steps before measuring (overrides the sequence's `sim.fold_steps`; not used with
+    /// `--until-settled`).
     #[arg(long)]
     steps: Option<usize>,
     /// Membrane bodies per cell (overrides `sim.membrane_bodies`; a multiple of 4).
     #[arg(long)]
     membrane_bodies: Option<usize>,
-    /// Keep folding until the chain has settled (up to `sim.max_steps`).
+    /// Fold until the chain has settled, however many steps that takes (at most
+    /// `sim.max_steps`), instead of the paper's fixed `sim.fold_steps`.
     #[arg(long)]
     until_settled: bool,
     /// Integrator.
@@ -170,15 +172,23 @@ fn print_summary(model: &ChainModel, outcome: &FoldOutcome, wall_s: f64) {
             .collect::<Vec<_>>()
             .join(" ")
     };
+    let cfg = &model.cfg;
+    let protocol = if cfg.until_settled {
+        format!("folded until settled, at most {} steps", cfg.max_steps)
+    } else {
+        "the paper's fixed protocol".to_string()
+    };
     eprintln!(
-        "{} cells, {} steps in {wall_s:.2} s ({:.0} steps/s), {}",
+        "{} cells, {} steps ({} folding + {} measuring; {protocol}) in {wall_s:.2} s ({:.0} steps/s), {}",
         model.num_cells(),
         outcome.steps,
+        outcome.steps - cfg.measure_steps,
+        cfg.measure_steps,
         outcome.steps as f64 / wall_s,
-        if outcome.settled {
-            "settled"
-        } else {
-            "NOT settled (try --until-settled)"
+        match (outcome.settled, cfg.until_settled) {
+            (true, _) => "settled",
+            (false, true) => "NOT settled within max_steps",
+            (false, false) => "NOT settled (try --until-settled)",
         }
     );
     eprintln!(

@@ -31,13 +31,15 @@ pub struct SimConfig {
     /// ring stretched by 2 % (as with 2 iterations) changes shape at constant area, whatever its
     /// pressure constant. 32 iterations keep the stretch near 0.5 %.
     pub pgs_iterations: usize,
-    /// Steps run to let the chain fold before measuring (default 2000, the paper's protocol).
+    /// Steps run to let the chain fold before measuring (default 2000, the paper's protocol);
+    /// not used with `until_settled`.
     pub fold_steps: usize,
     /// Steps over which measurements are averaged after folding (default 200).
     pub measure_steps: usize,
-    /// Keep folding past `fold_steps` until the chain has settled, up to `max_steps` in all
-    /// (default false: the paper's fixed protocol). A long chain folds from its ends inwards and
-    /// can need several times 2000 steps.
+    /// Fold until the chain has settled (see `settle_window_steps`) instead of for `fold_steps`,
+    /// then measure; at most `max_steps` in all (default false: the paper's fixed protocol).
+    /// Chains of 2 to 6 cells take 1100 to 2900 steps in all; long ones fold from their ends
+    /// inwards and swing slowly, 16 cells about 9000.
     pub until_settled: bool,
     /// Most steps a run may take with `until_settled`, folding and measuring (default 20000).
     pub max_steps: usize,
@@ -57,9 +59,20 @@ pub struct SimConfig {
     /// Gap between membrane body surfaces below which two cells count as in contact, in body
     /// radii (default 0.5).
     pub contact_tolerance_body_radii: f64,
-    /// A chain has settled when no cell centre moves faster than this over the measurement
-    /// window, simulation m/s (default 0.02).
+    /// A chain has settled when, over a window of this many steps, the chain's rigid motion
+    /// taken out, no cell centre moved faster than `settle_speed` or farther than
+    /// `settle_distance` from where it was at the window start; it stays settled while the steps
+    /// after keep to the same bounds (default 400 steps, 6.7 s). Rigid motion is taken out
+    /// because a folded chain can rock or turn slowly as a whole for thousands of steps, which
+    /// changes no measurement. A shorter window lets a pair that bounces back after its first
+    /// snap, and then creeps on into contact, count as settled (measured in the README).
+    pub settle_window_steps: usize,
+    /// Cell-centre speed, relative to the chain's rigid motion, that a settled chain stays
+    /// below, simulation m/s (default 0.02).
     pub settle_speed: f64,
+    /// Distance a settled chain's cell centres stay within over the settle window, after the
+    /// best rigid motion of the chain, simulation m (default 0.02, 1 % of the cell radius).
+    pub settle_distance: f64,
 }
 
 impl Default for SimConfig {
@@ -82,7 +95,9 @@ impl Default for SimConfig {
             relative_damping_rate: 5.0,
             pivot_damping_rate: 2.0,
             contact_tolerance_body_radii: 0.5,
+            settle_window_steps: 400,
             settle_speed: 0.02,
+            settle_distance: 0.02,
         }
     }
 }
@@ -129,6 +144,7 @@ impl SimConfig {
                 self.contact_tolerance_body_radii,
             ),
             ("settle_speed", self.settle_speed),
+            ("settle_distance", self.settle_distance),
         ];
         for (name, value) in positive {
             if !(value.is_finite() && value > 0.0) {
@@ -149,10 +165,18 @@ impl SimConfig {
             ("solver_iterations", self.solver_iterations),
             ("pgs_iterations", self.pgs_iterations),
             ("measure_steps", self.measure_steps),
+            ("settle_window_steps", self.settle_window_steps),
         ] {
             if value == 0 {
                 return Err(format!("{name} must be at least 1"));
             }
+        }
+        let shortest_settled_run = self.settle_window_steps + self.measure_steps;
+        if self.until_settled && self.max_steps < shortest_settled_run {
+            return Err(format!(
+                "max_steps ({}) must be at least settle_window_steps + measure_steps ({shortest_settled_run}) with until_settled",
+                self.max_steps
+            ));
         }
         Ok(())
     }

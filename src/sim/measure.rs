@@ -136,3 +136,48 @@ pub fn max_cell_speed(model: &ChainModel, velocities: &[Vec2]) -> f64 {
         .map(|v| v.norm())
         .fold(0.0, f64::max)
 }
+
+/// How far the chain's shape has changed from `before` to `after` (cell centres, simulation m):
+/// the largest distance of a centre in `after` from its place in `before`, once `after` is
+/// moved onto `before` by the best rotation and translation (2-D Kabsch, least squares). A
+/// chain that only turns or drifts as a whole has not changed shape.
+pub fn max_shape_change(before: &[Vec2], after: &[Vec2]) -> f64 {
+    let centroid = |c: &[Vec2]| c.iter().sum::<Vec2>() / c.len().max(1) as f64;
+    let (from, to) = (centroid(after), centroid(before));
+    let (mut dot, mut cross) = (0.0, 0.0);
+    for (a, b) in after.iter().zip(before) {
+        let (p, q) = (a - from, b - to);
+        dot += p.dot(&q);
+        cross += p.perp(&q);
+    }
+    let rotation = nalgebra::Rotation2::new(cross.atan2(dot));
+    after
+        .iter()
+        .zip(before)
+        .map(|(a, b)| (rotation * (a - from) + to - b).norm())
+        .fold(0.0, f64::max)
+}
+
+/// The largest speed of a cell centre relative to the chain's rigid motion, simulation m/s: the
+/// centre velocities less the translation and rotation that fit them best (least squares), so a
+/// chain that turns or drifts as a whole, without changing shape, has none.
+pub fn max_shape_speed(centres: &[Vec2], centre_velocities: &[Vec2]) -> f64 {
+    let n = centres.len().max(1) as f64;
+    let centroid = centres.iter().sum::<Vec2>() / n;
+    let drift = centre_velocities.iter().sum::<Vec2>() / n;
+    let (mut moment, mut inertia) = (0.0, 0.0);
+    for (c, v) in centres.iter().zip(centre_velocities) {
+        let r = c - centroid;
+        moment += r.perp(&(v - drift));
+        inertia += r.norm_squared();
+    }
+    let spin = if inertia > 0.0 { moment / inertia } else { 0.0 };
+    centres
+        .iter()
+        .zip(centre_velocities)
+        .map(|(c, v)| {
+            let r = c - centroid;
+            (v - drift - spin * Vec2::new(-r.y, r.x)).norm()
+        })
+        .fold(0.0, f64::max)
+}

@@ -4,7 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use super::chain::{ChainModel, Vec2};
 use super::measure;
-use super::{Backend, SimError};
+use super::{Backend, ForwardSim, SimConfig, SimError};
 
 /// Kinetic energy and speed at one step, to show how the chain settles.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -14,8 +14,9 @@ pub struct SettlingSample {
     pub kinetic_energy_j: f64,
     /// Largest membrane body speed, simulation m/s.
     pub max_speed: f64,
-    /// Largest cell centre speed, simulation m/s: what decides whether the chain has settled,
-    /// since single membrane bodies keep a small contact jitter.
+    /// Largest cell centre speed, simulation m/s (a whole chain turning counts too; the settle
+    /// criterion takes that out). Cell centres, not bodies, since single membrane bodies keep a
+    /// small contact jitter.
     pub max_cell_speed: f64,
 }
 
@@ -32,9 +33,12 @@ pub struct FoldOutcome {
     pub turning_deg: Vec<f64>,
     /// Area ratio V / V_init per cell.
     pub area_ratio: Vec<f64>,
-    /// Whether every cell centre stayed slower than `settle_speed` over the measurement window.
+    /// Whether the chain had settled at the end of the run: in its last complete window of
+    /// `settle_window_steps` steps, and since, no cell centre moved, rigid motion taken out,
+    /// faster than `settle_speed` or farther than `settle_distance` from where it was at the
+    /// window start. With `until_settled`, false means `max_steps` ran out first.
     pub settled: bool,
-    /// Steps simulated.
+    /// Steps simulated, folding and measuring.
     pub steps: usize,
     /// Kinetic energy and max speed every [`SETTLING_SAMPLE_EVERY`] steps.
     pub settling: Vec<SettlingSample>,
@@ -49,80 +53,157 @@ pub const SETTLING_SAMPLE_EVERY: usize = 10;
 /// Area ratios outside this band mean a collapsed or burst cell.
 const AREA_RATIO_BAND: (f64, f64) = (0.5, 1.5);
 
-/// Kinetic energy below this, J, is rounding noise (a lone cell at rest carries about 1e-25 J):
-/// it never counts as energy growing after the fold.
-const KINETIC_ENERGY_FLOOR_J: f64 = 1e-12;
-
-/// Runs the protocol on `backend`: `fold_steps` steps (more with `until_settled`, until the max
-/// body speed has stayed below `settle_speed` for a whole measurement window), then
-/// `measure_steps` steps of measurement. `observer` sees the body positions after every step.
+/// Runs the protocol on `backend`: fold for `fold_steps` steps, or with `until_settled` until
+/// the chain has settled (see [`SimConfig::settle_window_steps`]) or only `measure_steps` of
+/// `max_steps` are left, then measure over `measure_steps` steps; with `until_settled`, a chain
+/// that moves again while being measured folds on. `observer` sees the body positions after
+/// every step.
 pub fn fold(
     model: &ChainModel,
     backend: Backend,
     observer: &mut dyn FnMut(usize, &[Vec2]),
 ) -> Result<FoldOutcome, SimError> {
     let cfg = &model.cfg;
-    let mut sim = backend.start(model);
-    let mut settling = Vec::new();
-    let mut peak_energy = 0.0_f64;
-    let mut calm_steps = 0;
-    let mut step = 0;
-    let mut run_step =
-        |step: usize, sim: &mut Box<dyn super::ForwardSim + '_>| -> Result<(f64, f64), SimError> {
-            sim.step();
-            let (positions, velocities) = (sim.positions(), sim.velocities());
-            check_stability(model, step, positions, velocities)?;
-            let (ke, vmax) = measure::kinetic_energy_and_max_speed(model, velocities);
-            let cell_speed = measure::max_cell_speed(model, velocities);
-            if step % SETTLING_SAMPLE_EVERY == 0 {
-                settling.push(SettlingSample {
-                    step,
-                    kinetic_energy_j: ke,
-                    max_speed: vmax,
-                    max_cell_speed: cell_speed,
-                });
-            }
-            observer(step, positions);
-            Ok((ke, cell_speed))
-        };
-    let fold_limit = if cfg.until_settled {
-        cfg.max_steps
-            .saturating_sub(cfg.measure_steps)
-            .max(cfg.fold_steps)
-    } else {
-        cfg.fold_steps
+    let mut run = Run {
+        model,
+        sim: backend.start(model),
+        step: 0,
+        settling: Vec::new(),
+        settle: SettleTracker::new(model),
+        observer,
     };
-    while step < fold_limit && (step < cfg.fold_steps || calm_steps < cfg.measure_steps) {
-        step += 1;
-        let (ke, vmax) = run_step(step, &mut sim)?;
-        calm_steps = if vmax < cfg.settle_speed {
-            calm_steps + 1
-        } else {
-            0
-        };
-        peak_energy = peak_energy.max(ke);
-    }
-    let mut window = Window::new(model);
-    let mut window_max_speed = 0.0_f64;
-    for _ in 0..cfg.measure_steps {
-        step += 1;
-        let (ke, vmax) = run_step(step, &mut sim)?;
-        if ke > peak_energy && ke > KINETIC_ENERGY_FLOOR_J {
-            return Err(SimError::Unstable {
-                step,
-                cell: fastest_cell(model, sim.velocities()),
-                reason: format!("kinetic energy {ke:.3e} J grew above its peak while folding ({peak_energy:.3e} J)"),
+    let (fold_limit, stop_when_settled) = if cfg.until_settled {
+        (cfg.max_steps.saturating_sub(cfg.measure_steps), true)
+    } else {
+        (cfg.fold_steps, false)
+    };
+    let mut peak_energy = 0.0_f64;
+    let window = loop {
+        while run.step < fold_limit && !(stop_when_settled && run.settle.settled) {
+            peak_energy = peak_energy.max(run.advance()?);
+        }
+        let window = run.measure(peak_energy)?;
+        // A chain that moved again while being measured (a slow swing paused at its turning
+        // point) has not settled: fold on while steps are left.
+        if !stop_when_settled || run.settle.settled || run.step >= fold_limit {
+            break window;
+        }
+    };
+    Ok(window.finish(
+        run.sim.positions().to_vec(),
+        run.settle.settled,
+        run.step,
+        run.settling,
+    ))
+}
+
+/// Kinetic energy of the whole chain moving at `settle_speed`, J. Below it a chain is at rest by
+/// the settle criterion and its energy only jitters (three cells without magnets: about 1e-8 J,
+/// up and down), so it never counts as energy growing after the fold: a chain that hardly moves
+/// can stop folding with a peak no higher than that jitter.
+fn resting_energy_j(model: &ChainModel) -> f64 {
+    0.5 * model.body_mass * model.num_bodies() as f64 * model.cfg.settle_speed.powi(2)
+}
+
+/// A fold in progress: the integrator and what is recorded at every step.
+struct Run<'a> {
+    model: &'a ChainModel,
+    sim: Box<dyn ForwardSim + 'a>,
+    step: usize,
+    settling: Vec<SettlingSample>,
+    settle: SettleTracker,
+    observer: &'a mut dyn FnMut(usize, &[Vec2]),
+}
+
+impl Run<'_> {
+    /// One step: integrate, check stability, record; returns the kinetic energy, J.
+    fn advance(&mut self) -> Result<f64, SimError> {
+        self.step += 1;
+        self.sim.step();
+        let (positions, velocities) = (self.sim.positions(), self.sim.velocities());
+        check_stability(self.model, self.step, positions, velocities)?;
+        let (ke, vmax) = measure::kinetic_energy_and_max_speed(self.model, velocities);
+        let cell_speed = measure::max_cell_speed(self.model, velocities);
+        let centres = measure::cell_centres(self.model, positions);
+        let shape_speed =
+            measure::max_shape_speed(&centres, &measure::cell_centres(self.model, velocities));
+        self.settle.observe(&self.model.cfg, centres, shape_speed);
+        if self.step % SETTLING_SAMPLE_EVERY == 0 {
+            self.settling.push(SettlingSample {
+                step: self.step,
+                kinetic_energy_j: ke,
+                max_speed: vmax,
+                max_cell_speed: cell_speed,
             });
         }
-        window_max_speed = window_max_speed.max(vmax);
-        window.add(model, sim.positions());
+        (self.observer)(self.step, positions);
+        Ok(ke)
     }
-    Ok(window.finish(
-        sim.positions().to_vec(),
-        window_max_speed < cfg.settle_speed,
-        step,
-        settling,
-    ))
+
+    /// `measure_steps` steps of measurement; energy growing above its peak while folding,
+    /// `peak_energy` J, means the run has gone unstable.
+    fn measure(&mut self, peak_energy: f64) -> Result<Window, SimError> {
+        let mut window = Window::new(self.model);
+        for _ in 0..self.model.cfg.measure_steps {
+            let ke = self.advance()?;
+            if ke > peak_energy && ke > resting_energy_j(self.model) {
+                return Err(SimError::Unstable {
+                    step: self.step,
+                    cell: fastest_cell(self.model, self.sim.velocities()),
+                    reason: format!("kinetic energy {ke:.3e} J grew above its peak while folding ({peak_energy:.3e} J)"),
+                });
+            }
+            window.add(self.model, self.sim.positions());
+        }
+        Ok(window)
+    }
+}
+
+/// The settle criterion, step by step, over consecutive windows of `settle_window_steps`: a
+/// window is calm when, the chain's rigid motion taken out, every cell centre stayed slower than
+/// `settle_speed` and within `settle_distance` of where it was at the window start. A step that
+/// is not calm starts a new window there.
+struct SettleTracker {
+    /// Cell centres at the start of the current window.
+    anchor: Vec<Vec2>,
+    /// Calm steps so far in the current window.
+    calm_steps: usize,
+    /// The last complete window was calm, and so far the current one is.
+    settled: bool,
+}
+
+impl SettleTracker {
+    /// The chain starts at rest in its straight configuration.
+    fn new(model: &ChainModel) -> Self {
+        Self {
+            anchor: measure::cell_centres(model, &model.straight_chain()),
+            calm_steps: 0,
+            settled: false,
+        }
+    }
+
+    fn observe(&mut self, cfg: &SimConfig, centres: Vec<Vec2>, max_shape_speed: f64) {
+        let calm = max_shape_speed < cfg.settle_speed
+            && measure::max_shape_change(&self.anchor, &centres) <= cfg.settle_distance;
+        if !calm {
+            self.settled = false;
+            self.start_window(centres);
+            return;
+        }
+        self.calm_steps += 1;
+        if self.calm_steps == cfg.settle_window_steps {
+            // Each window is measured from its own start: a chain creeping by just under the
+            // bound per window stays settled, instead of adding up past the bound over a long
+            // calm stretch (as in the measurement window after an early stop).
+            self.settled = true;
+            self.start_window(centres);
+        }
+    }
+
+    fn start_window(&mut self, centres: Vec<Vec2>) {
+        self.anchor = centres;
+        self.calm_steps = 0;
+    }
 }
 
 /// Stops a run that has gone wrong, naming the cell: non-finite state, a body that moves more than
