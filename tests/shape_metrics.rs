@@ -1,5 +1,7 @@
 //! Shape error metrics against hand-computed cases.
-use softfold::shape::{hausdorff, iou_discs, procrustes_rmsd, Frame, Mask, SourceKind, Target};
+use softfold::shape::{
+    hausdorff, iou_discs, procrustes_rmsd, similarity_align, Frame, Mask, SourceKind, Target,
+};
 
 const SQUARE: [[f64; 2]; 4] = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]];
 
@@ -22,6 +24,31 @@ fn rmsd_ignores_rotation_and_translation_but_not_scale() {
     bent[2][0] += 1.0;
     assert!(procrustes_rmsd(&SQUARE, &bent).unwrap() > 0.3);
     assert!(procrustes_rmsd(&SQUARE, &SQUARE[..3]).is_err());
+}
+
+#[test]
+fn similarity_fit_recovers_a_turned_scaled_copy_within_its_scale_range() {
+    let (s, c) = 40f64.to_radians().sin_cos();
+    // SQUARE turned by 40 deg, 1.1 times as large, moved.
+    let copy: Vec<[f64; 2]> = SQUARE
+        .iter()
+        .map(|p| {
+            let (x, y) = (1.1 * p[0], 1.1 * p[1]);
+            [c * x - s * y + 4.0, s * x + c * y + 1.0]
+        })
+        .collect();
+    let (aligned, scale) = similarity_align(&SQUARE, &copy, (0.8, 1.2)).unwrap();
+    assert!((scale - 1.1).abs() < 1e-12, "scale {scale}");
+    for (a, b) in aligned.iter().zip(&copy) {
+        assert!((a[0] - b[0]).hypot(a[1] - b[1]) < 1e-12);
+    }
+    // A range that excludes 1.1 clamps the scale, and the points no longer land.
+    let (aligned, scale) = similarity_align(&SQUARE, &copy, (0.9, 1.0)).unwrap();
+    assert_eq!(scale, 1.0);
+    assert!(aligned
+        .iter()
+        .zip(&copy)
+        .any(|(a, b)| (a[0] - b[0]).hypot(a[1] - b[1]) > 0.05));
 }
 
 #[test]

@@ -95,6 +95,8 @@ struct SpeedReport {
     rows: Vec<SpeedRow>,
     /// The 16-cell chain at N = 100 with `until_settled` (and otherwise the `sim` above).
     until_settled: SettleRow,
+    /// The same 16-cell chain predicted by the fold table, chains per second on one thread.
+    surrogate_chains_per_s: f64,
 }
 
 /// Types of the benchmark chains, cycled: folds come in runs of both directions.
@@ -190,6 +192,10 @@ fn run_speed(args: SpeedArgs) -> Result<()> {
         },
         until_settled.median_wall_s
     );
+    let surrogate_chains_per_s = surrogate_speed(SETTLE_CELLS)?;
+    eprintln!(
+        "{SETTLE_CELLS} cells predicted by the fold table: {surrogate_chains_per_s:.0} chains/s on one thread"
+    );
     if let Some(path) = &args.out {
         let report = SpeedReport {
             softfold_version: env!("CARGO_PKG_VERSION"),
@@ -198,10 +204,39 @@ fn run_speed(args: SpeedArgs) -> Result<()> {
             sim: SimConfig::default(),
             rows,
             until_settled,
+            surrogate_chains_per_s,
         };
         write_json(path, &report)?;
     }
     Ok(())
+}
+
+/// Chains per second the fold table predicts the mixed chain of `cells` cells at, on this thread,
+/// over [`SURROGATE_TIMING_S`].
+fn surrogate_speed(cells: usize) -> Result<f64> {
+    let model = mixed_chain(cells, SimConfig::default())?;
+    let table = FoldModel::builtin()?;
+    let c: Vec<f64> = model.cells.iter().map(|c| c.pressure_constant).collect();
+    let directions: Vec<_> = model
+        .cells
+        .windows(2)
+        .map(|w| w[0].cell_type.fold_towards(w[1].cell_type))
+        .collect();
+    let pitch = model.cfg.rest_pitch();
+    let timer = Instant::now();
+    let mut evaluations = 0usize;
+    while timer.elapsed().as_secs_f64() < SURROGATE_TIMING_S {
+        for _ in 0..100 {
+            std::hint::black_box(table.predict_centres(
+                &c,
+                &directions,
+                model.magnet_force_n,
+                pitch,
+            )?);
+        }
+        evaluations += 100;
+    }
+    Ok(evaluations as f64 / timer.elapsed().as_secs_f64())
 }
 
 /// Folds the 16-cell chain at N = 100 until settled: how many steps, and how long, a full fold

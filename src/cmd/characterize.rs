@@ -13,7 +13,9 @@ use softfold::characterize::calibration;
 use softfold::characterize::generate::{generate_table, TableGrid};
 use softfold::characterize::sweep::{chain, fold_all};
 use softfold::render::figure::{ramp, Heatmaps, Plot};
-use softfold::sim::cell::{pressure_constant_for_softness, SoftnessPreset};
+use softfold::sim::cell::{
+    calibrated_softness_range, pressure_constant_for_softness, SoftnessPreset,
+};
 use softfold::sim::deflection::DeflectionPoint;
 use softfold::sim::{Backend, FoldDirection, SimConfig};
 
@@ -70,8 +72,9 @@ struct TableArgs {
     /// Magnet forces of the table, N (default: the project\'s magnet force).
     #[arg(long, value_delimiter = ',', default_value = "2.5")]
     forces: Vec<f64>,
-    /// Pressure-constant levels per cell, log-spaced across the presets' range.
-    #[arg(long, default_value_t = 6)]
+    /// Pressure-constant levels per cell, log-spaced from the softest calibrated cell to
+    /// max_stiff.
+    #[arg(long, default_value_t = 8)]
     levels: usize,
     /// Where to write the table.
     #[arg(long, default_value = "data/fold_table.json")]
@@ -587,8 +590,11 @@ fn table(args: &TableArgs, backend: Backend) -> Result<()> {
     let mut forces = args.forces.clone();
     forces.sort_by(f64::total_cmp);
     forces.dedup();
+    // Softer than max_soft down to the calibration's end: the paper's alpha reaches 87 deg, and
+    // only these cells fold that far here. Stiffer than max_stiff would hardly straighten a fold
+    // further and needs more substeps to stay stable.
     let (lo, hi) = (
-        SoftnessPreset::MaxSoft.pressure_constant()?.ln(),
+        pressure_constant_for_softness(calibrated_softness_range().1)?.ln(),
         SoftnessPreset::MaxStiff.pressure_constant()?.ln(),
     );
     let pressure_constants = (0..args.levels)

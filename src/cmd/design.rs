@@ -21,15 +21,15 @@ pub struct Args {
     /// A built-in target (see `softfold targets`) or a PNG, SVG or JSON polyline file.
     #[arg(default_value = "E")]
     target: String,
-    /// Most cells the chain may have; the search may use fewer.
-    #[arg(long, default_value_t = 16)]
-    cells: usize,
-    /// Softness values a cell may take.
-    #[arg(long, value_enum, default_value = "continuous")]
-    softness: SoftnessMode,
-    /// Seed of the search; the same seed gives the same design.json (timing aside).
-    #[arg(long, default_value_t = 0)]
-    seed: u64,
+    /// Most cells the chain may have; the search may use fewer [default: 16].
+    #[arg(long)]
+    cells: Option<usize>,
+    /// Softness values a cell may take [default: continuous].
+    #[arg(long, value_enum)]
+    softness: Option<SoftnessMode>,
+    /// Seed of the search; the same seed gives the same design.json (timing aside) [default: 0].
+    #[arg(long)]
+    seed: Option<u64>,
     /// Worker threads (default: all cores); the result does not depend on it.
     #[arg(long)]
     jobs: Option<usize>,
@@ -42,6 +42,10 @@ pub struct Args {
     /// Integrator of the verification.
     #[arg(long, value_enum, default_value = "rapier")]
     backend: Backend,
+    /// Design parameters as JSON (the `parameters` object of a design.json: any field of it, the
+    /// rest default; unknown fields are an error). --cells, --softness and --seed override it.
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
     /// Re-simulate K perturbed copies of the design (each cell's softness and the magnet force
     /// x U(0.9, 1.1)) and report the fraction within the error tolerance (0: none).
     #[arg(long, value_name = "K", default_value_t = 0)]
@@ -111,12 +115,10 @@ struct TimingReport<'a> {
 pub fn run(args: Args) -> Result<()> {
     let started = Instant::now();
     let target = Target::load(&args.target)?;
-    let cfg = DesignConfig {
-        max_cells: args.cells,
-        softness: args.softness,
-        seed: args.seed,
-        ..DesignConfig::default()
-    };
+    let mut cfg = read_config(args.config.as_deref())?;
+    cfg.max_cells = args.cells.unwrap_or(cfg.max_cells);
+    cfg.softness = args.softness.unwrap_or(cfg.softness);
+    cfg.seed = args.seed.unwrap_or(cfg.seed);
     let model = FoldModel::builtin()?;
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(jobs) = args.jobs {
@@ -166,6 +168,15 @@ pub fn run(args: Args) -> Result<()> {
     Ok(())
 }
 
+fn read_config(path: Option<&Path>) -> Result<DesignConfig> {
+    let Some(path) = path else {
+        return Ok(DesignConfig::default());
+    };
+    let name = path.display();
+    let text = std::fs::read_to_string(path).with_context(|| format!("{name}: cannot read"))?;
+    serde_json::from_str(&text).with_context(|| format!("{name}: not a design configuration"))
+}
+
 /// A directory name for a target: its name without path separators.
 fn safe_name(name: &str) -> String {
     let stem = Path::new(name)
@@ -199,7 +210,7 @@ fn report<'a>(
         .iter()
         .map(|c| fabricate(c.cell_type, c.softness_m_per_n))
         .collect();
-    let cell_diameter_m = 2.0 * (model.cfg.cell_radius + model.body_radius);
+    let cell_diameter_m = 2.0 * model.cfg.cell_outer_radius();
     Ok(DesignReport {
         softfold_design: 1,
         softfold_version: env!("CARGO_PKG_VERSION"),

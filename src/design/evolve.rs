@@ -6,7 +6,7 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use crate::characterize::FoldModel;
-use crate::shape::{hausdorff, kabsch_align, turning_angles, Target};
+use crate::shape::{hausdorff, iou_discs, similarity_align, turning_angles, Target};
 use crate::sim::{FoldDirection, SoftnessPreset};
 
 use super::directions::choose_directions;
@@ -22,11 +22,18 @@ pub struct Layout {
     pub pitch: f64,
     /// Turning wanted at every cell, degrees (0 at the two ends).
     pub required_deg: Vec<f64>,
+    /// How much of the chain path was left uncovered at its start and end, pitches.
+    pub trim_pitches: [f64; 2],
 }
 
+/// Path trims (start, end; pitches) tried for every number of cells: they shift the cells along
+/// the path, so that each corner falls once on a cell and once between two. A cell turns the
+/// chain either by about 0 deg or by 45 to 80 deg, so which of the two a corner needs matters.
+pub const LAYOUT_TRIMS: [[f64; 2]; 4] = [[0.0, 0.0], [0.5, 0.0], [0.0, 0.5], [0.25, 0.25]];
+
 impl Layout {
-    pub fn new(target: &Target, cells: usize) -> Result<Self, DesignError> {
-        let (mut points, pitch) = target.chain_points_n(cells)?;
+    pub fn new(target: &Target, cells: usize, trim_pitches: [f64; 2]) -> Result<Self, DesignError> {
+        let (mut points, pitch) = target.chain_points_n_trimmed(cells, trim_pitches)?;
         trim_revisited_ends(&mut points, pitch);
         let mut required_deg = vec![0.0; points.len()];
         for (slot, t) in required_deg[1..]
@@ -39,6 +46,7 @@ impl Layout {
             points,
             pitch,
             required_deg,
+            trim_pitches,
         })
     }
 
@@ -82,17 +90,14 @@ pub struct Scored {
     pub candidate: Candidate,
     /// Predicted centres aligned onto the layout's points, target units.
     pub centres_target: Vec<[f64; 2]>,
-    /// Target units per simulation metre that make the predicted pitch the layout's pitch.
+    /// Target units per simulation metre: the predicted pitch made the layout's pitch, times the
+    /// factor (within the design's scale freedom) that fits the layout best.
     pub scale: f64,
     pub rmsd_pitch: f64,
     pub hausdorff_pitch: f64,
-}
-
-impl Scored {
-    /// What the search minimizes: index-wise and shape-wise misfit together, pitches.
-    pub fn score(&self) -> f64 {
-        self.rmsd_pitch + self.hausdorff_pitch
-    }
+    pub iou: f64,
+    /// The design's misfit, [`DesignConfig::misfit`].
+    pub misfit: f64,
 }
 
 /// What the search needs to score and mutate candidates.
@@ -100,6 +105,7 @@ pub struct Search<'a> {
     pub model: &'a FoldModel,
     pub layouts: Vec<Layout>,
     pub centreline: Vec<Vec<[f64; 2]>>,
+    pub target: &'a Target,
     pub cfg: &'a DesignConfig,
     /// Rest distance between neighbouring cell centres, simulation m.
     pub rest_pitch_m: f64,
@@ -184,12 +190,13 @@ impl Search<'_> {
             .windows(2)
             .map(|w| ((w[1][0] - w[0][0]).powi(2) + (w[1][1] - w[0][1]).powi(2)).sqrt())
             .sum();
-        let scale = l.pitch * (centres.len() - 1) as f64 / length;
+        let nominal = l.pitch * (centres.len() - 1) as f64 / length;
         let scaled: Vec<[f64; 2]> = centres
             .iter()
-            .map(|p| [p[0] * scale, p[1] * scale])
+            .map(|p| [p[0] * nominal, p[1] * nominal])
             .collect();
-        let aligned = kabsch_align(&scaled, &l.points)?;
+        let (aligned, factor) = similarity_align(&scaled, &l.points, self.cfg.scale_range())?;
+        let scale = nominal * factor;
         let sq: f64 = aligned
             .iter()
             .zip(&l.points)
@@ -197,24 +204,37 @@ impl Search<'_> {
             .sum();
         let rmsd_pitch = (sq / aligned.len() as f64).sqrt() / l.pitch;
         let hausdorff_pitch = hausdorff(&aligned, &self.centreline) / l.pitch;
+        let iou = iou_discs(
+            &aligned,
+            self.cfg.sim.cell_outer_radius() * scale,
+            self.target,
+        );
         Ok(Scored {
             candidate,
             centres_target: aligned,
             scale,
             rmsd_pitch,
             hausdorff_pitch,
+            iou,
+            misfit: self.cfg.misfit(rmsd_pitch, hausdorff_pitch, iou),
         })
     }
 
-    /// `candidate` with its softness refitted so that the fold model produces `required_deg`
-    /// (used to correct the model by what a simulation actually folded).
-    pub fn refit(
+    /// `candidate` with its softness refitted to what its layout asks, corrected by what a
+    /// simulation of it folded (`simulated_deg`, per interior cell): the simulation's excess
+    /// over the fold model at every cell is taken off the turning asked of the model.
+    pub fn corrected(
         &self,
         candidate: &Candidate,
-        required_deg: &[f64],
+        simulated_deg: &[f64],
     ) -> Result<Candidate, DesignError> {
+        let predicted = self.predicted_turning(candidate)?;
+        let mut required = self.layouts[candidate.layout].required_deg.clone();
+        for (i, measured) in simulated_deg.iter().enumerate() {
+            required[i + 1] -= measured - predicted[i + 1];
+        }
         let log_c = self.fit_softness(
-            required_deg,
+            &required,
             &candidate.directions,
             &candidate.log_c,
             self.cfg.qp_iterations,
@@ -226,7 +246,7 @@ impl Search<'_> {
     }
 
     /// The fold model's turning at every cell of `candidate`, degrees (0 at the two ends).
-    pub fn predicted_turning(&self, candidate: &Candidate) -> Result<Vec<f64>, DesignError> {
+    fn predicted_turning(&self, candidate: &Candidate) -> Result<Vec<f64>, DesignError> {
         let n = candidate.log_c.len();
         let mut turning = vec![0.0; n];
         for (i, w) in candidate.log_c.windows(3).enumerate() {
@@ -250,7 +270,7 @@ impl Search<'_> {
         let n = child.log_c.len();
         let (lo, hi) = self.bounds();
         match rng.random_range(0..4) {
-            // Re-plan on a neighbouring number of cells.
+            // Re-plan on a neighbouring layout (another path trim or number of cells).
             0 if self.layouts.len() > 1 => {
                 let layout = if child.layout == 0 {
                     1
@@ -325,6 +345,6 @@ impl Search<'_> {
 
 /// Best first; exact duplicates removed (the sort is stable, so ties keep their order).
 fn sort_and_dedup(scored: &mut Vec<Scored>) {
-    scored.sort_by(|a, b| a.score().total_cmp(&b.score()));
+    scored.sort_by(|a, b| a.misfit.total_cmp(&b.misfit));
     scored.dedup_by(|a, b| a.candidate == b.candidate);
 }

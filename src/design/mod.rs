@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::characterize::TableError;
 use crate::shape::ShapeError;
-use crate::sim::{Backend, SimConfig, SimError, DEFAULT_MAGNET_FORCE_N};
+use crate::sim::{Backend, Cell, SimConfig, SimError, SoftnessPreset, DEFAULT_MAGNET_FORCE_N};
 
 /// Errors of the design search; one line each.
 #[derive(Debug, thiserror::Error)]
@@ -66,7 +66,8 @@ pub struct DesignConfig {
     pub population: usize,
     /// Generations of the evolutionary search (default 40).
     pub generations: usize,
-    /// Best candidates of the search folded by the screening backend (default 8).
+    /// Best candidates of the search folded by the screening backend, at most one per layout
+    /// (default 8).
     pub screen_candidates: usize,
     /// Integrator of the screening folds (default fast: checked against rapier in
     /// tests/backend_crosscheck.rs, about 5x faster).
@@ -75,6 +76,10 @@ pub struct DesignConfig {
     /// model's error at every cell is taken off the required turning and the softness refitted
     /// (default 2).
     pub refine_rounds: usize,
+    /// Rounds of the same correction on the best verified design, folded by the verification
+    /// backend (default 1): the screening backend's folds differ from the reference's by a few
+    /// degrees, most at stiff cells.
+    pub verify_refine_rounds: usize,
     /// Best screened candidates simulated by the verification backend; the best verified one is
     /// the design (default 2).
     pub verify_candidates: usize,
@@ -84,6 +89,15 @@ pub struct DesignConfig {
     pub qp_trust: f64,
     /// QP re-linearizations (default 4).
     pub qp_iterations: usize,
+    /// Weight of the region misfit (1 - IoU) beside the RMSD and Hausdorff distance (pitches) in
+    /// what the search minimizes and in the choice among verified designs (default 1.0). Without
+    /// it, fewer and larger cells than the strokes are wide look best, since errors are counted in
+    /// pitches.
+    pub iou_weight: f64,
+    /// How much the folded chain may be drawn larger or smaller than the layout's pitch to fit
+    /// the target, a fraction (default 0.15): the target has no size of its own, but a free
+    /// scale would let a poor fold hide by shrinking.
+    pub scale_freedom: f64,
     /// A design is acceptable when its verified Hausdorff distance is at most this, pitches
     /// (default 0.75); worse designs are kept with a warning.
     pub hausdorff_tolerance_pitch: f64,
@@ -104,10 +118,13 @@ impl Default for DesignConfig {
             screen_candidates: 8,
             screen_backend: Backend::Fast,
             refine_rounds: 2,
+            verify_refine_rounds: 1,
             verify_candidates: 2,
             qp_smoothness: 4.0,
             qp_trust: 20.0,
             qp_iterations: 4,
+            iou_weight: 1.0,
+            scale_freedom: 0.15,
             hausdorff_tolerance_pitch: 0.75,
             sim: SimConfig {
                 until_settled: true,
@@ -129,10 +146,27 @@ impl DesignConfig {
                 "population must be at least 2, verify_candidates and qp_iterations at least 1",
             );
         }
+        if !(self.iou_weight.is_finite() && self.iou_weight >= 0.0) {
+            return bad("iou_weight must be a non-negative number");
+        }
+        if !(0.0..1.0).contains(&self.scale_freedom) {
+            return bad("scale_freedom must be a fraction in [0, 1)");
+        }
         if !(self.magnet_force_n.is_finite() && self.magnet_force_n > 0.0) {
             return bad("magnet_force_n must be a positive number of N");
         }
         self.sim.validate().map_err(DesignError::InvalidConfig)
+    }
+
+    /// What the search minimizes and the verified designs are ranked by: RMSD and Hausdorff
+    /// distance (pitches) and the weighted region misfit.
+    pub fn misfit(&self, rmsd_pitch: f64, hausdorff_pitch: f64, iou: f64) -> f64 {
+        rmsd_pitch + hausdorff_pitch + self.iou_weight * (1.0 - iou)
+    }
+
+    /// Scale factors the alignment may apply to a folded chain.
+    pub fn scale_range(&self) -> (f64, f64) {
+        (1.0 - self.scale_freedom, 1.0 + self.scale_freedom)
     }
 }
 
@@ -143,7 +177,7 @@ use rayon::prelude::*;
 use crate::characterize::FoldModel;
 use crate::shape::Target;
 
-use evolve::{Candidate, Layout, Search};
+use evolve::{Candidate, Layout, Search, LAYOUT_TRIMS};
 use verify::{sequence_of, shape_score, verify, ShapeScore, Verified};
 
 /// Seconds spent per stage.
@@ -201,15 +235,21 @@ pub fn design(
     cfg.validate()?;
     let started = Instant::now();
     let counts = cell_counts(target, cfg.max_cells)?;
+    let trims: &[[f64; 2]] = if target.chain_path()?.closed {
+        &LAYOUT_TRIMS[..1]
+    } else {
+        &LAYOUT_TRIMS
+    };
     let layouts = counts
         .iter()
-        .map(|&n| Layout::new(target, n))
+        .flat_map(|&n| trims.iter().map(move |&trim| Layout::new(target, n, trim)))
         .collect::<Result<Vec<_>, _>>()?;
     let rest_pitch_m = cfg.sim.rest_pitch();
     let search = Search {
         model,
         layouts,
         centreline: target.centreline_polylines(),
+        target,
         cfg,
         rest_pitch_m,
     };
@@ -230,6 +270,7 @@ pub fn design(
                 verify(
                     sequence,
                     scale,
+                    cfg.scale_range(),
                     &search.layouts[candidate.layout],
                     target,
                     backend,
@@ -248,40 +289,57 @@ pub fn design(
                     .ok()
             })
             .collect();
-        ok.sort_by(|a, b| a.misfit().total_cmp(&b.misfit()));
+        ok.sort_by(|a, b| a.misfit(cfg).total_cmp(&b.misfit(cfg)));
         ok
     };
+    // The best of each layout: near-copies of one layout would share its surrogate error.
+    let mut layouts_picked = Vec::new();
     let picks = ranked
         .iter()
+        .filter(|s| {
+            let fresh = !layouts_picked.contains(&s.candidate.layout);
+            layouts_picked.push(s.candidate.layout);
+            fresh
+        })
         .take(cfg.screen_candidates)
         .map(|s| (s.candidate.clone(), s.scale))
         .collect();
     let mut screened = fold_all(picks, cfg.screen_backend, &mut failures);
-    for _ in 0..cfg.refine_rounds {
-        let Some(best) = screened.first() else { break };
-        let layout = &search.layouts[best.candidate.layout];
-        let predicted = search.predicted_turning(&best.candidate)?;
-        // What the simulation folded beyond (or short of) the model, taken off what is asked of it.
-        let mut corrected = layout.required_deg.clone();
-        for (i, measured) in best.verified.outcome.turning_deg.iter().enumerate() {
-            corrected[i + 1] -= measured - predicted[i + 1];
+    // Each round corrects the best design so far by what its simulation folded and folds the
+    // correction on the same backend.
+    let refine = |folded: &mut Vec<Folded>,
+                  backend: Backend,
+                  rounds: usize,
+                  failures: &mut Vec<String>|
+     -> Result<(), DesignError> {
+        for _ in 0..rounds {
+            let Some(best) = folded.first() else { break };
+            let refined = search.corrected(&best.candidate, &best.verified.outcome.turning_deg)?;
+            let scale = search.score(refined.clone())?.scale;
+            folded.extend(fold_all(vec![(refined, scale)], backend, failures));
+            folded.sort_by(|a, b| a.misfit(cfg).total_cmp(&b.misfit(cfg)));
         }
-        let refined = search.refit(&best.candidate, &corrected)?;
-        let scale = search.score(refined.clone())?.scale;
-        screened.extend(fold_all(
-            vec![(refined, scale)],
-            cfg.screen_backend,
-            &mut failures,
-        ));
-        screened.sort_by(|a, b| a.misfit().total_cmp(&b.misfit()));
-    }
+        Ok(())
+    };
+    refine(
+        &mut screened,
+        cfg.screen_backend,
+        cfg.refine_rounds,
+        &mut failures,
+    )?;
     screened.dedup_by(|a, b| a.candidate == b.candidate);
     let picks = screened
         .iter()
         .take(cfg.verify_candidates)
         .map(|f| (f.candidate.clone(), f.scale))
         .collect();
-    let verified = fold_all(picks, backend, &mut failures);
+    let mut verified = fold_all(picks, backend, &mut failures);
+    refine(
+        &mut verified,
+        backend,
+        cfg.verify_refine_rounds,
+        &mut failures,
+    )?;
     let candidates_verified: Vec<f64> = verified
         .iter()
         .map(|f| f.verified.score.hausdorff_pitch)
@@ -298,11 +356,19 @@ pub fn design(
 
     let layout = search.layouts[chosen.candidate.layout].clone();
     let verified = chosen.verified;
-    let predicted_centres = search.score(chosen.candidate.clone())?.centres_target;
+    let prediction = search.score(chosen.candidate.clone())?;
     let seq_model = verified.sequence.model()?;
-    let radius = (seq_model.cfg.cell_radius + seq_model.body_radius) * chosen.scale;
-    let predicted = shape_score(&predicted_centres, radius, &layout, target)?;
+    let radius = seq_model.cfg.cell_outer_radius() * prediction.scale;
+    // Already aligned and scaled by the search.
+    let predicted = shape_score(
+        &prediction.centres_target,
+        radius,
+        (1.0, 1.0),
+        &layout,
+        target,
+    )?;
     let mut warnings = failures;
+    warnings.extend(softer_than_hardware(&seq_model.cells));
     if !verified.outcome.settled {
         warnings.push(format!(
             "the verification fold had not settled after {} steps",
@@ -317,7 +383,7 @@ pub fn design(
     }
     Ok(DesignRun {
         layout,
-        scale: chosen.scale,
+        scale: verified.scale,
         predicted,
         verified,
         candidates_verified,
@@ -330,6 +396,25 @@ pub fn design(
     })
 }
 
+/// A warning naming the cells softer than the hardware's softest preset: fabrication builds them
+/// as max_soft, which folds less than designed.
+fn softer_than_hardware(cells: &[Cell]) -> Option<String> {
+    let softest = SoftnessPreset::MaxSoft.paper_softness_m_per_n();
+    let soft: Vec<String> = cells
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| c.softness_m_per_n > softest * (1.0 + 1e-9))
+        .map(|(i, _)| i.to_string())
+        .collect();
+    (!soft.is_empty()).then(|| {
+        format!(
+            "cells {} are softer than the hardware's softest preset (max_soft, {softest} m/N): \
+             built as max_soft they fold less than simulated (--softness presets avoids this)",
+            soft.join(", ")
+        )
+    })
+}
+
 /// A candidate folded by a simulator.
 struct Folded {
     candidate: Candidate,
@@ -338,8 +423,8 @@ struct Folded {
 }
 
 impl Folded {
-    /// Index-wise and shape-wise misfit together, pitches.
-    fn misfit(&self) -> f64 {
-        self.verified.score.hausdorff_pitch + self.verified.score.rmsd_pitch
+    fn misfit(&self, cfg: &DesignConfig) -> f64 {
+        let s = &self.verified.score;
+        cfg.misfit(s.rmsd_pitch, s.hausdorff_pitch, s.iou)
     }
 }

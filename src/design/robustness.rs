@@ -217,7 +217,8 @@ pub fn robustness(
                 .map(|c| c.softness.map_or(f64::NAN, Softness::metres_per_newton))
                 .collect();
             let magnet_force_n = copy.magnet_force_n;
-            let result = verify(copy, scale, layout, target, backend);
+            // At the design's own scale: a perturbed chain is the same chain, not redrawn to fit.
+            let result = verify(copy, scale, (1.0, 1.0), layout, target, backend);
             on_copy();
             match result {
                 Ok(v) => PerturbedCopy {

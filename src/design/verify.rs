@@ -3,7 +3,9 @@
 use serde::Serialize;
 
 use crate::characterize::sweep::types_for;
-use crate::shape::{curvature_entropy, hausdorff, iou_discs, kabsch_align, turning_angles, Target};
+use crate::shape::{
+    curvature_entropy, hausdorff, iou_discs, similarity_align, turning_angles, Target,
+};
 use crate::sim::cell::softness_for_pressure_constant;
 use crate::sim::{fold, Backend, CellSpec, FoldOutcome, Sequence, SimConfig, Softness, Vec2};
 
@@ -25,16 +27,22 @@ pub struct ShapeScore {
     pub hausdorff_pitch: f64,
     pub iou: f64,
     pub entropy_bits: f64,
+    /// Scale applied to the input centres (and the cell radius) by the alignment.
+    #[serde(skip)]
+    pub scale_factor: f64,
 }
 
-/// Scores centres (already in the target's world frame, y up) against the layout and target.
+/// Scores centres (in target units, y up) against the layout and target, after moving and
+/// scaling them (by a factor within `scale_range`) onto the layout's points.
 pub fn shape_score(
     world: &[[f64; 2]],
     cell_radius_world: f64,
+    scale_range: (f64, f64),
     layout: &Layout,
     target: &Target,
 ) -> Result<ShapeScore, DesignError> {
-    let aligned = kabsch_align(world, &layout.points)?;
+    let (aligned, scale_factor) = similarity_align(world, &layout.points, scale_range)?;
+    let cell_radius_world = cell_radius_world * scale_factor;
     let sq: f64 = aligned
         .iter()
         .zip(&layout.points)
@@ -51,6 +59,7 @@ pub fn shape_score(
         hausdorff_pitch: hausdorff(&aligned, &target.centreline_polylines()) / layout.pitch,
         iou: iou_discs(&aligned, cell_radius_world, target),
         entropy_bits: entropy.bits,
+        scale_factor,
     })
 }
 
@@ -92,6 +101,8 @@ pub struct Verified {
     pub sequence: Sequence,
     pub outcome: FoldOutcome,
     pub score: ShapeScore,
+    /// Target units per simulation metre, after the alignment's scaling.
+    pub scale: f64,
     /// Body positions along the fold, for the animation (simulation m).
     pub frames: Vec<Vec<Vec2>>,
 }
@@ -99,10 +110,12 @@ pub struct Verified {
 /// Frames kept of a verification fold.
 const FRAMES: usize = 40;
 
-/// Folds `sequence` in full and scores it at `scale` target units per simulation metre.
+/// Folds `sequence` in full and scores it at `scale` target units per simulation metre, times a
+/// factor within `scale_range` that fits it best.
 pub fn verify(
     sequence: Sequence,
     scale: f64,
+    scale_range: (f64, f64),
     layout: &Layout,
     target: &Target,
     backend: Backend,
@@ -120,11 +133,12 @@ pub fn verify(
         .iter()
         .map(|c| [c[0] * scale, c[1] * scale])
         .collect();
-    let radius = (model.cfg.cell_radius + model.body_radius) * scale;
-    let score = shape_score(&world, radius, layout, target)?;
+    let radius = model.cfg.cell_outer_radius() * scale;
+    let score = shape_score(&world, radius, scale_range, layout, target)?;
     Ok(Verified {
         sequence,
         outcome,
+        scale: scale * score.scale_factor,
         score,
         frames,
     })

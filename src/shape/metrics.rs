@@ -71,6 +71,37 @@ pub fn kabsch_align(a: &[[f64; 2]], b: &[[f64; 2]]) -> Result<Vec<[f64; 2]>, Sha
     Ok(a.iter().map(|&p| motion.apply(p)).collect())
 }
 
+/// `a` scaled about its centroid and moved by [`kabsch`]`(a, b)` to lie closest to `b` index by
+/// index (Umeyama's similarity fit; the optimal rotation does not depend on the scale), with the
+/// scale clamped to `scale_range`. Returns the aligned points and the scale.
+pub fn similarity_align(
+    a: &[[f64; 2]],
+    b: &[[f64; 2]],
+    scale_range: (f64, f64),
+) -> Result<(Vec<[f64; 2]>, f64), ShapeError> {
+    let motion = kabsch(a, b)?;
+    let turned = RigidMotion {
+        to: [0.0, 0.0],
+        ..motion
+    };
+    let cb = centroid(b);
+    let (mut along, mut spread) = (0.0, 0.0);
+    for (&p, &q) in a.iter().zip(b) {
+        let (p, q) = (turned.apply(p), sub(q, cb));
+        along += p[0] * q[0] + p[1] * q[1];
+        spread += norm2(p);
+    }
+    let scale = if spread > 0.0 { along / spread } else { 1.0 }.clamp(scale_range.0, scale_range.1);
+    let aligned = a
+        .iter()
+        .map(|&p| {
+            let p = turned.apply(p);
+            [cb[0] + scale * p[0], cb[1] + scale * p[1]]
+        })
+        .collect();
+    Ok((aligned, scale))
+}
+
 /// Root-mean-square distance between `a[i]` and `b[i]` after the rigid motion of `a` that
 /// minimizes it ([`kabsch_align`]). Same units as the input; divide by the pitch to report it in
 /// pitches.

@@ -27,7 +27,9 @@ pub use entropy::{curvature_entropy, turning_angles, Entropy};
 pub use error::ShapeError;
 pub use graph::{CentrelineGraph, GraphEdge};
 pub use mask::{Frame, Mask};
-pub use metrics::{hausdorff, iou_discs, kabsch, kabsch_align, procrustes_rmsd, RigidMotion};
+pub use metrics::{
+    hausdorff, iou_discs, kabsch, kabsch_align, procrustes_rmsd, similarity_align, RigidMotion,
+};
 pub use path::{ChainPath, Traversal};
-pub use resample::{path_length, resample_chord, resample_n};
+pub use resample::{path_length, resample_chord, resample_n, trim_ends};
 pub use target::{PolylineFile, Region, SourceKind, Target};

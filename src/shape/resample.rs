@@ -27,6 +27,43 @@ fn as_walk(points: &[[f64; 2]], closed: bool) -> Vec<[f64; 2]> {
     walk
 }
 
+/// The point at arc length `s` along an open polyline (clamped to its ends).
+fn point_at(points: &[[f64; 2]], s: f64) -> [f64; 2] {
+    let mut walked = 0.0;
+    for w in points.windows(2) {
+        let len = dist(w[0], w[1]);
+        if walked + len >= s && len > 0.0 {
+            let u = ((s - walked) / len).clamp(0.0, 1.0);
+            return [
+                w[0][0] + u * (w[1][0] - w[0][0]),
+                w[0][1] + u * (w[1][1] - w[0][1]),
+            ];
+        }
+        walked += len;
+    }
+    points.last().copied().unwrap_or([0.0, 0.0])
+}
+
+/// The open polyline with arc length `start` cut off its beginning and `end` off its end; a
+/// single point when nothing is left.
+pub fn trim_ends(points: &[[f64; 2]], start: f64, end: f64) -> Vec<[f64; 2]> {
+    let total = path_length(points, false);
+    let (a, b) = (start.clamp(0.0, total), (total - end).clamp(0.0, total));
+    if b <= a {
+        return vec![point_at(points, a)];
+    }
+    let mut out = vec![point_at(points, a)];
+    let mut walked = 0.0;
+    for w in points.windows(2) {
+        walked += dist(w[0], w[1]);
+        if walked > a && walked < b {
+            out.push(w[1]);
+        }
+    }
+    out.push(point_at(points, b));
+    out
+}
+
 /// Chord walk along an open polyline from its first point, stopping after `max_points`
 /// points or when the circle around the last point no longer cuts the rest of the path.
 fn chord_walk(walk: &[[f64; 2]], pitch: f64, max_points: usize) -> Vec<[f64; 2]> {

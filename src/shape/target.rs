@@ -10,7 +10,7 @@ use super::mask::{Frame, Mask};
 use super::outline::trace_outline;
 use super::path::{plan, ChainPath};
 use super::raster::{png_region, svg_region};
-use super::resample::{resample_chord, resample_n};
+use super::resample::{resample_chord, resample_n, trim_ends};
 
 /// Fewest region pixels from which a centreline can be extracted.
 const MIN_REGION_PIXELS: usize = 4;
@@ -289,6 +289,17 @@ impl Target {
     /// pitch. The half-pitch separation of doubled-back passes uses the pitch estimated from
     /// the path length, refined once.
     pub fn chain_points_n(&self, cells: usize) -> Result<(Vec<[f64; 2]>, f64), ShapeError> {
+        self.chain_points_n_trimmed(cells, [0.0, 0.0])
+    }
+
+    /// As [`Target::chain_points_n`], with the (open) chain path shortened at its start and end
+    /// by `trim_pitches` times the untrimmed pitch, which moves every centre along the path: a
+    /// corner then falls on a cell or between two. A closed path is never trimmed.
+    pub fn chain_points_n_trimmed(
+        &self,
+        cells: usize,
+        trim_pitches: [f64; 2],
+    ) -> Result<(Vec<[f64; 2]>, f64), ShapeError> {
         let path = self.chain_path()?;
         if path.length() <= 0.0 {
             return Err(self.too_small("its centreline is a single point".into()));
@@ -300,10 +311,16 @@ impl Target {
         }
         .max(1);
         let mut pitch = path.length() / intervals as f64;
+        let trim = [trim_pitches[0] * pitch, trim_pitches[1] * pitch];
         let mut result = None;
         for _ in 0..2 {
             let separated = path.separate_retraces(0.5 * pitch);
-            let (points, p) = resample_n(&separated.points, separated.closed, cells)?;
+            let points = if separated.closed {
+                separated.points
+            } else {
+                trim_ends(&separated.points, trim[0], trim[1])
+            };
+            let (points, p) = resample_n(&points, separated.closed, cells)?;
             pitch = p;
             result = Some(points);
         }

@@ -108,10 +108,15 @@ impl SimConfig {
         self.cell_radius * (std::f64::consts::PI / self.membrane_bodies as f64).sin()
     }
 
+    /// Radius of a cell's outer edge (ring of body centres plus one body), simulation m.
+    pub fn cell_outer_radius(&self) -> f64 {
+        self.cell_radius + self.body_radius()
+    }
+
     /// Distance between neighbouring cell centres in the straight chain, simulation m: the cells'
     /// outer radii touch.
     pub fn rest_pitch(&self) -> f64 {
-        2.0 * (self.cell_radius + self.body_radius())
+        2.0 * self.cell_outer_radius()
     }
 
     /// Per-body forces (pressure, connectors) are scaled by this so that a cell's softness and a
