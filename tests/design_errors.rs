@@ -47,6 +47,24 @@ fn target_needing_more_cells_than_allowed_is_refused() {
 }
 
 #[test]
+fn bad_design_configurations_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let unknown = input(
+        dir.path(),
+        "unknown.json",
+        br#"{"refine_rounds": 1, "bogus": 2}"#,
+    );
+    assert_refused(
+        "L",
+        &["--config", unknown.to_str().unwrap()],
+        "unknown field `bogus`",
+    );
+    let range = input(dir.path(), "range.json", br#"{"scale_freedom": 1.5}"#);
+    assert_refused("L", &["--config", range.to_str().unwrap()], "scale_freedom");
+    assert_refused("L", &["--config", "no-such-config.json"], "cannot read");
+}
+
+#[test]
 fn unknown_builtin_is_refused() {
     assert_refused("Q", &[], "unknown target `Q`");
 }
