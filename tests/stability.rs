@@ -1,9 +1,13 @@
 //! Hard cases for the forward simulator: cells far stiffer than the presets, and a setting at which
 //! the rapier reference is known to blow up. A stable run must keep its physics (finite state, cell
 //! areas, closed hinges); an unstable one must stop with a diagnosis, not a panic or NaN.
+use softfold::design::evolve::Layout;
+use softfold::design::verify::verify;
+use softfold::shape::Target;
 use softfold::sim::measure::{interpenetrations, widest_hinge_gap};
 use softfold::sim::{
-    fold, Backend, CellSpec, CellType, ChainModel, SimConfig, SimError, SoftnessPreset,
+    fold, with_safe_settings, Backend, CellSpec, CellType, ChainModel, Sequence, SimConfig,
+    SimError, SoftnessPreset,
 };
 
 /// Ten times the stiffest preset's pressure constant: far outside the calibrated range.
@@ -130,4 +134,98 @@ fn a_lone_cell_at_rest_is_stable() {
             outcome.area_ratio
         );
     }
+}
+
+/// A short fold of the paper's protocol: enough steps for rapier to blow up at 2 substeps.
+fn short_fold() -> SimConfig {
+    SimConfig {
+        fold_steps: 300,
+        measure_steps: 100,
+        ..SimConfig::default()
+    }
+}
+
+/// rapier blows up at the default 2 substeps with three cells 10x stiffer than max_stiff; the
+/// library repeats the fold with more substeps, returns the model it used and says why.
+#[test]
+fn an_unstable_stiff_chain_gets_safe_settings() {
+    let types = [CellType::A, CellType::B, CellType::B];
+    let model = chain(&types, ten_times_max_stiff(), 2.5, short_fold());
+    let run = with_safe_settings(model, |m| fold(m, Backend::Rapier, &mut |_, _| {}))
+        .expect("more substeps make the chain stable");
+    let safe = run
+        .safe_settings
+        .expect("the default settings went unstable");
+    println!("{safe:?}");
+    assert!(safe.substeps > 2, "{safe:?}");
+    assert_eq!(run.model.cfg.substeps, safe.substeps);
+    assert!(
+        safe.reason.starts_with("unstable with 2 substeps (step "),
+        "{}",
+        safe.reason
+    );
+    for (cell, ratio) in run.result.area_ratio.iter().enumerate() {
+        assert!(
+            (0.95..=1.05).contains(ratio),
+            "cell {cell}: area ratio {ratio}"
+        );
+    }
+    let (gap, cell) = widest_hinge_gap(&run.model, &run.result.final_positions);
+    assert!(
+        gap < run.model.body_radius,
+        "cell {cell}: hinge open by {gap} m"
+    );
+}
+
+/// A stable fold keeps its settings and reports none.
+#[test]
+fn a_stable_chain_keeps_its_settings() {
+    let cfg = SimConfig {
+        membrane_bodies: 48,
+        ..short_fold()
+    };
+    let preset = SoftnessPreset::Mid.pressure_constant().unwrap();
+    let model = chain(&[CellType::A, CellType::B], preset, 2.5, cfg);
+    let run = with_safe_settings(model, |m| fold(m, Backend::Rapier, &mut |_, _| {})).unwrap();
+    assert!(run.safe_settings.is_none(), "{:?}", run.safe_settings);
+    assert_eq!(run.model.cfg.substeps, SimConfig::default().substeps);
+}
+
+/// The design's verification repeats an unstable fold with more substeps, records the safe
+/// settings and returns a sequence that carries the substeps used, so that `softfold simulate
+/// design.json` reproduces the verification.
+#[test]
+fn verification_of_an_unstable_sequence_records_safe_settings() {
+    let cells = [CellType::A, CellType::B, CellType::B]
+        .into_iter()
+        .map(|cell_type| CellSpec {
+            cell_type,
+            softness: None,
+            pressure_constant: Some(ten_times_max_stiff()),
+        })
+        .collect();
+    let sequence = Sequence {
+        cells,
+        magnet_force_n: 2.5,
+        sim: short_fold(),
+    };
+    let target =
+        Target::from_polyline("bend", vec![[0.0, 0.0], [2.0, 0.0], [3.0, 1.0]], false).unwrap();
+    let layout = Layout::new(&target, 3, [0.0, 0.0]).unwrap();
+    let scale = layout.pitch / sequence.sim.rest_pitch();
+    let verified = verify(
+        sequence,
+        scale,
+        (0.5, 2.0),
+        &layout,
+        &target,
+        Backend::Rapier,
+    )
+    .expect("more substeps make the chain stable");
+    let safe = verified
+        .safe_settings
+        .expect("the default settings went unstable");
+    assert!(safe.substeps > 2, "{safe:?}");
+    assert_eq!(verified.sequence.sim.substeps, safe.substeps);
+    assert!(verified.score.hausdorff_pitch.is_finite());
 }

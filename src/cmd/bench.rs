@@ -16,8 +16,8 @@ use softfold::render::figure::{ramp, Plot};
 use softfold::shape::procrustes_rmsd;
 use softfold::sim::measure::{interpenetrations, widest_hinge_gap};
 use softfold::sim::{
-    fold, Backend, CellSpec, CellType, ChainModel, FoldDirection, FoldOutcome, SimConfig, SimError,
-    Softness, SoftnessPreset, DEFAULT_MAGNET_FORCE_N,
+    fold, with_safe_settings, Backend, CellSpec, CellType, ChainModel, FoldDirection, FoldOutcome,
+    SafeSettings, SimConfig, SimError, Softness, SoftnessPreset, DEFAULT_MAGNET_FORCE_N,
 };
 
 /// `softfold bench [speed|accuracy|stability]`; without a subcommand, `speed` with the flags given.
@@ -872,7 +872,13 @@ struct StabilityRow {
     case: &'static str,
     backend: Backend,
     converged: bool,
+    /// All attempts, the unstable ones included.
     wall_s: f64,
+    /// Substeps of the run measured: the case's own, or the safe settings'; `null` when every
+    /// attempt went unstable.
+    substeps: Option<usize>,
+    /// Present when the case went unstable at its own settings and was re-run with more substeps.
+    safe_settings: Option<SafeSettings>,
     steps: Option<usize>,
     settled: Option<bool>,
     area_ratio_min: Option<f64>,
@@ -913,14 +919,17 @@ fn all_finite(o: &FoldOutcome) -> bool {
         .all(f64::is_finite)
 }
 
+/// Folds a hard case, with more substeps if it goes unstable at its own, and checks the result.
 fn stability_row(case: &HardCase, backend: Backend) -> Result<StabilityRow> {
-    let model = case.model()?;
-    let timed = timed_fold(&model, backend);
+    let started = Instant::now();
+    let run = with_safe_settings(case.model()?, |model| fold(model, backend, &mut |_, _| {}));
     let mut row = StabilityRow {
         case: case.name,
         backend,
         converged: false,
-        wall_s: timed.wall_s,
+        wall_s: started.elapsed().as_secs_f64(),
+        substeps: None,
+        safe_settings: None,
         steps: None,
         settled: None,
         area_ratio_min: None,
@@ -930,8 +939,12 @@ fn stability_row(case: &HardCase, backend: Backend) -> Result<StabilityRow> {
         all_finite: None,
         diagnosis: None,
     };
-    let o = match timed.outcome {
-        Ok(o) => o,
+    let (model, o) = match run {
+        Ok(run) => {
+            row.substeps = Some(run.model.cfg.substeps);
+            row.safe_settings = run.safe_settings;
+            (run.model, run.result)
+        }
         Err(e) => {
             row.diagnosis = Some(e.to_string());
             return Ok(row);
@@ -978,6 +991,20 @@ fn stability_row(case: &HardCase, backend: Backend) -> Result<StabilityRow> {
     Ok(row)
 }
 
+/// The table's last column: the diagnosis, after what made the case re-run with safe settings.
+fn stability_note(r: &StabilityRow) -> String {
+    let diagnosis = r.diagnosis.as_deref().unwrap_or("");
+    let (Some(safe), Some(steps)) = (&r.safe_settings, r.steps) else {
+        return diagnosis.to_string();
+    };
+    let run = format!("{} substeps ({steps} steps)", safe.substeps);
+    if r.converged {
+        format!("{}; converged with {run}", safe.reason)
+    } else {
+        format!("{}; with {run}: {diagnosis}", safe.reason)
+    }
+}
+
 fn run_stability(args: StabilityArgs) -> Result<()> {
     let started = Instant::now();
     let cases = hard_cases()?;
@@ -994,8 +1021,8 @@ fn run_stability(args: StabilityArgs) -> Result<()> {
         .map(|&(c, b)| stability_row(&cases[c], b))
         .collect::<Result<Vec<_>>>()?;
     eprintln!(
-        "{:<28} {:>7} {:>9} {:>7} {:>7} {:>13} {:>6} {:>5}  diagnosis",
-        "case", "backend", "converged", "steps", "wall s", "area ratio", "gap/r", "NaN"
+        "{:<28} {:>7} {:>9} {:>8} {:>7} {:>7} {:>13} {:>6} {:>5}  diagnosis",
+        "case", "backend", "converged", "substeps", "steps", "wall s", "area ratio", "gap/r", "NaN"
     );
     for r in &rows {
         let area = match (r.area_ratio_min, r.area_ratio_max) {
@@ -1003,16 +1030,17 @@ fn run_stability(args: StabilityArgs) -> Result<()> {
             _ => "-".into(),
         };
         eprintln!(
-            "{:<28} {:>7} {:>9} {:>7} {:>7.1} {:>13} {:>6} {:>5}  {}",
+            "{:<28} {:>7} {:>9} {:>8} {:>7} {:>7.1} {:>13} {:>6} {:>5}  {}",
             r.case,
             backend_name(r.backend),
             if r.converged { "yes" } else { "no" },
+            r.substeps.map_or("-".into(), |s| s.to_string()),
             r.steps.map_or("-".into(), |s| s.to_string()),
             r.wall_s,
             area,
             opt(r.widest_hinge_gap_body_radii, 2),
             r.all_finite.map_or("-", |f| if f { "no" } else { "YES" }),
-            r.diagnosis.as_deref().unwrap_or("")
+            stability_note(r)
         );
     }
     let total_wall_s = started.elapsed().as_secs_f64();

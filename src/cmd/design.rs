@@ -14,7 +14,7 @@ use softfold::design::verify::{ShapeScore, ENTROPY_BIN_DEG};
 use softfold::design::{design, DesignConfig, DesignRun, SoftnessMode, Timing};
 use softfold::render::{self, Picture, Primitive, PATH_GREEN, TARGET_FILL};
 use softfold::shape::{kabsch, Target};
-use softfold::sim::{Backend, CellSpec, FoldDirection, SimConfig};
+use softfold::sim::{Backend, CellSpec, FoldDirection, SafeSettings, SimConfig};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -99,6 +99,10 @@ struct Verification<'a> {
     settled: bool,
     steps: usize,
     model: String,
+    /// Present when the design's settings went unstable and the fold was repeated with the
+    /// substeps now in `sim`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    safe_settings: Option<&'a SafeSettings>,
     /// Hausdorff distance (pitches) of every candidate verified.
     candidates_hausdorff_pitch: &'a [f64],
 }
@@ -239,6 +243,7 @@ fn report<'a>(
                 "{backend:?} backend, {} membrane bodies per cell",
                 model.cfg.membrane_bodies
             ),
+            safe_settings: run.verified.safe_settings.as_ref(),
             candidates_hausdorff_pitch: &run.candidates_verified,
         },
         fabrication,

@@ -9,7 +9,8 @@ use super::output::{write_atomic, write_json};
 use super::progress;
 use softfold::render;
 use softfold::sim::{
-    fold, Backend, Cell, ChainModel, FoldOutcome, Sequence, SimConfig, SimError, Vec2,
+    fold, with_safe_settings, Backend, Cell, ChainModel, FoldOutcome, SafeSettings, Sequence,
+    SimError, Vec2,
 };
 
 #[derive(clap::Args)]
@@ -63,16 +64,6 @@ struct SimulationReport<'a> {
     wall_s: f64,
 }
 
-/// Most substeps the automatic retry of an unstable run goes to.
-const MAX_SUBSTEPS: usize = 16;
-
-/// Settings chosen because the given ones went unstable.
-#[derive(Serialize)]
-struct SafeSettings {
-    substeps: usize,
-    reason: String,
-}
-
 /// Folds `model` with a progress bar, keeping frames for the animation if one is asked for.
 fn fold_with_frames(
     model: &ChainModel,
@@ -84,7 +75,10 @@ fn fold_with_frames(
     } else {
         total
     };
-    let bar = progress::bar(planned as u64, "folding");
+    let bar = progress::bar(
+        planned as u64,
+        &format!("folding ({} substeps)", model.cfg.substeps),
+    );
     let frame_every = (planned / ANIMATION_FRAMES).max(1);
     let mut frames: Vec<Vec<Vec2>> = vec![model.straight_chain()];
     let outcome = fold(model, args.backend, &mut |step, positions| {
@@ -104,31 +98,16 @@ const PICTURE_WIDTH_PX: u32 = 1000;
 
 pub fn run(args: Args) -> Result<()> {
     let sequence = read_sequence(&args)?;
-    let mut model = sequence.model()?;
     let started = Instant::now();
-    let mut safe_settings = None;
-    // A run that goes unstable is repeated with twice the substeps (stiff cells need them), up
-    // to MAX_SUBSTEPS; the output says so.
-    let (outcome, frames) = loop {
-        match fold_with_frames(&model, &args) {
-            Err(SimError::Unstable { step, cell, reason })
-                if model.cfg.substeps * 2 <= MAX_SUBSTEPS =>
-            {
-                let note = format!("unstable with {} substeps (step {step}, cell {cell}: {reason}); re-run with {}", model.cfg.substeps, model.cfg.substeps * 2);
-                eprintln!("warning: {note}");
-                let cfg = SimConfig {
-                    substeps: model.cfg.substeps * 2,
-                    ..model.cfg.clone()
-                };
-                model = ChainModel::new(model.cells.clone(), model.magnet_force_n, cfg)?;
-                safe_settings = Some(SafeSettings {
-                    substeps: model.cfg.substeps,
-                    reason: note,
-                });
-            }
-            result => break result?,
-        }
-    };
+    // Stiff cells can go unstable at the given substeps: the library repeats the fold with more.
+    let run = with_safe_settings(sequence.model()?, |model| fold_with_frames(model, &args))?;
+    let (model, (outcome, frames), safe_settings) = (run.model, run.result, run.safe_settings);
+    if let Some(safe) = &safe_settings {
+        eprintln!(
+            "warning: {}; re-run with {} substeps (recorded as safe_settings)",
+            safe.reason, safe.substeps
+        );
+    }
     let wall_s = started.elapsed().as_secs_f64();
     print_summary(&model, &outcome, wall_s);
 

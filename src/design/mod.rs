@@ -369,6 +369,12 @@ pub fn design(
     )?;
     let mut warnings = failures;
     warnings.extend(softer_than_hardware(&seq_model.cells));
+    if let Some(safe) = &verified.safe_settings {
+        warnings.push(format!(
+            "the verification fold was {}; verified with {} substeps instead (sim.substeps)",
+            safe.reason, safe.substeps
+        ));
+    }
     if !verified.outcome.settled {
         warnings.push(format!(
             "the verification fold had not settled after {} steps",

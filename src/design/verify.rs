@@ -7,7 +7,10 @@ use crate::shape::{
     curvature_entropy, hausdorff, iou_discs, similarity_align, turning_angles, Target,
 };
 use crate::sim::cell::softness_for_pressure_constant;
-use crate::sim::{fold, Backend, CellSpec, FoldOutcome, Sequence, SimConfig, Softness, Vec2};
+use crate::sim::{
+    fold, with_safe_settings, Backend, CellSpec, ChainModel, FoldOutcome, SafeSettings, Sequence,
+    SimConfig, SimError, Softness, Vec2,
+};
 
 use super::evolve::{Candidate, Layout};
 use super::{DesignError, SoftnessMode};
@@ -105,29 +108,28 @@ pub struct Verified {
     pub scale: f64,
     /// Body positions along the fold, for the animation (simulation m).
     pub frames: Vec<Vec<Vec2>>,
+    /// Present when the sequence's settings went unstable and the fold was repeated with more
+    /// substeps; `sequence.sim.substeps` then holds the substeps used.
+    pub safe_settings: Option<SafeSettings>,
 }
 
 /// Frames kept of a verification fold.
 const FRAMES: usize = 40;
 
 /// Folds `sequence` in full and scores it at `scale` target units per simulation metre, times a
-/// factor within `scale_range` that fits it best.
+/// factor within `scale_range` that fits it best. A fold that goes unstable is repeated with more
+/// substeps, which the returned sequence then carries, so that simulating it reproduces this fold.
 pub fn verify(
-    sequence: Sequence,
+    mut sequence: Sequence,
     scale: f64,
     scale_range: (f64, f64),
     layout: &Layout,
     target: &Target,
     backend: Backend,
 ) -> Result<Verified, DesignError> {
-    let model = sequence.model()?;
-    let every = ((model.cfg.max_steps.max(model.cfg.fold_steps)) / FRAMES).max(1);
-    let mut frames = vec![model.straight_chain()];
-    let outcome = fold(&model, backend, &mut |step, p| {
-        if step % every == 0 {
-            frames.push(p.to_vec());
-        }
-    })?;
+    let run = with_safe_settings(sequence.model()?, |model| fold_with_frames(model, backend))?;
+    let (model, (outcome, frames)) = (run.model, run.result);
+    sequence.sim.substeps = model.cfg.substeps;
     let world: Vec<[f64; 2]> = outcome
         .centers
         .iter()
@@ -141,5 +143,21 @@ pub fn verify(
         scale: scale * score.scale_factor,
         score,
         frames,
+        safe_settings: run.safe_settings,
     })
+}
+
+/// Folds `model`, keeping [`FRAMES`] frames for the animation.
+fn fold_with_frames(
+    model: &ChainModel,
+    backend: Backend,
+) -> Result<(FoldOutcome, Vec<Vec<Vec2>>), SimError> {
+    let every = ((model.cfg.max_steps.max(model.cfg.fold_steps)) / FRAMES).max(1);
+    let mut frames = vec![model.straight_chain()];
+    let outcome = fold(model, backend, &mut |step, p| {
+        if step % every == 0 {
+            frames.push(p.to_vec());
+        }
+    })?;
+    Ok((outcome, frames))
 }

@@ -2,7 +2,8 @@
 //!
 //! [`ChainModel`] holds the model shared by all backends (geometry, pressure, connectors,
 //! damping); a [`ForwardSim`] backend integrates it; [`fold`] runs the paper's protocol on any
-//! backend and measures the result.
+//! backend and measures the result; [`with_safe_settings`] repeats an unstable fold with more
+//! substeps.
 pub mod cell;
 pub mod chain;
 pub mod config;
@@ -10,6 +11,7 @@ pub mod deflection;
 pub mod measure;
 pub mod protocol;
 pub mod rapier_backend;
+pub mod safe;
 pub mod sequence;
 pub mod xpbd_backend;
 
@@ -17,6 +19,7 @@ pub use cell::{CellType, FoldDirection, Pole, QuadrantPoles, SoftnessPreset};
 pub use chain::{ChainModel, Vec2};
 pub use config::SimConfig;
 pub use protocol::{fold, FoldOutcome, SettlingSample};
+pub use safe::{with_safe_settings, SafeRun, SafeSettings, MAX_SUBSTEPS};
 pub use sequence::{Cell, CellSpec, Sequence, Softness, DEFAULT_MAGNET_FORCE_N};
 
 use serde::{Deserialize, Serialize};
