@@ -221,18 +221,18 @@ fn check_resimulation(d: &Value, out: &Path, tmp: &Path) {
 // floor, a little below what the designs get now (seed 0, built-in fold table at 2.5 N, rapier
 // verification), so that a real regression fails but re-tuning noise does not.
 
-/// Measured: 8 cells, Hausdorff 0.65 pitch, IoU 0.60, RMSD 0.24 pitch. The arc needs about 19
-/// degrees of turning per cell, which no cell makes (in the current fold table a cell turns 0-6
-/// degrees between opposite folds, 49-64 between like ones), so the chain approximates it by a
+/// Measured: 8 cells, Hausdorff 0.68 pitch, IoU 0.63, RMSD 0.20 pitch. The arc needs about 19
+/// degrees of turning per cell, which no cell makes (in the fold table a cell turns -8 to 9
+/// degrees between opposite folds, 49 to 79 between like ones), so the chain approximates it by a
 /// polygon.
 #[test]
 fn arc_reaches_its_error_bound_and_resimulates() {
-    design_and_check("arc", &["--cells", "8"], 0.75, 0.5);
+    design_and_check("arc", &["--cells", "8"], 0.75, 0.55);
 }
 
-/// Measured: 6 cells, Hausdorff 0.53 pitch, IoU 0.66, RMSD 0.12 pitch (the same with the default
-/// 16 cells allowed, where the verification fold is reported unsettled; `--cells 8` settles).
+/// Measured: 8 cells, Hausdorff 0.52 pitch, IoU 0.83, RMSD 0.05 pitch (the same design as with the
+/// default 16 cells allowed). The letter targets are Hausdorff 0.75 and IoU 0.7.
 #[test]
 fn letter_l_reaches_its_error_bound_and_resimulates() {
-    design_and_check("L", &["--cells", "8"], 0.6, 0.6);
+    design_and_check("L", &["--cells", "8"], 0.6, 0.75);
 }

@@ -83,7 +83,8 @@ pub struct DesignConfig {
     /// Best screened candidates simulated by the verification backend; the best verified one is
     /// the design (default 2).
     pub verify_candidates: usize,
-    /// QP penalty on ln C differences between neighbours, deg^2 (default 4.0).
+    /// QP penalty on ln C differences between neighbours, deg^2 (default 20.0; see the README for
+    /// the sweep that chose it).
     pub qp_smoothness: f64,
     /// QP trust-region penalty on ln C steps, deg^2 (default 20.0).
     pub qp_trust: f64,
@@ -120,7 +121,7 @@ impl Default for DesignConfig {
             refine_rounds: 2,
             verify_refine_rounds: 1,
             verify_candidates: 2,
-            qp_smoothness: 4.0,
+            qp_smoothness: 20.0,
             qp_trust: 20.0,
             qp_iterations: 4,
             iou_weight: 1.0,
@@ -414,7 +415,7 @@ fn softer_than_hardware(cells: &[Cell]) -> Option<String> {
         .collect();
     (!soft.is_empty()).then(|| {
         format!(
-            "cells {} are softer than the hardware's softest preset (max_soft, {softest} m/N): \
+            "softer than the hardware's softest preset (max_soft, {softest} m/N) at cell(s) {}: \
              built as max_soft they fold less than simulated (--softness presets avoids this)",
             soft.join(", ")
         )
