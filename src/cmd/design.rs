@@ -87,6 +87,8 @@ struct TargetReport {
     scale_target_per_m: f64,
     /// Distance between neighbouring target cell centres, target units.
     pitch_target: f64,
+    /// Chain path left uncovered at its start and end by the chosen layout, pitches.
+    path_trim_pitches: [f64; 2],
     /// Metres of hardware per target unit (55 mm cells).
     hardware_m_per_target: f64,
 }
@@ -228,6 +230,7 @@ fn report<'a>(
             name: target.name().to_string(),
             scale_target_per_m: run.scale,
             pitch_target: run.layout.pitch,
+            path_trim_pitches: run.layout.trim_pitches,
             hardware_m_per_target: model.cfg.hardware_cell_diameter_m
                 / (cell_diameter_m * run.scale),
         },
