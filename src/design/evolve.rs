@@ -221,17 +221,19 @@ impl Search<'_> {
     }
 
     /// `candidate` with its softness refitted to what its layout asks, corrected by what a
-    /// simulation of it folded (`simulated_deg`, per interior cell): the simulation's excess
-    /// over the fold model at every cell is taken off the turning asked of the model.
+    /// simulation of it folded (`simulated_deg`, per interior cell): `gain` times the
+    /// simulation's excess over the fold model at every cell is taken off the turning asked of
+    /// the model.
     pub fn corrected(
         &self,
         candidate: &Candidate,
         simulated_deg: &[f64],
+        gain: f64,
     ) -> Result<Candidate, DesignError> {
         let predicted = self.predicted_turning(candidate)?;
         let mut required = self.layouts[candidate.layout].required_deg.clone();
         for (i, measured) in simulated_deg.iter().enumerate() {
-            required[i + 1] -= measured - predicted[i + 1];
+            required[i + 1] -= gain * (measured - predicted[i + 1]);
         }
         let log_c = self.fit_softness(
             &required,

@@ -307,7 +307,7 @@ pub fn design(
         .collect();
     let mut screened = fold_all(picks, cfg.screen_backend, &mut failures);
     // Each round corrects the best design so far by what its simulation folded and folds the
-    // correction on the same backend.
+    // correction on the same backend, at every gain of CORRECTION_GAINS in parallel.
     let refine = |folded: &mut Vec<Folded>,
                   backend: Backend,
                   rounds: usize,
@@ -315,9 +315,16 @@ pub fn design(
      -> Result<(), DesignError> {
         for _ in 0..rounds {
             let Some(best) = folded.first() else { break };
-            let refined = search.corrected(&best.candidate, &best.verified.outcome.turning_deg)?;
-            let scale = search.score(refined.clone())?.scale;
-            folded.extend(fold_all(vec![(refined, scale)], backend, failures));
+            let turning = &best.verified.outcome.turning_deg;
+            let picks = CORRECTION_GAINS
+                .iter()
+                .map(|&gain| {
+                    let refined = search.corrected(&best.candidate, turning, gain)?;
+                    let scale = search.score(refined.clone())?.scale;
+                    Ok((refined, scale))
+                })
+                .collect::<Result<Vec<_>, DesignError>>()?;
+            folded.extend(fold_all(picks, backend, failures));
             folded.sort_by(|a, b| a.misfit(cfg).total_cmp(&b.misfit(cfg)));
         }
         Ok(())
@@ -421,6 +428,11 @@ fn softer_than_hardware(cells: &[Cell]) -> Option<String> {
         )
     })
 }
+
+/// Fractions of the measured model error a correction round takes out, folded side by side (two,
+/// for the two cores the corrections would otherwise leave one of idle): the full correction
+/// can overshoot where cells interact.
+const CORRECTION_GAINS: [f64; 2] = [1.0, 0.5];
 
 /// A candidate folded by a simulator.
 struct Folded {
