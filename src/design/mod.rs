@@ -102,6 +102,9 @@ pub struct DesignConfig {
     /// A design is acceptable when its verified Hausdorff distance is at most this, pitches
     /// (default 0.75); worse designs are kept with a warning.
     pub hausdorff_tolerance_pitch: f64,
+    /// A design covering less of the target region than this IoU (default 0.7) is kept with a
+    /// warning.
+    pub iou_tolerance: f64,
     /// Simulation parameters of the full-simulation verification (default: the simulator's, run
     /// until settled).
     pub sim: SimConfig,
@@ -127,6 +130,7 @@ impl Default for DesignConfig {
             iou_weight: 1.0,
             scale_freedom: 0.15,
             hausdorff_tolerance_pitch: 0.75,
+            iou_tolerance: 0.7,
             sim: SimConfig {
                 until_settled: true,
                 max_steps: 8000,
@@ -149,6 +153,9 @@ impl DesignConfig {
         }
         if !(self.iou_weight.is_finite() && self.iou_weight >= 0.0) {
             return bad("iou_weight must be a non-negative number");
+        }
+        if !(0.0..=1.0).contains(&self.iou_tolerance) {
+            return bad("iou_tolerance must be in [0, 1]");
         }
         if !(0.0..1.0).contains(&self.scale_freedom) {
             return bad("scale_freedom must be a fraction in [0, 1)");
@@ -393,6 +400,11 @@ pub fn design(
         warnings.push(format!(
             "the design fits the target only poorly: Hausdorff {:.2} pitches (tolerance {:.2}), IoU {:.2}",
             verified.score.hausdorff_pitch, cfg.hausdorff_tolerance_pitch, verified.score.iou
+        ));
+    } else if verified.score.iou < cfg.iou_tolerance {
+        warnings.push(format!(
+            "the design covers the target region only partly: IoU {:.2} (tolerance {:.2})",
+            verified.score.iou, cfg.iou_tolerance
         ));
     }
     Ok(DesignRun {
