@@ -81,7 +81,17 @@ fn same_seed_gives_the_same_design_with_one_or_two_threads() {
     for key in ["softness", "magnet_force", "joint_noise"] {
         assert!(p[key].is_string(), "perturbation.{key} missing: {p}");
     }
-    assert!(p["joint_noise"].as_str().unwrap().contains("not modelled"));
+    assert!(p["joint_noise"].as_str().unwrap().contains("U(-2, 2) deg"));
+    // Every copy is released with its joints bent a little, one bend per joint.
+    let joints = d["cells"].as_array().unwrap().len() - 1;
+    for copy in r["per_copy"].as_array().unwrap() {
+        let bends = copy["initial_joint_angles_deg"].as_array().unwrap();
+        assert_eq!(bends.len(), joints);
+        assert!(
+            bends.iter().all(|b| b.as_f64().unwrap().abs() <= 2.0),
+            "{bends:?}"
+        );
+    }
     // The copies are perturbed: softness and force differ from the design's, by at most 10 %.
     let force = d["magnet_force_n"].as_f64().unwrap();
     for copy in r["per_copy"].as_array().unwrap() {

@@ -208,6 +208,7 @@ fn verification_of_an_unstable_sequence_records_safe_settings() {
         cells,
         magnet_force_n: 2.5,
         sim: short_fold(),
+        initial_joint_angles_deg: Vec::new(),
     };
     let target =
         Target::from_polyline("bend", vec![[0.0, 0.0], [2.0, 0.0], [3.0, 1.0]], false).unwrap();

@@ -334,7 +334,7 @@ fn print_summary(
         let h = |x: Option<f64>| x.map_or("-".into(), |x| format!("{x:.2}"));
         let failed = r.hausdorff_pitch.iter().filter(|h| h.is_none()).count();
         eprintln!(
-            "robustness: {}/{} perturbed copies within {:.2} pitch Hausdorff ({:.0}%; softness and magnet force x U(0.9, 1.1), no joint noise); median {}, worst {} pitch{}{}",
+            "robustness: {}/{} perturbed copies within {:.2} pitch Hausdorff ({:.0}%; softness and magnet force x U(0.9, 1.1), joints bent by up to 2 deg); median {}, worst {} pitch{}{}",
             r.within(),
             r.copies,
             r.hausdorff_tolerance_pitch,

@@ -80,7 +80,7 @@ fn fold_with_frames(
         &format!("folding ({} substeps)", model.cfg.substeps),
     );
     let frame_every = (planned / ANIMATION_FRAMES).max(1);
-    let mut frames: Vec<Vec<Vec2>> = vec![model.straight_chain()];
+    let mut frames: Vec<Vec<Vec2>> = vec![model.initial_positions()];
     let outcome = fold(model, args.backend, &mut |step, positions| {
         bar.set_position(step as u64);
         if args.anim.is_some() && step % frame_every == 0 {

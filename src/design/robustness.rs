@@ -2,10 +2,10 @@
 //! perturbations, and the fraction of perturbed copies that still fold within the error tolerance.
 //!
 //! Every copy multiplies each cell's softness by its own factor drawn from U(1 - s, 1 + s) and the
-//! magnet force by one factor from U(1 - m, 1 + m) (s = m = 0.1 by default). A perturbed softness
+//! magnet force by one factor from U(1 - m, 1 + m) (s = m = 0.1 by default), and releases the
+//! chain with every joint bent by U(-j, j) degrees (j = 2 by default). A perturbed softness
 //! outside the simulator's calibrated range is clamped to the range's end, and the clamped cells
-//! are recorded. Initial joint-angle noise is not modelled: the simulator always releases the
-//! chain from the exactly straight configuration and has no way to start it elsewhere.
+//! are recorded.
 //!
 //! All factors are drawn in one sequential stream (ChaCha8 seeded from the design seed, stream 1,
 //! so it does not repeat the search's draws) before any copy is simulated; the copies are then
@@ -18,6 +18,7 @@ use serde::Serialize;
 
 use crate::shape::Target;
 use crate::sim::cell::calibrated_softness_range;
+use crate::sim::chain::MAX_INITIAL_JOINT_ANGLE_DEG;
 use crate::sim::{Backend, CellSpec, Sequence, Softness};
 
 use super::evolve::Layout;
@@ -39,6 +40,9 @@ pub struct RobustnessConfig {
     pub softness_spread: f64,
     /// Half-width of the uniform magnet force factor, one per copy (default 0.1).
     pub magnet_force_spread: f64,
+    /// Half-width of the uniform initial bend of every joint, degrees (default 2.0): the copy is
+    /// released from a slightly crooked chain.
+    pub joint_noise_deg: f64,
     /// Verified Hausdorff distance up to which a copy counts as within tolerance, pitches.
     pub hausdorff_tolerance_pitch: f64,
 }
@@ -50,6 +54,7 @@ impl RobustnessConfig {
             seed,
             softness_spread: 0.1,
             magnet_force_spread: 0.1,
+            joint_noise_deg: 2.0,
             hausdorff_tolerance_pitch,
         }
     }
@@ -60,6 +65,13 @@ impl RobustnessConfig {
             return Err(DesignError::InvalidConfig(
                 "robustness spreads must be in [0, 1)".into(),
             ));
+        }
+        if !(self.joint_noise_deg.is_finite()
+            && (0.0..=MAX_INITIAL_JOINT_ANGLE_DEG).contains(&self.joint_noise_deg))
+        {
+            return Err(DesignError::InvalidConfig(format!(
+                "the joint noise must be in [0, {MAX_INITIAL_JOINT_ANGLE_DEG}] deg"
+            )));
         }
         if !(self.hausdorff_tolerance_pitch.is_finite() && self.hausdorff_tolerance_pitch >= 0.0) {
             return Err(DesignError::InvalidConfig(
@@ -86,6 +98,8 @@ pub struct PerturbedCopy {
     /// Softness of every cell after perturbation (and clamping), m/N.
     pub softness_m_per_n: Vec<f64>,
     pub magnet_force_n: f64,
+    /// Initial bend of every joint, degrees.
+    pub initial_joint_angles_deg: Vec<f64>,
     /// Cells whose perturbed softness left the calibrated range and was clamped.
     pub clamped_cells: Vec<usize>,
     /// Verified shape error, pitches; `None` when the simulation failed.
@@ -156,13 +170,14 @@ pub fn perturbed_copies(
     let (lo, hi) = calibrated_softness_range();
     let mut rng = ChaCha8Rng::seed_from_u64(cfg.seed);
     rng.set_stream(RNG_STREAM);
-    let factor = |rng: &mut ChaCha8Rng, spread: f64| {
+    let symmetric = |rng: &mut ChaCha8Rng, spread: f64| {
         if spread > 0.0 {
-            rng.random_range(1.0 - spread..1.0 + spread)
+            rng.random_range(-spread..spread)
         } else {
-            1.0
+            0.0
         }
     };
+    let factor = |rng: &mut ChaCha8Rng, spread: f64| 1.0 + symmetric(rng, spread);
     let mut copies = Vec::with_capacity(cfg.copies);
     for _ in 0..cfg.copies {
         let mut clamped = Vec::new();
@@ -183,11 +198,15 @@ pub fn perturbed_copies(
             })
             .collect();
         let magnet_force_n = sequence.magnet_force_n * factor(&mut rng, cfg.magnet_force_spread);
+        let initial_joint_angles_deg = (1..cells.len())
+            .map(|_| symmetric(&mut rng, cfg.joint_noise_deg))
+            .collect();
         copies.push((
             Sequence {
                 cells: specs,
                 magnet_force_n,
                 sim: sequence.sim.clone(),
+                initial_joint_angles_deg,
             },
             clamped,
         ));
@@ -217,6 +236,7 @@ pub fn robustness(
                 .map(|c| c.softness.map_or(f64::NAN, Softness::metres_per_newton))
                 .collect();
             let magnet_force_n = copy.magnet_force_n;
+            let initial_joint_angles_deg = copy.initial_joint_angles_deg.clone();
             // At the design's own scale: a perturbed chain is the same chain, not redrawn to fit.
             let result = verify(copy, scale, (1.0, 1.0), layout, target, backend);
             on_copy();
@@ -224,6 +244,7 @@ pub fn robustness(
                 Ok(v) => PerturbedCopy {
                     softness_m_per_n,
                     magnet_force_n,
+                    initial_joint_angles_deg,
                     clamped_cells,
                     hausdorff_pitch: Some(v.score.hausdorff_pitch),
                     rmsd_pitch: Some(v.score.rmsd_pitch),
@@ -235,6 +256,7 @@ pub fn robustness(
                 Err(e) => PerturbedCopy {
                     softness_m_per_n,
                     magnet_force_n,
+                    initial_joint_angles_deg,
                     clamped_cells,
                     hausdorff_pitch: None,
                     rmsd_pitch: None,
@@ -272,7 +294,10 @@ pub fn robustness(
                 1.0 + cfg.magnet_force_spread,
                 pct(cfg.magnet_force_spread)
             ),
-            joint_noise: "not modelled: the simulator always releases the chain from the exactly straight configuration".into(),
+            joint_noise: format!(
+                "every joint released bent by U(-{0}, {0}) deg (initial_joint_angles_deg)",
+                cfg.joint_noise_deg
+            ),
             softness_range_m_per_n: [lo, hi],
         },
         clamped_softness_values: per_copy.iter().map(|c| c.clamped_cells.len()).sum(),
@@ -297,6 +322,7 @@ mod tests {
                 .collect(),
             magnet_force_n: 2.0,
             sim: SimConfig::default(),
+            initial_joint_angles_deg: Vec::new(),
         }
     }
 
@@ -313,6 +339,9 @@ mod tests {
         let mut clamped = [0; 3];
         for (copy, cl) in &a {
             assert!((1.8..2.2).contains(&copy.magnet_force_n));
+            let bends = &copy.initial_joint_angles_deg;
+            assert_eq!(bends.len(), 2, "one bend per joint");
+            assert!(bends.iter().all(|b| b.abs() <= 2.0), "{bends:?}");
             for (i, cell) in copy.cells.iter().enumerate() {
                 let s = cell.softness.unwrap().metres_per_newton();
                 let s0 = seq.cells[i].softness.unwrap().metres_per_newton();

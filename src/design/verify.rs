@@ -95,6 +95,7 @@ pub fn sequence_of(
         cells,
         magnet_force_n,
         sim: sim.clone(),
+        initial_joint_angles_deg: Vec::new(),
     }
 }
 
@@ -153,7 +154,7 @@ fn fold_with_frames(
     backend: Backend,
 ) -> Result<(FoldOutcome, Vec<Vec<Vec2>>), SimError> {
     let every = ((model.cfg.max_steps.max(model.cfg.fold_steps)) / FRAMES).max(1);
-    let mut frames = vec![model.straight_chain()];
+    let mut frames = vec![model.initial_positions()];
     let outcome = fold(model, backend, &mut |step, p| {
         if step % every == 0 {
             frames.push(p.to_vec());

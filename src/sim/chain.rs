@@ -31,7 +31,12 @@ pub struct ChainModel {
     pub charges: Vec<f64>,
     /// Bodies that carry a connector.
     connectors: Vec<u32>,
+    /// Initial bend of every joint, radians (positive = left); all zero for the straight chain.
+    initial_joint_angles: Vec<f64>,
 }
+
+/// Largest initial joint bend a chain may be released with, degrees.
+pub const MAX_INITIAL_JOINT_ANGLE_DEG: f64 = 10.0;
 
 impl ChainModel {
     pub fn new(cells: Vec<Cell>, magnet_force_n: f64, cfg: SimConfig) -> Result<Self, SimError> {
@@ -63,7 +68,35 @@ impl ChainModel {
             rest_area,
             charges,
             connectors,
+            initial_joint_angles: Vec::new(),
         })
+    }
+
+    /// The chain released with its joints bent by `angles_deg` (one per joint, degrees,
+    /// positive = left) instead of straight. Small bends only: at most
+    /// [`MAX_INITIAL_JOINT_ANGLE_DEG`], since a cell turned further about its pivot would start
+    /// inside its neighbour.
+    pub fn with_initial_joint_angles(mut self, angles_deg: &[f64]) -> Result<Self, SimError> {
+        if angles_deg.is_empty() {
+            return Ok(self);
+        }
+        if angles_deg.len() + 1 != self.num_cells() {
+            return Err(SimError::InvalidSequence(format!(
+                "initial_joint_angles_deg has {} angles for {} joints",
+                angles_deg.len(),
+                self.num_cells() - 1
+            )));
+        }
+        if let Some(a) = angles_deg
+            .iter()
+            .find(|a| a.is_nan() || a.abs() > MAX_INITIAL_JOINT_ANGLE_DEG)
+        {
+            return Err(SimError::InvalidSequence(format!(
+                "initial joint angle {a} deg is not a number within +-{MAX_INITIAL_JOINT_ANGLE_DEG} deg"
+            )));
+        }
+        self.initial_joint_angles = angles_deg.iter().map(|a| a.to_radians()).collect();
+        Ok(self)
     }
 
     pub fn num_cells(&self) -> usize {
@@ -91,6 +124,22 @@ impl ChainModel {
                 })
             })
             .collect()
+    }
+
+    /// Body positions the chain is released from: the straight chain, with every joint in turn
+    /// bent by its initial angle (the cells after it turned about the pivot).
+    pub fn initial_positions(&self) -> Vec<Vec2> {
+        let mut positions = self.straight_chain();
+        for ((a, b), &angle) in self.pivots().zip(&self.initial_joint_angles) {
+            let pivot = 0.5 * (positions[a] + positions[b]);
+            let (sin, cos) = angle.sin_cos();
+            let first_after = (a / self.n + 1) * self.n;
+            for p in &mut positions[first_after..] {
+                let d = *p - pivot;
+                *p = pivot + Vec2::new(cos * d.x - sin * d.y, sin * d.x + cos * d.y);
+            }
+        }
+        positions
     }
 
     /// Hinges between neighbouring membrane bodies of the same cell, as body index pairs.
@@ -212,18 +261,20 @@ impl ChainModel {
     }
 }
 
-/// The rigid-body part of a cell's motion: the velocity of its centroid and its angular velocity
-/// about it. Damping the rest leaves translation and rotation of cells free, so a chain folds at
-/// the rate its magnets set while the membrane's own vibrations die out.
-struct RigidMotion {
+/// The rigid-body part of the motion of a set of points (a cell's membrane, or a chain's cell
+/// centres): the velocity of their centroid and the angular velocity about it that fit their
+/// velocities best (least squares). Damping the rest of a cell's motion leaves translation and
+/// rotation of cells free, so a chain folds at the rate its magnets set while the membrane's own
+/// vibrations die out.
+pub(crate) struct RigidMotion {
     centre: Vec2,
     velocity: Vec2,
     angular_velocity: f64,
 }
 
 impl RigidMotion {
-    fn of(positions: &[Vec2], velocities: &[Vec2]) -> Self {
-        let n = positions.len() as f64;
+    pub(crate) fn of(positions: &[Vec2], velocities: &[Vec2]) -> Self {
+        let n = positions.len().max(1) as f64;
         let centre = positions.iter().sum::<Vec2>() / n;
         let velocity = velocities.iter().sum::<Vec2>() / n;
         let (mut spin, mut inertia) = (0.0, 0.0);
@@ -239,7 +290,7 @@ impl RigidMotion {
         }
     }
 
-    fn velocity_at(&self, p: Vec2) -> Vec2 {
+    pub(crate) fn velocity_at(&self, p: Vec2) -> Vec2 {
         let r = p - self.centre;
         self.velocity + self.angular_velocity * Vec2::new(-r.y, r.x)
     }

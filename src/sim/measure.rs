@@ -1,5 +1,5 @@
 //! Geometric measurements of a chain, from membrane body positions only (backend independent).
-use super::chain::{polygon_area, ChainModel, Vec2};
+use super::chain::{polygon_area, ChainModel, RigidMotion, Vec2};
 
 /// Centre of every cell: the centroid of its membrane bodies.
 pub fn cell_centres(model: &ChainModel, positions: &[Vec2]) -> Vec<Vec2> {
@@ -162,22 +162,10 @@ pub fn max_shape_change(before: &[Vec2], after: &[Vec2]) -> f64 {
 /// centre velocities less the translation and rotation that fit them best (least squares), so a
 /// chain that turns or drifts as a whole, without changing shape, has none.
 pub fn max_shape_speed(centres: &[Vec2], centre_velocities: &[Vec2]) -> f64 {
-    let n = centres.len().max(1) as f64;
-    let centroid = centres.iter().sum::<Vec2>() / n;
-    let drift = centre_velocities.iter().sum::<Vec2>() / n;
-    let (mut moment, mut inertia) = (0.0, 0.0);
-    for (c, v) in centres.iter().zip(centre_velocities) {
-        let r = c - centroid;
-        moment += r.perp(&(v - drift));
-        inertia += r.norm_squared();
-    }
-    let spin = if inertia > 0.0 { moment / inertia } else { 0.0 };
+    let rigid = RigidMotion::of(centres, centre_velocities);
     centres
         .iter()
         .zip(centre_velocities)
-        .map(|(c, v)| {
-            let r = c - centroid;
-            (v - drift - spin * Vec2::new(-r.y, r.x)).norm()
-        })
+        .map(|(&c, v)| (v - rigid.velocity_at(c)).norm())
         .fold(0.0, f64::max)
 }

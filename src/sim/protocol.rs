@@ -173,10 +173,10 @@ struct SettleTracker {
 }
 
 impl SettleTracker {
-    /// The chain starts at rest in its straight configuration.
+    /// The chain starts at rest in its initial configuration.
     fn new(model: &ChainModel) -> Self {
         Self {
-            anchor: measure::cell_centres(model, &model.straight_chain()),
+            anchor: measure::cell_centres(model, &model.initial_positions()),
             calm_steps: 0,
             settled: false,
         }

@@ -40,7 +40,7 @@ impl<'a> RapierSim<'a> {
         // Rapier's tolerances are tuned for objects about a metre across; ours are a body radius.
         params.length_unit = (10.0 * model.body_radius) as f32;
 
-        let positions = model.straight_chain();
+        let positions = model.initial_positions();
         let r = model.body_radius as f32;
         let handles: Vec<RigidBodyHandle> = positions
             .iter()

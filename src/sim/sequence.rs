@@ -91,6 +91,10 @@ pub struct Sequence {
     /// Overrides of the simulation parameters.
     #[serde(default)]
     pub sim: SimConfig,
+    /// Initial bend of every joint, degrees (positive = left; at most 10 in size): the chain is
+    /// released from the straight chain with each joint turned so. Empty (the default): straight.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub initial_joint_angles_deg: Vec<f64>,
 }
 
 /// The project's magnet force, N: the one at which the two-cell sweep (`softfold characterize
@@ -162,10 +166,8 @@ impl Sequence {
         match value.as_object() {
             Some(design) if design.contains_key("softfold_design") => {
                 let part = |key: &str| design.get(key).cloned().map(|v| (key.to_string(), v));
-                let sequence: serde_json::Map<_, _> = ["cells", "magnet_force_n", "sim"]
-                    .into_iter()
-                    .filter_map(part)
-                    .collect();
+                let keys = ["cells", "magnet_force_n", "sim", "initial_joint_angles_deg"];
+                let sequence: serde_json::Map<_, _> = keys.into_iter().filter_map(part).collect();
                 serde_json::from_value(serde_json::Value::Object(sequence)).map_err(invalid)
             }
             _ => serde_json::from_value(value).map_err(invalid),
@@ -197,6 +199,7 @@ impl Sequence {
 impl Sequence {
     /// The chain model of this sequence, with its own simulation parameters.
     pub fn model(&self) -> Result<super::ChainModel, SimError> {
-        super::ChainModel::new(self.resolve()?, self.magnet_force_n, self.sim.clone())
+        super::ChainModel::new(self.resolve()?, self.magnet_force_n, self.sim.clone())?
+            .with_initial_joint_angles(&self.initial_joint_angles_deg)
     }
 }

@@ -54,7 +54,7 @@ impl<'a> XpbdSim<'a> {
         // with the same results to a fraction of a percent).
         links.sort_by_key(|&(a, _)| ((a as usize % n) % 2, a));
         links.extend(model.pivots().map(|(a, b)| (a as u32, b as u32)));
-        let positions = model.straight_chain();
+        let positions = model.initial_positions();
         let count = positions.len();
         Self {
             model,
