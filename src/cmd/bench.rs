@@ -223,20 +223,23 @@ fn surrogate_speed(cells: usize) -> Result<f64> {
         .map(|w| w[0].cell_type.fold_towards(w[1].cell_type))
         .collect();
     let pitch = model.cfg.rest_pitch();
+    let (evaluations, wall_s) =
+        time_surrogate(|| table.predict_centres(&c, &directions, model.magnet_force_n, pitch))?;
+    Ok(evaluations as f64 / wall_s)
+}
+
+/// Calls `predict` in batches of 100 for at least [`SURROGATE_TIMING_S`]; returns the calls
+/// made and the seconds they took.
+fn time_surrogate<T, E>(mut predict: impl FnMut() -> Result<T, E>) -> Result<(usize, f64), E> {
     let timer = Instant::now();
     let mut evaluations = 0usize;
     while timer.elapsed().as_secs_f64() < SURROGATE_TIMING_S {
         for _ in 0..100 {
-            std::hint::black_box(table.predict_centres(
-                &c,
-                &directions,
-                model.magnet_force_n,
-                pitch,
-            )?);
+            std::hint::black_box(predict()?);
         }
         evaluations += 100;
     }
-    Ok(evaluations as f64 / timer.elapsed().as_secs_f64())
+    Ok((evaluations, timer.elapsed().as_secs_f64()))
 }
 
 /// Folds the 16-cell chain at N = 100 until settled: how many steps, and how long, a full fold
@@ -612,16 +615,9 @@ fn run_accuracy(args: AccuracyArgs) -> Result<()> {
     for (c, reference) in chains.iter().zip(&references) {
         let predict = || table.predict_centres(&c.pressure_constants, &c.directions, force, pitch);
         let centres = predict()?;
-        let timer = Instant::now();
-        let mut evaluations = 0usize;
-        while timer.elapsed().as_secs_f64() < SURROGATE_TIMING_S {
-            for _ in 0..100 {
-                std::hint::black_box(predict()?);
-            }
-            evaluations += 100;
-        }
+        let (evaluations, elapsed_s) = time_surrogate(predict)?;
         surrogate_evaluations += evaluations;
-        let wall_s = timer.elapsed().as_secs_f64() / evaluations as f64;
+        let wall_s = elapsed_s / evaluations as f64;
         let (a, _, r) = compare(reference, &centres, None, pitch)?;
         per_chain.push(ChainError {
             chain: c.name,

@@ -6,11 +6,12 @@ use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use crate::characterize::FoldModel;
-use crate::shape::{hausdorff, iou_discs, similarity_align, turning_angles, Target};
+use crate::shape::{turning_angles, Target};
 use crate::sim::{FoldDirection, SoftnessPreset};
 
 use super::directions::choose_directions;
 use super::qp::{assign_softness, QpWeights, SoftnessProblem};
+use super::verify::fit_to_layout;
 use super::{DesignConfig, DesignError, SoftnessMode};
 
 /// The target resampled into a given number of cells.
@@ -195,28 +196,24 @@ impl Search<'_> {
             .iter()
             .map(|p| [p[0] * nominal, p[1] * nominal])
             .collect();
-        let (aligned, factor) = similarity_align(&scaled, &l.points, self.cfg.scale_range())?;
-        let scale = nominal * factor;
-        let sq: f64 = aligned
-            .iter()
-            .zip(&l.points)
-            .map(|(a, b)| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2))
-            .sum();
-        let rmsd_pitch = (sq / aligned.len() as f64).sqrt() / l.pitch;
-        let hausdorff_pitch = hausdorff(&aligned, &self.centreline) / l.pitch;
-        let iou = iou_discs(
-            &aligned,
-            self.cfg.sim.cell_outer_radius() * scale,
+        let fit = fit_to_layout(
+            &scaled,
+            self.cfg.sim.cell_outer_radius() * nominal,
+            self.cfg.scale_range(),
+            l,
+            &self.centreline,
             self.target,
-        );
+        )?;
         Ok(Scored {
             candidate,
-            centres_target: aligned,
-            scale,
-            rmsd_pitch,
-            hausdorff_pitch,
-            iou,
-            misfit: self.cfg.misfit(rmsd_pitch, hausdorff_pitch, iou),
+            scale: nominal * fit.scale_factor,
+            misfit: self
+                .cfg
+                .misfit(fit.rmsd_pitch, fit.hausdorff_pitch, fit.iou),
+            rmsd_pitch: fit.rmsd_pitch,
+            hausdorff_pitch: fit.hausdorff_pitch,
+            iou: fit.iou,
+            centres_target: fit.aligned,
         })
     }
 

@@ -35,6 +35,46 @@ pub struct ShapeScore {
     pub scale_factor: f64,
 }
 
+/// Centres moved and scaled onto a layout's points, with their errors against it.
+pub struct LayoutFit {
+    /// The centres after the alignment, target units (y up).
+    pub aligned: Vec<[f64; 2]>,
+    /// Scale the alignment applied to the centres and the cell radius.
+    pub scale_factor: f64,
+    pub cell_radius: f64,
+    pub rmsd_pitch: f64,
+    pub hausdorff_pitch: f64,
+    pub iou: f64,
+}
+
+/// Moves and scales centres (in target units, y up; by a factor within `scale_range`) onto the
+/// layout's points and measures them: index-wise RMSD to the layout, Hausdorff distance to the
+/// target's `centreline`, IoU of their discs with the target region.
+pub fn fit_to_layout(
+    world: &[[f64; 2]],
+    cell_radius_world: f64,
+    scale_range: (f64, f64),
+    layout: &Layout,
+    centreline: &[Vec<[f64; 2]>],
+    target: &Target,
+) -> Result<LayoutFit, DesignError> {
+    let (aligned, scale_factor) = similarity_align(world, &layout.points, scale_range)?;
+    let cell_radius = cell_radius_world * scale_factor;
+    let sq: f64 = aligned
+        .iter()
+        .zip(&layout.points)
+        .map(|(a, b)| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2))
+        .sum();
+    Ok(LayoutFit {
+        rmsd_pitch: (sq / aligned.len() as f64).sqrt() / layout.pitch,
+        hausdorff_pitch: hausdorff(&aligned, centreline) / layout.pitch,
+        iou: iou_discs(&aligned, cell_radius, target),
+        aligned,
+        scale_factor,
+        cell_radius,
+    })
+}
+
 /// Scores centres (in target units, y up) against the layout and target, after moving and
 /// scaling them (by a factor within `scale_range`) onto the layout's points.
 pub fn shape_score(
@@ -44,25 +84,27 @@ pub fn shape_score(
     layout: &Layout,
     target: &Target,
 ) -> Result<ShapeScore, DesignError> {
-    let (aligned, scale_factor) = similarity_align(world, &layout.points, scale_range)?;
-    let cell_radius_world = cell_radius_world * scale_factor;
-    let sq: f64 = aligned
-        .iter()
-        .zip(&layout.points)
-        .map(|(a, b)| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2))
-        .sum();
+    let centreline = target.centreline_polylines();
+    let fit = fit_to_layout(
+        world,
+        cell_radius_world,
+        scale_range,
+        layout,
+        &centreline,
+        target,
+    )?;
     let entropy = curvature_entropy(
-        &turning_angles(&aligned, false),
+        &turning_angles(&fit.aligned, false),
         ENTROPY_BIN_DEG.to_radians(),
     );
     Ok(ShapeScore {
-        centers_target: aligned.iter().map(|p| target.to_source(*p)).collect(),
-        cell_radius_target: cell_radius_world,
-        rmsd_pitch: (sq / aligned.len() as f64).sqrt() / layout.pitch,
-        hausdorff_pitch: hausdorff(&aligned, &target.centreline_polylines()) / layout.pitch,
-        iou: iou_discs(&aligned, cell_radius_world, target),
+        centers_target: fit.aligned.iter().map(|p| target.to_source(*p)).collect(),
+        cell_radius_target: fit.cell_radius,
+        rmsd_pitch: fit.rmsd_pitch,
+        hausdorff_pitch: fit.hausdorff_pitch,
+        iou: fit.iou,
         entropy_bits: entropy.bits,
-        scale_factor,
+        scale_factor: fit.scale_factor,
     })
 }
 
