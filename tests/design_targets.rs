@@ -163,9 +163,20 @@ fn check_fields(d: &Value, target: &str) {
         }
         assert!(f["ring"]["wall_thickness_mm"].as_f64().unwrap() > 0.0);
     }
-    for key in ["plan_s", "search_s", "verification_s", "total_s"] {
+    for key in [
+        "plan_s",
+        "search_s",
+        "screening_s",
+        "verification_s",
+        "total_s",
+    ] {
         assert!(d["timing"][key].is_number(), "timing.{key} missing");
     }
+    let screening = &d["screening"];
+    assert!(
+        screening["model"]["membrane_bodies"].is_u64() && screening["reason"].is_string(),
+        "screening model missing: {screening}"
+    );
     assert!(
         d.get("robustness").is_none_or(Value::is_null),
         "no robustness without --robustness"
@@ -221,7 +232,7 @@ fn check_resimulation(d: &Value, out: &Path, tmp: &Path) {
 // floor, a little below what the designs get now (seed 0, built-in fold table at 2.5 N, rapier
 // verification), so that a real regression fails but re-tuning noise does not.
 
-/// Measured: 8 cells, Hausdorff 0.68 pitch, IoU 0.63, RMSD 0.20 pitch. The arc needs about 19
+/// Measured: 8 cells, Hausdorff 0.69 pitch, IoU 0.62, RMSD 0.20 pitch. The arc needs about 19
 /// degrees of turning per cell, which no cell makes (in the fold table a cell turns -8 to 9
 /// degrees between opposite folds, 49 to 79 between like ones), so the chain approximates it by a
 /// polygon.
@@ -230,9 +241,10 @@ fn arc_reaches_its_error_bound_and_resimulates() {
     design_and_check("arc", &["--cells", "8"], 0.75, 0.55);
 }
 
-/// Measured: 8 cells, Hausdorff 0.52 pitch, IoU 0.83, RMSD 0.05 pitch (the same design as with the
-/// default 16 cells allowed). The letter targets are Hausdorff 0.75 and IoU 0.7.
+/// Measured at the defaults (16 cells allowed): 8 cells, Hausdorff 0.52 pitch, IoU 0.84 with seed
+/// 0; seeds 1 and 2 give 0.56 / 0.78 and 0.56 / 0.72, so the IoU floor is the letter
+/// target, 0.7 (and its Hausdorff target 0.75, tightened to 0.6).
 #[test]
 fn letter_l_reaches_its_error_bound_and_resimulates() {
-    design_and_check("L", &["--cells", "8"], 0.6, 0.75);
+    design_and_check("L", &[], 0.6, 0.7);
 }

@@ -276,7 +276,7 @@ struct AccuracyArgs {
 
 /// Membrane resolutions and substeps of the variants.
 const ACCURACY_BODIES: [usize; 4] = [100, 64, 48, 32];
-const ACCURACY_SUBSTEPS: [usize; 2] = [2, 4];
+const ACCURACY_SUBSTEPS: [usize; 3] = [2, 4, 8];
 /// Substeps of the reference (rapier, N = 100, until settled): half the default time step.
 const REFERENCE_SUBSTEPS: usize = 4;
 /// The fold table is timed over at least this long.
@@ -313,6 +313,15 @@ fn bench_chains() -> Result<Vec<BenchChain>> {
             vec![Soft, MaxStiff, MaxSoft, Stiff, Mid, Soft],
             vec![Up, Down, Down, Up, Up],
         )?,
+        // As long as a letter's chain, with runs of folds both ways as in a letter.
+        make(
+            "12 cells",
+            vec![
+                MaxSoft, Mid, MaxSoft, Soft, MaxStiff, Stiff, MaxSoft, MaxSoft, Mid, Soft,
+                MaxStiff, Soft,
+            ],
+            vec![Up, Up, Down, Up, Down, Down, Up, Up, Up, Down, Down],
+        )?,
     ])
 }
 
@@ -339,6 +348,16 @@ impl Variant {
         membrane_bodies: 100,
         substeps: REFERENCE_SUBSTEPS,
     };
+
+    /// The design's verification setting: rapier at the simulator's defaults.
+    fn verification() -> Variant {
+        let d = SimConfig::default();
+        Variant {
+            backend: Backend::Rapier,
+            membrane_bodies: d.membrane_bodies,
+            substeps: d.substeps,
+        }
+    }
 
     fn label(&self) -> String {
         format!(
@@ -386,6 +405,9 @@ struct ChainError {
     steps: Option<usize>,
     settled: Option<bool>,
     mean_abs_d_alpha_deg: Option<f64>,
+    /// Mean |d alpha| against the design's verification setting (rapier at the simulator's
+    /// defaults) instead of the reference, degrees: what a screening model must match.
+    mean_abs_d_alpha_vs_verification_deg: Option<f64>,
     /// `null` for the fold table, which does not model contact.
     max_abs_d_contact: Option<f64>,
     rmsd_pitch: Option<f64>,
@@ -403,6 +425,8 @@ struct AccuracyRow {
     mean_wall_s_per_fold: Option<f64>,
     mean_steps: Option<f64>,
     mean_abs_d_alpha_deg: Option<f64>,
+    /// See [`ChainError::mean_abs_d_alpha_vs_verification_deg`].
+    mean_abs_d_alpha_vs_verification_deg: Option<f64>,
     max_abs_d_contact: Option<f64>,
     mean_rmsd_pitch: Option<f64>,
     chains: Vec<ChainError>,
@@ -445,6 +469,33 @@ fn max_of(xs: impl IntoIterator<Item = f64>) -> Option<f64> {
     xs.into_iter().reduce(f64::max)
 }
 
+/// The folds of one variant, one per chain; an error names the first that failed.
+fn outcomes<'a>(
+    row: &'a [Timed],
+    chains: &[BenchChain],
+    what: &str,
+) -> Result<Vec<&'a FoldOutcome>> {
+    row.iter()
+        .zip(chains)
+        .map(|(t, c)| {
+            t.outcome
+                .as_ref()
+                .map_err(|e| anyhow::anyhow!("the {what} fold of the {} chain: {e}", c.name))
+        })
+        .collect()
+}
+
+/// Mean |d alpha| of `centres` against `reference` centres, degrees.
+fn mean_abs_d_alpha(reference: &[[f64; 2]], centres: &[[f64; 2]]) -> Result<f64> {
+    mean(
+        alpha_of(reference)
+            .iter()
+            .zip(alpha_of(centres))
+            .map(|(r, a)| (r - a).abs()),
+    )
+    .context("a chain without interior cells")
+}
+
 /// Compares centres (and contacts, when given) with the reference outcome.
 fn compare(
     reference: &FoldOutcome,
@@ -452,13 +503,7 @@ fn compare(
     contact: Option<&[f64]>,
     pitch: f64,
 ) -> Result<(f64, Option<f64>, f64)> {
-    let d_alpha = mean(
-        alpha_of(&reference.centers)
-            .iter()
-            .zip(alpha_of(centres))
-            .map(|(r, a)| (r - a).abs()),
-    )
-    .context("a chain without interior cells")?;
+    let d_alpha = mean_abs_d_alpha(&reference.centers, centres)?;
     let d_contact = contact.and_then(|c| {
         max_of(
             reference
@@ -485,6 +530,9 @@ fn summarise(variant: String, setting: Option<Variant>, chains: Vec<ChainError>)
         mean_wall_s_per_fold: when_ok(mean(ok().filter_map(|c| c.wall_s))),
         mean_steps: when_ok(mean(ok().filter_map(|c| c.steps.map(|s| s as f64)))),
         mean_abs_d_alpha_deg: when_ok(mean(ok().filter_map(|c| c.mean_abs_d_alpha_deg))),
+        mean_abs_d_alpha_vs_verification_deg: when_ok(mean(
+            ok().filter_map(|c| c.mean_abs_d_alpha_vs_verification_deg),
+        )),
         max_abs_d_contact: when_ok(max_of(ok().filter_map(|c| c.max_abs_d_contact))),
         mean_rmsd_pitch: when_ok(mean(ok().filter_map(|c| c.rmsd_pitch))),
         chains,
@@ -555,50 +603,54 @@ fn run_accuracy(args: AccuracyArgs) -> Result<()> {
         .into_iter()
         .map(|row| row.into_iter().map(|t| t.expect("every job ran")).collect())
         .collect();
-    let references: Vec<&FoldOutcome> = folds[0]
+    let references = outcomes(&folds[0], &chains, "reference")?;
+    let verification_index = variants
         .iter()
-        .zip(&chains)
-        .map(|(t, c)| {
-            t.outcome
-                .as_ref()
-                .map_err(|e| anyhow::anyhow!("the reference fold of the {} chain: {e}", c.name))
-        })
-        .collect::<Result<_>>()?;
+        .position(|v| *v == Variant::verification())
+        .context("the verification setting is one of the variants")?;
+    let verifications = outcomes(&folds[verification_index], &chains, "verification-setting")?;
 
     let mut rows = Vec::new();
     for (variant, row) in variants.iter().zip(&folds) {
         let per_chain = row
             .iter()
             .zip(&chains)
-            .zip(&references)
-            .map(|((t, c), reference)| -> Result<ChainError> {
-                Ok(match &t.outcome {
-                    Ok(o) => {
-                        let (a, k, r) =
-                            compare(reference, &o.centers, Some(&o.contact_fraction), pitch)?;
-                        ChainError {
+            .zip(references.iter().zip(&verifications))
+            .map(
+                |((t, c), (reference, verification))| -> Result<ChainError> {
+                    Ok(match &t.outcome {
+                        Ok(o) => {
+                            let (a, k, r) =
+                                compare(reference, &o.centers, Some(&o.contact_fraction), pitch)?;
+                            ChainError {
+                                chain: c.name,
+                                wall_s: Some(t.wall_s),
+                                steps: Some(o.steps),
+                                settled: Some(o.settled),
+                                mean_abs_d_alpha_deg: Some(a),
+                                mean_abs_d_alpha_vs_verification_deg: Some(mean_abs_d_alpha(
+                                    &verification.centers,
+                                    &o.centers,
+                                )?),
+                                max_abs_d_contact: k,
+                                rmsd_pitch: Some(r),
+                                error: None,
+                            }
+                        }
+                        Err(e) => ChainError {
                             chain: c.name,
                             wall_s: Some(t.wall_s),
-                            steps: Some(o.steps),
-                            settled: Some(o.settled),
-                            mean_abs_d_alpha_deg: Some(a),
-                            max_abs_d_contact: k,
-                            rmsd_pitch: Some(r),
-                            error: None,
-                        }
-                    }
-                    Err(e) => ChainError {
-                        chain: c.name,
-                        wall_s: Some(t.wall_s),
-                        steps: None,
-                        settled: None,
-                        mean_abs_d_alpha_deg: None,
-                        max_abs_d_contact: None,
-                        rmsd_pitch: None,
-                        error: Some(e.to_string()),
-                    },
-                })
-            })
+                            steps: None,
+                            settled: None,
+                            mean_abs_d_alpha_deg: None,
+                            mean_abs_d_alpha_vs_verification_deg: None,
+                            max_abs_d_contact: None,
+                            rmsd_pitch: None,
+                            error: Some(e.to_string()),
+                        },
+                    })
+                },
+            )
             .collect::<Result<Vec<_>>>()?;
         let name = if *variant == Variant::REFERENCE {
             format!("{} (reference)", variant.label())
@@ -612,7 +664,7 @@ fn run_accuracy(args: AccuracyArgs) -> Result<()> {
     let table = FoldModel::builtin()?;
     let mut surrogate_evaluations = 0usize;
     let mut per_chain = Vec::new();
-    for (c, reference) in chains.iter().zip(&references) {
+    for ((c, reference), verification) in chains.iter().zip(&references).zip(&verifications) {
         let predict = || table.predict_centres(&c.pressure_constants, &c.directions, force, pitch);
         let centres = predict()?;
         let (evaluations, elapsed_s) = time_surrogate(predict)?;
@@ -625,6 +677,10 @@ fn run_accuracy(args: AccuracyArgs) -> Result<()> {
             steps: None,
             settled: None,
             mean_abs_d_alpha_deg: Some(a),
+            mean_abs_d_alpha_vs_verification_deg: Some(mean_abs_d_alpha(
+                &verification.centers,
+                &centres,
+            )?),
             max_abs_d_contact: None,
             rmsd_pitch: Some(r),
             error: None,
@@ -673,12 +729,19 @@ fn opt(x: Option<f64>, precision: usize) -> String {
 
 fn print_accuracy(rows: &[AccuracyRow]) {
     eprintln!(
-        "{:<30} {:>10} {:>8} {:>8} {:>10} {:>11} {:>8}",
-        "variant", "s per fold", "steps", "settled", "|d alpha|", "|d contact|", "RMSD"
+        "{:<30} {:>10} {:>8} {:>8} {:>10} {:>11} {:>8} {:>10}",
+        "variant",
+        "s per fold",
+        "steps",
+        "settled",
+        "|d alpha|",
+        "|d contact|",
+        "RMSD",
+        "|d alpha|"
     );
     eprintln!(
-        "{:<30} {:>10} {:>8} {:>8} {:>10} {:>11} {:>8}",
-        "", "(mean)", "(mean)", "", "mean, deg", "max", "pitches"
+        "{:<30} {:>10} {:>8} {:>8} {:>10} {:>11} {:>8} {:>10}",
+        "", "(mean)", "(mean)", "", "mean, deg", "max", "pitches", "vs verif."
     );
     for r in rows {
         let wall = r.mean_wall_s_per_fold.map_or("-".into(), |w| {
@@ -695,14 +758,15 @@ fn print_accuracy(rows: &[AccuracyRow]) {
             "-".into()
         };
         eprintln!(
-            "{:<30} {:>10} {:>8} {:>8} {:>10} {:>11} {:>8}",
+            "{:<30} {:>10} {:>8} {:>8} {:>10} {:>11} {:>8} {:>10}",
             r.variant,
             wall,
             opt(r.mean_steps, 0),
             settled,
             opt(r.mean_abs_d_alpha_deg, 2),
             opt(r.max_abs_d_contact, 3),
-            opt(r.mean_rmsd_pitch, 4)
+            opt(r.mean_rmsd_pitch, 4),
+            opt(r.mean_abs_d_alpha_vs_verification_deg, 2)
         );
     }
 }

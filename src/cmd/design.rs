@@ -10,6 +10,7 @@ use super::progress;
 use softfold::characterize::FoldModel;
 use softfold::design::fabrication::{fabricate, CellFabrication};
 use softfold::design::robustness::{robustness, Robustness, RobustnessConfig};
+use softfold::design::screening::ScreenPick;
 use softfold::design::verify::{ShapeScore, ENTROPY_BIN_DEG};
 use softfold::design::{design, DesignConfig, DesignRun, SoftnessMode, Timing};
 use softfold::render::{self, Picture, Primitive, PATH_GREEN, TARGET_FILL};
@@ -70,6 +71,8 @@ struct DesignReport<'a> {
     required_turning_deg: &'a [f64],
     /// The fold table's prediction of this sequence.
     predicted: &'a ShapeScore,
+    /// The simulator setting that folded the screened candidates, and why it was chosen.
+    screening: &'a ScreenPick,
     /// The full simulation of this sequence from the straight chain.
     verification: Verification<'a>,
     fabrication: Vec<CellFabrication>,
@@ -237,6 +240,7 @@ fn report<'a>(
         directions,
         required_turning_deg: &run.layout.required_deg,
         predicted: &run.predicted,
+        screening: &run.screening,
         verification: Verification {
             score: &run.verified.score,
             entropy_bin_deg: ENTROPY_BIN_DEG,
@@ -362,8 +366,14 @@ fn print_summary(
         String::new()
     };
     eprintln!(
-        "time: {total_s:.1} s (search {:.1} s, verification {:.1} s{robust_time}); written to {}",
+        "screened on the {} ({})",
+        run.screening.model.describe(),
+        run.screening.reason
+    );
+    eprintln!(
+        "time: {total_s:.1} s (search {:.1} s, screening {:.1} s, verification {:.1} s{robust_time}); written to {}",
         run.timing.search_s,
+        run.timing.screening_s,
         run.timing.verification_s,
         dir.display()
     );

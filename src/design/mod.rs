@@ -11,6 +11,7 @@ pub mod evolve;
 pub mod fabrication;
 pub mod qp;
 pub mod robustness;
+pub mod screening;
 pub mod verify;
 
 use serde::{Deserialize, Serialize};
@@ -69,9 +70,14 @@ pub struct DesignConfig {
     /// Best candidates of the search folded by the screening backend, at most one per layout
     /// (default 8).
     pub screen_candidates: usize,
-    /// Integrator of the screening folds (default fast: checked against rapier in
-    /// tests/backend_crosscheck.rs, about 5x faster).
-    pub screen_backend: Backend,
+    /// Simulator setting of the screening folds (default `"auto"`: the cheapest setting that
+    /// `softfold bench accuracy` measured within `screen_tolerance_deg` of the verification's
+    /// fold angles, see [`screening`]; or `{"fixed": {"backend", "membrane_bodies",
+    /// "substeps"}}`).
+    pub screening: ScreenChoice,
+    /// Mean |d alpha| against the verification that an automatically chosen screening setting
+    /// may have, degrees (default 3.5).
+    pub screen_tolerance_deg: f64,
     /// Rounds of correcting the best screened design by what its simulation folded: the fold
     /// model's error at every cell is taken off the required turning and the softness refitted
     /// (default 2).
@@ -120,7 +126,8 @@ impl Default for DesignConfig {
             population: 48,
             generations: 40,
             screen_candidates: 8,
-            screen_backend: Backend::Fast,
+            screening: ScreenChoice::Auto,
+            screen_tolerance_deg: 3.5,
             refine_rounds: 2,
             verify_refine_rounds: 1,
             verify_candidates: 2,
@@ -154,6 +161,14 @@ impl DesignConfig {
         if !(self.iou_weight.is_finite() && self.iou_weight >= 0.0) {
             return bad("iou_weight must be a non-negative number");
         }
+        if !(self.screen_tolerance_deg.is_finite() && self.screen_tolerance_deg >= 0.0) {
+            return bad("screen_tolerance_deg must be a non-negative number of degrees");
+        }
+        if let ScreenChoice::Fixed(m) = &self.screening {
+            let sim = m.apply(&self.sim);
+            sim.validate()
+                .map_err(|e| DesignError::InvalidConfig(format!("screening: {e}")))?;
+        }
         if !(0.0..=1.0).contains(&self.iou_tolerance) {
             return bad("iou_tolerance must be in [0, 1]");
         }
@@ -186,6 +201,7 @@ use crate::characterize::FoldModel;
 use crate::shape::Target;
 
 use evolve::{Candidate, Layout, Search, LAYOUT_TRIMS};
+use screening::{choose_screening, ScreenChoice, ScreenPick};
 use verify::{sequence_of, shape_score, verify, ShapeScore, Verified};
 
 /// Seconds spent per stage.
@@ -193,6 +209,9 @@ use verify::{sequence_of, shape_score, verify, ShapeScore, Verified};
 pub struct Timing {
     pub plan_s: f64,
     pub search_s: f64,
+    /// The screening folds and their correction rounds.
+    pub screening_s: f64,
+    /// The verification folds and their correction rounds.
     pub verification_s: f64,
 }
 
@@ -205,6 +224,8 @@ pub struct DesignRun {
     /// The fold table's prediction of the chosen design.
     pub predicted: ShapeScore,
     pub verified: Verified,
+    /// The simulator setting of the screening folds.
+    pub screening: ScreenPick,
     /// Candidates verified, with their verified Hausdorff distance (pitches).
     pub candidates_verified: Vec<f64>,
     pub warnings: Vec<String>,
@@ -266,15 +287,17 @@ pub fn design(
     let ranked = search.run(on_generation)?;
     let search_s = started.elapsed().as_secs_f64() - plan_s;
 
+    let screening = choose_screening(cfg.screening, cfg.screen_tolerance_deg, backend, &cfg.sim)?;
+    let screen_sim = screening.model.apply(&cfg.sim);
     let mut failures = Vec::new();
     let fold_all = |picks: Vec<(Candidate, f64)>,
-                    backend: Backend,
+                    (backend, sim): (Backend, &SimConfig),
                     failures: &mut Vec<String>|
      -> Vec<Folded> {
         let results: Vec<_> = picks
             .into_par_iter()
             .map(|(candidate, scale)| {
-                let sequence = sequence_of(&candidate, cfg.softness, cfg.magnet_force_n, &cfg.sim);
+                let sequence = sequence_of(&candidate, cfg.softness, cfg.magnet_force_n, sim);
                 verify(
                     sequence,
                     scale,
@@ -312,11 +335,13 @@ pub fn design(
         .take(cfg.screen_candidates)
         .map(|s| (s.candidate.clone(), s.scale))
         .collect();
-    let mut screened = fold_all(picks, cfg.screen_backend, &mut failures);
+    let screen_model = (screening.model.backend, &screen_sim);
+    let verification_model = (backend, &cfg.sim);
+    let mut screened = fold_all(picks, screen_model, &mut failures);
     // Each round corrects the best design so far by what its simulation folded and folds the
     // correction on the same backend, at every gain of CORRECTION_GAINS in parallel.
     let refine = |folded: &mut Vec<Folded>,
-                  backend: Backend,
+                  sim_model: (Backend, &SimConfig),
                   rounds: usize,
                   failures: &mut Vec<String>|
      -> Result<(), DesignError> {
@@ -331,27 +356,28 @@ pub fn design(
                     Ok((refined, scale))
                 })
                 .collect::<Result<Vec<_>, DesignError>>()?;
-            folded.extend(fold_all(picks, backend, failures));
+            folded.extend(fold_all(picks, sim_model, failures));
             folded.sort_by(|a, b| a.misfit(cfg).total_cmp(&b.misfit(cfg)));
         }
         Ok(())
     };
     refine(
         &mut screened,
-        cfg.screen_backend,
+        screen_model,
         cfg.refine_rounds,
         &mut failures,
     )?;
+    let screening_s = started.elapsed().as_secs_f64() - plan_s - search_s;
     screened.dedup_by(|a, b| a.candidate == b.candidate);
     let picks = screened
         .iter()
         .take(cfg.verify_candidates)
         .map(|f| (f.candidate.clone(), f.scale))
         .collect();
-    let mut verified = fold_all(picks, backend, &mut failures);
+    let mut verified = fold_all(picks, verification_model, &mut failures);
     refine(
         &mut verified,
-        backend,
+        verification_model,
         cfg.verify_refine_rounds,
         &mut failures,
     )?;
@@ -367,7 +393,7 @@ pub fn design(
                 .unwrap_or_else(|| "no candidate to verify".into()),
         )
     })?;
-    let verification_s = started.elapsed().as_secs_f64() - plan_s - search_s;
+    let verification_s = started.elapsed().as_secs_f64() - plan_s - search_s - screening_s;
 
     let layout = search.layouts[chosen.candidate.layout].clone();
     let verified = chosen.verified;
@@ -412,11 +438,13 @@ pub fn design(
         scale: verified.scale,
         predicted,
         verified,
+        screening,
         candidates_verified,
         warnings,
         timing: Timing {
             plan_s,
             search_s,
+            screening_s,
             verification_s,
         },
     })

@@ -1,0 +1,148 @@
+//! The design's screening setting, chosen from the speed and error measured by `bench accuracy`.
+use softfold::design::screening::{
+    choose_screening, measured_models, ScreenChoice, ScreenPick, SimModel,
+};
+use softfold::design::DesignConfig;
+use softfold::sim::{Backend, SimConfig};
+
+fn verification_sim() -> SimConfig {
+    DesignConfig::default().sim
+}
+
+fn auto(tolerance_deg: f64) -> ScreenPick {
+    choose_screening(
+        ScreenChoice::Auto,
+        tolerance_deg,
+        Backend::Rapier,
+        &verification_sim(),
+    )
+    .unwrap()
+}
+
+#[test]
+fn the_measurements_are_of_the_design_verification_setting() {
+    // A change of the simulator's defaults that is not measured again leaves the design without
+    // measured settings: the pick would carry no error.
+    let pick = auto(DesignConfig::default().screen_tolerance_deg);
+    assert!(pick.alpha_error_vs_verification_deg.is_some(), "{pick:?}");
+    assert!(pick.wall_s_per_fold.is_some());
+}
+
+#[test]
+fn auto_picks_the_cheapest_setting_within_the_tolerance() {
+    let (models, _) = measured_models().unwrap();
+    assert!(models.len() >= 8, "only {} settings measured", models.len());
+    for tolerance in [1.0, 2.5, 3.5, 5.0, 10.0] {
+        let pick = auto(tolerance);
+        let error = pick.alpha_error_vs_verification_deg.unwrap();
+        let wall = pick.wall_s_per_fold.unwrap();
+        assert!(error <= tolerance, "{tolerance}: {pick:?}");
+        let cheaper = models
+            .iter()
+            .find(|m| m.alpha_error_vs_verification_deg <= tolerance && m.wall_s_per_fold < wall);
+        assert!(cheaper.is_none(), "{tolerance}: {cheaper:?} beats {pick:?}");
+    }
+    // A looser tolerance never costs more.
+    let walls: Vec<f64> = [1.0, 3.5, 10.0]
+        .iter()
+        .map(|&t| auto(t).wall_s_per_fold.unwrap())
+        .collect();
+    assert!(walls.windows(2).all(|w| w[1] <= w[0]), "{walls:?}");
+}
+
+#[test]
+fn zero_tolerance_screens_with_the_verification_itself() {
+    let sim = verification_sim();
+    let pick = auto(0.0);
+    assert_eq!(
+        pick.model,
+        SimModel {
+            backend: Backend::Rapier,
+            membrane_bodies: sim.membrane_bodies,
+            substeps: sim.substeps,
+        }
+    );
+    assert_eq!(pick.alpha_error_vs_verification_deg, Some(0.0));
+}
+
+#[test]
+fn an_unmeasured_verification_screens_on_its_own_setting() {
+    let sim = SimConfig {
+        membrane_bodies: 48,
+        ..verification_sim()
+    };
+    let pick = choose_screening(ScreenChoice::Auto, 3.5, Backend::Rapier, &sim).unwrap();
+    assert_eq!(
+        pick.model,
+        SimModel {
+            backend: Backend::Fast,
+            membrane_bodies: 48,
+            substeps: sim.substeps,
+        }
+    );
+    assert_eq!(pick.alpha_error_vs_verification_deg, None);
+
+    // Measured against rapier, the errors say nothing of a fast verification.
+    let pick =
+        choose_screening(ScreenChoice::Auto, 3.5, Backend::Fast, &verification_sim()).unwrap();
+    assert_eq!(pick.model.backend, Backend::Fast);
+    assert_eq!(
+        pick.model.membrane_bodies,
+        verification_sim().membrane_bodies
+    );
+    assert_eq!(pick.alpha_error_vs_verification_deg, None);
+}
+
+#[test]
+fn a_fixed_setting_is_used_with_its_measurement() {
+    let model = SimModel {
+        backend: Backend::Fast,
+        membrane_bodies: 100,
+        substeps: 4,
+    };
+    let pick = choose_screening(
+        ScreenChoice::Fixed(model),
+        0.0,
+        Backend::Rapier,
+        &verification_sim(),
+    )
+    .unwrap();
+    assert_eq!(pick.model, model);
+    assert!(pick.alpha_error_vs_verification_deg.unwrap() > 0.0);
+}
+
+#[test]
+fn the_screening_parameters_read_from_json() {
+    let cfg: DesignConfig = serde_json::from_str(
+        r#"{"screening": {"fixed": {"backend": "fast", "membrane_bodies": 64, "substeps": 4}}}"#,
+    )
+    .unwrap();
+    assert_eq!(
+        cfg.screening,
+        ScreenChoice::Fixed(SimModel {
+            backend: Backend::Fast,
+            membrane_bodies: 64,
+            substeps: 4,
+        })
+    );
+    let cfg: DesignConfig = serde_json::from_str(r#"{"screening": "auto"}"#).unwrap();
+    assert_eq!(cfg.screening, ScreenChoice::Auto);
+    let unknown = r#"{"screening": {"fixed": {"backend": "fast", "membrane_bodies": 64, "substeps": 4, "dt": 1}}}"#;
+    assert!(serde_json::from_str::<DesignConfig>(unknown).is_err());
+
+    let bad_resolution = DesignConfig {
+        screening: ScreenChoice::Fixed(SimModel {
+            backend: Backend::Fast,
+            membrane_bodies: 30,
+            substeps: 2,
+        }),
+        ..DesignConfig::default()
+    };
+    let err = bad_resolution.validate().unwrap_err().to_string();
+    assert!(err.contains("screening"), "{err}");
+    let negative = DesignConfig {
+        screen_tolerance_deg: -1.0,
+        ..DesignConfig::default()
+    };
+    assert!(negative.validate().is_err());
+}
