@@ -3,8 +3,7 @@
 //! cells interpenetrate.
 use softfold::sim::measure::interpenetrations;
 use softfold::sim::{
-    fold, Backend, Cell, CellSpec, CellType, ChainModel, FoldOutcome, SimConfig, Softness,
-    SoftnessPreset,
+    fold, Backend, CellSpec, CellType, ChainModel, FoldOutcome, SimConfig, Softness, SoftnessPreset,
 };
 
 use CellType::{A, B, C, D};
@@ -156,38 +155,4 @@ fn sixteen_cells() {
         .map(|i| (types[i % 8], SoftnessPreset::ALL[i % 5]))
         .collect();
     cross_check("16 cells", &chain(&cells, settled()));
-}
-
-/// Cells ten times stiffer than the stiffest preset, beyond the reference's stable range at the
-/// default time step, still fold and keep their area in the fast backend.
-#[test]
-fn ten_times_the_stiffest_preset() {
-    let c = 10.0 * MaxStiff.pressure_constant().unwrap();
-    let cells: Vec<Cell> = [A, B, B]
-        .iter()
-        .enumerate()
-        .map(|(i, &cell_type)| {
-            CellSpec {
-                cell_type,
-                softness: None,
-                pressure_constant: Some(c),
-            }
-            .resolve(i)
-            .unwrap()
-        })
-        .collect();
-    let model = ChainModel::new(cells, 1.5, settled()).unwrap();
-    let fast = fold(&model, Backend::Fast, &mut |_, _| {}).unwrap();
-    assert!(
-        fast.settled && fast.contact_fraction.iter().all(|&c| c > 0.2),
-        "no fold: {fast:?}"
-    );
-    assert!(
-        fast.area_ratio
-            .iter()
-            .all(|a| (AREA_BAND.0..=AREA_BAND.1).contains(a)),
-        "area ratios {:?}",
-        fast.area_ratio
-    );
-    assert!(interpenetrations(&model, &fast.final_positions).is_empty());
 }

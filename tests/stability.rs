@@ -76,6 +76,30 @@ fn fast_backend_folds_a_very_stiff_pair() {
     );
 }
 
+/// Three cells 10x stiffer than max_stiff at the reference resolution fold until settled in the
+/// fast backend, keep their areas and never interpenetrate.
+#[test]
+fn fast_backend_settles_a_very_stiff_triple() {
+    let cfg = SimConfig {
+        until_settled: true,
+        ..SimConfig::default()
+    };
+    let types = [CellType::A, CellType::B, CellType::B];
+    let model = chain(&types, ten_times_max_stiff(), 1.5, cfg);
+    let fast = fold(&model, Backend::Fast, &mut |_, _| {}).unwrap();
+    assert!(
+        fast.settled && fast.contact_fraction.iter().all(|&c| c > 0.2),
+        "no fold: {fast:?}"
+    );
+    for (cell, ratio) in fast.area_ratio.iter().enumerate() {
+        assert!(
+            (0.95..=1.05).contains(ratio),
+            "cell {cell}: area ratio {ratio}"
+        );
+    }
+    assert!(interpenetrations(&model, &fast.final_positions).is_empty());
+}
+
 /// rapier with one substep at 10x max_stiff: forces held over a whole step make the stiff membrane
 /// blow up. The run must stop with `SimError::Unstable` naming the step and a cell of the chain.
 #[test]

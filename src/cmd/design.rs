@@ -337,8 +337,13 @@ fn print_summary(
     if let Some(r) = robust {
         let h = |x: Option<f64>| x.map_or("-".into(), |x| format!("{x:.2}"));
         let failed = r.hausdorff_pitch.iter().filter(|h| h.is_none()).count();
+        let p = &r.perturbation;
         eprintln!(
-            "robustness: {}/{} perturbed copies within {:.2} pitch Hausdorff ({:.0}%; softness and magnet force x U(0.9, 1.1), joints bent by up to 2 deg); median {}, worst {} pitch{}{}",
+            "robustness perturbations: {}; {}; {}",
+            p.softness, p.magnet_force, p.joint_noise
+        );
+        eprintln!(
+            "robustness: {}/{} perturbed copies within {:.2} pitch Hausdorff ({:.0}%); median {}, worst {} pitch{}{}",
             r.within(),
             r.copies,
             r.hausdorff_tolerance_pitch,
