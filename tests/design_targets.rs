@@ -232,7 +232,7 @@ fn check_resimulation(d: &Value, out: &Path, tmp: &Path) {
 // floor, a little below what the designs get now (seed 0, built-in fold table at 2.5 N, rapier
 // verification), so that a real regression fails but re-tuning noise does not.
 
-/// Measured: 8 cells, Hausdorff 0.69 pitch, IoU 0.62, RMSD 0.20 pitch. The arc needs about 19
+/// Measured: 8 cells, Hausdorff 0.71 pitch, IoU 0.62, RMSD 0.20 pitch. The arc needs about 19
 /// degrees of turning per cell, which no cell makes (in the fold table a cell turns -8 to 9
 /// degrees between opposite folds, 49 to 79 between like ones), so the chain approximates it by a
 /// polygon.

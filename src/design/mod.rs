@@ -82,6 +82,9 @@ pub struct DesignConfig {
     /// model's error at every cell is taken off the required turning and the softness refitted
     /// (default 2).
     pub refine_rounds: usize,
+    /// Screened designs corrected in every screening round, best first (default 2: the best
+    /// screened design is not always the best corrected one).
+    pub refine_breadth: usize,
     /// Rounds of the same correction on the best verified design, folded by the verification
     /// backend (default 1): the screening backend's folds differ from the reference's by a few
     /// degrees, most at stiff cells.
@@ -129,6 +132,7 @@ impl Default for DesignConfig {
             screening: ScreenChoice::Auto,
             screen_tolerance_deg: 3.5,
             refine_rounds: 2,
+            refine_breadth: 2,
             verify_refine_rounds: 1,
             verify_candidates: 2,
             qp_smoothness: 20.0,
@@ -342,18 +346,21 @@ pub fn design(
     // correction on the same backend, at every gain of CORRECTION_GAINS in parallel.
     let refine = |folded: &mut Vec<Folded>,
                   sim_model: (Backend, &SimConfig),
-                  rounds: usize,
+                  (rounds, breadth): (usize, usize),
                   failures: &mut Vec<String>|
      -> Result<(), DesignError> {
+        let search = &search;
         for _ in 0..rounds {
-            let Some(best) = folded.first() else { break };
-            let turning = &best.verified.outcome.turning_deg;
-            let picks = CORRECTION_GAINS
+            let picks = folded
                 .iter()
-                .map(|&gain| {
-                    let refined = search.corrected(&best.candidate, turning, gain)?;
-                    let scale = search.score(refined.clone())?.scale;
-                    Ok((refined, scale))
+                .take(breadth)
+                .flat_map(|best| {
+                    let turning = &best.verified.outcome.turning_deg;
+                    CORRECTION_GAINS.iter().map(move |&gain| {
+                        let refined = search.corrected(&best.candidate, turning, gain)?;
+                        let scale = search.score(refined.clone())?.scale;
+                        Ok((refined, scale))
+                    })
                 })
                 .collect::<Result<Vec<_>, DesignError>>()?;
             folded.extend(fold_all(picks, sim_model, failures));
@@ -364,7 +371,7 @@ pub fn design(
     refine(
         &mut screened,
         screen_model,
-        cfg.refine_rounds,
+        (cfg.refine_rounds, cfg.refine_breadth),
         &mut failures,
     )?;
     let screening_s = started.elapsed().as_secs_f64() - plan_s - search_s;
@@ -378,7 +385,7 @@ pub fn design(
     refine(
         &mut verified,
         verification_model,
-        cfg.verify_refine_rounds,
+        (cfg.verify_refine_rounds, 1),
         &mut failures,
     )?;
     let candidates_verified: Vec<f64> = verified
