@@ -80,3 +80,25 @@ fn bad_initial_bends_are_refused() {
         assert!(err.contains(expect), "{err:?} should say {expect:?}");
     }
 }
+
+/// A bent chain that goes unstable is retried with more substeps from the same bent release.
+#[test]
+fn the_safe_settings_retry_keeps_the_bend() {
+    let model = sequence(vec![3.0, -2.0]).model().unwrap();
+    let start = model.initial_positions();
+    let run = softfold::sim::with_safe_settings(model, |m| {
+        if m.cfg.substeps < 4 {
+            Err(softfold::sim::SimError::Unstable {
+                step: 1,
+                cell: 0,
+                reason: "made up for the test".into(),
+            })
+        } else {
+            Ok(m.initial_positions())
+        }
+    })
+    .unwrap();
+    assert_eq!(run.model.cfg.substeps, 4);
+    assert!(run.safe_settings.is_some());
+    assert_eq!(run.result, start, "the retry starts from another chain");
+}

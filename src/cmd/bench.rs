@@ -362,7 +362,7 @@ impl Variant {
     fn label(&self) -> String {
         format!(
             "{} N={} sub={}",
-            backend_name(self.backend),
+            self.backend.name(),
             self.membrane_bodies,
             self.substeps
         )
@@ -372,13 +372,6 @@ impl Variant {
     fn is_default(&self) -> bool {
         let d = SimConfig::default();
         self.membrane_bodies == d.membrane_bodies && self.substeps == d.substeps
-    }
-}
-
-fn backend_name(backend: Backend) -> &'static str {
-    match backend {
-        Backend::Rapier => "rapier",
-        Backend::Fast => "fast",
     }
 }
 
@@ -804,13 +797,13 @@ fn pareto_svg(rows: &[AccuracyRow]) -> String {
             .filter(|(r, _)| r.backend == Some(backend) && r.substeps == Some(substeps))
             .map(|(_, p)| *p)
             .collect();
-        let label = format!("{}, {substeps} substeps", backend_name(backend));
+        let label = format!("{}, {substeps} substeps", backend.name());
         plot.line(&line, ramp(k as f64 / 3.0), &label, true);
     }
     for (r, p) in &points {
         if r.is_default {
             let label = match r.backend {
-                Some(b) => format!("{} default", backend_name(b)),
+                Some(b) => format!("{} default", b.name()),
                 None => "fold table".into(),
             };
             plot.star(*p, [200, 30, 30], &label);
@@ -1092,7 +1085,7 @@ fn run_stability(args: StabilityArgs) -> Result<()> {
         eprintln!(
             "{:<28} {:>7} {:>9} {:>8} {:>7} {:>7.1} {:>13} {:>6} {:>5}  {}",
             r.case,
-            backend_name(r.backend),
+            r.backend.name(),
             if r.converged { "yes" } else { "no" },
             r.substeps.map_or("-".into(), |s| s.to_string()),
             r.steps.map_or("-".into(), |s| s.to_string()),

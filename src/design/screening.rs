@@ -32,10 +32,7 @@ impl SimModel {
     pub fn describe(&self) -> String {
         format!(
             "{} backend, N = {}, {} substeps",
-            match self.backend {
-                Backend::Rapier => "rapier",
-                Backend::Fast => "fast",
-            },
+            self.backend.name(),
             self.membrane_bodies,
             self.substeps
         )

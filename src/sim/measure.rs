@@ -129,14 +129,6 @@ pub fn kinetic_energy_and_max_speed(model: &ChainModel, velocities: &[Vec2]) -> 
     })
 }
 
-/// The largest speed of a cell centre, simulation m/s.
-pub fn max_cell_speed(model: &ChainModel, velocities: &[Vec2]) -> f64 {
-    cell_centres(model, velocities)
-        .iter()
-        .map(|v| v.norm())
-        .fold(0.0, f64::max)
-}
-
 /// How far the chain's shape has changed from `before` to `after` (cell centres, simulation m):
 /// the largest distance of a centre in `after` from its place in `before`, once `after` is
 /// moved onto `before` by the best rotation and translation (2-D Kabsch, least squares). A

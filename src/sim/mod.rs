@@ -61,6 +61,14 @@ pub enum Backend {
 }
 
 impl Backend {
+    /// Its name on the command line and in output: "rapier" or "fast".
+    pub fn name(self) -> &'static str {
+        match self {
+            Backend::Rapier => "rapier",
+            Backend::Fast => "fast",
+        }
+    }
+
     /// A new integrator of `model`, starting from the straight chain at rest.
     pub fn start<'a>(self, model: &'a ChainModel) -> Box<dyn ForwardSim + 'a> {
         match self {

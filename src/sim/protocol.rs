@@ -123,10 +123,13 @@ impl Run<'_> {
         let (positions, velocities) = (self.sim.positions(), self.sim.velocities());
         check_stability(self.model, self.step, positions, velocities)?;
         let (ke, vmax) = measure::kinetic_energy_and_max_speed(self.model, velocities);
-        let cell_speed = measure::max_cell_speed(self.model, velocities);
         let centres = measure::cell_centres(self.model, positions);
-        let shape_speed =
-            measure::max_shape_speed(&centres, &measure::cell_centres(self.model, velocities));
+        let centre_velocities = measure::cell_centres(self.model, velocities);
+        let cell_speed = centre_velocities
+            .iter()
+            .map(|v| v.norm())
+            .fold(0.0, f64::max);
+        let shape_speed = measure::max_shape_speed(&centres, &centre_velocities);
         self.settle.observe(&self.model.cfg, centres, shape_speed);
         if self.step % SETTLING_SAMPLE_EVERY == 0 {
             self.settling.push(SettlingSample {

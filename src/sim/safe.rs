@@ -3,7 +3,7 @@
 //! [`MAX_SUBSTEPS`], and the caller is told which settings were used and why.
 use serde::{Deserialize, Serialize};
 
-use super::{ChainModel, SimConfig, SimError};
+use super::{ChainModel, SimError};
 
 /// Most substeps the automatic retry of an unstable fold goes to.
 pub const MAX_SUBSTEPS: usize = 16;
@@ -55,7 +55,7 @@ pub fn with_safe_settings<T>(
                 failures.push(format!(
                     "unstable with {substeps} substeps (step {step}, cell {cell}: {reason})"
                 ));
-                model = with_substeps(&model, substeps * 2)?;
+                model = with_substeps(&model, substeps * 2);
             }
             Err(SimError::Unstable { step, cell, reason }) if !failures.is_empty() => {
                 return Err(SimError::Unstable {
@@ -72,11 +72,10 @@ pub fn with_safe_settings<T>(
     }
 }
 
-/// `model` with `substeps` substeps per step, everything else as it was.
-fn with_substeps(model: &ChainModel, substeps: usize) -> Result<ChainModel, SimError> {
-    let cfg = SimConfig {
-        substeps,
-        ..model.cfg.clone()
-    };
-    ChainModel::new(model.cells.clone(), model.magnet_force_n, cfg)
+/// `model` with `substeps` substeps per step, everything else (the initial joint bends too) as
+/// it was; nothing of the model depends on the substeps.
+fn with_substeps(model: &ChainModel, substeps: usize) -> ChainModel {
+    let mut model = model.clone();
+    model.cfg.substeps = substeps;
+    model
 }
