@@ -1,7 +1,7 @@
 //! `softfold design` on targets it cannot design: impossible or bad targets give exit code 2, one
 //! line naming the problem and no output; a target it can design only poorly still gives a
-//! design, with a warning naming the error; a target drawn by hand (nobody tuned for it) designs
-//! without manual steps.
+//! design, with a warning naming the error; a letter rendered from a font (nobody tuned for it)
+//! designs without manual steps.
 use std::path::{Path, PathBuf};
 
 use serde_json::Value;
@@ -61,6 +61,22 @@ fn bad_design_configurations_are_refused() {
     );
     let range = input(dir.path(), "range.json", br#"{"scale_freedom": 1.5}"#);
     assert_refused("L", &["--config", range.to_str().unwrap()], "scale_freedom");
+    let force = input(
+        dir.path(),
+        "force.json",
+        br#"{"magnet_forces_n": [2.5, 1.7]}"#,
+    );
+    assert_refused(
+        "L",
+        &["--config", force.to_str().unwrap()],
+        "magnet force 1.7 N is not one of the fold table's (1.0, 2.5 N)",
+    );
+    let none = input(dir.path(), "none.json", br#"{"magnet_forces_n": []}"#);
+    assert_refused(
+        "L",
+        &["--config", none.to_str().unwrap()],
+        "magnet_forces_n",
+    );
     assert_refused("L", &["--config", "no-such-config.json"], "cannot read");
 }
 
@@ -134,51 +150,36 @@ fn poorly_designable_target_gives_a_design_with_a_warning() {
     assert!(out.join("overlay.png").exists() && out.join("fold.gif").exists());
 }
 
-/// A letter C drawn here (a thick stroked arc, black on white), not one of the tuned built-ins.
+/// The letter C of DejaVu Sans Bold, rendered black on white at 360 pt into a 320 x 420 pixel
+/// PNG (`tests/data/dejavu-sans-bold-C.png`, by Pillow's `ImageDraw.text`, thresholded at 50 %):
+/// nobody tuned softfold for it. Its arc asks about 27 deg of turning of every cell, which 2.5 N
+/// magnets cannot give (a cell turns by about 0 or by 49 to 79 deg there), so the design takes the
+/// weaker 1 N magnets (41 to 67 deg). Measured: 9 cells at 1 N, Hausdorff 0.60 pitch, IoU 0.64;
+/// designed at 2.5 N only, 11 cells, 0.82 / 0.46.
 #[test]
-fn hand_drawn_letter_designs_without_manual_steps() {
-    use tiny_skia::{Color, LineCap, Paint, PathBuilder, Pixmap, Stroke, Transform};
+fn letter_rendered_from_a_font_designs_without_manual_steps() {
+    let png = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/dejavu-sans-bold-C.png");
     let dir = tempfile::tempdir().unwrap();
-    let (size, radius, width) = (160.0_f32, 40.0_f32, 20.0_f32);
-    let mut pixmap = Pixmap::new(size as u32, size as u32).unwrap();
-    pixmap.fill(Color::WHITE);
-    let mut path = PathBuilder::new();
-    // 240 degrees of arc, open to the right.
-    let steps = 48;
-    for k in 0..=steps {
-        let a = (60.0 + 240.0 * k as f32 / steps as f32).to_radians();
-        let (x, y) = (size / 2.0 + radius * a.cos(), size / 2.0 - radius * a.sin());
-        if k == 0 {
-            path.move_to(x, y);
-        } else {
-            path.line_to(x, y);
-        }
-    }
-    let path = path.finish().unwrap();
-    let mut paint = Paint::default();
-    paint.set_color(Color::BLACK);
-    paint.anti_alias = false;
-    let stroke = Stroke {
-        width,
-        line_cap: LineCap::Round,
-        ..Stroke::default()
-    };
-    pixmap.stroke_path(&path, &paint, &stroke, Transform::identity(), None);
-    let png = dir.path().join("input-C.png");
-    pixmap.save_png(&png).unwrap();
-
     let out = dir.path().join("out");
-    let (code, stderr) = design(png.to_str().unwrap(), &out, &["--cells", "10"]);
-    assert_eq!(code, 0, "design of a drawn C failed: {stderr}");
+    let (code, stderr) = design(png.to_str().unwrap(), &out, &[]);
+    assert_eq!(code, 0, "design of the font's C failed: {stderr}");
     let d: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("design.json")).unwrap()).unwrap();
     let v = &d["verification"];
-    eprintln!(
-        "drawn C: {} cells, Hausdorff {} pitch, IoU {}",
-        d["cells"].as_array().unwrap().len(),
-        v["hausdorff_pitch"],
-        v["iou"]
+    let (h, iou) = (
+        v["hausdorff_pitch"].as_f64().unwrap(),
+        v["iou"].as_f64().unwrap(),
     );
-    assert!(d["cells"].as_array().unwrap().len() >= 3);
+    eprintln!(
+        "font C: {} cells at {} N, Hausdorff {h:.3} pitch, IoU {iou:.3}",
+        d["cells"].as_array().unwrap().len(),
+        d["magnet_force_n"]
+    );
+    assert_eq!(
+        d["magnet_force_n"].as_f64(),
+        Some(1.0),
+        "gentle curves want weak magnets"
+    );
+    assert!(h <= 0.7 && iou >= 0.58, "Hausdorff {h:.3}, IoU {iou:.3}");
     assert!(out.join("overlay.png").exists() && out.join("fold.gif").exists());
 }

@@ -177,6 +177,34 @@ fn check_fields(d: &Value, target: &str) {
         screening["model"]["membrane_bodies"].is_u64() && screening["reason"].is_string(),
         "screening model missing: {screening}"
     );
+    // Every force tried is listed; the design's is the best screened one, or one within the tie
+    // margin of it (the verification decides near-ties).
+    let forces = d["magnet_forces_screened"]
+        .as_array()
+        .expect("magnet_forces_screened");
+    let tried = d["parameters"]["magnet_forces_n"].as_array().unwrap();
+    assert_eq!(forces.len(), tried.len());
+    let screened = |f: &Value| f["misfit"].as_f64().unwrap_or(f64::INFINITY);
+    let best = forces.iter().map(screened).fold(f64::INFINITY, f64::min);
+    let tie = num(&d["parameters"]["force_tie_margin"], "force_tie_margin");
+    assert!(
+        forces.iter().any(
+            |f| f["magnet_force_n"] == d["magnet_force_n"] && screened(f) <= best * (1.0 + tie)
+        ),
+        "{forces:?}"
+    );
+    // A force is screened when the fold table puts it within the margin of the best force.
+    let table = |f: &Value| num(&f["table_misfit"], "table_misfit");
+    let table_best = forces.iter().map(table).fold(f64::INFINITY, f64::min);
+    let margin = num(
+        &d["parameters"]["force_screen_margin"],
+        "force_screen_margin",
+    );
+    for f in forces {
+        let worth = table(f) <= table_best * (1.0 + margin);
+        assert_eq!(f["screened"].as_bool(), Some(worth), "{f}");
+        assert_eq!(f["misfit"].is_number(), worth, "{f}");
+    }
     assert!(
         d.get("robustness").is_none_or(Value::is_null),
         "no robustness without --robustness"
@@ -229,16 +257,16 @@ fn check_resimulation(d: &Value, out: &Path, tmp: &Path) {
 }
 
 // Bounds: the design tolerance (Hausdorff 0.75 pitch, `hausdorff_tolerance_pitch`) and an IoU
-// floor, a little below what the designs get now (seed 0, built-in fold table at 2.5 N, rapier
+// floor, a little below what the designs get now (seed 0, built-in fold table, rapier
 // verification), so that a real regression fails but re-tuning noise does not.
 
-/// Measured: 8 cells, Hausdorff 0.71 pitch, IoU 0.62, RMSD 0.20 pitch. The arc needs about 19
-/// degrees of turning per cell, which no cell makes (in the fold table a cell turns -8 to 9
-/// degrees between opposite folds, 49 to 79 between like ones), so the chain approximates it by a
-/// polygon.
+/// Measured: 8 cells with 1 N magnets, Hausdorff 0.60 pitch, IoU 0.62, RMSD 0.21 pitch (with
+/// 2.5 N magnets only: 0.62 / 0.63). The arc needs about 19 degrees of turning per cell, which no
+/// cell makes (a cell turns -8 to 9 degrees between opposite folds, and between like ones 49 to
+/// 79 at 2.5 N, 41 to 67 at 1 N), so the chain approximates it by a polygon.
 #[test]
 fn arc_reaches_its_error_bound_and_resimulates() {
-    design_and_check("arc", &["--cells", "8"], 0.75, 0.55);
+    design_and_check("arc", &[], 0.68, 0.55);
 }
 
 /// Measured at the defaults (16 cells allowed): 8 cells, Hausdorff 0.52 pitch, IoU 0.84 with seed

@@ -1,7 +1,8 @@
 //! The fold lookup table as a forward model: its prediction of a chain against a full
 //! simulation of the same chain, and its interpolation behaving as documented.
 use softfold::characterize::sweep::chain;
-use softfold::characterize::FoldModel;
+use softfold::characterize::{FoldModel, FoldTable};
+use softfold::design::{DesignConfig, LOW_MAGNET_FORCE_N};
 use softfold::sim::{
     fold, measure, Backend, FoldDirection, SimConfig, Vec2, DEFAULT_MAGNET_FORCE_N,
 };
@@ -56,6 +57,7 @@ fn table_predicts_a_six_cell_chain() {
 fn interpolation_stays_between_grid_values_and_mirrors() {
     let model = FoldModel::builtin().unwrap();
     let table = model.table();
+    let force = force_index(table, DEFAULT_MAGNET_FORCE_N);
     let (a, b) = (table.pressure_constants[1], table.pressure_constants[2]);
     let mid = (a * b).sqrt();
     use FoldDirection::{Down, Up};
@@ -66,7 +68,7 @@ fn interpolation_stays_between_grid_values_and_mirrors() {
     let corners: Vec<f64> = (0..8_usize)
         .map(|bits| {
             table.same[table.index(
-                0,
+                force,
                 [1 + (bits & 1), 1 + ((bits >> 1) & 1), 1 + ((bits >> 2) & 1)],
             )]
             .turning_deg
@@ -99,4 +101,49 @@ fn interpolation_stays_between_grid_values_and_mirrors() {
             .is_err(),
         "outside the calibrated range is an error"
     );
+}
+
+fn force_index(table: &FoldTable, force_n: f64) -> usize {
+    table
+        .magnet_forces_n
+        .iter()
+        .position(|f| *f == force_n)
+        .unwrap_or_else(|| panic!("the table has {force_n} N"))
+}
+
+#[test]
+fn the_design_chooses_among_the_tables_forces() {
+    let table = FoldModel::builtin().unwrap().table();
+    assert_eq!(
+        DesignConfig::default().magnet_forces_n,
+        table.magnet_forces_n,
+        "the design's default forces are the shipped table's"
+    );
+}
+
+/// Weaker magnets pull the membranes together less: at every grid point of the table both joints
+/// folding the same way turn the chain less at 1 N than at 2.5 N, and the cells stay farther
+/// apart.
+#[test]
+fn weaker_magnets_fold_every_cell_less() {
+    let table = FoldModel::builtin().unwrap().table();
+    let (weak, strong) = (
+        force_index(table, LOW_MAGNET_FORCE_N),
+        force_index(table, DEFAULT_MAGNET_FORCE_N),
+    );
+    let k = table.pressure_constants.len();
+    for c in (0..k * k * k).map(|i| [i / (k * k), (i / k) % k, i % k]) {
+        let (w, s) = (
+            table.same[table.index(weak, c)],
+            table.same[table.index(strong, c)],
+        );
+        assert!(
+            w.turning_deg + 5.0 < s.turning_deg,
+            "{c:?}: {w:?} at 1 N against {s:?}"
+        );
+        assert!(
+            w.pitch_before_m > s.pitch_before_m && w.pitch_after_m > s.pitch_after_m,
+            "{c:?}: {w:?} against {s:?}"
+        );
+    }
 }

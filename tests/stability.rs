@@ -236,7 +236,7 @@ fn verification_of_an_unstable_sequence_records_safe_settings() {
     };
     let target =
         Target::from_polyline("bend", vec![[0.0, 0.0], [2.0, 0.0], [3.0, 1.0]], false).unwrap();
-    let layout = Layout::new(&target, 3, [0.0, 0.0]).unwrap();
+    let layout = Layout::new(&target, 3, [0.0, 0.0], sequence.magnet_force_n).unwrap();
     let scale = layout.pitch / sequence.sim.rest_pitch();
     let verified = verify(
         sequence,

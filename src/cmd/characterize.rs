@@ -69,8 +69,8 @@ struct GridArgs {
 
 #[derive(clap::Args)]
 struct TableArgs {
-    /// Magnet forces of the table, N (default: the project\'s magnet force).
-    #[arg(long, value_delimiter = ',', default_value = "2.5")]
+    /// Magnet forces of the table, N (default: the forces the design chooses among, 1 and 2.5).
+    #[arg(long, value_delimiter = ',', default_value = "1,2.5")]
     forces: Vec<f64>,
     /// Pressure-constant levels per cell, log-spaced from the softest calibrated cell to
     /// max_stiff.

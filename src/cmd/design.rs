@@ -10,9 +10,9 @@ use super::progress;
 use softfold::characterize::FoldModel;
 use softfold::design::fabrication::{fabricate, CellFabrication};
 use softfold::design::robustness::{robustness, Robustness, RobustnessConfig};
-use softfold::design::screening::ScreenPick;
+use softfold::design::screening::{ScreenPick, SimModel};
 use softfold::design::verify::{ShapeScore, ENTROPY_BIN_DEG};
-use softfold::design::{design, DesignConfig, DesignRun, SoftnessMode, Timing};
+use softfold::design::{design, DesignConfig, DesignRun, ForceScreened, SoftnessMode, Timing};
 use softfold::render::{self, Picture, Primitive, PATH_GREEN, TARGET_FILL};
 use softfold::shape::{kabsch, Target};
 use softfold::sim::{Backend, CellSpec, FoldDirection, SafeSettings, SimConfig};
@@ -73,6 +73,9 @@ struct DesignReport<'a> {
     predicted: &'a ShapeScore,
     /// The simulator setting that folded the screened candidates, and why it was chosen.
     screening: &'a ScreenPick,
+    /// The best screened design at every magnet force tried (screening model); the force of the
+    /// best one is the design's `magnet_force_n`.
+    magnet_forces_screened: &'a [ForceScreened],
     /// The full simulation of this sequence from the straight chain.
     verification: Verification<'a>,
     fabrication: Vec<CellFabrication>,
@@ -135,7 +138,10 @@ pub fn run(args: Args) -> Result<()> {
         pool = pool.num_threads(jobs);
     }
     let pool = pool.build().context("cannot start worker threads")?;
-    let bar = progress::bar(cfg.generations as u64, "searching");
+    let bar = progress::bar(
+        (cfg.generations * cfg.magnet_forces_n.len()) as u64,
+        "searching",
+    );
     let run = pool.install(|| design(&target, &cfg, model, args.backend, &|| bar.inc(1)));
     bar.finish_and_clear();
     let run = run?;
@@ -241,15 +247,18 @@ fn report<'a>(
         required_turning_deg: &run.layout.required_deg,
         predicted: &run.predicted,
         screening: &run.screening,
+        magnet_forces_screened: &run.forces_screened,
         verification: Verification {
             score: &run.verified.score,
             entropy_bin_deg: ENTROPY_BIN_DEG,
             settled: run.verified.outcome.settled,
             steps: run.verified.outcome.steps,
-            model: format!(
-                "{backend:?} backend, {} membrane bodies per cell",
-                model.cfg.membrane_bodies
-            ),
+            model: SimModel {
+                backend,
+                membrane_bodies: model.cfg.membrane_bodies,
+                substeps: model.cfg.substeps,
+            }
+            .describe(),
             safe_settings: run.verified.safe_settings.as_ref(),
             candidates_hausdorff_pitch: &run.candidates_verified,
         },
@@ -328,8 +337,8 @@ fn print_summary(
 ) {
     let v = &run.verified.score;
     let p = &run.predicted;
-    eprintln!("{} cells; verified by full simulation: RMSD {:.2} pitch, Hausdorff {:.2} pitch, IoU {:.2}, curvature entropy {:.2} bits",
-        run.verified.sequence.cells.len(), v.rmsd_pitch, v.hausdorff_pitch, v.iou, v.entropy_bits);
+    eprintln!("{} cells, magnets of {:?} N; verified by full simulation: RMSD {:.2} pitch, Hausdorff {:.2} pitch, IoU {:.2}, curvature entropy {:.2} bits",
+        run.verified.sequence.cells.len(), run.verified.sequence.magnet_force_n, v.rmsd_pitch, v.hausdorff_pitch, v.iou, v.entropy_bits);
     eprintln!(
         "fold-table prediction: RMSD {:.2} pitch, Hausdorff {:.2} pitch, IoU {:.2}",
         p.rmsd_pitch, p.hausdorff_pitch, p.iou
@@ -375,6 +384,24 @@ fn print_summary(
         run.screening.model.describe(),
         run.screening.reason
     );
+    if run.forces_screened.len() > 1 {
+        let forces: Vec<String> = run
+            .forces_screened
+            .iter()
+            .map(|f| match (f.screened, f.misfit) {
+                (_, Some(m)) => format!("{:?} N: {m:.2}", f.magnet_force_n),
+                (true, None) => format!("{:?} N: nothing folded", f.magnet_force_n),
+                (false, None) => format!(
+                    "{:?} N: not screened, the fold table's best {:.2}",
+                    f.magnet_force_n, f.table_misfit
+                ),
+            })
+            .collect();
+        eprintln!(
+            "magnet force: best screened misfit (RMSD + Hausdorff + weighted 1 - IoU) at {}",
+            forces.join("; ")
+        );
+    }
     eprintln!(
         "time: {total_s:.1} s (search {:.1} s, screening {:.1} s, verification {:.1} s{robust_time}); written to {}",
         run.timing.search_s,

@@ -1,6 +1,8 @@
 //! The evolutionary search over fold directions, softness and the number of cells, scored by the
 //! fold table's forward model. Candidates are scored in parallel; all randomness is drawn in one
 //! sequential stream from the seed, so the result does not depend on the number of threads.
+use std::ops::Range;
+
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -14,7 +16,7 @@ use super::qp::{assign_softness, QpWeights, SoftnessProblem};
 use super::verify::fit_to_layout;
 use super::{DesignConfig, DesignError, SoftnessMode};
 
-/// The target resampled into a given number of cells.
+/// The target resampled into a given number of cells, for chains of a given magnet force.
 #[derive(Clone, Debug)]
 pub struct Layout {
     /// Target cell centres, target units.
@@ -25,6 +27,8 @@ pub struct Layout {
     pub required_deg: Vec<f64>,
     /// How much of the chain path was left uncovered at its start and end, pitches.
     pub trim_pitches: [f64; 2],
+    /// Force between two connectors in contact of the chains designed on it, N.
+    pub magnet_force_n: f64,
 }
 
 /// Path trims (start, end; pitches) tried for every number of cells: they shift the cells along
@@ -33,7 +37,12 @@ pub struct Layout {
 pub const LAYOUT_TRIMS: [[f64; 2]; 4] = [[0.0, 0.0], [0.5, 0.0], [0.0, 0.5], [0.25, 0.25]];
 
 impl Layout {
-    pub fn new(target: &Target, cells: usize, trim_pitches: [f64; 2]) -> Result<Self, DesignError> {
+    pub fn new(
+        target: &Target,
+        cells: usize,
+        trim_pitches: [f64; 2],
+        magnet_force_n: f64,
+    ) -> Result<Self, DesignError> {
         let (mut points, pitch) = target.chain_points_n_trimmed(cells, trim_pitches)?;
         trim_revisited_ends(&mut points, pitch);
         let mut required_deg = vec![0.0; points.len()];
@@ -48,6 +57,7 @@ impl Layout {
             pitch,
             required_deg,
             trim_pitches,
+            magnet_force_n,
         })
     }
 
@@ -144,9 +154,11 @@ impl Search<'_> {
         }
     }
 
-    /// The QP's softness for `directions` and the turning `required_deg`, from `start`.
+    /// The QP's softness for `directions` and the turning `required_deg` on `layout`, from
+    /// `start`.
     fn fit_softness(
         &self,
+        layout: usize,
         required_deg: &[f64],
         directions: &[FoldDirection],
         start: &[f64],
@@ -155,7 +167,7 @@ impl Search<'_> {
         let problem = SoftnessProblem {
             model: self.model,
             bounds: self.bounds(),
-            magnet_force_n: self.cfg.magnet_force_n,
+            magnet_force_n: self.layouts[layout].magnet_force_n,
             weights: self.weights(),
         };
         let x = assign_softness(&problem, directions, required_deg, start, iterations)?;
@@ -165,11 +177,16 @@ impl Search<'_> {
     /// The seed candidate of a layout: directions by dynamic programming, softness by QP.
     pub fn seed(&self, layout: usize) -> Result<Candidate, DesignError> {
         let l = &self.layouts[layout];
-        let directions = choose_directions(self.model, &l.required_deg, self.cfg.magnet_force_n)?;
+        let directions = choose_directions(self.model, &l.required_deg, l.magnet_force_n)?;
         let (lo, hi) = self.bounds();
         let start = vec![0.5 * (lo + hi); l.cells()];
-        let log_c =
-            self.fit_softness(&l.required_deg, &directions, &start, self.cfg.qp_iterations)?;
+        let log_c = self.fit_softness(
+            layout,
+            &l.required_deg,
+            &directions,
+            &start,
+            self.cfg.qp_iterations,
+        )?;
         Ok(Candidate {
             layout,
             directions,
@@ -184,7 +201,7 @@ impl Search<'_> {
         let centres = self.model.predict_centres(
             &c,
             &candidate.directions,
-            self.cfg.magnet_force_n,
+            l.magnet_force_n,
             self.rest_pitch_m,
         )?;
         let length: f64 = centres
@@ -233,6 +250,7 @@ impl Search<'_> {
             required[i + 1] -= gain * (measured - predicted[i + 1]);
         }
         let log_c = self.fit_softness(
+            candidate.layout,
             &required,
             &candidate.directions,
             &candidate.log_c,
@@ -247,6 +265,7 @@ impl Search<'_> {
     /// The fold model's turning at every cell of `candidate`, degrees (0 at the two ends).
     fn predicted_turning(&self, candidate: &Candidate) -> Result<Vec<f64>, DesignError> {
         let n = candidate.log_c.len();
+        let magnet_force_n = self.layouts[candidate.layout].magnet_force_n;
         let mut turning = vec![0.0; n];
         for (i, w) in candidate.log_c.windows(3).enumerate() {
             let c = [w[0].exp(), w[1].exp(), w[2].exp()];
@@ -256,24 +275,29 @@ impl Search<'_> {
                     candidate.directions[i],
                     candidate.directions[i + 1],
                     c,
-                    self.cfg.magnet_force_n,
+                    magnet_force_n,
                 )?
                 .turning_deg;
         }
         Ok(turning)
     }
 
-    /// A mutated copy of `parent`.
-    fn mutate(&self, parent: &Candidate, rng: &mut ChaCha8Rng) -> Result<Candidate, DesignError> {
+    /// A mutated copy of `parent`, whose layout is one of `group`.
+    fn mutate(
+        &self,
+        parent: &Candidate,
+        group: &Range<usize>,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<Candidate, DesignError> {
         let mut child = parent.clone();
         let n = child.log_c.len();
         let (lo, hi) = self.bounds();
         match rng.random_range(0..4) {
             // Re-plan on a neighbouring layout (another path trim or number of cells).
-            0 if self.layouts.len() > 1 => {
-                let layout = if child.layout == 0 {
-                    1
-                } else if child.layout + 1 == self.layouts.len() || rng.random_bool(0.5) {
+            0 if group.len() > 1 => {
+                let layout = if child.layout == group.start {
+                    group.start + 1
+                } else if child.layout + 1 == group.end || rng.random_bool(0.5) {
                     child.layout - 1
                 } else {
                     child.layout + 1
@@ -288,6 +312,7 @@ impl Search<'_> {
                     FoldDirection::Down => FoldDirection::Up,
                 };
                 child.log_c = self.fit_softness(
+                    child.layout,
                     &self.layouts[child.layout].required_deg,
                     &child.directions,
                     &child.log_c,
@@ -306,15 +331,21 @@ impl Search<'_> {
         Ok(child)
     }
 
-    /// Runs the search and returns the best distinct candidates, best first.
-    pub fn run(&self, on_generation: &(dyn Fn() + Sync)) -> Result<Vec<Scored>, DesignError> {
+    /// Runs the search over the layouts of `group` (one magnet force's) and returns the best
+    /// distinct candidates, best first.
+    pub fn run(
+        &self,
+        group: Range<usize>,
+        on_generation: &(dyn Fn() + Sync),
+    ) -> Result<Vec<Scored>, DesignError> {
         let mut rng = ChaCha8Rng::seed_from_u64(self.cfg.seed);
-        let mut population: Vec<Candidate> = (0..self.layouts.len())
+        let mut population: Vec<Candidate> = group
+            .clone()
             .map(|l| self.seed(l))
             .collect::<Result<_, _>>()?;
         while population.len() < self.cfg.population {
-            let parent = population[rng.random_range(0..self.layouts.len())].clone();
-            population.push(self.mutate(&parent, &mut rng)?);
+            let parent = population[rng.random_range(0..group.len())].clone();
+            population.push(self.mutate(&parent, &group, &mut rng)?);
         }
         let mut scored = self.score_all(population)?;
         for _ in 0..self.cfg.generations {
@@ -323,7 +354,7 @@ impl Search<'_> {
             let mut children = Vec::with_capacity(self.cfg.population - elites);
             while elites + children.len() < self.cfg.population {
                 let parent = &scored[rng.random_range(0..elites)].candidate;
-                children.push(self.mutate(parent, &mut rng)?);
+                children.push(self.mutate(parent, &group, &mut rng)?);
             }
             scored.extend(self.score_all(children)?);
             sort_and_dedup(&mut scored);

@@ -51,6 +51,10 @@ pub enum SoftnessMode {
     Presets,
 }
 
+/// The fold table's weaker magnet force, N, beside [`DEFAULT_MAGNET_FORCE_N`]: its smaller folds
+/// suit gentle curves.
+pub const LOW_MAGNET_FORCE_N: f64 = 1.0;
+
 /// Parameters of a design run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -61,8 +65,21 @@ pub struct DesignConfig {
     pub softness: SoftnessMode,
     /// Seed of the evolutionary search (default 0).
     pub seed: u64,
-    /// Force between two connectors in contact, N (default 2.5, the project's magnet force).
-    pub magnet_force_n: f64,
+    /// Magnet forces (between two connectors in contact, N) the chain may be designed for: the
+    /// search runs once per force, each force near the best is screened on its own, and the best
+    /// screened force is verified (default [1.0, 2.5], the fold table's forces; one value fixes
+    /// the force). Weaker magnets fold every cell less: 41 to 67 deg of turning at 1.0 N against
+    /// 49 to 79 at 2.5.
+    pub magnet_forces_n: Vec<f64>,
+    /// A magnet force is screened only when the fold table's best misfit at it is within this
+    /// fraction of the best force's (default 0.3): on the letters the table ranked the two forces
+    /// up to 23 % the wrong way round (L with seed 2; P with seed 0 by 15 %), and put E's 1 N
+    /// designs 34 to 38 % behind, where screening agreed.
+    pub force_screen_margin: f64,
+    /// When another force's best screened design is within this fraction of the best one's
+    /// misfit (default 0.05), the verification folds it in place of the best force's last
+    /// candidate, and rapier decides between the forces (L with seed 1: 0.82 against 0.83).
+    pub force_tie_margin: f64,
     /// Candidates per generation (default 48).
     pub population: usize,
     /// Generations of the evolutionary search (default 40).
@@ -125,7 +142,9 @@ impl Default for DesignConfig {
             max_cells: 16,
             softness: SoftnessMode::Continuous,
             seed: 0,
-            magnet_force_n: DEFAULT_MAGNET_FORCE_N,
+            magnet_forces_n: vec![LOW_MAGNET_FORCE_N, DEFAULT_MAGNET_FORCE_N],
+            force_screen_margin: 0.3,
+            force_tie_margin: 0.05,
             population: 48,
             generations: 40,
             screen_candidates: 8,
@@ -179,8 +198,26 @@ impl DesignConfig {
         if !(0.0..1.0).contains(&self.scale_freedom) {
             return bad("scale_freedom must be a fraction in [0, 1)");
         }
-        if !(self.magnet_force_n.is_finite() && self.magnet_force_n > 0.0) {
-            return bad("magnet_force_n must be a positive number of N");
+        let forces = &self.magnet_forces_n;
+        if forces.is_empty() || forces.iter().any(|f| !(f.is_finite() && *f > 0.0)) {
+            return bad("magnet_forces_n must be a non-empty list of positive numbers of N");
+        }
+        if forces
+            .iter()
+            .enumerate()
+            .any(|(i, f)| forces[..i].contains(f))
+        {
+            return bad("magnet_forces_n must not repeat a force");
+        }
+        for (name, margin) in [
+            ("force_screen_margin", self.force_screen_margin),
+            ("force_tie_margin", self.force_tie_margin),
+        ] {
+            if !(margin.is_finite() && margin >= 0.0) {
+                return Err(DesignError::InvalidConfig(format!(
+                    "{name} must be a non-negative fraction"
+                )));
+            }
         }
         self.sim.validate().map_err(DesignError::InvalidConfig)
     }
@@ -204,7 +241,7 @@ use rayon::prelude::*;
 use crate::characterize::FoldModel;
 use crate::shape::Target;
 
-use evolve::{Candidate, Layout, Search, LAYOUT_TRIMS};
+use evolve::{Candidate, Layout, Scored, Search, LAYOUT_TRIMS};
 use screening::{choose_screening, ScreenChoice, ScreenPick};
 use verify::{sequence_of, shape_score, verify, ShapeScore, Verified};
 
@@ -217,6 +254,24 @@ pub struct Timing {
     pub screening_s: f64,
     /// The verification folds and their correction rounds.
     pub verification_s: f64,
+}
+
+/// The best screened design at one magnet force.
+#[derive(Clone, Debug, Serialize)]
+pub struct ForceScreened {
+    pub magnet_force_n: f64,
+    /// The best [`DesignConfig::misfit`] the fold table predicted at this force.
+    pub table_misfit: f64,
+    /// Whether its candidates were screened: not when `table_misfit` was more than
+    /// [`DesignConfig::force_screen_margin`] above the best force's.
+    pub screened: bool,
+    /// Cells of the best screened design; the fields below are `None` when nothing of this force
+    /// was screened or folded.
+    pub cells: Option<usize>,
+    /// Its [`DesignConfig::misfit`] as screened.
+    pub misfit: Option<f64>,
+    pub hausdorff_pitch: Option<f64>,
+    pub iou: Option<f64>,
 }
 
 /// The outcome of a design run.
@@ -232,6 +287,10 @@ pub struct DesignRun {
     pub screening: ScreenPick,
     /// Candidates verified, with their verified Hausdorff distance (pitches).
     pub candidates_verified: Vec<f64>,
+    /// The best screened design of every magnet force, in the order of
+    /// [`DesignConfig::magnet_forces_n`]: the design's force is the best one's, or, when another is
+    /// within [`DesignConfig::force_tie_margin`] of it, whichever the verification folds better.
+    pub forces_screened: Vec<ForceScreened>,
     pub warnings: Vec<String>,
     pub timing: Timing,
 }
@@ -266,6 +325,7 @@ pub fn design(
     on_generation: &(dyn Fn() + Sync),
 ) -> Result<DesignRun, DesignError> {
     cfg.validate()?;
+    check_forces_in_table(&cfg.magnet_forces_n, model)?;
     let started = Instant::now();
     let counts = cell_counts(target, cfg.max_cells)?;
     let trims: &[[f64; 2]] = if target.chain_path()?.closed {
@@ -273,9 +333,18 @@ pub fn design(
     } else {
         &LAYOUT_TRIMS
     };
-    let layouts = counts
+    // Force-major, so that each force's layouts are one contiguous group for its search.
+    let per_force = counts.len() * trims.len();
+    let layouts = cfg
+        .magnet_forces_n
         .iter()
-        .flat_map(|&n| trims.iter().map(move |&trim| Layout::new(target, n, trim)))
+        .flat_map(|&force| {
+            counts.iter().flat_map(move |&n| {
+                trims
+                    .iter()
+                    .map(move |&trim| Layout::new(target, n, trim, force))
+            })
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let rest_pitch_m = cfg.sim.rest_pitch();
     let search = Search {
@@ -288,7 +357,9 @@ pub fn design(
     };
     let plan_s = started.elapsed().as_secs_f64();
 
-    let ranked = search.run(on_generation)?;
+    let ranked_per_force = (0..cfg.magnet_forces_n.len())
+        .map(|group| search.run(group * per_force..(group + 1) * per_force, on_generation))
+        .collect::<Result<Vec<_>, _>>()?;
     let search_s = started.elapsed().as_secs_f64() - plan_s;
 
     let screening = choose_screening(cfg.screening, cfg.screen_tolerance_deg, backend, &cfg.sim)?;
@@ -301,20 +372,15 @@ pub fn design(
         let results: Vec<_> = picks
             .into_par_iter()
             .map(|(candidate, scale)| {
-                let sequence = sequence_of(&candidate, cfg.softness, cfg.magnet_force_n, sim);
-                verify(
-                    sequence,
-                    scale,
-                    cfg.scale_range(),
-                    &search.layouts[candidate.layout],
-                    target,
-                    backend,
+                let layout = &search.layouts[candidate.layout];
+                let sequence = sequence_of(&candidate, cfg.softness, layout.magnet_force_n, sim);
+                verify(sequence, scale, cfg.scale_range(), layout, target, backend).map(
+                    |verified| Folded {
+                        candidate,
+                        scale,
+                        verified,
+                    },
                 )
-                .map(|verified| Folded {
-                    candidate,
-                    scale,
-                    verified,
-                })
             })
             .collect();
         let mut ok: Vec<Folded> = results
@@ -327,21 +393,8 @@ pub fn design(
         ok.sort_by(|a, b| a.misfit(cfg).total_cmp(&b.misfit(cfg)));
         ok
     };
-    // The best of each layout: near-copies of one layout would share its surrogate error.
-    let mut layouts_picked = Vec::new();
-    let picks = ranked
-        .iter()
-        .filter(|s| {
-            let fresh = !layouts_picked.contains(&s.candidate.layout);
-            layouts_picked.push(s.candidate.layout);
-            fresh
-        })
-        .take(cfg.screen_candidates)
-        .map(|s| (s.candidate.clone(), s.scale))
-        .collect();
     let screen_model = (screening.model.backend, &screen_sim);
     let verification_model = (backend, &cfg.sim);
-    let mut screened = fold_all(picks, screen_model, &mut failures);
     // Each round corrects the best design so far by what its simulation folded and folds the
     // correction on the same backend, at every gain of CORRECTION_GAINS in parallel.
     let refine = |folded: &mut Vec<Folded>,
@@ -368,17 +421,44 @@ pub fn design(
         }
         Ok(())
     };
-    refine(
-        &mut screened,
-        screen_model,
-        (cfg.refine_rounds, cfg.refine_breadth),
-        &mut failures,
-    )?;
+    // Each force is screened and corrected on its own, and the force of the best screened design
+    // is verified (near-ties: see `verification_picks`): the fold table misjudges chains of one
+    // force against another's (it ranked P better at 1 N, whose folds then missed the targets by
+    // more). A force the table puts far behind is not screened at all.
+    let table_misfits: Vec<f64> = ranked_per_force.iter().map(|r| r[0].misfit).collect();
+    let table_best = table_misfits.iter().copied().fold(f64::INFINITY, f64::min);
+    let mut per_force = Vec::new();
+    let mut forces_screened = Vec::new();
+    for (group, ranked) in ranked_per_force.iter().enumerate() {
+        let table_misfit = table_misfits[group];
+        let worth_screening = table_misfit <= table_best * (1.0 + cfg.force_screen_margin);
+        let mut folded = Vec::new();
+        if worth_screening {
+            let picks = best_per_layout(ranked, cfg.screen_candidates);
+            folded = fold_all(picks, screen_model, &mut failures);
+            refine(
+                &mut folded,
+                screen_model,
+                (cfg.refine_rounds, cfg.refine_breadth),
+                &mut failures,
+            )?;
+            folded.dedup_by(|a, b| a.candidate == b.candidate);
+        }
+        let best = folded.first();
+        forces_screened.push(ForceScreened {
+            magnet_force_n: cfg.magnet_forces_n[group],
+            table_misfit,
+            screened: worth_screening,
+            cells: best.map(|f| f.candidate.log_c.len()),
+            misfit: best.map(|f| f.misfit(cfg)),
+            hausdorff_pitch: best.map(|f| f.verified.score.hausdorff_pitch),
+            iou: best.map(|f| f.verified.score.iou),
+        });
+        per_force.push(folded);
+    }
     let screening_s = started.elapsed().as_secs_f64() - plan_s - search_s;
-    screened.dedup_by(|a, b| a.candidate == b.candidate);
-    let picks = screened
-        .iter()
-        .take(cfg.verify_candidates)
+    let picks = verification_picks(&per_force, cfg)
+        .into_iter()
         .map(|f| (f.candidate.clone(), f.scale))
         .collect();
     let mut verified = fold_all(picks, verification_model, &mut failures);
@@ -447,6 +527,7 @@ pub fn design(
         verified,
         screening,
         candidates_verified,
+        forces_screened,
         warnings,
         timing: Timing {
             plan_s,
@@ -455,6 +536,70 @@ pub fn design(
             verification_s,
         },
     })
+}
+
+/// The screened designs to verify: the best `verify_candidates` of the force whose best screened
+/// design fits best, except that the best design of a force within `force_tie_margin` of it takes
+/// the place of its last: a near-tie between forces is left to the verification.
+fn verification_picks<'a>(per_force: &'a [Vec<Folded>], cfg: &DesignConfig) -> Vec<&'a Folded> {
+    let bests: Vec<Option<f64>> = per_force
+        .iter()
+        .map(|l| l.first().map(|f| f.misfit(cfg)))
+        .collect();
+    // The first on ties.
+    let Some((winner, best)) = bests
+        .iter()
+        .enumerate()
+        .filter_map(|(g, m)| m.map(|m| (g, m)))
+        .reduce(|a, b| if b.1 < a.1 { b } else { a })
+    else {
+        return Vec::new();
+    };
+    let mut picks: Vec<&Folded> = per_force[winner]
+        .iter()
+        .take(cfg.verify_candidates)
+        .collect();
+    let rivals = per_force.iter().enumerate().filter_map(|(g, l)| {
+        let rival = l.first()?;
+        (g != winner && rival.misfit(cfg) <= best * (1.0 + cfg.force_tie_margin)).then_some(rival)
+    });
+    for (slot, rival) in (1..picks.len()).rev().zip(rivals) {
+        picks[slot] = rival;
+    }
+    picks
+}
+
+/// The best candidate of each of the first `count` layouts in `ranked` (best first), with its
+/// scale: near-copies of one layout would share its surrogate error.
+fn best_per_layout(ranked: &[Scored], count: usize) -> Vec<(Candidate, f64)> {
+    let mut layouts_picked = Vec::new();
+    ranked
+        .iter()
+        .filter(|s| {
+            let fresh = !layouts_picked.contains(&s.candidate.layout);
+            layouts_picked.push(s.candidate.layout);
+            fresh
+        })
+        .take(count)
+        .map(|s| (s.candidate.clone(), s.scale))
+        .collect()
+}
+
+/// Every force of `forces` must be one of the fold table's: the table is not interpolated
+/// between forces, where folds change too much for a linear guess.
+fn check_forces_in_table(forces: &[f64], model: &FoldModel) -> Result<(), DesignError> {
+    let table = &model.table().magnet_forces_n;
+    match forces.iter().find(|f| !table.contains(f)) {
+        Some(f) => Err(DesignError::InvalidConfig(format!(
+            "magnet force {f:?} N is not one of the fold table's ({} N)",
+            table
+                .iter()
+                .map(|t| format!("{t:?}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ))),
+        None => Ok(()),
+    }
 }
 
 /// A warning naming the cells softer than the hardware's softest preset: fabrication builds them
