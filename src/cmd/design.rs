@@ -73,8 +73,9 @@ struct DesignReport<'a> {
     predicted: &'a ShapeScore,
     /// The simulator setting that folded the screened candidates, and why it was chosen.
     screening: &'a ScreenPick,
-    /// The best screened design at every magnet force tried (screening model); the force of the
-    /// best one is the design's `magnet_force_n`.
+    /// The best screened design at every magnet force tried (screening model): the design's
+    /// `magnet_force_n` is the best one's, or that of one within `force_tie_margin` of it which
+    /// the verification folded better.
     magnet_forces_screened: &'a [ForceScreened],
     /// The full simulation of this sequence from the straight chain.
     verification: Verification<'a>,
