@@ -334,7 +334,7 @@ pub fn design(
         &LAYOUT_TRIMS
     };
     // Force-major, so that each force's layouts are one contiguous group for its search.
-    let per_force = counts.len() * trims.len();
+    let layouts_per_force = counts.len() * trims.len();
     let layouts = cfg
         .magnet_forces_n
         .iter()
@@ -358,7 +358,10 @@ pub fn design(
     let plan_s = started.elapsed().as_secs_f64();
 
     let ranked_per_force = (0..cfg.magnet_forces_n.len())
-        .map(|group| search.run(group * per_force..(group + 1) * per_force, on_generation))
+        .map(|group| {
+            let first = group * layouts_per_force;
+            search.run(first..first + layouts_per_force, on_generation)
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let search_s = started.elapsed().as_secs_f64() - plan_s;
 
@@ -432,10 +435,9 @@ pub fn design(
     for (group, ranked) in ranked_per_force.iter().enumerate() {
         let table_misfit = table_misfits[group];
         let worth_screening = table_misfit <= table_best * (1.0 + cfg.force_screen_margin);
-        let mut folded = Vec::new();
-        if worth_screening {
+        let folded = if worth_screening {
             let picks = best_per_layout(ranked, cfg.screen_candidates);
-            folded = fold_all(picks, screen_model, &mut failures);
+            let mut folded = fold_all(picks, screen_model, &mut failures);
             refine(
                 &mut folded,
                 screen_model,
@@ -443,7 +445,10 @@ pub fn design(
                 &mut failures,
             )?;
             folded.dedup_by(|a, b| a.candidate == b.candidate);
-        }
+            folded
+        } else {
+            Vec::new()
+        };
         let best = folded.first();
         forces_screened.push(ForceScreened {
             magnet_force_n: cfg.magnet_forces_n[group],
