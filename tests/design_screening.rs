@@ -9,14 +9,23 @@ fn verification_sim() -> SimConfig {
     DesignConfig::default().sim
 }
 
-fn auto(tolerance_deg: f64) -> ScreenPick {
+fn design_forces() -> Vec<f64> {
+    DesignConfig::default().magnet_forces_n
+}
+
+fn auto_at(tolerance_deg: f64, forces: &[f64]) -> ScreenPick {
     choose_screening(
         ScreenChoice::Auto,
         tolerance_deg,
+        forces,
         Backend::Rapier,
         &verification_sim(),
     )
     .unwrap()
+}
+
+fn auto(tolerance_deg: f64) -> ScreenPick {
+    auto_at(tolerance_deg, &design_forces())
 }
 
 #[test]
@@ -30,7 +39,7 @@ fn the_measurements_are_of_the_design_verification_setting() {
 
 #[test]
 fn auto_picks_the_cheapest_setting_within_the_tolerance() {
-    let (models, _) = measured_models().unwrap();
+    let (models, _) = measured_models(&design_forces()).unwrap();
     assert!(models.len() >= 8, "only {} settings measured", models.len());
     for tolerance in [1.0, 2.5, 3.5, 5.0, 10.0] {
         let pick = auto(tolerance);
@@ -71,7 +80,14 @@ fn an_unmeasured_verification_screens_on_its_own_setting() {
         membrane_bodies: 48,
         ..verification_sim()
     };
-    let pick = choose_screening(ScreenChoice::Auto, 3.5, Backend::Rapier, &sim).unwrap();
+    let pick = choose_screening(
+        ScreenChoice::Auto,
+        3.5,
+        &design_forces(),
+        Backend::Rapier,
+        &sim,
+    )
+    .unwrap();
     assert_eq!(
         pick.model,
         SimModel {
@@ -83,14 +99,67 @@ fn an_unmeasured_verification_screens_on_its_own_setting() {
     assert_eq!(pick.alpha_error_vs_verification_deg, None);
 
     // Measured against rapier, the errors say nothing of a fast verification.
-    let pick =
-        choose_screening(ScreenChoice::Auto, 3.5, Backend::Fast, &verification_sim()).unwrap();
+    let pick = choose_screening(
+        ScreenChoice::Auto,
+        3.5,
+        &design_forces(),
+        Backend::Fast,
+        &verification_sim(),
+    )
+    .unwrap();
     assert_eq!(pick.model.backend, Backend::Fast);
     assert_eq!(
         pick.model.membrane_bodies,
         verification_sim().membrane_bodies
     );
     assert_eq!(pick.alpha_error_vs_verification_deg, None);
+}
+
+#[test]
+fn every_design_force_is_measured_and_a_setting_counts_at_its_worst() {
+    let forces = design_forces();
+    assert!(forces.len() >= 2, "{forces:?}");
+    let (both, _) = measured_models(&forces).unwrap();
+    let alone: Vec<_> = forces
+        .iter()
+        .map(|f| measured_models(&[*f]).unwrap().0)
+        .collect();
+    assert!(
+        both.len() >= 8,
+        "only {} settings measured at {forces:?}",
+        both.len()
+    );
+    for m in &both {
+        let each: Vec<f64> = alone
+            .iter()
+            .map(|models| {
+                models
+                    .iter()
+                    .find(|a| a.model == m.model)
+                    .expect("measured at each force")
+                    .alpha_error_vs_verification_deg
+            })
+            .collect();
+        assert_eq!(
+            m.alpha_error_vs_verification_deg,
+            each.iter().copied().fold(0.0, f64::max)
+        );
+    }
+    // The forces differ in what they measure: one setting's errors are not copies.
+    assert!(both.iter().any(|m| {
+        let at = |models: &Vec<softfold::design::screening::MeasuredModel>| {
+            models
+                .iter()
+                .find(|a| a.model == m.model)
+                .unwrap()
+                .alpha_error_vs_verification_deg
+        };
+        (at(&alone[0]) - at(&alone[1])).abs() > 0.1
+    }));
+    // A force bench accuracy did not fold has no measured settings: the pick says so.
+    let pick = auto_at(3.5, &[forces[0], 1.75]);
+    assert_eq!(pick.alpha_error_vs_verification_deg, None, "{pick:?}");
+    assert!(pick.reason.contains("1.75"), "{}", pick.reason);
 }
 
 #[test]
@@ -103,6 +172,7 @@ fn a_fixed_setting_is_used_with_its_measurement() {
     let pick = choose_screening(
         ScreenChoice::Fixed(model),
         0.0,
+        &design_forces(),
         Backend::Rapier,
         &verification_sim(),
     )

@@ -272,6 +272,10 @@ struct AccuracyArgs {
     /// The Pareto plot (time against error); an SVG is written beside it.
     #[arg(long, default_value = "pareto.png")]
     png: PathBuf,
+    /// Magnet forces every chain is folded at, N, comma-separated (default: the fold table's,
+    /// the forces a design may choose and screen at).
+    #[arg(long, value_delimiter = ',')]
+    forces: Vec<f64>,
 }
 
 /// Membrane resolutions and substeps of the variants.
@@ -289,6 +293,12 @@ struct BenchChain {
     softness: Vec<SoftnessPreset>,
     pressure_constants: Vec<f64>,
     directions: Vec<FoldDirection>,
+}
+
+/// A chain of the accuracy benchmark at one magnet force: what every variant folds.
+struct BenchCase<'a> {
+    chain: &'a BenchChain,
+    magnet_force_n: f64,
 }
 
 fn bench_chains() -> Result<Vec<BenchChain>> {
@@ -390,10 +400,11 @@ fn timed_fold(model: &ChainModel, backend: Backend) -> Timed {
     }
 }
 
-/// Errors of one fold against the reference fold of the same chain.
+/// Errors of one fold against the reference fold of the same chain at the same force.
 #[derive(Clone, Serialize)]
 struct ChainError {
     chain: &'static str,
+    magnet_force_n: f64,
     wall_s: Option<f64>,
     steps: Option<usize>,
     settled: Option<bool>,
@@ -407,7 +418,17 @@ struct ChainError {
     error: Option<String>,
 }
 
-/// A variant's results over all chains; the means are over the chains.
+/// A variant's errors at one magnet force, means over the chains.
+#[derive(Serialize)]
+struct ForceErrors {
+    magnet_force_n: f64,
+    mean_wall_s_per_fold: Option<f64>,
+    mean_abs_d_alpha_deg: Option<f64>,
+    /// See [`ChainError::mean_abs_d_alpha_vs_verification_deg`].
+    mean_abs_d_alpha_vs_verification_deg: Option<f64>,
+}
+
+/// A variant's results over all chains and forces; the means are over them all.
 #[derive(Serialize)]
 struct AccuracyRow {
     variant: String,
@@ -422,19 +443,22 @@ struct AccuracyRow {
     mean_abs_d_alpha_vs_verification_deg: Option<f64>,
     max_abs_d_contact: Option<f64>,
     mean_rmsd_pitch: Option<f64>,
+    /// The same means at each force (what the design's choice of screening setting reads).
+    per_force: Vec<ForceErrors>,
     chains: Vec<ChainError>,
 }
 
 #[derive(Serialize)]
 struct AccuracyReport {
     softfold_version: &'static str,
-    magnet_force_n: f64,
+    magnet_forces_n: Vec<f64>,
     reference: Variant,
     reference_sim: SimConfig,
     /// Every variant runs this configuration with its own `membrane_bodies` and `substeps`.
     variant_sim: SimConfig,
     rest_pitch_m: f64,
     chains: Vec<BenchChain>,
+    /// One per chain and force, chain-major as in each row's `chains`.
     reference_steps: Vec<usize>,
     reference_wall_s: Vec<f64>,
     threads: usize,
@@ -462,18 +486,18 @@ fn max_of(xs: impl IntoIterator<Item = f64>) -> Option<f64> {
     xs.into_iter().reduce(f64::max)
 }
 
-/// The folds of one variant, one per chain; an error names the first that failed.
-fn outcomes<'a>(
-    row: &'a [Timed],
-    chains: &[BenchChain],
-    what: &str,
-) -> Result<Vec<&'a FoldOutcome>> {
+/// The folds of one variant, one per case; an error names the first that failed.
+fn outcomes<'a>(row: &'a [Timed], cases: &[BenchCase], what: &str) -> Result<Vec<&'a FoldOutcome>> {
     row.iter()
-        .zip(chains)
+        .zip(cases)
         .map(|(t, c)| {
-            t.outcome
-                .as_ref()
-                .map_err(|e| anyhow::anyhow!("the {what} fold of the {} chain: {e}", c.name))
+            t.outcome.as_ref().map_err(|e| {
+                anyhow::anyhow!(
+                    "the {what} fold of the {} chain at {} N: {e}",
+                    c.chain.name,
+                    c.magnet_force_n
+                )
+            })
         })
         .collect()
 }
@@ -510,10 +534,31 @@ fn compare(
     Ok((d_alpha, d_contact, rmsd))
 }
 
-fn summarise(variant: String, setting: Option<Variant>, chains: Vec<ChainError>) -> AccuracyRow {
+fn summarise(
+    variant: String,
+    setting: Option<Variant>,
+    forces: &[f64],
+    chains: Vec<ChainError>,
+) -> AccuracyRow {
     let ok = || chains.iter().filter(|c| c.error.is_none());
     let all_ok = chains.iter().all(|c| c.error.is_none());
     let when_ok = |x: Option<f64>| if all_ok { x } else { None };
+    let per_force = forces
+        .iter()
+        .map(|&f| {
+            let at = || chains.iter().filter(move |c| c.magnet_force_n == f);
+            let all_ok_at = at().all(|c| c.error.is_none());
+            let when_ok = |x: Option<f64>| if all_ok_at { x } else { None };
+            ForceErrors {
+                magnet_force_n: f,
+                mean_wall_s_per_fold: when_ok(mean(at().filter_map(|c| c.wall_s))),
+                mean_abs_d_alpha_deg: when_ok(mean(at().filter_map(|c| c.mean_abs_d_alpha_deg))),
+                mean_abs_d_alpha_vs_verification_deg: when_ok(mean(
+                    at().filter_map(|c| c.mean_abs_d_alpha_vs_verification_deg),
+                )),
+            }
+        })
+        .collect();
     AccuracyRow {
         variant,
         backend: setting.map(|v| v.backend),
@@ -528,6 +573,7 @@ fn summarise(variant: String, setting: Option<Variant>, chains: Vec<ChainError>)
         )),
         max_abs_d_contact: when_ok(max_of(ok().filter_map(|c| c.max_abs_d_contact))),
         mean_rmsd_pitch: when_ok(mean(ok().filter_map(|c| c.rmsd_pitch))),
+        per_force,
         chains,
     }
 }
@@ -535,7 +581,24 @@ fn summarise(variant: String, setting: Option<Variant>, chains: Vec<ChainError>)
 fn run_accuracy(args: AccuracyArgs) -> Result<()> {
     let started = Instant::now();
     let chains = bench_chains()?;
-    let force = DEFAULT_MAGNET_FORCE_N;
+    let table = FoldModel::builtin()?;
+    let forces = if args.forces.is_empty() {
+        table.table().magnet_forces_n.clone()
+    } else {
+        args.forces.clone()
+    };
+    if let Some(f) = forces.iter().find(|f| !(f.is_finite() && **f > 0.0)) {
+        anyhow::bail!("--forces: {f} is not a positive number of N");
+    }
+    let cases: Vec<BenchCase> = chains
+        .iter()
+        .flat_map(|chain| {
+            forces.iter().map(move |&magnet_force_n| BenchCase {
+                chain,
+                magnet_force_n,
+            })
+        })
+        .collect();
     let reference_cfg = fold_config(100, REFERENCE_SUBSTEPS);
     let pitch = reference_cfg.rest_pitch();
     let mut variants = vec![Variant::REFERENCE];
@@ -553,20 +616,21 @@ fn run_accuracy(args: AccuracyArgs) -> Result<()> {
             }
         }
     }
-    // Every (variant, chain) fold in parallel, the slowest (finest rapier) first.
+    // Every (variant, case) fold in parallel, the slowest (finest rapier) first.
     let mut jobs: Vec<(usize, usize)> = (0..variants.len())
-        .flat_map(|v| (0..chains.len()).map(move |c| (v, c)))
+        .flat_map(|v| (0..cases.len()).map(move |c| (v, c)))
         .collect();
     let cost = |&(v, c): &(usize, usize)| {
         let var = variants[v];
         let per_step = if var.backend == Backend::Rapier { 5 } else { 1 };
-        per_step * var.membrane_bodies * var.substeps * chains[c].directions.len()
+        per_step * var.membrane_bodies * var.substeps * cases[c].chain.directions.len()
     };
     jobs.sort_by_key(|j| std::cmp::Reverse(cost(j)));
     eprintln!(
-        "folding {} variants x {} chains on {} threads ...",
+        "folding {} variants x {} chains x {} magnet forces on {} threads ...",
         variants.len(),
         chains.len(),
+        forces.len(),
         rayon::current_num_threads()
     );
     let results: Vec<((usize, usize), Result<Timed>)> = jobs
@@ -574,11 +638,11 @@ fn run_accuracy(args: AccuracyArgs) -> Result<()> {
         .map(|&(v, c)| {
             let var = variants[v];
             let cfg = fold_config(var.membrane_bodies, var.substeps);
-            let chain_def = &chains[c];
+            let case = &cases[c];
             let timed = chain(
-                &chain_def.pressure_constants,
-                &chain_def.directions,
-                force,
+                &case.chain.pressure_constants,
+                &case.chain.directions,
+                case.magnet_force_n,
                 &cfg,
             )
             .map(|model| timed_fold(&model, var.backend))
@@ -587,7 +651,7 @@ fn run_accuracy(args: AccuracyArgs) -> Result<()> {
         })
         .collect();
     let mut folds: Vec<Vec<Option<Timed>>> = (0..variants.len())
-        .map(|_| (0..chains.len()).map(|_| None).collect())
+        .map(|_| (0..cases.len()).map(|_| None).collect())
         .collect();
     for ((v, c), timed) in results {
         folds[v][c] = Some(timed?);
@@ -596,18 +660,18 @@ fn run_accuracy(args: AccuracyArgs) -> Result<()> {
         .into_iter()
         .map(|row| row.into_iter().map(|t| t.expect("every job ran")).collect())
         .collect();
-    let references = outcomes(&folds[0], &chains, "reference")?;
+    let references = outcomes(&folds[0], &cases, "reference")?;
     let verification_index = variants
         .iter()
         .position(|v| *v == Variant::verification())
         .context("the verification setting is one of the variants")?;
-    let verifications = outcomes(&folds[verification_index], &chains, "verification-setting")?;
+    let verifications = outcomes(&folds[verification_index], &cases, "verification-setting")?;
 
     let mut rows = Vec::new();
     for (variant, row) in variants.iter().zip(&folds) {
         let per_chain = row
             .iter()
-            .zip(&chains)
+            .zip(&cases)
             .zip(references.iter().zip(&verifications))
             .map(
                 |((t, c), (reference, verification))| -> Result<ChainError> {
@@ -616,7 +680,8 @@ fn run_accuracy(args: AccuracyArgs) -> Result<()> {
                             let (a, k, r) =
                                 compare(reference, &o.centers, Some(&o.contact_fraction), pitch)?;
                             ChainError {
-                                chain: c.name,
+                                chain: c.chain.name,
+                                magnet_force_n: c.magnet_force_n,
                                 wall_s: Some(t.wall_s),
                                 steps: Some(o.steps),
                                 settled: Some(o.settled),
@@ -631,7 +696,8 @@ fn run_accuracy(args: AccuracyArgs) -> Result<()> {
                             }
                         }
                         Err(e) => ChainError {
-                            chain: c.name,
+                            chain: c.chain.name,
+                            magnet_force_n: c.magnet_force_n,
                             wall_s: Some(t.wall_s),
                             steps: None,
                             settled: None,
@@ -650,42 +716,66 @@ fn run_accuracy(args: AccuracyArgs) -> Result<()> {
         } else {
             variant.label()
         };
-        rows.push(summarise(name, Some(*variant), per_chain));
+        rows.push(summarise(name, Some(*variant), &forces, per_chain));
     }
 
     // The fold table: time per chain evaluation over many evaluations.
-    let table = FoldModel::builtin()?;
     let mut surrogate_evaluations = 0usize;
     let mut per_chain = Vec::new();
-    for ((c, reference), verification) in chains.iter().zip(&references).zip(&verifications) {
-        let predict = || table.predict_centres(&c.pressure_constants, &c.directions, force, pitch);
+    for ((c, reference), verification) in cases.iter().zip(&references).zip(&verifications) {
+        let unmodelled = ChainError {
+            chain: c.chain.name,
+            magnet_force_n: c.magnet_force_n,
+            wall_s: None,
+            steps: None,
+            settled: None,
+            mean_abs_d_alpha_deg: None,
+            mean_abs_d_alpha_vs_verification_deg: None,
+            max_abs_d_contact: None,
+            rmsd_pitch: None,
+            error: Some(format!(
+                "the fold table has no slice at {} N",
+                c.magnet_force_n
+            )),
+        };
+        if !table.table().magnet_forces_n.contains(&c.magnet_force_n) {
+            per_chain.push(unmodelled);
+            continue;
+        }
+        let predict = || {
+            table.predict_centres(
+                &c.chain.pressure_constants,
+                &c.chain.directions,
+                c.magnet_force_n,
+                pitch,
+            )
+        };
         let centres = predict()?;
         let (evaluations, elapsed_s) = time_surrogate(predict)?;
         surrogate_evaluations += evaluations;
-        let wall_s = elapsed_s / evaluations as f64;
         let (a, _, r) = compare(reference, &centres, None, pitch)?;
         per_chain.push(ChainError {
-            chain: c.name,
-            wall_s: Some(wall_s),
-            steps: None,
-            settled: None,
+            wall_s: Some(elapsed_s / evaluations as f64),
             mean_abs_d_alpha_deg: Some(a),
             mean_abs_d_alpha_vs_verification_deg: Some(mean_abs_d_alpha(
                 &verification.centers,
                 &centres,
             )?),
-            max_abs_d_contact: None,
             rmsd_pitch: Some(r),
             error: None,
+            ..unmodelled
         });
     }
-    rows.push(summarise("fold table".into(), None, per_chain));
+    rows.push(summarise("fold table".into(), None, &forces, per_chain));
 
     print_accuracy(&rows);
     for row in &rows {
         for c in &row.chains {
             if let Some(e) = &c.error {
-                eprintln!("{}, {}: {e}", row.variant, c.chain);
+                eprintln!(
+                    "{}, {} at {} N: {e}",
+                    row.variant, c.chain, c.magnet_force_n
+                );
             }
         }
     }
@@ -693,7 +783,7 @@ fn run_accuracy(args: AccuracyArgs) -> Result<()> {
     let total_wall_s = started.elapsed().as_secs_f64();
     let report = AccuracyReport {
         softfold_version: env!("CARGO_PKG_VERSION"),
-        magnet_force_n: force,
+        magnet_forces_n: forces.clone(),
         reference: Variant::REFERENCE,
         reference_sim: reference_cfg,
         variant_sim: fold_config(100, SimConfig::default().substeps),
@@ -721,8 +811,20 @@ fn opt(x: Option<f64>, precision: usize) -> String {
 }
 
 fn print_accuracy(rows: &[AccuracyRow]) {
+    let forces: Vec<f64> = rows
+        .first()
+        .map(|r| r.per_force.iter().map(|f| f.magnet_force_n).collect())
+        .unwrap_or_default();
+    let force_heads: String = forces
+        .iter()
+        .map(|_| format!(" {:>10}", "|d alpha|"))
+        .collect();
+    let force_units: String = forces
+        .iter()
+        .map(|f| format!(" {:>10}", format!("at {f} N")))
+        .collect();
     eprintln!(
-        "{:<30} {:>10} {:>8} {:>8} {:>10} {:>11} {:>8} {:>10}",
+        "{:<30} {:>10} {:>8} {:>8} {:>10} {:>11} {:>8} {:>10}{force_heads}",
         "variant",
         "s per fold",
         "steps",
@@ -733,7 +835,7 @@ fn print_accuracy(rows: &[AccuracyRow]) {
         "|d alpha|"
     );
     eprintln!(
-        "{:<30} {:>10} {:>8} {:>8} {:>10} {:>11} {:>8} {:>10}",
+        "{:<30} {:>10} {:>8} {:>8} {:>10} {:>11} {:>8} {:>10}{force_units}",
         "", "(mean)", "(mean)", "", "mean, deg", "max", "pitches", "vs verif."
     );
     for r in rows {
@@ -750,8 +852,13 @@ fn print_accuracy(rows: &[AccuracyRow]) {
         } else {
             "-".into()
         };
+        let at_forces: String = r
+            .per_force
+            .iter()
+            .map(|f| format!(" {:>10}", opt(f.mean_abs_d_alpha_vs_verification_deg, 2)))
+            .collect();
         eprintln!(
-            "{:<30} {:>10} {:>8} {:>8} {:>10} {:>11} {:>8} {:>10}",
+            "{:<30} {:>10} {:>8} {:>8} {:>10} {:>11} {:>8} {:>10}{at_forces}",
             r.variant,
             wall,
             opt(r.mean_steps, 0),

@@ -89,7 +89,7 @@ pub struct DesignConfig {
     pub screen_candidates: usize,
     /// Simulator setting of the screening folds (default `"auto"`: the cheapest setting that
     /// `softfold bench accuracy` measured within `screen_tolerance_deg` of the verification's
-    /// fold angles, see [`screening`]; or `{"fixed": {"backend", "membrane_bodies",
+    /// fold angles at every force of `magnet_forces_n`, see [`screening`]; or `{"fixed": {"backend", "membrane_bodies",
     /// "substeps"}}`).
     pub screening: ScreenChoice,
     /// Mean |d alpha| against the verification that an automatically chosen screening setting
@@ -365,7 +365,13 @@ pub fn design(
         .collect::<Result<Vec<_>, _>>()?;
     let search_s = started.elapsed().as_secs_f64() - plan_s;
 
-    let screening = choose_screening(cfg.screening, cfg.screen_tolerance_deg, backend, &cfg.sim)?;
+    let screening = choose_screening(
+        cfg.screening,
+        cfg.screen_tolerance_deg,
+        &cfg.magnet_forces_n,
+        backend,
+        &cfg.sim,
+    )?;
     let screen_sim = screening.model.apply(&cfg.sim);
     let mut failures = Vec::new();
     let fold_all = |picks: Vec<(Candidate, f64)>,

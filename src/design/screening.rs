@@ -53,8 +53,8 @@ pub enum ScreenChoice {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ScreenPick {
     pub model: SimModel,
-    /// Measured mean |d alpha| against the verification setting, degrees (`null` when the
-    /// setting was not measured).
+    /// Measured mean |d alpha| against the verification setting at the worst of the design's
+    /// magnet forces, degrees (`null` when the setting was not measured at all of them).
     pub alpha_error_vs_verification_deg: Option<f64>,
     /// Measured seconds per fold (`null` when not measured).
     pub wall_s_per_fold: Option<f64>,
@@ -68,6 +68,13 @@ struct MeasuredRow {
     backend: Option<Backend>,
     membrane_bodies: Option<usize>,
     substeps: Option<usize>,
+    per_force: Vec<MeasuredAtForce>,
+}
+
+/// A row's means at one magnet force.
+#[derive(Deserialize)]
+struct MeasuredAtForce {
+    magnet_force_n: f64,
     mean_wall_s_per_fold: Option<f64>,
     mean_abs_d_alpha_vs_verification_deg: Option<f64>,
 }
@@ -84,41 +91,66 @@ struct Measured {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MeasuredModel {
     pub model: SimModel,
+    /// Mean seconds per fold over the chains at the forces asked for.
     pub wall_s_per_fold: f64,
+    /// Mean |d alpha| against the verification at the worst of the forces asked for, degrees.
     pub alpha_error_vs_verification_deg: f64,
 }
 
-/// The settings measured by `softfold bench accuracy`, embedded from `data/accuracy.json`, and
-/// the simulation configuration they were measured at.
-pub fn measured_models() -> Result<(Vec<MeasuredModel>, SimConfig), DesignError> {
+/// The settings that `softfold bench accuracy` measured at every force of `magnet_forces_n`
+/// (embedded from `data/accuracy.json`), and the simulation configuration they were measured
+/// at. A setting is only as good as at its worst force: a design screens every force it may
+/// choose with the same setting.
+pub fn measured_models(
+    magnet_forces_n: &[f64],
+) -> Result<(Vec<MeasuredModel>, SimConfig), DesignError> {
     let measured: Measured = serde_json::from_str(include_str!("../../data/accuracy.json"))
         .map_err(|e| DesignError::InvalidConfig(format!("data/accuracy.json: {e}")))?;
     let models = measured
         .rows
         .iter()
         .filter_map(|r| {
+            let at_forces = magnet_forces_n
+                .iter()
+                .map(|&f| {
+                    let m = r.per_force.iter().find(|m| m.magnet_force_n == f)?;
+                    Some((
+                        m.mean_wall_s_per_fold?,
+                        m.mean_abs_d_alpha_vs_verification_deg?,
+                    ))
+                })
+                .collect::<Option<Vec<_>>>()
+                .filter(|v| !v.is_empty())?;
             Some(MeasuredModel {
                 model: SimModel {
                     backend: r.backend?,
                     membrane_bodies: r.membrane_bodies?,
                     substeps: r.substeps?,
                 },
-                wall_s_per_fold: r.mean_wall_s_per_fold?,
-                alpha_error_vs_verification_deg: r.mean_abs_d_alpha_vs_verification_deg?,
+                wall_s_per_fold: at_forces.iter().map(|m| m.0).sum::<f64>()
+                    / at_forces.len() as f64,
+                alpha_error_vs_verification_deg: at_forces.iter().map(|m| m.1).fold(0.0, f64::max),
             })
         })
         .collect();
     Ok((models, measured.variant_sim))
 }
 
-/// The screening setting for a design verified by `verification_backend` at `verification`.
+/// The screening setting for a design at the magnet forces `magnet_forces_n`, verified by
+/// `verification_backend` at `verification`.
 pub fn choose_screening(
     choice: ScreenChoice,
     tolerance_deg: f64,
+    magnet_forces_n: &[f64],
     verification_backend: Backend,
     verification: &SimConfig,
 ) -> Result<ScreenPick, DesignError> {
-    let (models, measured_at) = measured_models()?;
+    let (models, measured_at) = measured_models(magnet_forces_n)?;
+    let forces = magnet_forces_n
+        .iter()
+        .map(|f| format!("{f:?}"))
+        .collect::<Vec<_>>()
+        .join(" and ");
     let lookup = |model: SimModel| models.iter().find(|m| m.model == model);
     let pick = |m: &MeasuredModel, reason: String| ScreenPick {
         model: m.model,
@@ -172,13 +204,16 @@ pub fn choose_screening(
     Ok(match cheapest {
         Some(m) => pick(
             m,
-            format!("the cheapest setting measured within {tolerance_deg} deg of the verification"),
+            format!(
+                "the cheapest setting measured within {tolerance_deg} deg of the verification \
+                 at {forces} N"
+            ),
         ),
         None => unmeasured(
             own_setting,
             format!(
-                "no measured setting is within {tolerance_deg} deg of the verification: the \
-                 fast backend at the verification's resolution and substeps"
+                "no setting measured at {forces} N is within {tolerance_deg} deg of the \
+                 verification: the fast backend at the verification's resolution and substeps"
             ),
         ),
     })
