@@ -418,6 +418,24 @@ struct ChainError {
     error: Option<String>,
 }
 
+impl ChainError {
+    /// The entry of a case that gave no fold to compare, with why.
+    fn failed(case: &BenchCase, error: String) -> ChainError {
+        ChainError {
+            chain: case.chain.name,
+            magnet_force_n: case.magnet_force_n,
+            wall_s: None,
+            steps: None,
+            settled: None,
+            mean_abs_d_alpha_deg: None,
+            mean_abs_d_alpha_vs_verification_deg: None,
+            max_abs_d_contact: None,
+            rmsd_pitch: None,
+            error: Some(error),
+        }
+    }
+}
+
 /// A variant's errors at one magnet force, means over the chains.
 #[derive(Serialize)]
 struct ForceErrors {
@@ -696,16 +714,8 @@ fn run_accuracy(args: AccuracyArgs) -> Result<()> {
                             }
                         }
                         Err(e) => ChainError {
-                            chain: c.chain.name,
-                            magnet_force_n: c.magnet_force_n,
                             wall_s: Some(t.wall_s),
-                            steps: None,
-                            settled: None,
-                            mean_abs_d_alpha_deg: None,
-                            mean_abs_d_alpha_vs_verification_deg: None,
-                            max_abs_d_contact: None,
-                            rmsd_pitch: None,
-                            error: Some(e.to_string()),
+                            ..ChainError::failed(c, e.to_string())
                         },
                     })
                 },
@@ -723,21 +733,10 @@ fn run_accuracy(args: AccuracyArgs) -> Result<()> {
     let mut surrogate_evaluations = 0usize;
     let mut per_chain = Vec::new();
     for ((c, reference), verification) in cases.iter().zip(&references).zip(&verifications) {
-        let unmodelled = ChainError {
-            chain: c.chain.name,
-            magnet_force_n: c.magnet_force_n,
-            wall_s: None,
-            steps: None,
-            settled: None,
-            mean_abs_d_alpha_deg: None,
-            mean_abs_d_alpha_vs_verification_deg: None,
-            max_abs_d_contact: None,
-            rmsd_pitch: None,
-            error: Some(format!(
-                "the fold table has no slice at {} N",
-                c.magnet_force_n
-            )),
-        };
+        let unmodelled = ChainError::failed(
+            c,
+            format!("the fold table has no slice at {} N", c.magnet_force_n),
+        );
         if !table.table().magnet_forces_n.contains(&c.magnet_force_n) {
             per_chain.push(unmodelled);
             continue;
