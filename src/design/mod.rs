@@ -89,8 +89,8 @@ pub struct DesignConfig {
     pub screen_candidates: usize,
     /// Simulator setting of the screening folds (default `"auto"`: the cheapest setting that
     /// `softfold bench accuracy` measured within `screen_tolerance_deg` of the verification's
-    /// fold angles at every force of `magnet_forces_n`, see [`screening`]; or `{"fixed": {"backend", "membrane_bodies",
-    /// "substeps"}}`).
+    /// fold angles at every force of `magnet_forces_n`, see [`screening`]; or `{"fixed":
+    /// {"backend", "membrane_bodies", "substeps"}}`).
     pub screening: ScreenChoice,
     /// Mean |d alpha| against the verification that an automatically chosen screening setting
     /// may have, degrees (default 3.5).
@@ -603,14 +603,19 @@ fn check_forces_in_table(forces: &[f64], model: &FoldModel) -> Result<(), Design
     match forces.iter().find(|f| !table.contains(f)) {
         Some(f) => Err(DesignError::InvalidConfig(format!(
             "magnet force {f:?} N is not one of the fold table's ({} N)",
-            table
-                .iter()
-                .map(|t| format!("{t:?}"))
-                .collect::<Vec<_>>()
-                .join(", ")
+            list_forces(table, ", ")
         ))),
         None => Ok(()),
     }
+}
+
+/// Magnet forces for a message, `separator` between them: "1.0, 2.5".
+fn list_forces(forces: &[f64], separator: &str) -> String {
+    forces
+        .iter()
+        .map(|f| format!("{f:?}"))
+        .collect::<Vec<_>>()
+        .join(separator)
 }
 
 /// A warning naming the cells softer than the hardware's softest preset: fabrication builds them

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::sim::{Backend, SimConfig};
 
-use super::DesignError;
+use super::{list_forces, DesignError};
 
 /// A simulator setting: integrator, membrane resolution and substeps.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -146,11 +146,7 @@ pub fn choose_screening(
     verification: &SimConfig,
 ) -> Result<ScreenPick, DesignError> {
     let (models, measured_at) = measured_models(magnet_forces_n)?;
-    let forces = magnet_forces_n
-        .iter()
-        .map(|f| format!("{f:?}"))
-        .collect::<Vec<_>>()
-        .join(" and ");
+    let forces = list_forces(magnet_forces_n, " and ");
     let lookup = |model: SimModel| models.iter().find(|m| m.model == model);
     let pick = |m: &MeasuredModel, reason: String| ScreenPick {
         model: m.model,
