@@ -8,6 +8,7 @@ use std::path::Path;
 use std::process::Command;
 
 use serde_json::Value;
+use softfold::shape::{hausdorff_farthest, Target};
 
 mod common;
 use common::design;
@@ -102,6 +103,29 @@ fn check_files(out: &Path) {
     }
 }
 
+/// The reported Hausdorff distance, and where it is attained, follow from the reported centres.
+fn check_hausdorff_farthest(v: &Value, target: &str, pitch: f64) {
+    let shape = Target::load(target).unwrap();
+    // The built-in targets are SVGs: their world frame is the source frame with y negated.
+    let world = |p: &[f64; 2]| [p[0], -p[1]];
+    let centres: Vec<[f64; 2]> = points(&v["centers_target"], "centers_target")
+        .iter()
+        .map(world)
+        .collect();
+    let (h, at) = hausdorff_farthest(&centres, &shape.centreline_polylines());
+    let reported = num(&v["hausdorff_pitch"], "hausdorff");
+    assert!(
+        (h / pitch - reported).abs() < 1e-9,
+        "{h} / {pitch} against {reported}"
+    );
+    let f = &v["hausdorff_farthest_target"];
+    let far = world(&[num(&f[0], "farthest x"), num(&f[1], "farthest y")]);
+    assert!(
+        (far[0] - at[0]).hypot(far[1] - at[1]) < 1e-9,
+        "{far:?} against {at:?}"
+    );
+}
+
 fn check_fields(d: &Value, target: &str) {
     assert_eq!(d["softfold_design"], 1);
     assert_eq!(d["softfold_version"], env!("CARGO_PKG_VERSION"));
@@ -151,6 +175,7 @@ fn check_fields(d: &Value, target: &str) {
         points(&v["centers_target"], "centers_target").len(),
         cells.len()
     );
+    check_hausdorff_farthest(v, target, num(&t["pitch_target"], "pitch"));
     for key in ["rmsd_pitch", "hausdorff_pitch", "iou", "centers_target"] {
         assert!(!d["predicted"][key].is_null(), "predicted.{key} missing");
     }

@@ -1,6 +1,7 @@
 //! Shape error metrics against hand-computed cases.
 use softfold::shape::{
-    hausdorff, iou_discs, procrustes_rmsd, similarity_align, Frame, Mask, SourceKind, Target,
+    hausdorff, hausdorff_farthest, iou_discs, procrustes_rmsd, similarity_align, Frame, Mask,
+    SourceKind, Target,
 };
 
 const SQUARE: [[f64; 2]; 4] = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]];
@@ -63,6 +64,29 @@ fn hausdorff_between_centres_and_a_centreline() {
     let mut far = SQUARE.to_vec();
     far.push([1.0, 7.0]);
     assert!((hausdorff(&far, &perimeter) - 5.0).abs() < 1e-12);
+}
+
+#[test]
+fn hausdorff_names_where_it_is_attained() {
+    let perimeter = vec![SQUARE.to_vec(), vec![SQUARE[3], SQUARE[0]]];
+    // Shifted by 0.5 along x: attained at the midpoint of a vertical side, on the centreline.
+    let shifted: Vec<[f64; 2]> = SQUARE.iter().map(|p| [p[0] + 0.5, p[1]]).collect();
+    let (d, at) = hausdorff_farthest(&shifted, &perimeter);
+    assert!((d - 1.25f64.sqrt()).abs() < 1e-12);
+    assert!(
+        (at[1] - 1.0).abs() < 1e-12 && (at[0].abs() < 1e-12 || (at[0] - 2.0).abs() < 1e-12),
+        "{at:?}"
+    );
+    let nearest = shifted
+        .iter()
+        .map(|p| (p[0] - at[0]).hypot(p[1] - at[1]))
+        .fold(f64::INFINITY, f64::min);
+    assert!((nearest - d).abs() < 1e-12);
+    // A point far off: attained at that point itself.
+    let mut far = SQUARE.to_vec();
+    far.push([1.0, 7.0]);
+    assert_eq!(hausdorff_farthest(&far, &perimeter), (5.0, [1.0, 7.0]));
+    assert_eq!(hausdorff_farthest(&[], &perimeter).0, f64::INFINITY);
 }
 
 fn square_target() -> Target {

@@ -13,7 +13,7 @@ use softfold::design::robustness::{robustness, Robustness, RobustnessConfig};
 use softfold::design::screening::{ScreenPick, SimModel};
 use softfold::design::verify::{ShapeScore, ENTROPY_BIN_DEG};
 use softfold::design::{design, DesignConfig, DesignRun, ForceScreened, SoftnessMode, Timing};
-use softfold::render::{self, Picture, Primitive, PATH_GREEN, TARGET_FILL};
+use softfold::render::{self, Picture, Primitive, HAUSDORFF_VIOLET, PATH_GREEN, TARGET_FILL};
 use softfold::shape::{kabsch, Target};
 use softfold::sim::{Backend, CellSpec, FoldDirection, SafeSettings, SimConfig};
 
@@ -308,7 +308,33 @@ fn overlay(run: &DesignRun, target: &Target, positions: &[softfold::sim::Vec2]) 
             stroke: None,
         });
     }
+    add_hausdorff_mark(&mut picture, &run.verified.score, run.layout.pitch);
     Ok(picture)
+}
+
+/// Where the verified Hausdorff distance is attained: a dot there and a circle of that radius,
+/// which reaches the nearest cell centre (or, around a cell centre, the centreline) and has
+/// nothing nearer inside.
+fn add_hausdorff_mark(picture: &mut Picture, score: &ShapeScore, pitch: f64) {
+    let [cx, cy] = score.hausdorff_farthest_world;
+    let radius = score.hausdorff_pitch * pitch;
+    let circle = (0..=72)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / 72.0;
+            [cx + radius * a.cos(), cy + radius * a.sin()]
+        })
+        .collect();
+    picture.push(Primitive::Polyline {
+        points: circle,
+        stroke: HAUSDORFF_VIOLET,
+        stroke_width: 0.03 * pitch,
+    });
+    picture.push(Primitive::Disc {
+        centre: [cx, cy],
+        radius: 0.06 * pitch,
+        fill: HAUSDORFF_VIOLET,
+        stroke: None,
+    });
 }
 
 fn write_pictures(dir: &Path, run: &DesignRun, target: &Target) -> Result<()> {

@@ -521,8 +521,9 @@ pub fn design(
         ));
     }
     if verified.score.hausdorff_pitch > cfg.hausdorff_tolerance_pitch {
+        let [x, y] = verified.score.hausdorff_farthest_target;
         warnings.push(format!(
-            "the design fits the target only poorly: Hausdorff {:.2} pitches (tolerance {:.2}), IoU {:.2}",
+            "the design fits the target only poorly: Hausdorff {:.2} pitches (tolerance {:.2}), farthest at ({x:.1}, {y:.1}) in the target's units; IoU {:.2}",
             verified.score.hausdorff_pitch, cfg.hausdorff_tolerance_pitch, verified.score.iou
         ));
     } else if verified.score.iou < cfg.iou_tolerance {

@@ -4,7 +4,7 @@ use serde::Serialize;
 
 use crate::characterize::sweep::types_for;
 use crate::shape::{
-    curvature_entropy, hausdorff, iou_discs, similarity_align, turning_angles, Target,
+    curvature_entropy, hausdorff_farthest, iou_discs, similarity_align, turning_angles, Target,
 };
 use crate::sim::cell::softness_for_pressure_constant;
 use crate::sim::{
@@ -28,8 +28,15 @@ pub struct ShapeScore {
     pub cell_radius_target: f64,
     pub rmsd_pitch: f64,
     pub hausdorff_pitch: f64,
+    /// Where the Hausdorff distance is attained, in the same frame as `centers_target`: the point
+    /// of the target's centreline farthest from every cell centre, or the cell centre farthest
+    /// from the centreline.
+    pub hausdorff_farthest_target: [f64; 2],
     pub iou: f64,
     pub entropy_bits: f64,
+    /// `hausdorff_farthest_target` in the target's world frame (y up), for drawing.
+    #[serde(skip)]
+    pub hausdorff_farthest_world: [f64; 2],
     /// Scale applied to the input centres (and the cell radius) by the alignment.
     #[serde(skip)]
     pub scale_factor: f64,
@@ -44,6 +51,8 @@ pub struct LayoutFit {
     pub cell_radius: f64,
     pub rmsd_pitch: f64,
     pub hausdorff_pitch: f64,
+    /// Where the Hausdorff distance is attained, target units (y up).
+    pub hausdorff_farthest: [f64; 2],
     pub iou: f64,
 }
 
@@ -60,6 +69,7 @@ pub fn fit_to_layout(
 ) -> Result<LayoutFit, DesignError> {
     let (aligned, scale_factor) = similarity_align(world, &layout.points, scale_range)?;
     let cell_radius = cell_radius_world * scale_factor;
+    let (hausdorff, hausdorff_farthest) = hausdorff_farthest(&aligned, centreline);
     let sq: f64 = aligned
         .iter()
         .zip(&layout.points)
@@ -67,7 +77,8 @@ pub fn fit_to_layout(
         .sum();
     Ok(LayoutFit {
         rmsd_pitch: (sq / aligned.len() as f64).sqrt() / layout.pitch,
-        hausdorff_pitch: hausdorff(&aligned, centreline) / layout.pitch,
+        hausdorff_pitch: hausdorff / layout.pitch,
+        hausdorff_farthest,
         iou: iou_discs(&aligned, cell_radius, target),
         aligned,
         scale_factor,
@@ -102,8 +113,10 @@ pub fn shape_score(
         cell_radius_target: fit.cell_radius,
         rmsd_pitch: fit.rmsd_pitch,
         hausdorff_pitch: fit.hausdorff_pitch,
+        hausdorff_farthest_target: target.to_source(fit.hausdorff_farthest),
         iou: fit.iou,
         entropy_bits: entropy.bits,
+        hausdorff_farthest_world: fit.hausdorff_farthest,
         scale_factor: fit.scale_factor,
     })
 }

@@ -32,6 +32,8 @@ pub const CELL_FILL: Rgb = Rgb(236, 236, 228);
 pub const SOFTNESS_DOT: Rgb = Rgb(255, 255, 255);
 pub const TARGET_FILL: Rgb = Rgb(255, 214, 153);
 pub const PATH_GREEN: Rgb = Rgb(44, 160, 44);
+/// Marks where a design's Hausdorff distance is attained.
+pub const HAUSDORFF_VIOLET: Rgb = Rgb(128, 0, 160);
 
 /// One thing to draw, in world coordinates (y up).
 #[derive(Clone, Debug, PartialEq)]

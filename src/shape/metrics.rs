@@ -137,10 +137,11 @@ fn to_curves(p: [f64; 2], curves: &[Vec<[f64; 2]>]) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
-/// Farthest any point of segment a-b is from its nearest point in `points`. The distance to
-/// one fixed point is convex along the segment, so the maximum sits at an end or where the
-/// nearest point changes; walk the segment from one change to the next.
-fn segment_to_points(a: [f64; 2], b: [f64; 2], points: &[[f64; 2]]) -> f64 {
+/// Farthest any point of segment a-b is from its nearest point in `points`, and that point of
+/// the segment. The distance to one fixed point is convex along the segment, so the maximum
+/// sits at an end or where the nearest point changes; walk the segment from one change to the
+/// next.
+fn segment_to_points(a: [f64; 2], b: [f64; 2], points: &[[f64; 2]]) -> (f64, [f64; 2]) {
     let d = sub(b, a);
     let at = |t: f64| [a[0] + t * d[0], a[1] + t * d[1]];
     let nearest = |p: [f64; 2]| {
@@ -148,11 +149,12 @@ fn segment_to_points(a: [f64; 2], b: [f64; 2], points: &[[f64; 2]]) -> f64 {
             .min_by(|&i, &j| norm2(sub(p, points[i])).total_cmp(&norm2(sub(p, points[j]))))
             .expect("non-empty points")
     };
-    let (mut t, mut best) = (0.0f64, 0.0f64);
+    let (mut t, mut best) = (0.0f64, (0.0f64, a));
     let mut current = nearest(a);
+    let apart = |p: [f64; 2], q: [f64; 2]| (norm2(sub(p, q)).sqrt(), p);
     // Each step moves to a point strictly closer along the segment, so at most n steps.
     for _ in 0..=points.len() {
-        best = best.max(norm2(sub(at(t), points[current])).sqrt());
+        best = farther(best, apart(at(t), points[current]));
         let c = points[current];
         let switch = points
             .iter()
@@ -173,24 +175,38 @@ fn segment_to_points(a: [f64; 2], b: [f64; 2], points: &[[f64; 2]]) -> f64 {
             None => break,
         }
     }
-    best.max(norm2(sub(b, points[nearest(b)])).sqrt())
+    farther(best, apart(b, points[nearest(b)]))
+}
+
+/// The larger of two (distance, point) pairs; the first on a tie.
+fn farther(a: (f64, [f64; 2]), b: (f64, [f64; 2])) -> (f64, [f64; 2]) {
+    if b.0 > a.0 {
+        b
+    } else {
+        a
+    }
 }
 
 /// Symmetric Hausdorff distance between a point set (cell centres) and curves (a target
 /// centreline: polylines; a single-point polyline is a point). Exact, not sampled. Same units
 /// as the input. Returns infinity if either side is empty.
 pub fn hausdorff(points: &[[f64; 2]], curves: &[Vec<[f64; 2]>]) -> f64 {
-    if points.is_empty() || segments(curves).next().is_none() {
-        return f64::INFINITY;
+    hausdorff_farthest(points, curves).0
+}
+
+/// [`hausdorff`], with the point where the distance is attained: a point of the curves that far
+/// from every point of the set, or a point of the set that far from the curves. With either side
+/// empty, the distance is infinite and the point is the first of the other side (or the origin).
+pub fn hausdorff_farthest(points: &[[f64; 2]], curves: &[Vec<[f64; 2]>]) -> (f64, [f64; 2]) {
+    let Some((first, _)) = segments(curves).next() else {
+        return (f64::INFINITY, points.first().copied().unwrap_or([0.0; 2]));
+    };
+    if points.is_empty() {
+        return (f64::INFINITY, first);
     }
-    let forward = points
-        .iter()
-        .map(|&p| to_curves(p, curves))
-        .fold(0.0, f64::max);
-    let backward = segments(curves)
-        .map(|(a, b)| segment_to_points(a, b, points))
-        .fold(0.0, f64::max);
-    forward.max(backward)
+    let forward = points.iter().map(|&p| (to_curves(p, curves), p));
+    let backward = segments(curves).map(|(a, b)| segment_to_points(a, b, points));
+    forward.chain(backward).fold((0.0, points[0]), farther)
 }
 
 /// Membership test of a target region.

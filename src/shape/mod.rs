@@ -28,7 +28,8 @@ pub use error::ShapeError;
 pub use graph::{CentrelineGraph, GraphEdge};
 pub use mask::{Frame, Mask};
 pub use metrics::{
-    hausdorff, iou_discs, kabsch, kabsch_align, procrustes_rmsd, similarity_align, RigidMotion,
+    hausdorff, hausdorff_farthest, iou_discs, kabsch, kabsch_align, procrustes_rmsd,
+    similarity_align, RigidMotion,
 };
 pub use path::{ChainPath, Traversal};
 pub use resample::{path_length, resample_chord, resample_n, trim_ends};
