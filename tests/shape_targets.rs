@@ -227,6 +227,7 @@ fn svg_transforms_viewbox_fills_and_strokes_are_honoured() {
         assert!((got - want).abs() < 0.5, "bbox {:?}", t.bbox());
     }
     assert_eq!(t.to_source([30.0, -40.0]), [30.0, 40.0]);
+    assert_eq!(t.from_source([30.0, 40.0]), [30.0, -40.0]);
     let stroked = dir.path().join("line.svg");
     std::fs::write(
         &stroked,

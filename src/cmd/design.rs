@@ -308,15 +308,15 @@ fn overlay(run: &DesignRun, target: &Target, positions: &[softfold::sim::Vec2]) 
             stroke: None,
         });
     }
-    add_hausdorff_mark(&mut picture, &run.verified.score, run.layout.pitch);
+    add_hausdorff_mark(&mut picture, target, &run.verified.score, run.layout.pitch);
     Ok(picture)
 }
 
 /// Where the verified Hausdorff distance is attained: a dot there and a circle of that radius,
 /// which reaches the nearest cell centre (or, around a cell centre, the centreline) and has
 /// nothing nearer inside.
-fn add_hausdorff_mark(picture: &mut Picture, score: &ShapeScore, pitch: f64) {
-    let [cx, cy] = score.hausdorff_farthest_world;
+fn add_hausdorff_mark(picture: &mut Picture, target: &Target, score: &ShapeScore, pitch: f64) {
+    let [cx, cy] = target.from_source(score.hausdorff_farthest_target);
     let radius = score.hausdorff_pitch * pitch;
     let circle = (0..=72)
         .map(|k| {

@@ -34,9 +34,6 @@ pub struct ShapeScore {
     pub hausdorff_farthest_target: [f64; 2],
     pub iou: f64,
     pub entropy_bits: f64,
-    /// `hausdorff_farthest_target` in the target's world frame (y up), for drawing.
-    #[serde(skip)]
-    pub hausdorff_farthest_world: [f64; 2],
     /// Scale applied to the input centres (and the cell radius) by the alignment.
     #[serde(skip)]
     pub scale_factor: f64,
@@ -116,7 +113,6 @@ pub fn shape_score(
         hausdorff_farthest_target: target.to_source(fit.hausdorff_farthest),
         iou: fit.iou,
         entropy_bits: entropy.bits,
-        hausdorff_farthest_world: fit.hausdorff_farthest,
         scale_factor: fit.scale_factor,
     })
 }

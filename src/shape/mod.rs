@@ -6,7 +6,7 @@
 //! turning angle is a counter-clockwise (left) turn as seen on screen, whatever the source.
 //! PNG and SVG sources are y-down; their world coordinates are the source coordinates with y
 //! negated (PNG: original image pixels; SVG: canvas units after `viewBox` and transforms), and
-//! [`Target::to_source`] maps a world point back. JSON polylines are taken as given.
+//! [`Target::to_source`] maps a world point back ([`Target::from_source`] the other way). JSON polylines are taken as given.
 mod builtin;
 mod complexity;
 mod entropy;

@@ -264,6 +264,13 @@ impl Target {
         }
     }
 
+    /// Maps a point in source coordinates to the world frame: the inverse of
+    /// [`Target::to_source`].
+    pub fn from_source(&self, p: [f64; 2]) -> [f64; 2] {
+        // Negating y is its own inverse.
+        self.to_source(p)
+    }
+
     /// The ordered path covering every stroke, doubling back where needed.
     pub fn chain_path(&self) -> Result<ChainPath, ShapeError> {
         // A polyline's graph has its first point as node 0: keep the direction it was given.
