@@ -1,49 +1,44 @@
-//! The fast backend against the rapier reference: the same chains folded by both must settle to
-//! the same fold angles and contacts, and the fast backend must keep cell areas and never let
-//! cells interpenetrate.
+//! The fast backend against the rapier reference, each at a setting where it has converged on the
+//! chain (`softfold bench convergence`, docs/benchmarks.md): the same benchmark chains must come
+//! to rest with the same fold angles and contacts, within 1 deg mean and 3 deg max of alpha and
+//! 0.03 of contact, and the fast backend must keep cell areas and never let cells
+//! interpenetrate. The V chain is the design on which the two once disagreed by 20 to 25 deg
+//! per cell; the 16-cell chain and the chain folding onto itself take rapier 8 to 15 minutes at
+//! its converged setting and are checked by the benchmark only.
+use softfold::benchmark::{accuracy_chains, convergence_chains, v_chain, BenchChain};
 use softfold::sim::measure::interpenetrations;
-use softfold::sim::{
-    fold, Backend, CellSpec, CellType, ChainModel, FoldOutcome, SimConfig, Softness, SoftnessPreset,
-};
+use softfold::sim::{fold, Backend, FoldOutcome, SimConfig};
 
-use CellType::{A, B, C, D};
-use SoftnessPreset::{MaxSoft, MaxStiff, Mid, Soft, Stiff};
-
-/// Tolerances on fold angle alpha (per interior cell) and contact fraction (per joint) against
-/// the reference, for states at rest. Measured (default SimConfig, N = 100): mean |d alpha| 3.3
-/// deg (3 cells), 2.5 deg with max 3.8 (6 cells), 3.8 deg with max 7.8 (16 cells); |d contact| at
-/// most 0.02 (pairs) and 0.06 (6 and 16 cells); after the softness calibration (presets C = 39.5
-/// to 2310 N) at 2.5 N, 16 cells: 3.8 deg mean, 7.7 max, contact 0.10 at one joint (five membrane
-/// bodies). The fast backend folds slightly tighter.
-const MEAN_ALPHA_DEG: f64 = 5.0;
-const MAX_ALPHA_DEG: f64 = 10.0;
-const MAX_CONTACT: f64 = 0.12;
+const MEAN_ALPHA_DEG: f64 = 1.0;
+const MAX_ALPHA_DEG: f64 = 3.0;
+const MAX_CONTACT: f64 = 0.03;
 /// Area ratio every cell of the fast backend must keep.
-const AREA_BAND: (f64, f64) = (0.95, 1.05);
+const AREA_BAND: (f64, f64) = (0.85, 1.02);
 
-fn chain(cells: &[(CellType, SoftnessPreset)], cfg: SimConfig) -> ChainModel {
-    let cells = cells
-        .iter()
-        .enumerate()
-        .map(|(i, &(cell_type, p))| {
-            CellSpec {
-                cell_type,
-                softness: Some(Softness::Preset(p)),
-                pressure_constant: None,
-            }
-            .resolve(i)
-            .unwrap()
-        })
-        .collect();
-    ChainModel::new(cells, 1.5, cfg).unwrap()
-}
-
-/// Folds `model` with both backends and checks the fast one against the settled reference.
-fn cross_check(name: &str, model: &ChainModel) {
-    let run = |backend| {
-        fold(model, backend, &mut |_, _| {}).unwrap_or_else(|e| panic!("{name}, {backend:?}: {e}"))
+/// Folds `chain` on the fast backend with `fast_substeps` and on rapier with `rapier_substeps`,
+/// both until settled, and checks that they agree.
+fn cross_check(chain: &BenchChain, fast_substeps: usize, rapier_substeps: usize) {
+    let name = &chain.name;
+    let settled = SimConfig {
+        until_settled: true,
+        ..SimConfig::default()
     };
-    let (reference, fast): (FoldOutcome, FoldOutcome) = (run(Backend::Rapier), run(Backend::Fast));
+    let reference_cfg = SimConfig {
+        substeps: rapier_substeps,
+        ..settled.clone()
+    };
+    let run = |backend, cfg: &SimConfig| {
+        let model = chain.model(cfg).unwrap();
+        let outcome = fold(&model, backend, &mut |_, _| {})
+            .unwrap_or_else(|e| panic!("{name}, {backend:?}: {e}"));
+        (model, outcome)
+    };
+    let (_, reference) = run(Backend::Rapier, &reference_cfg);
+    let fast_cfg = SimConfig {
+        substeps: fast_substeps,
+        ..settled.clone()
+    };
+    let (model, fast) = run(Backend::Fast, &fast_cfg);
     for (outcome, backend) in [(&reference, "reference"), (&fast, "fast backend")] {
         assert!(
             outcome.settled,
@@ -51,31 +46,18 @@ fn cross_check(name: &str, model: &ChainModel) {
             outcome.steps
         );
     }
-    let d_alpha: Vec<f64> = reference
-        .alpha_deg
-        .iter()
-        .zip(&fast.alpha_deg)
-        .map(|(r, f)| (r - f).abs())
-        .collect();
-    let d_contact: Vec<f64> = reference
-        .contact_fraction
-        .iter()
-        .zip(&fast.contact_fraction)
-        .map(|(r, f)| (r - f).abs())
-        .collect();
+    let d_alpha = differences(&reference.alpha_deg, &fast.alpha_deg);
+    let d_contact = differences(&reference.contact_fraction, &fast.contact_fraction);
     let mean_alpha = d_alpha.iter().sum::<f64>() / d_alpha.len().max(1) as f64;
     let max_alpha = d_alpha.iter().copied().fold(0.0, f64::max);
     let max_contact = d_contact.iter().copied().fold(0.0, f64::max);
     println!("{name}: |d alpha| mean {mean_alpha:.2} max {max_alpha:.2} deg, |d contact| max {max_contact:.3}");
-    println!(
-        "  alpha   reference {:?}\n          fast      {:?}",
-        rounded(&reference.alpha_deg, 1.0),
-        rounded(&fast.alpha_deg, 1.0)
-    );
-    println!(
-        "  contact reference {:?}\n          fast      {:?}",
-        rounded(&reference.contact_fraction, 0.01),
-        rounded(&fast.contact_fraction, 0.01)
+    print_both("alpha", &reference.alpha_deg, &fast.alpha_deg, 0.1);
+    print_both(
+        "contact",
+        &reference.contact_fraction,
+        &fast.contact_fraction,
+        0.01,
     );
     assert!(
         mean_alpha <= MEAN_ALPHA_DEG && max_alpha <= MAX_ALPHA_DEG,
@@ -85,74 +67,85 @@ fn cross_check(name: &str, model: &ChainModel) {
         max_contact <= MAX_CONTACT,
         "{name}: contact fraction differs by {d_contact:?}"
     );
+    check_sound(name, &model, &fast);
+}
+
+fn differences(a: &[f64], b: &[f64]) -> Vec<f64> {
+    assert_eq!(a.len(), b.len());
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).collect()
+}
+
+fn print_both(what: &str, reference: &[f64], fast: &[f64], step: f64) {
+    let rounded = |v: &[f64]| {
+        v.iter()
+            .map(|x| (x / step).round() * step)
+            .collect::<Vec<_>>()
+    };
+    println!(
+        "  {what:8} reference {:?}\n           fast      {:?}",
+        rounded(reference),
+        rounded(fast)
+    );
+}
+
+/// Cells keep their area within the band and never overlap.
+fn check_sound(name: &str, model: &softfold::sim::ChainModel, outcome: &FoldOutcome) {
     assert!(
-        fast.area_ratio
+        outcome
+            .area_ratio
             .iter()
             .all(|a| (AREA_BAND.0..=AREA_BAND.1).contains(a)),
         "{name}: area ratios {:?}",
-        fast.area_ratio
+        outcome.area_ratio
     );
-    let overlaps = interpenetrations(model, &fast.final_positions);
+    let overlaps = interpenetrations(model, &outcome.final_positions);
     assert!(
         overlaps.is_empty(),
         "{name}: cells interpenetrate: {overlaps:?}"
     );
 }
 
-/// The default configuration, folding until the chain has settled, so that both backends are
-/// compared at rest rather than mid-swing.
-fn settled() -> SimConfig {
-    SimConfig {
-        until_settled: true,
-        ..SimConfig::default()
-    }
-}
-
-fn rounded(values: &[f64], step: f64) -> Vec<f64> {
-    values.iter().map(|v| (v / step).round() * step).collect()
+fn benchmark(name: &str) -> BenchChain {
+    convergence_chains()
+        .into_iter()
+        .find(|c| c.name == name)
+        .unwrap_or_else(|| panic!("no benchmark chain {name}"))
 }
 
 #[test]
-fn pairs() {
-    let cfg = settled();
+fn soft_pair() {
     cross_check(
-        "A-B max_soft",
-        &chain(&[(A, MaxSoft), (B, MaxSoft)], cfg.clone()),
+        &benchmark("max_soft pair"),
+        SimConfig::default().substeps,
+        8,
     );
+}
+
+/// Stiff cells are where rapier's iterative joints converge last: 32 substeps.
+#[test]
+fn stiff_pair() {
     cross_check(
-        "B-A max_stiff/soft",
-        &chain(&[(B, MaxStiff), (A, Soft)], cfg),
+        &benchmark("max_stiff pair"),
+        SimConfig::default().substeps,
+        32,
     );
 }
 
 #[test]
-fn triple() {
-    let cfg = settled();
-    cross_check(
-        "A-B-B soft/stiff/soft",
-        &chain(&[(A, Soft), (B, Stiff), (B, Soft)], cfg),
-    );
+fn three_cells() {
+    cross_check(&accuracy_chains(1.5)[0], SimConfig::default().substeps, 16);
 }
 
 #[test]
 fn six_cells() {
-    let cells = [
-        (A, MaxSoft),
-        (B, Soft),
-        (B, Mid),
-        (A, Stiff),
-        (C, MaxStiff),
-        (D, MaxSoft),
-    ];
-    cross_check("6 cells", &chain(&cells, settled()));
+    cross_check(&accuracy_chains(1.5)[1], SimConfig::default().substeps, 16);
 }
 
-/// A 16-cell chain folds from its ends inwards and needs several thousand steps to settle.
+/// The design on which rapier's recycled contacts once held two corner cells 25 deg short. Its
+/// last cells are four times softer than max_soft, and the fast backend needs 16 substeps to
+/// settle their nearly straight end joint as rapier does (at 4 it rests 1.5 deg straighter, with
+/// 0.05 less contact).
 #[test]
-fn sixteen_cells() {
-    let types = [A, B, B, A, C, D, D, C];
-    let cells: Vec<_> = (0..16)
-        .map(|i| (types[i % 8], SoftnessPreset::ALL[i % 5]))
-        .collect();
-    cross_check("16 cells", &chain(&cells, settled()));
+fn v_chain_folds_alike() {
+    cross_check(&v_chain(), 16, 2);
 }

@@ -1,6 +1,6 @@
 //! The softness calibration written into the code reproduces the paper's Table S1: re-measuring
 //! the extreme presets with the force-deflection test gives their software softness.
-use softfold::characterize::calibration::measure_softness;
+use softfold::characterize::calibration::{measure_softness, Window};
 use softfold::sim::SoftnessPreset;
 
 /// Allowed relative difference from Table S1 (the bound).
@@ -10,7 +10,7 @@ const TOLERANCE: f64 = 0.15;
 fn extreme_presets_measure_their_table_s1_softness() {
     for preset in [SoftnessPreset::MaxSoft, SoftnessPreset::MaxStiff] {
         let c = preset.pressure_constant().unwrap();
-        let (measured, curve) = measure_softness(c).unwrap();
+        let (measured, curve) = measure_softness(c, &Window::default()).unwrap();
         let paper = preset.paper_softness_m_per_n();
         eprintln!(
             "{}: C = {c:.1} N, measured {measured:.4e} m/N, paper {paper:.1e}",

@@ -148,9 +148,14 @@ fn a_good_sequence_writes_the_documented_result() {
 #[test]
 fn an_unstable_stiff_chain_is_rerun_with_more_substeps_and_says_so() {
     let dir = tempfile::tempdir().unwrap();
-    // Ten times the stiffest preset: rapier goes unstable within a few steps at 2 substeps.
+    // 23100 N, seven times the stiffest preset: rapier's explicit pressure goes unstable within a
+    // few steps at 2 substeps.
     let seq = r#"{"cells": [{"type": "A", "pressure_constant": 23100}, {"type": "B", "pressure_constant": 23100}]}"#;
-    let (code, stderr) = simulate(Some(seq), dir.path(), &["--steps", "400"]);
+    let (code, stderr) = simulate(
+        Some(seq),
+        dir.path(),
+        &["--steps", "400", "--backend", "rapier", "--substeps", "2"],
+    );
     assert_eq!(code, 0, "{stderr}");
     assert!(
         stderr.contains("warning: unstable with 2 substeps"),

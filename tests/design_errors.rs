@@ -64,12 +64,12 @@ fn bad_design_configurations_are_refused() {
     let force = input(
         dir.path(),
         "force.json",
-        br#"{"magnet_forces_n": [2.5, 1.7]}"#,
+        br#"{"magnet_forces_n": [1.5, 1.7]}"#,
     );
     assert_refused(
         "L",
         &["--config", force.to_str().unwrap()],
-        "magnet force 1.7 N is not one of the fold table's (1.0, 2.5 N)",
+        "magnet force 1.7 N is not one of the fold table's (0.5, 1.5 N)",
     );
     let none = input(dir.path(), "none.json", br#"{"magnet_forces_n": []}"#);
     assert_refused(
@@ -152,10 +152,9 @@ fn poorly_designable_target_gives_a_design_with_a_warning() {
 
 /// The letter C of DejaVu Sans Bold, rendered black on white at 360 pt into a 320 x 420 pixel
 /// PNG (`tests/data/dejavu-sans-bold-C.png`, by Pillow's `ImageDraw.text`, thresholded at 50 %):
-/// nobody tuned softfold for it. Its arc asks about 27 deg of turning of every cell, which 2.5 N
-/// magnets cannot give (a cell turns by about 0 or by 49 to 79 deg there), so the design takes the
-/// weaker 1 N magnets (41 to 67 deg). Measured: 9 cells at 1 N, Hausdorff 0.60 pitch, IoU 0.64;
-/// designed at 2.5 N only, 11 cells, 0.82 / 0.46.
+/// nobody tuned softfold for it. Its arc asks about 27 deg of turning of every cell, the least a
+/// like-folding cell gives at 1.5 N (31 to 82 deg), so the design takes the weaker 0.5 N magnets
+/// (25 to 70 deg). Measured: 9 cells at 0.5 N, Hausdorff 0.52 pitch, IoU 0.70.
 #[test]
 fn letter_rendered_from_a_font_designs_without_manual_steps() {
     let png = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/dejavu-sans-bold-C.png");
@@ -177,9 +176,9 @@ fn letter_rendered_from_a_font_designs_without_manual_steps() {
     );
     assert_eq!(
         d["magnet_force_n"].as_f64(),
-        Some(1.0),
+        Some(softfold::design::LOW_MAGNET_FORCE_N),
         "gentle curves want weak magnets"
     );
-    assert!(h <= 0.7 && iou >= 0.58, "Hausdorff {h:.3}, IoU {iou:.3}");
+    assert!(h <= 0.6 && iou >= 0.65, "Hausdorff {h:.3}, IoU {iou:.3}");
     assert!(out.join("overlay.png").exists() && out.join("fold.gif").exists());
 }

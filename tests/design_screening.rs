@@ -1,9 +1,7 @@
 //! The design's screening setting, chosen from the speed and error measured by `bench accuracy`.
-use softfold::design::screening::{
-    choose_screening, measured_models, ScreenChoice, ScreenPick, SimModel,
-};
+use softfold::design::screening::{choose_screening, measured_models, ScreenChoice, ScreenPick};
 use softfold::design::DesignConfig;
-use softfold::sim::{Backend, SimConfig};
+use softfold::sim::{Backend, SimConfig, SimSetting};
 
 fn verification_sim() -> SimConfig {
     DesignConfig::default().sim
@@ -18,7 +16,7 @@ fn auto_at(tolerance_deg: f64, forces: &[f64]) -> ScreenPick {
         ScreenChoice::Auto,
         tolerance_deg,
         forces,
-        Backend::Rapier,
+        Backend::Fast,
         &verification_sim(),
     )
     .unwrap()
@@ -39,7 +37,7 @@ fn the_measurements_are_of_the_design_verification_setting() {
 
 #[test]
 fn auto_picks_the_cheapest_setting_within_the_tolerance() {
-    let (models, _) = measured_models(&design_forces()).unwrap();
+    let (models, _, _) = measured_models(&design_forces()).unwrap();
     assert!(models.len() >= 8, "only {} settings measured", models.len());
     for tolerance in [1.0, 2.5, 3.5, 5.0, 10.0] {
         let pick = auto(tolerance);
@@ -65,8 +63,8 @@ fn zero_tolerance_screens_with_the_verification_itself() {
     let pick = auto(0.0);
     assert_eq!(
         pick.model,
-        SimModel {
-            backend: Backend::Rapier,
+        SimSetting {
+            backend: Backend::Fast,
             membrane_bodies: sim.membrane_bodies,
             substeps: sim.substeps,
         }
@@ -84,13 +82,13 @@ fn an_unmeasured_verification_screens_on_its_own_setting() {
         ScreenChoice::Auto,
         3.5,
         &design_forces(),
-        Backend::Rapier,
+        Backend::Fast,
         &sim,
     )
     .unwrap();
     assert_eq!(
         pick.model,
-        SimModel {
+        SimSetting {
             backend: Backend::Fast,
             membrane_bodies: 48,
             substeps: sim.substeps,
@@ -98,12 +96,12 @@ fn an_unmeasured_verification_screens_on_its_own_setting() {
     );
     assert_eq!(pick.alpha_error_vs_verification_deg, None);
 
-    // Measured against rapier, the errors say nothing of a fast verification.
+    // Measured against the fast verification, the errors say nothing of a rapier one.
     let pick = choose_screening(
         ScreenChoice::Auto,
         3.5,
         &design_forces(),
-        Backend::Fast,
+        Backend::Rapier,
         &verification_sim(),
     )
     .unwrap();
@@ -119,7 +117,7 @@ fn an_unmeasured_verification_screens_on_its_own_setting() {
 fn every_design_force_is_measured_and_a_setting_counts_at_its_worst() {
     let forces = design_forces();
     assert!(forces.len() >= 2, "{forces:?}");
-    let (both, _) = measured_models(&forces).unwrap();
+    let (both, _, _) = measured_models(&forces).unwrap();
     let alone: Vec<_> = forces
         .iter()
         .map(|f| measured_models(&[*f]).unwrap().0)
@@ -164,16 +162,16 @@ fn every_design_force_is_measured_and_a_setting_counts_at_its_worst() {
 
 #[test]
 fn a_fixed_setting_is_used_with_its_measurement() {
-    let model = SimModel {
+    let model = SimSetting {
         backend: Backend::Fast,
-        membrane_bodies: 100,
-        substeps: 4,
+        membrane_bodies: 64,
+        substeps: 2,
     };
     let pick = choose_screening(
         ScreenChoice::Fixed(model),
         0.0,
         &design_forces(),
-        Backend::Rapier,
+        Backend::Fast,
         &verification_sim(),
     )
     .unwrap();
@@ -189,7 +187,7 @@ fn the_screening_parameters_read_from_json() {
     .unwrap();
     assert_eq!(
         cfg.screening,
-        ScreenChoice::Fixed(SimModel {
+        ScreenChoice::Fixed(SimSetting {
             backend: Backend::Fast,
             membrane_bodies: 64,
             substeps: 4,
@@ -201,7 +199,7 @@ fn the_screening_parameters_read_from_json() {
     assert!(serde_json::from_str::<DesignConfig>(unknown).is_err());
 
     let bad_resolution = DesignConfig {
-        screening: ScreenChoice::Fixed(SimModel {
+        screening: ScreenChoice::Fixed(SimSetting {
             backend: Backend::Fast,
             membrane_bodies: 30,
             substeps: 2,

@@ -84,7 +84,8 @@ fn bad_initial_bends_are_refused() {
 /// A bent chain that goes unstable is retried with more substeps from the same bent release.
 #[test]
 fn the_safe_settings_retry_keeps_the_bend() {
-    let model = sequence(vec![3.0, -2.0]).model().unwrap();
+    let mut model = sequence(vec![3.0, -2.0]).model().unwrap();
+    model.cfg.substeps = 2;
     let start = model.initial_positions();
     let run = softfold::sim::with_safe_settings(model, |m| {
         if m.cfg.substeps < 4 {

@@ -160,16 +160,17 @@ fn a_lone_cell_at_rest_is_stable() {
     }
 }
 
-/// A short fold of the paper's protocol: enough steps for rapier to blow up at 2 substeps.
+/// A short fold of the paper's protocol at 2 substeps: enough steps for rapier to blow up.
 fn short_fold() -> SimConfig {
     SimConfig {
         fold_steps: 300,
         measure_steps: 100,
+        substeps: 2,
         ..SimConfig::default()
     }
 }
 
-/// rapier blows up at the default 2 substeps with three cells 10x stiffer than max_stiff; the
+/// rapier blows up at 2 substeps with three cells 10x stiffer than max_stiff; the
 /// library repeats the fold with more substeps, returns the model it used and says why.
 #[test]
 fn an_unstable_stiff_chain_gets_safe_settings() {
@@ -210,9 +211,10 @@ fn a_stable_chain_keeps_its_settings() {
     };
     let preset = SoftnessPreset::Mid.pressure_constant().unwrap();
     let model = chain(&[CellType::A, CellType::B], preset, 2.5, cfg);
+    let substeps = model.cfg.substeps;
     let run = with_safe_settings(model, |m| fold(m, Backend::Rapier, &mut |_, _| {})).unwrap();
     assert!(run.safe_settings.is_none(), "{:?}", run.safe_settings);
-    assert_eq!(run.model.cfg.substeps, SimConfig::default().substeps);
+    assert_eq!(run.model.cfg.substeps, substeps);
 }
 
 /// The design's verification repeats an unstable fold with more substeps, records the safe

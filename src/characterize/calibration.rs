@@ -1,17 +1,43 @@
 //! Softness calibration (paper Supp. 1.1, Fig. S1b, Table S1): the force-deflection test on single
 //! cells, and the softness it gives each pressure constant.
 //!
-//! The paper linearizes each curve "for the plotted range". Here every curve is loaded in six
-//! geometric steps up to the force that deflects an ideal-gas cell by a quarter of its radius
-//! (`F = 6.25 C (d/R)^3`, the law the test reproduces), and the softness is the least-squares
-//! slope of deflection over force through the origin. The test runs on a membrane fine and stiff
-//! enough to be inextensible (48 bodies, 16 substeps): softness is a property of the cell, not of
-//! the solver.
+//! The paper linearizes each curve "for the plotted range" of its Fig. S1b, whose axes end at some
+//! deflection and some force ([`Window`]). Here every curve is loaded in six geometric steps up
+//! to the end of that window: the force that deflects an ideal-gas cell by half its radius (`F =
+//! 6.25 C (d/R)^3`, the law the test reproduces; the paper's hardware test went to a normalized
+//! deflection of 0.5), or 200 N if that is less. Soft cells leave the window at its
+//! deflection end, stiff ones at its force end. The softness is the least-squares slope of
+//! deflection over force through the origin. The force end is fitted to the paper's fold angles
+//! (docs/reproducing-the-paper.md): with deflection alone, softness is inversely proportional to
+//! C over the whole range, and the stiffest preset folds to alpha 139 deg instead of the paper's
+//! 148. The test runs on a membrane fine and stiff enough to be inextensible (48 bodies, 16
+//! substeps): softness is a property of the cell, not of the solver.
 use crate::sim::deflection::{deflection_curve, linearized_softness, DeflectionPoint};
+use serde::{Deserialize, Serialize};
+
 use crate::sim::{CellSpec, CellType, SimConfig, SimError};
 
-/// Deflection at the end of the plotted range, in cell radii.
-pub const RANGE_END_RADII: f64 = 0.25;
+/// The plotted range of Fig. S1b that each curve is linearized over.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Window {
+    /// Deflection at the end of the range, in cell radii (default 0.5, the hardware test's
+    /// normalized deflection).
+    pub range_end_radii: f64,
+    /// Force at the end of the range, N (default 200, fitted to the paper's fold angles;
+    /// infinite: the deflection alone ends every curve).
+    pub load_range_end_n: f64,
+}
+
+impl Default for Window {
+    fn default() -> Self {
+        Self {
+            range_end_radii: 0.5,
+            load_range_end_n: 200.0,
+        }
+    }
+}
+
 /// Loads per curve.
 pub const LOADS: usize = 6;
 /// The first load as a fraction of the last.
@@ -26,23 +52,50 @@ pub fn calibration_config() -> SimConfig {
     }
 }
 
-/// The loads of a curve for pressure constant `c` (N), N, increasing.
-pub fn loads(c: f64) -> Vec<f64> {
-    let last = 6.25 * c * RANGE_END_RADII.powi(3);
+/// The loads of a curve for pressure constant `c` (N) inside `window`, N, increasing.
+pub fn loads(c: f64, window: &Window) -> Vec<f64> {
+    let last = (6.25 * c * window.range_end_radii.powi(3)).min(window.load_range_end_n);
     let ratio = (1.0 / FIRST_LOAD_FRACTION).powf(1.0 / (LOADS - 1) as f64);
     (0..LOADS)
         .map(|k| last * FIRST_LOAD_FRACTION * ratio.powi(k as i32))
         .collect()
 }
 
-/// The force-deflection curve of a cell of pressure constant `c` (N) and its softness, m/N.
-pub fn measure_softness(c: f64) -> Result<(f64, Vec<DeflectionPoint>), SimError> {
+/// The force-deflection curve of a cell of pressure constant `c` (N) inside `window`, and its
+/// softness, m/N.
+pub fn measure_softness(c: f64, window: &Window) -> Result<(f64, Vec<DeflectionPoint>), SimError> {
     let cell = CellSpec {
         cell_type: CellType::A,
         softness: None,
         pressure_constant: Some(c),
     }
     .resolve(0)?;
-    let curve = deflection_curve(cell, &loads(c), &calibration_config())?;
+    let curve = deflection_curve(cell, &loads(c, window), &calibration_config())?;
     Ok((linearized_softness(&curve), curve))
+}
+
+/// The pressure constant (N) whose cell measures `softness` (m/N) inside `window`, found by
+/// secant steps on log softness against log C from the ideal-gas law's guess; within 0.1 %.
+pub fn pressure_constant_for(softness: f64, window: &Window) -> Result<f64, SimError> {
+    // The law F = 6.25 C (d/R)^3 linearized over a deflection range: softness ~ 1.6 / C for
+    // R = 2 m at half a radius; the force end only makes C larger.
+    let mut x0 = (1.613 / softness).ln();
+    let mut y0 = measure_softness(x0.exp(), window)?.0.ln() - softness.ln();
+    let mut x1 = x0 + if y0 > 0.0 { 0.3 } else { -0.3 };
+    for _ in 0..12 {
+        let y1 = measure_softness(x1.exp(), window)?.0.ln() - softness.ln();
+        if y1.abs() < 1e-3 {
+            return Ok(x1.exp());
+        }
+        let slope = if x1 != x0 {
+            (y1 - y0) / (x1 - x0)
+        } else {
+            -1.0
+        };
+        let next = x1 - y1 / slope.min(-0.05);
+        (x0, y0, x1) = (x1, y1, next);
+    }
+    Err(SimError::InvalidConfig(format!(
+        "no pressure constant found for softness {softness} m/N in the calibration window"
+    )))
 }

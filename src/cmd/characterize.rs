@@ -9,13 +9,12 @@ use serde::Serialize;
 
 use super::output::{write_figure, write_json};
 use super::progress;
+use super::workers;
 use softfold::characterize::calibration;
 use softfold::characterize::generate::{generate_table, TableGrid};
 use softfold::characterize::sweep::{chain, fold_all};
 use softfold::render::figure::{ramp, Heatmaps, Plot};
-use softfold::sim::cell::{
-    calibrated_softness_range, pressure_constant_for_softness, SoftnessPreset,
-};
+use softfold::sim::cell::{pressure_constant_for_softness, SoftnessPreset};
 use softfold::sim::deflection::DeflectionPoint;
 use softfold::sim::{Backend, FoldDirection, SimConfig};
 
@@ -26,8 +25,8 @@ pub struct Args {
     /// Worker threads (default: all cores). Results are identical for any value.
     #[arg(long, global = true)]
     jobs: Option<usize>,
-    /// Integrator.
-    #[arg(long, value_enum, default_value = "rapier", global = true)]
+    /// Integrator (fast: converged at the defaults; rapier needs 16 to 32 substeps).
+    #[arg(long, value_enum, default_value = "fast", global = true)]
     backend: Backend,
 }
 
@@ -43,6 +42,18 @@ enum Sweep {
     Table(TableArgs),
     /// Deflection, pair and triple at the paper's resolution, into one directory.
     All(AllArgs),
+    /// Candidate models (simulation parameters and calibration window, a JSON file) folded at
+    /// the paper's extreme softness and set against the paper's numbers.
+    Study(StudyArgs),
+}
+
+#[derive(clap::Args)]
+struct StudyArgs {
+    /// The study: `{"forces_n": [...], "candidates": [{"name", "sim", "window"}, ...]}`.
+    file: PathBuf,
+    /// Write every candidate's calibration and folds as JSON here.
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
@@ -69,11 +80,11 @@ struct GridArgs {
 
 #[derive(clap::Args)]
 struct TableArgs {
-    /// Magnet forces of the table, N (default: the forces the design chooses among, 1 and 2.5).
-    #[arg(long, value_delimiter = ',', default_value = "1,2.5")]
+    /// Magnet forces of the table, N (default: the forces the design chooses among, 0.5 and
+    /// 1.5).
+    #[arg(long, value_delimiter = ',', default_value = "0.5,1.5")]
     forces: Vec<f64>,
-    /// Pressure-constant levels per cell, log-spaced from the softest calibrated cell to
-    /// max_stiff.
+    /// Pressure-constant levels per cell, log-spaced from max_soft to max_stiff.
     #[arg(long, default_value_t = 8)]
     levels: usize,
     /// Where to write the table.
@@ -89,12 +100,7 @@ struct AllArgs {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    let mut pool = rayon::ThreadPoolBuilder::new();
-    if let Some(jobs) = args.jobs {
-        anyhow::ensure!(jobs >= 1, "--jobs must be at least 1");
-        pool = pool.num_threads(jobs);
-    }
-    let pool = pool.build().context("cannot start worker threads")?;
+    let pool = workers::pool(args.jobs)?;
     let backend = args.backend;
     pool.install(|| match args.sweep {
         Sweep::Deflection(a) => deflection(&a.out, &a.png),
@@ -102,7 +108,52 @@ pub fn run(args: Args) -> Result<()> {
         Sweep::Triple(a) => triple(&a, backend),
         Sweep::Table(a) => table(&a, backend),
         Sweep::All(a) => all(&a, backend),
+        Sweep::Study(a) => study(&a),
     })
+}
+
+fn study(args: &StudyArgs) -> Result<()> {
+    use softfold::characterize::study::{self, paper, Study};
+    let text = std::fs::read_to_string(&args.file)
+        .with_context(|| format!("cannot read {}", args.file.display()))?;
+    let plan: Study = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not a study", args.file.display()))?;
+    check_forces(&plan.forces_n)?;
+    anyhow::ensure!(!plan.candidates.is_empty(), "the study has no candidates");
+    let bar = progress::bar(
+        (plan.candidates.len() * plan.forces_n.len() * 4) as u64,
+        "study",
+    );
+    let results = study::run(&plan, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    println!("| candidate | C max_soft, max_stiff (N) | widest alpha range at (N) | alpha 3 x max_soft (deg) | alpha 3 x max_stiff (deg) | contact 2 x max_soft | contact 2 x max_stiff |");
+    println!("|---|---|---|---|---|---|---|");
+    println!(
+        "| paper | | {} | {} | {} | {} | {} |",
+        paper::WIDEST_RANGE_FORCE_N,
+        paper::ALPHA_MAX_SOFT_DEG,
+        paper::ALPHA_MAX_STIFF_DEG,
+        paper::CONTACT_MAX_SOFT,
+        paper::CONTACT_MAX_STIFF
+    );
+    for r in &results {
+        let w = r.at_widest();
+        println!(
+            "| {} | {:.1}, {:.0} | {} | {:.1} | {:.1} | {:.2} | {:.2} |",
+            r.candidate.name,
+            r.max_soft_pressure_constant,
+            r.max_stiff_pressure_constant,
+            r.widest_alpha_range_force_n,
+            w.alpha_max_soft_deg,
+            w.alpha_max_stiff_deg,
+            w.contact_max_soft_pair,
+            w.contact_max_stiff_pair
+        );
+    }
+    if let Some(path) = &args.out {
+        write_json(path, &results)?;
+    }
+    Ok(())
 }
 
 fn all(args: &AllArgs, backend: Backend) -> Result<()> {
@@ -161,11 +212,16 @@ fn check_forces(forces: &[f64]) -> Result<()> {
 
 // ---- deflection (Fig. S1) ----
 
-/// Pressure constants of the deflection sweep (12, as in Fig. S1b), N, log-spaced.
+/// Curves of the deflection sweep: Fig. S1b has 12; 16 keep the log-log interpolation of the
+/// presets within 1 % across the kink where curves leave the plotted range at its force end
+/// instead of its deflection end (12 left the stiff preset 5 % off).
+const DEFLECTION_CURVES: usize = 16;
+
+/// Pressure constants of the deflection sweep, N, log-spaced.
 fn deflection_pressure_constants() -> Vec<f64> {
-    let (lo, hi) = (10.0_f64.ln(), 4000.0_f64.ln());
-    (0..12)
-        .map(|i| (lo + (hi - lo) * i as f64 / 11.0).exp())
+    let (lo, hi) = (2.0_f64.ln(), 5000.0_f64.ln());
+    (0..DEFLECTION_CURVES)
+        .map(|i| (lo + (hi - lo) * i as f64 / (DEFLECTION_CURVES - 1) as f64).exp())
         .collect()
 }
 
@@ -191,7 +247,7 @@ struct DeflectionReport {
     softfold_version: &'static str,
     seed: Option<u64>,
     sim: SimConfig,
-    range_end_radii: f64,
+    window: calibration::Window,
     curves: Vec<DeflectionCurve>,
     /// Pressure constant giving each preset its Table S1 softness, interpolated log-log.
     presets: std::collections::BTreeMap<&'static str, PresetCalibration>,
@@ -199,12 +255,13 @@ struct DeflectionReport {
 
 fn deflection(out: &Option<PathBuf>, png: &Option<PathBuf>) -> Result<()> {
     use rayon::prelude::*;
+    let window = calibration::Window::default();
     let constants = deflection_pressure_constants();
     let bar = progress::bar(constants.len() as u64, "deflection");
     let curves = constants
         .par_iter()
         .map(|&c| {
-            let (softness, points) = calibration::measure_softness(c)?;
+            let (softness, points) = calibration::measure_softness(c, &window)?;
             bar.inc(1);
             Ok(DeflectionCurve {
                 pressure_constant: c,
@@ -236,7 +293,7 @@ fn deflection(out: &Option<PathBuf>, png: &Option<PathBuf>) -> Result<()> {
     // calibration, and the marks on the figure.
     let measured = constants
         .par_iter()
-        .map(|(_, c)| calibration::measure_softness(*c))
+        .map(|(_, c)| calibration::measure_softness(*c, &window))
         .collect::<Result<Vec<_>, _>>()?;
     let mut presets = std::collections::BTreeMap::new();
     for ((p, c), (measured, points)) in constants.into_iter().zip(measured) {
@@ -263,7 +320,7 @@ fn deflection(out: &Option<PathBuf>, png: &Option<PathBuf>) -> Result<()> {
             softfold_version: env!("CARGO_PKG_VERSION"),
             seed: None,
             sim: calibration::calibration_config(),
-            range_end_radii: calibration::RANGE_END_RADII,
+            window,
             curves,
             presets,
         };
@@ -590,11 +647,11 @@ fn table(args: &TableArgs, backend: Backend) -> Result<()> {
     let mut forces = args.forces.clone();
     forces.sort_by(f64::total_cmp);
     forces.dedup();
-    // Softer than max_soft down to the calibration's end: the paper's alpha reaches 87 deg, and
-    // only these cells fold that far here. Stiffer than max_stiff would hardly straighten a fold
-    // further and needs more substeps to stay stable.
+    // The fabricable range: the hardware's softest and stiffest rings. Softer cells fold no
+    // further (three max_soft cells are within 3 deg of the floor of about 94 deg), stiffer ones
+    // hardly straighten a fold more.
     let (lo, hi) = (
-        pressure_constant_for_softness(calibrated_softness_range().1)?.ln(),
+        SoftnessPreset::MaxSoft.pressure_constant()?.ln(),
         SoftnessPreset::MaxStiff.pressure_constant()?.ln(),
     );
     let pressure_constants = (0..args.levels)
@@ -606,7 +663,11 @@ fn table(args: &TableArgs, backend: Backend) -> Result<()> {
     };
     let bar = progress::bar(grid.runs() as u64, "table");
     let started = Instant::now();
-    let table = generate_table(&grid, &SimConfig::default(), backend, &|| bar.inc(1))?;
+    let cfg = SimConfig {
+        until_settled: true,
+        ..SimConfig::default()
+    };
+    let table = generate_table(&grid, &cfg, backend, &|| bar.inc(1))?;
     bar.finish_and_clear();
     eprintln!(
         "{} three-cell folds in {:.0} s",

@@ -5,16 +5,18 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use serde::Serialize;
 
-use super::output::{write_atomic, write_json};
+use super::output::{check_destinations, json_bytes, write_all};
 use super::progress;
+use super::workers;
 use softfold::characterize::FoldModel;
 use softfold::design::fabrication::{fabricate, CellFabrication};
 use softfold::design::robustness::{robustness, Robustness, RobustnessConfig};
-use softfold::design::screening::{ScreenPick, SimModel};
+use softfold::design::screening::ScreenPick;
 use softfold::design::verify::{ShapeScore, ENTROPY_BIN_DEG};
 use softfold::design::{design, DesignConfig, DesignRun, ForceScreened, SoftnessMode, Timing};
 use softfold::render::{self, Picture, Primitive, HAUSDORFF_VIOLET, PATH_GREEN, TARGET_FILL};
 use softfold::shape::{kabsch, Target};
+use softfold::sim::SimSetting;
 use softfold::sim::{Backend, CellSpec, FoldDirection, SafeSettings, SimConfig};
 
 #[derive(clap::Args)]
@@ -40,8 +42,9 @@ pub struct Args {
     /// Also print design.json on stdout.
     #[arg(long)]
     json: bool,
-    /// Integrator of the verification.
-    #[arg(long, value_enum, default_value = "rapier")]
+    /// Integrator of the verification (fast: converged at the defaults and checked against
+    /// rapier by `softfold bench convergence`; rapier: the reference, needs 16 to 32 substeps).
+    #[arg(long, value_enum, default_value = "fast")]
     backend: Backend,
     /// Design parameters as JSON (the `parameters` object of a design.json: any field of it, the
     /// rest default; unknown fields are an error). --cells, --softness and --seed override it.
@@ -125,6 +128,9 @@ struct TimingReport<'a> {
     total_s: f64,
 }
 
+/// The files a design writes into its output directory.
+const OUTPUT_FILES: [&str; 4] = ["design.json", "overlay.svg", "overlay.png", "fold.gif"];
+
 pub fn run(args: Args) -> Result<()> {
     let started = Instant::now();
     let target = Target::load(&args.target)?;
@@ -132,13 +138,18 @@ pub fn run(args: Args) -> Result<()> {
     cfg.max_cells = args.cells.unwrap_or(cfg.max_cells);
     cfg.softness = args.softness.unwrap_or(cfg.softness);
     cfg.seed = args.seed.unwrap_or(cfg.seed);
+    // Everything that can be refused is refused before the search, which takes a minute.
+    cfg.validate()?;
+    let rcfg = RobustnessConfig::new(args.robustness, cfg.seed, cfg.hausdorff_tolerance_pitch);
+    rcfg.validate()?;
+    let dir = args
+        .out
+        .clone()
+        .unwrap_or_else(|| Path::new("out").join(safe_name(target.name())));
+    let outputs: Vec<PathBuf> = OUTPUT_FILES.iter().map(|f| dir.join(f)).collect();
+    check_destinations(outputs.iter().map(PathBuf::as_path))?;
     let model = FoldModel::builtin()?;
-    let mut pool = rayon::ThreadPoolBuilder::new();
-    if let Some(jobs) = args.jobs {
-        anyhow::ensure!(jobs >= 1, "--jobs must be at least 1");
-        pool = pool.num_threads(jobs);
-    }
-    let pool = pool.build().context("cannot start worker threads")?;
+    let pool = workers::pool(args.jobs)?;
     let bar = progress::bar(
         (cfg.generations * cfg.magnet_forces_n.len()) as u64,
         "searching",
@@ -148,7 +159,6 @@ pub fn run(args: Args) -> Result<()> {
     let run = run?;
     let robust_started = Instant::now();
     let robust = if args.robustness > 0 {
-        let rcfg = RobustnessConfig::new(args.robustness, cfg.seed, cfg.hausdorff_tolerance_pitch);
         let bar = progress::bar(rcfg.copies as u64, "robustness");
         let result = pool.install(|| {
             robustness(
@@ -169,14 +179,18 @@ pub fn run(args: Args) -> Result<()> {
     let robustness_s = robust_started.elapsed().as_secs_f64();
     let total_s = started.elapsed().as_secs_f64();
 
-    let dir = args
-        .out
-        .clone()
-        .unwrap_or_else(|| Path::new("out").join(safe_name(target.name())));
     let times = (robustness_s, total_s);
     let report = report(&run, &target, &cfg, args.backend, robust.as_ref(), times)?;
-    write_pictures(&dir, &run, &target)?;
-    write_json(&dir.join("design.json"), &report)?;
+    let contents = [json_bytes(&report)?]
+        .into_iter()
+        .chain(pictures(&run, &target)?)
+        .collect::<Vec<_>>();
+    let files: Vec<(&Path, &[u8])> = outputs
+        .iter()
+        .map(PathBuf::as_path)
+        .zip(contents.iter().map(Vec::as_slice))
+        .collect();
+    write_all(&files)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     }
@@ -189,8 +203,10 @@ fn read_config(path: Option<&Path>) -> Result<DesignConfig> {
         return Ok(DesignConfig::default());
     };
     let name = path.display();
-    let text = std::fs::read_to_string(path).with_context(|| format!("{name}: cannot read"))?;
-    serde_json::from_str(&text).with_context(|| format!("{name}: not a design configuration"))
+    let text = softfold::input::read_text(path)?;
+    softfold::input::check_unique_keys(&text)
+        .and_then(|()| serde_json::from_str(&text))
+        .with_context(|| format!("{name}: not a design configuration"))
 }
 
 /// A directory name for a target: its name without path separators.
@@ -254,7 +270,7 @@ fn report<'a>(
             entropy_bin_deg: ENTROPY_BIN_DEG,
             settled: run.verified.outcome.settled,
             steps: run.verified.outcome.steps,
-            model: SimModel {
+            model: SimSetting {
                 backend,
                 membrane_bodies: model.cfg.membrane_bodies,
                 substeps: model.cfg.substeps,
@@ -337,23 +353,16 @@ fn add_hausdorff_mark(picture: &mut Picture, target: &Target, score: &ShapeScore
     });
 }
 
-fn write_pictures(dir: &Path, run: &DesignRun, target: &Target) -> Result<()> {
+/// The overlay as SVG and PNG and the fold's animation, in the order of [`OUTPUT_FILES`].
+fn pictures(run: &DesignRun, target: &Target) -> Result<[Vec<u8>; 3]> {
     let picture = overlay(run, target, &run.verified.outcome.final_positions)?;
     let bounds = picture.bounds(0.3 * run.layout.pitch);
-    write_atomic(
-        &dir.join("overlay.svg"),
-        render::to_svg(&picture, bounds, 800).as_bytes(),
-    )?;
-    write_atomic(
-        &dir.join("overlay.png"),
-        &render::encode_png(&render::rasterize(&picture, bounds, 800))?,
-    )?;
     let model = run.verified.sequence.model()?;
-    write_atomic(
-        &dir.join("fold.gif"),
-        &render::fold_animation(&model, &run.verified.frames, 480)?,
-    )?;
-    Ok(())
+    Ok([
+        render::to_svg(&picture, bounds, 800).into_bytes(),
+        render::encode_png(&render::rasterize(&picture, bounds, 800))?,
+        render::fold_animation(&model, &run.verified.frames, 480)?,
+    ])
 }
 
 fn print_summary(

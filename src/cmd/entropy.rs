@@ -9,6 +9,7 @@ use serde_json::Value;
 use softfold::render::figure::Plot;
 use softfold::shape::{
     curvature_entropy, max_entropy_curves, turning_angles, ComplexityPoint, Entropy, PolylineFile,
+    MIN_BIN_WIDTH_DEG,
 };
 
 use super::output::write_figure;
@@ -96,8 +97,11 @@ struct Figure6 {
 }
 
 pub fn run(args: Args) -> Result<()> {
-    if !(args.bins_deg > 0.0 && args.bins_deg <= 360.0) {
-        bail!("--bins-deg must be in (0, 360], got {}", args.bins_deg);
+    if !(args.bins_deg >= MIN_BIN_WIDTH_DEG && args.bins_deg <= 360.0) {
+        bail!(
+            "--bins-deg must be in [{MIN_BIN_WIDTH_DEG:e}, 360], got {:?}",
+            args.bins_deg
+        );
     }
     if args.figure6 {
         return figure6(&args);
@@ -180,8 +184,10 @@ fn print_report(r: &Report, samples: usize) {
 /// fields.
 fn read_centres(path: &Path) -> Result<Centres> {
     let name = path.display();
-    let text = std::fs::read_to_string(path).with_context(|| format!("{name}: cannot read"))?;
-    let value: Value = serde_json::from_str(&text).with_context(|| format!("{name}: not JSON"))?;
+    let text = softfold::input::read_text(path)?;
+    let value: Value = softfold::input::check_unique_keys(&text)
+        .and_then(|()| serde_json::from_str(&text))
+        .with_context(|| format!("{name}: not JSON"))?;
     let points_of = |v: &Value, field: &str| -> Result<Vec<[f64; 2]>> {
         serde_json::from_value(v.clone())
             .with_context(|| format!("{name}: `{field}` is not a list of [x, y] points"))

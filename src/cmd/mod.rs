@@ -7,3 +7,4 @@ pub mod output;
 pub mod progress;
 pub mod simulate;
 pub mod targets;
+pub mod workers;

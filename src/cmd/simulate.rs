@@ -5,7 +5,7 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use serde::Serialize;
 
-use super::output::{write_atomic, write_json};
+use super::output::{check_destinations, json_bytes, write_all};
 use super::progress;
 use softfold::render;
 use softfold::sim::{
@@ -36,12 +36,16 @@ pub struct Args {
     /// Membrane bodies per cell (overrides `sim.membrane_bodies`; a multiple of 4).
     #[arg(long)]
     membrane_bodies: Option<usize>,
+    /// Substeps per step (overrides `sim.substeps`).
+    #[arg(long)]
+    substeps: Option<usize>,
     /// Fold until the chain has settled, however many steps that takes (at most
     /// `sim.max_steps`), instead of the paper's fixed `sim.fold_steps`.
     #[arg(long)]
     until_settled: bool,
-    /// Integrator.
-    #[arg(long, value_enum, default_value = "rapier")]
+    /// Integrator (fast: converged at the defaults; rapier, the reference, converges at 16 to
+    /// 32 substeps: `--substeps`).
+    #[arg(long, value_enum, default_value = "fast")]
     backend: Backend,
 }
 
@@ -98,6 +102,7 @@ const PICTURE_WIDTH_PX: u32 = 1000;
 
 pub fn run(args: Args) -> Result<()> {
     let sequence = read_sequence(&args)?;
+    check_destinations(output_paths(&args).into_iter().map(|(path, _)| path))?;
     let started = Instant::now();
     // Stiff cells can go unstable at the given substeps: the library repeats the fold with more.
     let run = with_safe_settings(sequence.model()?, |model| fold_with_frames(model, &args))?;
@@ -122,16 +127,50 @@ pub fn run(args: Args) -> Result<()> {
         outcome: &outcome,
         wall_s,
     };
-    write_pictures(&args, &model, &outcome, &frames)?;
-    if let Some(path) = &args.out {
-        write_json(path, &report)?;
-    }
-    Ok(())
+    let picture = render::chain_picture(&model, &outcome.final_positions);
+    let bounds = picture.bounds(model.cfg.cell_radius * 0.5);
+    let files = output_paths(&args)
+        .into_iter()
+        .map(|(path, output)| {
+            let bytes = match output {
+                Output::Report => json_bytes(&report)?,
+                Output::Svg => render::to_svg(&picture, bounds, PICTURE_WIDTH_PX).into_bytes(),
+                Output::Png => {
+                    render::encode_png(&render::rasterize(&picture, bounds, PICTURE_WIDTH_PX))?
+                }
+                Output::Animation => render::fold_animation(&model, &frames, PICTURE_WIDTH_PX / 2)?,
+            };
+            Ok((path, bytes))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let files: Vec<(&Path, &[u8])> = files.iter().map(|(p, b)| (*p, b.as_slice())).collect();
+    write_all(&files)
+}
+
+/// The files `simulate` can write.
+#[derive(Clone, Copy)]
+enum Output {
+    Report,
+    Svg,
+    Png,
+    Animation,
+}
+
+/// Every output asked for, with its path.
+fn output_paths(args: &Args) -> Vec<(&Path, Output)> {
+    [
+        (&args.out, Output::Report),
+        (&args.svg, Output::Svg),
+        (&args.png, Output::Png),
+        (&args.anim, Output::Animation),
+    ]
+    .into_iter()
+    .filter_map(|(path, output)| path.as_deref().map(|p| (p, output)))
+    .collect()
 }
 
 fn read_sequence(args: &Args) -> Result<Sequence> {
-    let text = std::fs::read_to_string(&args.seq)
-        .with_context(|| format!("cannot read {}", args.seq.display()))?;
+    let text = softfold::input::read_text(&args.seq)?;
     let mut sequence =
         Sequence::from_json(&text).with_context(|| format!("{}", args.seq.display()))?;
     if let Some(steps) = args.steps {
@@ -139,6 +178,9 @@ fn read_sequence(args: &Args) -> Result<Sequence> {
     }
     if let Some(n) = args.membrane_bodies {
         sequence.sim.membrane_bodies = n;
+    }
+    if let Some(n) = args.substeps {
+        sequence.sim.substeps = n;
     }
     sequence.sim.until_settled |= args.until_settled;
     Ok(sequence)
@@ -185,31 +227,4 @@ fn print_summary(model: &ChainModel, outcome: &FoldOutcome, wall_s: f64) {
             (lo.min(*a), hi.max(*a))
         });
     eprintln!("area ratio V/V_init: {lo:.4} .. {hi:.4}");
-}
-
-fn write_pictures(
-    args: &Args,
-    model: &ChainModel,
-    outcome: &FoldOutcome,
-    frames: &[Vec<Vec2>],
-) -> Result<()> {
-    let picture = render::chain_picture(model, &outcome.final_positions);
-    let bounds = picture.bounds(model.cfg.cell_radius * 0.5);
-    if let Some(path) = &args.svg {
-        write_atomic(
-            path,
-            render::to_svg(&picture, bounds, PICTURE_WIDTH_PX).as_bytes(),
-        )?;
-    }
-    if let Some(path) = &args.png {
-        let png = render::encode_png(&render::rasterize(&picture, bounds, PICTURE_WIDTH_PX))?;
-        write_atomic(path, &png)?;
-    }
-    if let Some(path) = &args.anim {
-        write_atomic(
-            path,
-            &render::fold_animation(model, frames, PICTURE_WIDTH_PX / 2)?,
-        )?;
-    }
-    Ok(())
 }

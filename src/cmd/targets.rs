@@ -1,6 +1,6 @@
 //! `softfold targets`: list the built-in targets, or load one and show what the design search
 //! gets from it (centreline, chain path, cell centres), optionally as JSON and a PNG preview.
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use serde::Serialize;
@@ -10,7 +10,7 @@ use softfold::shape::{
     turning_angles, CentrelineGraph, ChainPath, SourceKind, Target, BUILTIN_TARGETS,
 };
 
-use super::output::{write_atomic, write_json};
+use super::output::{check_destinations, json_bytes, write_all};
 
 /// Longer side of the preview PNG, pixels.
 const PREVIEW_SIDE_PX: f64 = 480.0;
@@ -74,6 +74,7 @@ pub fn run(args: Args) -> Result<()> {
         return list(args.json);
     };
     let target = Target::load(spec)?;
+    check_destinations(args.out.iter().chain(&args.png).map(PathBuf::as_path))?;
     let path = target.chain_path()?;
     let cells = resample(&target, &path, &args)?;
     let description = Description {
@@ -92,12 +93,16 @@ pub fn run(args: Args) -> Result<()> {
         .as_ref()
         .map(|_| preview_png(&target, &path, &description.cells))
         .transpose()?;
-    if let Some(out) = &args.out {
-        write_json(out, &description)?;
-    }
-    if let (Some(png), Some(bytes)) = (&args.png, preview) {
-        write_atomic(png, &bytes)?;
-    }
+    let json = args
+        .out
+        .as_ref()
+        .map(|_| json_bytes(&description))
+        .transpose()?;
+    let files: Vec<(&Path, &[u8])> = [(&args.out, &json), (&args.png, &preview)]
+        .into_iter()
+        .filter_map(|(path, bytes)| Some((path.as_deref()?, bytes.as_deref()?)))
+        .collect();
+    write_all(&files)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&description)?);
     } else {

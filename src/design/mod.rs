@@ -18,7 +18,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::characterize::TableError;
 use crate::shape::ShapeError;
-use crate::sim::{Backend, Cell, SimConfig, SimError, SoftnessPreset, DEFAULT_MAGNET_FORCE_N};
+use crate::sim::{
+    Backend, Cell, SimConfig, SimError, SoftnessPreset, DEFAULT_MAGNET_FORCE_N, MAX_CELLS,
+};
 
 /// Errors of the design search; one line each.
 #[derive(Debug, thiserror::Error)]
@@ -53,7 +55,7 @@ pub enum SoftnessMode {
 
 /// The fold table's weaker magnet force, N, beside [`DEFAULT_MAGNET_FORCE_N`]: its smaller folds
 /// suit gentle curves.
-pub const LOW_MAGNET_FORCE_N: f64 = 1.0;
+pub const LOW_MAGNET_FORCE_N: f64 = 0.5;
 
 /// Parameters of a design run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -67,9 +69,9 @@ pub struct DesignConfig {
     pub seed: u64,
     /// Magnet forces (between two connectors in contact, N) the chain may be designed for: the
     /// search runs once per force, each force near the best is screened on its own, and the best
-    /// screened force is verified (default [1.0, 2.5], the fold table's forces; one value fixes
-    /// the force). Weaker magnets fold every cell less: 41 to 67 deg of turning at 1.0 N against
-    /// 49 to 79 at 2.5.
+    /// screened force is verified (default [0.5, 1.5], the fold table's forces; one value fixes
+    /// the force). Weaker magnets fold every cell less: 25 to 70 deg of turning at 0.5 N against
+    /// 31 to 82 at 1.5.
     pub magnet_forces_n: Vec<f64>,
     /// A magnet force is screened only when the fold table's best misfit at it is within this
     /// fraction of the best force's (default 0.3): on the letters the table ranked the two forces
@@ -163,12 +165,25 @@ impl Default for DesignConfig {
             iou_tolerance: 0.7,
             sim: SimConfig {
                 until_settled: true,
-                max_steps: 8000,
+                max_steps: 12000,
                 ..SimConfig::default()
             },
         }
     }
 }
+
+/// Most candidates per generation (default 48): with [`MAX_GENERATIONS`], what bounds the
+/// search's time; its memory is a few generations' candidates.
+pub const MAX_POPULATION: usize = 10_000;
+/// Most generations of the evolutionary search (default 40).
+pub const MAX_GENERATIONS: usize = 10_000;
+/// Most screened candidates (default 8): each is a simulation.
+pub const MAX_SCREEN_CANDIDATES: usize = 64;
+/// Most correction rounds and candidates per round, of the screening and of the verification
+/// (defaults 1 or 2): each is a simulation.
+pub const MAX_ROUNDS: usize = 16;
+/// Most QP re-linearizations (default 4).
+pub const MAX_QP_ITERATIONS: usize = 100;
 
 impl DesignConfig {
     pub fn validate(&self) -> Result<(), DesignError> {
@@ -180,6 +195,44 @@ impl DesignConfig {
             return bad(
                 "population must be at least 2, verify_candidates and qp_iterations at least 1",
             );
+        }
+        // A chain longer than the simulator takes, or work without bounds, is refused here,
+        // before any of it is done.
+        for (name, value, limit) in [
+            ("max_cells", self.max_cells, MAX_CELLS),
+            ("population", self.population, MAX_POPULATION),
+            ("generations", self.generations, MAX_GENERATIONS),
+            (
+                "screen_candidates",
+                self.screen_candidates,
+                MAX_SCREEN_CANDIDATES,
+            ),
+            ("refine_rounds", self.refine_rounds, MAX_ROUNDS),
+            ("refine_breadth", self.refine_breadth, MAX_ROUNDS),
+            (
+                "verify_refine_rounds",
+                self.verify_refine_rounds,
+                MAX_ROUNDS,
+            ),
+            ("verify_candidates", self.verify_candidates, MAX_ROUNDS),
+            ("qp_iterations", self.qp_iterations, MAX_QP_ITERATIONS),
+        ] {
+            if value > limit {
+                return Err(DesignError::InvalidConfig(format!(
+                    "{name} must be at most {limit}, got {value}"
+                )));
+            }
+        }
+        for (name, value) in [
+            ("hausdorff_tolerance_pitch", self.hausdorff_tolerance_pitch),
+            ("qp_smoothness", self.qp_smoothness),
+            ("qp_trust", self.qp_trust),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(DesignError::InvalidConfig(format!(
+                    "{name} must be a non-negative number, got {value}"
+                )));
+            }
         }
         if !(self.iou_weight.is_finite() && self.iou_weight >= 0.0) {
             return bad("iou_weight must be a non-negative number");

@@ -28,6 +28,9 @@ use super::DesignError;
 /// The ChaCha8 stream of the robustness draws (the search uses stream 0 of the same seed).
 const RNG_STREAM: u64 = 1;
 
+/// Most perturbed copies (`--robustness K`): each is a full simulation of the design.
+pub const MAX_COPIES: usize = 256;
+
 /// What to perturb and how much.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct RobustnessConfig {
@@ -59,7 +62,15 @@ impl RobustnessConfig {
         }
     }
 
-    fn validate(&self) -> Result<(), DesignError> {
+    /// Checks the configuration; the design command calls it before the design's search, so a
+    /// bad one fails at once.
+    pub fn validate(&self) -> Result<(), DesignError> {
+        if self.copies > MAX_COPIES {
+            return Err(DesignError::InvalidConfig(format!(
+                "--robustness must be at most {MAX_COPIES} copies, got {}",
+                self.copies
+            )));
+        }
         let spread_ok = |s: f64| s.is_finite() && (0.0..1.0).contains(&s);
         if !(spread_ok(self.softness_spread) && spread_ok(self.magnet_force_spread)) {
             return Err(DesignError::InvalidConfig(

@@ -3,41 +3,10 @@
 //! one whose fold angles agree with the verification's within a tolerance.
 use serde::{Deserialize, Serialize};
 
-use crate::sim::{Backend, SimConfig};
+use crate::benchmark::accuracy::AccuracyReport;
+use crate::sim::{Backend, SimConfig, SimSetting};
 
 use super::{list_forces, DesignError};
-
-/// A simulator setting: integrator, membrane resolution and substeps.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SimModel {
-    pub backend: Backend,
-    /// Membrane bodies per cell.
-    pub membrane_bodies: usize,
-    /// Substeps per step.
-    pub substeps: usize,
-}
-
-impl SimModel {
-    /// `sim` with this setting's resolution and substeps.
-    pub fn apply(&self, sim: &SimConfig) -> SimConfig {
-        SimConfig {
-            membrane_bodies: self.membrane_bodies,
-            substeps: self.substeps,
-            ..sim.clone()
-        }
-    }
-
-    /// "fast backend, N = 64, 2 substeps".
-    pub fn describe(&self) -> String {
-        format!(
-            "{} backend, N = {}, {} substeps",
-            self.backend.name(),
-            self.membrane_bodies,
-            self.substeps
-        )
-    }
-}
 
 /// How the screening setting is chosen: `"auto"`, or `{"fixed": {"backend": "fast",
 /// "membrane_bodies": 64, "substeps": 2}}`.
@@ -46,13 +15,13 @@ impl SimModel {
 pub enum ScreenChoice {
     /// The cheapest measured setting within the tolerance of the verification.
     Auto,
-    Fixed(SimModel),
+    Fixed(SimSetting),
 }
 
 /// The screening setting used, and why.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ScreenPick {
-    pub model: SimModel,
+    pub model: SimSetting,
     /// Measured mean |d alpha| against the verification setting at the worst of the design's
     /// magnet forces, degrees (`null` when the setting was not measured at all of them).
     pub alpha_error_vs_verification_deg: Option<f64>,
@@ -61,36 +30,10 @@ pub struct ScreenPick {
     pub reason: String,
 }
 
-/// A row of `data/accuracy.json` (the `bench accuracy` report); the fold table's row has no
-/// backend.
-#[derive(Deserialize)]
-struct MeasuredRow {
-    backend: Option<Backend>,
-    membrane_bodies: Option<usize>,
-    substeps: Option<usize>,
-    per_force: Vec<MeasuredAtForce>,
-}
-
-/// A row's means at one magnet force.
-#[derive(Deserialize)]
-struct MeasuredAtForce {
-    magnet_force_n: f64,
-    mean_wall_s_per_fold: Option<f64>,
-    mean_abs_d_alpha_vs_verification_deg: Option<f64>,
-}
-
-#[derive(Deserialize)]
-struct Measured {
-    /// The verification setting the errors were measured against: rapier with this
-    /// configuration.
-    variant_sim: SimConfig,
-    rows: Vec<MeasuredRow>,
-}
-
 /// One measured simulator setting.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MeasuredModel {
-    pub model: SimModel,
+    pub model: SimSetting,
     /// Mean seconds per fold over the chains at the forces asked for.
     pub wall_s_per_fold: f64,
     /// Mean |d alpha| against the verification at the worst of the forces asked for, degrees.
@@ -98,15 +41,15 @@ pub struct MeasuredModel {
 }
 
 /// The settings that `softfold bench accuracy` measured at every force of `magnet_forces_n`
-/// (embedded from `data/accuracy.json`), and the simulation configuration they were measured
-/// at. A setting is only as good as at its worst force: a design screens every force it may
-/// choose with the same setting.
+/// (embedded from `data/accuracy.json`), with the verification setting and the simulation
+/// configuration they were measured against. A setting is only as good as at its worst force: a
+/// design screens every force it may choose with the same setting.
 pub fn measured_models(
     magnet_forces_n: &[f64],
-) -> Result<(Vec<MeasuredModel>, SimConfig), DesignError> {
-    let measured: Measured = serde_json::from_str(include_str!("../../data/accuracy.json"))
-        .map_err(|e| DesignError::InvalidConfig(format!("data/accuracy.json: {e}")))?;
-    let models = measured
+) -> Result<(Vec<MeasuredModel>, SimSetting, SimConfig), DesignError> {
+    let report =
+        AccuracyReport::builtin().map_err(|e| DesignError::InvalidConfig(e.to_string()))?;
+    let models = report
         .rows
         .iter()
         .filter_map(|r| {
@@ -122,18 +65,14 @@ pub fn measured_models(
                 .collect::<Option<Vec<_>>>()
                 .filter(|v| !v.is_empty())?;
             Some(MeasuredModel {
-                model: SimModel {
-                    backend: r.backend?,
-                    membrane_bodies: r.membrane_bodies?,
-                    substeps: r.substeps?,
-                },
+                model: r.setting?,
                 wall_s_per_fold: at_forces.iter().map(|m| m.0).sum::<f64>()
                     / at_forces.len() as f64,
                 alpha_error_vs_verification_deg: at_forces.iter().map(|m| m.1).fold(0.0, f64::max),
             })
         })
         .collect();
-    Ok((models, measured.variant_sim))
+    Ok((models, report.verification, report.sim))
 }
 
 /// The screening setting for a design at the magnet forces `magnet_forces_n`, verified by
@@ -145,16 +84,18 @@ pub fn choose_screening(
     verification_backend: Backend,
     verification: &SimConfig,
 ) -> Result<ScreenPick, DesignError> {
-    let (models, measured_at) = measured_models(magnet_forces_n)?;
+    let (models, measured_verification, measured_at) = measured_models(magnet_forces_n)?;
+    let comparable = SimSetting::of(verification_backend, verification) == measured_verification
+        && same_physics(verification, &measured_at);
     let forces = list_forces(magnet_forces_n, " and ");
-    let lookup = |model: SimModel| models.iter().find(|m| m.model == model);
+    let lookup = |model: SimSetting| models.iter().find(|m| m.model == model);
     let pick = |m: &MeasuredModel, reason: String| ScreenPick {
         model: m.model,
         alpha_error_vs_verification_deg: Some(m.alpha_error_vs_verification_deg),
         wall_s_per_fold: Some(m.wall_s_per_fold),
         reason,
     };
-    let unmeasured = |model: SimModel, reason: String| ScreenPick {
+    let unmeasured = |model: SimSetting, reason: String| ScreenPick {
         model,
         alpha_error_vs_verification_deg: None,
         wall_s_per_fold: None,
@@ -162,35 +103,22 @@ pub fn choose_screening(
     };
     if let ScreenChoice::Fixed(model) = choice {
         let reason = "given in the design parameters".to_string();
-        let comparable =
-            verification_backend == Backend::Rapier && same_physics(verification, &measured_at);
         return Ok(match lookup(model).filter(|_| comparable) {
             Some(m) => pick(m, reason),
             None => unmeasured(model, reason),
         });
     }
-    let own_setting = SimModel {
-        backend: Backend::Fast,
-        membrane_bodies: verification.membrane_bodies,
-        substeps: verification.substeps,
-    };
-    if verification_backend != Backend::Rapier {
-        return Ok(unmeasured(
-            SimModel {
-                backend: verification_backend,
-                ..own_setting
-            },
-            "the settings were measured against rapier, not this verification's backend: \
-             screening with the verification's own setting"
-                .into(),
-        ));
-    }
-    if !same_physics(verification, &measured_at) {
+    let own_setting = SimSetting::of(Backend::Fast, verification);
+    if !comparable {
         return Ok(unmeasured(
             own_setting,
-            "the verification's simulation parameters differ from those bench accuracy \
-             measured: the fast backend at the verification's resolution and substeps"
-                .into(),
+            format!(
+                "bench accuracy measured the settings against {} with other simulation \
+                 parameters than this verification's ({}): the fast backend at the \
+                 verification's resolution and substeps",
+                measured_verification.describe(),
+                SimSetting::of(verification_backend, verification).describe()
+            ),
         ));
     }
     let cheapest = models

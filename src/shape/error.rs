@@ -1,13 +1,10 @@
 //! The library's error type: every message is one line naming the input and the problem.
-use std::path::PathBuf;
-
 #[derive(Debug, thiserror::Error)]
 pub enum ShapeError {
-    #[error("{}: cannot read: {source}", path.display())]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
+    #[error("{name}: {error}")]
+    Input {
+        name: String,
+        error: crate::input::InputError,
     },
     #[error("{name}: not a valid {format} file: {detail}")]
     BadFormat {
@@ -35,6 +32,9 @@ pub enum ShapeError {
         odd: usize,
         max: usize,
     },
+    /// An input beyond one of the documented size limits (pixels, SVG nesting, cells).
+    #[error("{name}: {detail}")]
+    OverLimit { name: String, detail: String },
     #[error("invalid input: {0}")]
     InvalidInput(String),
 }

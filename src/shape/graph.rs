@@ -45,7 +45,8 @@ impl CentrelineGraph {
     }
 
     pub fn total_length(&self) -> f64 {
-        self.edges.iter().map(GraphEdge::length).sum()
+        // A fold from +0, since an empty f64 sum is -0, which prints as "-0.00".
+        self.edges.iter().fold(0.0, |sum, e| sum + e.length())
     }
 
     /// The graph of a polyline: one edge, a loop when closed.

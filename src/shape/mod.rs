@@ -23,7 +23,7 @@ mod target;
 
 pub use builtin::{builtin_names, builtin_svg, BUILTIN_TARGETS};
 pub use complexity::{max_entropy_curves, uniform_distinct_angles, ComplexityPoint};
-pub use entropy::{curvature_entropy, turning_angles, Entropy};
+pub use entropy::{curvature_entropy, turning_angles, Entropy, MIN_BIN_WIDTH_DEG};
 pub use error::ShapeError;
 pub use graph::{CentrelineGraph, GraphEdge};
 pub use mask::{Frame, Mask};
@@ -32,5 +32,8 @@ pub use metrics::{
     similarity_align, RigidMotion,
 };
 pub use path::{ChainPath, Traversal};
+pub use raster::{MAX_PNG_PIXELS, MAX_SVG_DEPTH, MAX_SVG_ELEMENTS};
 pub use resample::{path_length, resample_chord, resample_n, trim_ends};
-pub use target::{PolylineFile, Region, SourceKind, Target};
+pub use target::{
+    PolylineFile, Region, SourceKind, Target, MAX_CHAIN_POINTS, POLYLINE_EXTENT_RANGE,
+};

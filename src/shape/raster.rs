@@ -1,8 +1,12 @@
 //! Turning pictures into region masks: PNG decoding, SVG rasterization, foreground detection.
+use std::borrow::Cow;
+use std::io::Cursor;
+
 use resvg::{tiny_skia, usvg};
 
 use super::error::ShapeError;
 use super::mask::{Frame, Mask};
+use crate::input::{read_to_limit, utf8_text, InputError};
 
 /// Longer side, in pixels, at which SVG drawings are rasterized: fine enough that a letter
 /// stroke one cell wide is ~40 px across, coarse enough that thinning stays fast.
@@ -11,6 +15,14 @@ const SVG_LONG_SIDE_PX: f64 = 320.0;
 const SVG_MARGIN_PX: f64 = 4.0;
 /// PNGs larger than this on their longer side are box-averaged down before thresholding.
 const PNG_MAX_SIDE_PX: usize = 1024;
+/// Most pixels a PNG may have, read from its header before it is decoded: 40 megapixels (e.g.
+/// 8000 x 5000), at most 320 MB decoded (16-bit RGBA); it is then averaged down band by band.
+pub const MAX_PNG_PIXELS: u64 = 40_000_000;
+/// Deepest nesting of elements an SVG may have: far more than a drawing needs, and far less
+/// than the depth (about 20,000) at which the XML parser's recursion overflows the stack.
+pub const MAX_SVG_DEPTH: usize = 256;
+/// Most elements an SVG may have: the parsed tree's memory grows with them.
+pub const MAX_SVG_ELEMENTS: usize = 200_000;
 /// Grey-level contrast below which an image is taken as a single colour (no shape).
 const MIN_CONTRAST: f32 = 0.1;
 /// Foreground (or hole) components smaller than this fraction of the largest shape are noise.
@@ -25,33 +37,30 @@ struct Picture {
 }
 
 /// Decodes a PNG (any bit depth, grey or colour, with or without alpha) into a region mask in
-/// the PNG's pixel frame (world = source pixels with y negated).
+/// the PNG's pixel frame (world = source pixels with y negated). At most [`MAX_PNG_PIXELS`].
 pub(crate) fn png_region(name: &str, bytes: &[u8]) -> Result<(Mask, Frame), ShapeError> {
-    let img = image::load_from_memory_with_format(bytes, image::ImageFormat::Png).map_err(|e| {
-        ShapeError::BadFormat {
-            name: name.to_string(),
-            format: "PNG",
-            detail: e.to_string(),
-        }
-    })?;
-    let rgba = img.to_rgba32f();
-    let (w, h) = (rgba.width() as usize, rgba.height() as usize);
-    let mut picture = Picture {
-        width: w,
-        height: h,
-        grey: Vec::with_capacity(w * h),
-        alpha: Vec::with_capacity(w * h),
+    let bad = |e: image::ImageError| ShapeError::BadFormat {
+        name: name.to_string(),
+        format: "PNG",
+        detail: e.to_string(),
     };
-    for p in rgba.pixels() {
-        let [r, g, b, a] = p.0;
-        // Composite over white so that transparent pixels read as light background.
-        let lum = 0.2126 * r + 0.7152 * g + 0.0722 * b;
-        picture.grey.push(lum * a + (1.0 - a));
-        picture.alpha.push(a);
+    let reader = || image::ImageReader::with_format(Cursor::new(bytes), image::ImageFormat::Png);
+    // The header alone first: a small file can claim a huge image.
+    let (w, h) = reader().into_dimensions().map_err(bad)?;
+    let pixels = u64::from(w) * u64::from(h);
+    if pixels > MAX_PNG_PIXELS {
+        return Err(ShapeError::OverLimit {
+            name: name.to_string(),
+            detail: format!(
+                "the PNG is {w} x {h} pixels ({:.1} megapixels), more than the {} megapixels a target may have",
+                pixels as f64 / 1e6,
+                MAX_PNG_PIXELS / 1_000_000
+            ),
+        });
     }
-    let factor = w.max(h).div_ceil(PNG_MAX_SIDE_PX).max(1);
-    let picture = downsample(picture, factor);
-    let mask = foreground(name, &picture)?;
+    let img = reader().decode().map_err(bad)?;
+    let factor = (w.max(h) as usize).div_ceil(PNG_MAX_SIDE_PX).max(1);
+    let mask = foreground(name, &averaged(&img, factor))?;
     let frame = Frame {
         origin: [0.0, 0.0],
         pixel_size: factor as f64,
@@ -59,24 +68,31 @@ pub(crate) fn png_region(name: &str, bytes: &[u8]) -> Result<(Mask, Frame), Shap
     Ok((mask, frame))
 }
 
-/// Box-averages by an integer factor (a no-op for factor 1).
-fn downsample(p: Picture, factor: usize) -> Picture {
-    if factor == 1 {
-        return p;
-    }
-    let (w, h) = (p.width.div_ceil(factor), p.height.div_ceil(factor));
+/// Grey level (composited over white, so that transparent pixels read as light background) and
+/// opacity of `img`, box-averaged by an integer factor. Converted to floating point one band of
+/// `factor` rows at a time, so that no full-size copy is made beside the decoded image.
+fn averaged(img: &image::DynamicImage, factor: usize) -> Picture {
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    let (out_w, out_h) = (w.div_ceil(factor), h.div_ceil(factor));
     let mut out = Picture {
-        width: w,
-        height: h,
-        grey: vec![0.0; w * h],
-        alpha: vec![0.0; w * h],
+        width: out_w,
+        height: out_h,
+        grey: vec![0.0; out_w * out_h],
+        alpha: vec![0.0; out_w * out_h],
     };
-    let mut count = vec![0.0f32; w * h];
-    for r in 0..p.height {
-        for c in 0..p.width {
-            let i = (r / factor) * w + c / factor;
-            out.grey[i] += p.grey[r * p.width + c];
-            out.alpha[i] += p.alpha[r * p.width + c];
+    let mut count = vec![0.0f32; out_w * out_h];
+    for band in 0..out_h {
+        let top = band * factor;
+        let rows = factor.min(h - top);
+        let rgba = img
+            .crop_imm(0, top as u32, w as u32, rows as u32)
+            .to_rgba32f();
+        for (c, _, p) in rgba.enumerate_pixels() {
+            let [r, g, b, a] = p.0;
+            let lum = 0.2126 * r + 0.7152 * g + 0.0722 * b;
+            let i = band * out_w + c as usize / factor;
+            out.grey[i] += lum * a + (1.0 - a);
+            out.alpha[i] += a;
             count[i] += 1.0;
         }
     }
@@ -90,13 +106,27 @@ fn downsample(p: Picture, factor: usize) -> Picture {
 /// Parses and rasterizes an SVG (transforms, viewBox, fills and strokes honoured by usvg) into
 /// a region mask whose world frame is the SVG canvas with y negated.
 pub(crate) fn svg_region(name: &str, bytes: &[u8]) -> Result<(Mask, Frame), ShapeError> {
-    let tree = usvg::Tree::from_data(bytes, &usvg::Options::default()).map_err(|e| {
-        ShapeError::BadFormat {
+    let bad = |detail: String| ShapeError::BadFormat {
+        name: name.to_string(),
+        format: "SVG",
+        detail,
+    };
+    let text = svg_text(bytes).map_err(|e| match e {
+        InputError::TooLarge => ShapeError::Input {
             name: name.to_string(),
-            format: "SVG",
-            detail: e.to_string(),
-        }
+            error: e,
+        },
+        other => bad(other.to_string()),
     })?;
+    // XML allows a UTF-8 byte-order mark (JSON inputs are refused with one, to say so).
+    let text = text.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(&text);
+    let text = utf8_text(text).map_err(|e| bad(e.to_string()))?;
+    check_svg_elements(text).map_err(|detail| ShapeError::OverLimit {
+        name: name.to_string(),
+        detail,
+    })?;
+    let tree =
+        usvg::Tree::from_str(text, &usvg::Options::default()).map_err(|e| bad(e.to_string()))?;
     let no_geometry = || ShapeError::NoGeometry {
         name: name.to_string(),
     };
@@ -143,6 +173,86 @@ pub(crate) fn svg_region(name: &str, bytes: &[u8]) -> Result<(Mask, Frame), Shap
         pixel_size: 1.0 / scale,
     };
     Ok((mask, frame))
+}
+
+/// The SVG's text bytes, decompressed (to at most [`crate::input::MAX_INPUT_BYTES`]) when gzip-compressed
+/// (SVGZ), so that a small file cannot expand without bound.
+fn svg_text(bytes: &[u8]) -> Result<Cow<'_, [u8]>, InputError> {
+    if !bytes.starts_with(&[0x1f, 0x8b]) {
+        return Ok(Cow::Borrowed(bytes));
+    }
+    read_to_limit(flate2::read::GzDecoder::new(bytes))
+        .map(Cow::Owned)
+        .map_err(|e| match e {
+            InputError::Io(e) => InputError::Encoding(format!("malformed gzip compression: {e}")),
+            other => other,
+        })
+}
+
+/// Refuses an SVG whose elements nest deeper than [`MAX_SVG_DEPTH`] or number more than
+/// [`MAX_SVG_ELEMENTS`], by a scan of its tags before it is parsed (the parser recurses on
+/// nesting). Tags inside DTD entity values count too: an entity expands to its elements.
+fn check_svg_elements(text: &str) -> Result<(), String> {
+    let bytes = text.as_bytes();
+    let (mut depth, mut elements) = (0usize, 0usize);
+    let mut i = 0;
+    while let Some(offset) = bytes[i..].iter().position(|&b| b == b'<') {
+        i += offset;
+        let rest = &bytes[i..];
+        let after = |end: &[u8]| {
+            rest.windows(end.len())
+                .position(|w| w == end)
+                .map_or(bytes.len(), |p| i + p + end.len())
+        };
+        i = if rest.starts_with(b"<!--") {
+            after(b"-->")
+        } else if rest.starts_with(b"<![CDATA[") {
+            after(b"]]>")
+        } else if rest.starts_with(b"<?") {
+            after(b"?>")
+        } else if rest.starts_with(b"</") {
+            depth = depth.saturating_sub(1);
+            after(b">")
+        } else if rest
+            .get(1)
+            .is_some_and(|&b| b.is_ascii_alphabetic() || b == b'_' || b >= 0x80)
+        {
+            let end = tag_end(bytes, i + 1);
+            elements += 1;
+            if bytes[..end].last() != Some(&b'/') {
+                depth += 1;
+            }
+            (end + 1).min(bytes.len())
+        } else {
+            // `<!DOCTYPE`, `<!ENTITY`: scanned on, so that the tags in entity values count.
+            i + 1
+        };
+        if depth > MAX_SVG_DEPTH {
+            return Err(format!(
+                "SVG elements are nested more than {MAX_SVG_DEPTH} deep"
+            ));
+        }
+        if elements > MAX_SVG_ELEMENTS {
+            return Err(format!("the SVG has more than {MAX_SVG_ELEMENTS} elements"));
+        }
+    }
+    Ok(())
+}
+
+/// Index of the `>` that closes the tag whose name starts at `from`, skipping quoted attribute
+/// values (which may hold `>`); the end of the text when there is none.
+fn tag_end(bytes: &[u8], from: usize) -> usize {
+    let mut quote = None;
+    for (k, &b) in bytes.iter().enumerate().skip(from) {
+        match quote {
+            Some(q) if b == q => quote = None,
+            Some(_) => {}
+            None if b == b'"' || b == b'\'' => quote = Some(b),
+            None if b == b'>' => return k,
+            None => {}
+        }
+    }
+    bytes.len()
 }
 
 /// Separates shape from background. Opacity decides when the picture has transparent parts;

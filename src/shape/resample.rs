@@ -11,7 +11,8 @@ fn dist(a: [f64; 2], b: [f64; 2]) -> f64 {
 
 /// Arc length of a polyline (including the closing segment when `closed`).
 pub fn path_length(points: &[[f64; 2]], closed: bool) -> f64 {
-    let open: f64 = points.windows(2).map(|w| dist(w[0], w[1])).sum();
+    // A fold from +0, since an empty f64 sum is -0, which prints as "-0.00".
+    let open = points.windows(2).fold(0.0, |sum, w| sum + dist(w[0], w[1]));
     match (closed, points.first(), points.last()) {
         (true, Some(&a), Some(&b)) => open + dist(b, a),
         _ => open,

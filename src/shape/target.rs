@@ -14,6 +14,14 @@ use super::resample::{resample_chord, resample_n, trim_ends};
 
 /// Fewest region pixels from which a centreline can be extracted.
 const MIN_REGION_PIXELS: usize = 4;
+/// Most cell centres a chain path is resampled into ([`Target::chain_points_pitch`],
+/// [`Target::chain_points_n`]): many times the longest chain the simulator takes, few enough
+/// that `softfold targets` stays fast and its output small.
+pub const MAX_CHAIN_POINTS: usize = 4096;
+/// Range of a polyline's extent (its bounding box's longer side), in its own units: inside it
+/// the geometry (squared distances, areas) neither overflows nor underflows, so that the results
+/// do not depend on the coordinates' scale; outside it the polyline is refused.
+pub const POLYLINE_EXTENT_RANGE: (f64, f64) = (1e-100, 1e100);
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -32,6 +40,16 @@ pub struct PolylineFile {
     pub points: Vec<[f64; 2]>,
     #[serde(default)]
     pub closed: bool,
+}
+
+impl PolylineFile {
+    /// Parses the JSON polyline format: UTF-8 text, no key twice, no unknown field.
+    pub fn parse(bytes: &[u8]) -> Result<PolylineFile, String> {
+        let text = crate::input::utf8_text(bytes).map_err(|e| e.to_string())?;
+        crate::input::check_unique_keys(text)
+            .and_then(|()| serde_json::from_str(text))
+            .map_err(|e| e.to_string())
+    }
 }
 
 /// What a target covers: a raster region, or a polyline whose region is the band a chain of
@@ -74,9 +92,9 @@ impl Target {
                 }
             });
         };
-        let bytes = std::fs::read(path).map_err(|source| ShapeError::Io {
-            path: path.to_path_buf(),
-            source,
+        let bytes = crate::input::read_limited(path).map_err(|error| ShapeError::Input {
+            name: spec.to_string(),
+            error,
         })?;
         match ext {
             "png" => {
@@ -88,12 +106,11 @@ impl Target {
                 Target::from_mask(spec, SourceKind::Svg, mask, frame)
             }
             _ => {
-                let file: PolylineFile =
-                    serde_json::from_slice(&bytes).map_err(|e| ShapeError::BadFormat {
-                        name: spec.to_string(),
-                        format: "JSON polyline",
-                        detail: e.to_string(),
-                    })?;
+                let file = PolylineFile::parse(&bytes).map_err(|detail| ShapeError::BadFormat {
+                    name: spec.to_string(),
+                    format: "JSON polyline",
+                    detail,
+                })?;
                 Target::from_polyline(spec, file.points, file.closed)
             }
         }
@@ -155,6 +172,18 @@ impl Target {
         }
         if points.iter().flatten().any(|v| !v.is_finite()) {
             return Err(bad("coordinates must be finite numbers".into()));
+        }
+        let extent = polyline_extent(&points);
+        let (smallest, largest) = POLYLINE_EXTENT_RANGE;
+        if extent > 0.0 && !(smallest..=largest).contains(&extent) {
+            let span = if extent.is_finite() {
+                format!("{extent:e} units")
+            } else {
+                "more units than a floating-point number holds".into()
+            };
+            return Err(bad(format!(
+                "the points span {span}, outside [{smallest:e}, {largest:e}]: rescale them"
+            )));
         }
         let graph = CentrelineGraph::from_polyline(&points, closed);
         if graph.total_length() <= 0.0 {
@@ -279,14 +308,24 @@ impl Target {
     }
 
     /// Cell centres one chord `pitch` apart along the chain path, passes along a doubled-back
-    /// stroke moved half a pitch to either side of it.
+    /// stroke moved half a pitch to either side of it; at most [`MAX_CHAIN_POINTS`].
     pub fn chain_points_pitch(&self, pitch: f64) -> Result<Vec<[f64; 2]>, ShapeError> {
         let path = self.chain_path()?.separate_retraces(0.5 * pitch);
+        let length = path.length();
+        if length <= 0.0 {
+            return Err(self.single_point());
+        }
+        // Each chord spans at least `pitch` of arc, so this bounds the count before resampling.
+        let most = length / pitch + 1.0;
+        if most > MAX_CHAIN_POINTS as f64 {
+            return Err(self.over_limit(format!(
+                "pitch {pitch} would give up to {most:.0} cells along the {length:.3} long chain path, more than {MAX_CHAIN_POINTS}"
+            )));
+        }
         let points = resample_chord(&path.points, path.closed, pitch);
         if points.len() < 2 {
             return Err(self.too_small(format!(
-                "centreline {:.3} long, pitch {pitch}",
-                path.length()
+                "centreline {length:.3} long, shorter than the pitch {pitch}"
             )));
         }
         Ok(points)
@@ -307,9 +346,14 @@ impl Target {
         cells: usize,
         trim_pitches: [f64; 2],
     ) -> Result<(Vec<[f64; 2]>, f64), ShapeError> {
+        if cells > MAX_CHAIN_POINTS {
+            return Err(self.over_limit(format!(
+                "{cells} cells asked for, more than {MAX_CHAIN_POINTS}"
+            )));
+        }
         let path = self.chain_path()?;
         if path.length() <= 0.0 {
-            return Err(self.too_small("its centreline is a single point".into()));
+            return Err(self.single_point());
         }
         let intervals = if path.closed {
             cells
@@ -343,10 +387,40 @@ impl Target {
         Ok((result.expect("two refinement rounds"), pitch))
     }
 
+    /// A shape as wide as it is long (a square, a disc) thins to a single centreline point:
+    /// there is no stroke for a chain to follow.
+    fn single_point(&self) -> ShapeError {
+        self.too_small(
+            "its centreline is a single point: the shape is a blob as wide as it is long, with no stroke for a chain to follow".into(),
+        )
+    }
+
+    fn over_limit(&self, detail: String) -> ShapeError {
+        ShapeError::OverLimit {
+            name: self.name.clone(),
+            detail,
+        }
+    }
+
     fn too_small(&self, detail: String) -> ShapeError {
         ShapeError::TooSmall {
             name: self.name.clone(),
             detail,
         }
     }
+}
+
+/// The longer side of the points' bounding box (0 when they coincide); infinite when the
+/// coordinates' differences overflow.
+fn polyline_extent(points: &[[f64; 2]]) -> f64 {
+    (0..2)
+        .map(|axis| {
+            let (lo, hi) = points
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                    (lo.min(p[axis]), hi.max(p[axis]))
+                });
+            hi - lo
+        })
+        .fold(0.0, f64::max)
 }

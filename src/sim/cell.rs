@@ -152,7 +152,7 @@ pub fn pressure_constant_for_softness(softness_m_per_n: f64) -> Result<f64, SimE
     let (s_lo, s_hi) = calibrated_softness_range();
     if !(softness_m_per_n >= s_lo && softness_m_per_n <= s_hi) {
         return Err(SimError::InvalidSequence(format!(
-            "softness {softness_m_per_n} m/N is outside the calibrated range [{s_lo:.3e}, {s_hi:.3e}] m/N"
+            "softness {softness_m_per_n} m/N is outside the calibrated range [{s_lo}, {s_hi}] m/N"
         )));
     }
     let x = softness_m_per_n.ln();
@@ -165,7 +165,9 @@ pub fn pressure_constant_for_softness(softness_m_per_n: f64) -> Result<f64, SimE
     Ok((c0.ln() + t * (c1.ln() - c0.ln())).exp())
 }
 
-/// The softness range the calibration covers, m/N (stiffest, softest).
+/// The softness range the calibration covers, m/N (stiffest, softest); both ends are accepted.
+/// Messages print the bounds in full (shortest round-trip form), so that a printed bound is
+/// an accepted value.
 pub fn calibrated_softness_range() -> (f64, f64) {
     (CALIBRATION[CALIBRATION.len() - 1].1, CALIBRATION[0].1)
 }
@@ -186,17 +188,21 @@ pub fn softness_for_pressure_constant(c: f64) -> f64 {
 
 /// The softness calibration: (pressure constant C in N, softness in m/N measured by the
 /// force-deflection test, `softfold characterize deflection`), C increasing.
-const CALIBRATION: [(f64, f64); 12] = [
-    (10.0, 0.63285),
-    (17.2405, 0.36726),
-    (29.7236, 0.21266),
-    (51.2451, 0.12344),
-    (88.3494, 0.071639),
-    (152.3192, 0.04158),
-    (262.6065, 0.024195),
-    (452.7478, 0.014054),
-    (780.5618, 0.0081707),
-    (1345.7307, 0.004762),
-    (2320.1127, 0.0027884),
-    (4000.0, 0.0016402),
+const CALIBRATION: [(f64, f64); 16] = [
+    (2.0000, 7.94066e-01),
+    (3.3695, 4.71469e-01),
+    (5.6766, 2.79897e-01),
+    (9.5635, 1.66162e-01),
+    (16.1119, 9.86345e-02),
+    (27.1442, 5.85516e-02),
+    (45.7305, 3.47578e-02),
+    (77.0434, 2.06342e-02),
+    (129.7970, 1.22427e-02),
+    (218.6724, 7.27042e-03),
+    (368.4031, 5.53495e-03),
+    (620.6584, 4.67380e-03),
+    (1045.6396, 3.94844e-03),
+    (1761.6164, 3.34001e-03),
+    (2967.8413, 2.82468e-03),
+    (5000.0000, 2.39920e-03),
 ];

@@ -6,6 +6,7 @@ use nalgebra::Vector2;
 
 use super::cell::Pole;
 use super::config::SimConfig;
+use super::neighbours::NeighbourList;
 use super::sequence::Cell;
 use super::SimError;
 
@@ -33,7 +34,13 @@ pub struct ChainModel {
     connectors: Vec<u32>,
     /// Initial bend of every joint, radians (positive = left); all zero for the straight chain.
     initial_joint_angles: Vec<f64>,
+    /// Body positions to release the chain from instead of the (bent) straight chain.
+    start_positions: Option<Vec<Vec2>>,
 }
+
+/// Margin of the connector pair list, as a fraction of the interaction radius: it is rebuilt once
+/// a connector has moved half of it.
+const CONNECTOR_MARGIN: f64 = 0.2;
 
 /// Largest initial joint bend a chain may be released with, degrees.
 pub const MAX_INITIAL_JOINT_ANGLE_DEG: f64 = 10.0;
@@ -69,6 +76,7 @@ impl ChainModel {
             charges,
             connectors,
             initial_joint_angles: Vec::new(),
+            start_positions: None,
         })
     }
 
@@ -96,6 +104,28 @@ impl ChainModel {
             )));
         }
         self.initial_joint_angles = angles_deg.iter().map(|a| a.to_radians()).collect();
+        Ok(self)
+    }
+
+    /// The chain released at rest from the given body positions (cell-major, simulation m)
+    /// instead of the straight chain, e.g. another fold's final state.
+    pub fn with_start_positions(mut self, positions: Vec<Vec2>) -> Result<Self, SimError> {
+        if positions.len() != self.num_bodies() {
+            return Err(SimError::InvalidSequence(format!(
+                "{} start positions for {} membrane bodies",
+                positions.len(),
+                self.num_bodies()
+            )));
+        }
+        if positions
+            .iter()
+            .any(|p| !(p.x.is_finite() && p.y.is_finite()))
+        {
+            return Err(SimError::InvalidSequence(
+                "a start position is not a number".into(),
+            ));
+        }
+        self.start_positions = Some(positions);
         Ok(self)
     }
 
@@ -129,6 +159,9 @@ impl ChainModel {
     /// Body positions the chain is released from: the straight chain, with every joint in turn
     /// bent by its initial angle (the cells after it turned about the pivot).
     pub fn initial_positions(&self) -> Vec<Vec2> {
+        if let Some(start) = &self.start_positions {
+            return start.clone();
+        }
         let mut positions = self.straight_chain();
         for ((a, b), &angle) in self.pivots().zip(&self.initial_joint_angles) {
             let pivot = 0.5 * (positions[a] + positions[b]);
@@ -152,8 +185,28 @@ impl ChainModel {
     /// Permanent free pivots between neighbouring cells: the front body of cell i and the back
     /// body of cell i+1, which touch in the straight chain.
     pub fn pivots(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
-        (0..self.num_cells().saturating_sub(1))
-            .map(move |i| (i * self.n, (i + 1) * self.n + self.n / 2))
+        (0..self.num_cells().saturating_sub(1)).map(move |i| self.pivot(i))
+    }
+
+    /// The pivot between cell `cell` and the next: its front body and the next cell's back body.
+    pub fn pivot(&self, cell: usize) -> (usize, usize) {
+        (cell * self.n, (cell + 1) * self.n + self.n / 2)
+    }
+
+    /// The map `M` from a membrane body's hinge towards the next body, `x_{k+1} - x_k`, to the
+    /// body's touching point relative to its centre: one body radius out, normal to the hinge.
+    /// Half a rotation by `-(pi/2 + pi/n)`, row-major ([`super::constraints`]).
+    pub fn touching_lever(&self) -> [[f64; 2]; 2] {
+        let (sin, cos) = (-(PI / 2.0 + PI / self.n as f64)).sin_cos();
+        [[0.5 * cos, -0.5 * sin], [0.5 * sin, 0.5 * cos]]
+    }
+
+    /// The touching point of membrane body `k` at `positions`: where a pivot holds it, simulation m.
+    pub fn touching_point(&self, positions: &[Vec2], k: usize) -> Vec2 {
+        let m = self.touching_lever();
+        let first = k - k % self.n;
+        let d = positions[first + (k - first + 1) % self.n] - positions[k];
+        positions[k] + Vec2::new(m[0][0] * d.x + m[0][1] * d.y, m[1][0] * d.x + m[1][1] * d.y)
     }
 
     /// Bodies of cell `i`.
@@ -167,31 +220,53 @@ impl ChainModel {
         &self,
         positions: &[Vec2],
         velocities: &[Vec2],
-        grid: &mut ConnectorGrid,
+        neighbours: &mut NeighbourList,
+        forces: &mut [Vec2],
+    ) {
+        self.add_damping(positions, velocities, forces);
+        self.add_static_forces(positions, neighbours, forces);
+    }
+
+    /// Adds the forces that do not depend on velocities, pressure and connectors, to `forces`:
+    /// what the constraints must balance at rest.
+    pub fn add_static_forces(
+        &self,
+        positions: &[Vec2],
+        neighbours: &mut NeighbourList,
         forces: &mut [Vec2],
     ) {
         self.add_pressure(positions, forces);
-        self.add_damping(positions, velocities, forces);
         if self.magnet_force_n > 0.0 && self.num_cells() > 1 {
-            self.add_connector_forces(positions, grid, forces);
+            self.add_connector_forces(positions, neighbours, forces);
         }
+    }
+
+    /// The pressure force on cell `i`'s bodies per unit of the area gradient, `K(A)` with force
+    /// `K(A) dA/dx_k`, at area `area`, N/m. Eq. 4 of the paper, `C (V_init / V - 1)`, is the
+    /// force on a body of the round cell, whose area gradient is one body diameter long.
+    pub fn pressure_per_area_gradient(&self, i: usize, area: f64) -> f64 {
+        self.cells[i].pressure_constant
+            * self.cfg.resolution_scale()
+            * (self.rest_area / area - 1.0)
+            / (2.0 * self.body_radius)
+    }
+
+    /// `-dK/dA` of [`ChainModel::pressure_per_area_gradient`] at `area`, N/m^3.
+    pub fn pressure_stiffness(&self, i: usize, area: f64) -> f64 {
+        self.cells[i].pressure_constant * self.cfg.resolution_scale() * self.rest_area
+            / (2.0 * self.body_radius * area * area)
     }
 
     fn add_pressure(&self, positions: &[Vec2], forces: &mut [Vec2]) {
         let n = self.n;
-        let scale = self.cfg.resolution_scale();
-        let rest_spacing = 2.0 * self.body_radius;
-        for (i, cell) in self.cells.iter().enumerate() {
+        for i in 0..self.num_cells() {
             let ring = self.cell_bodies(positions, i);
-            let area = polygon_area(ring);
-            // Eq. 4 of the paper: the reactive force of an ideal gas at constant temperature, the
-            // force on a body of the round cell. Each body takes the pressure on the two half
-            // segments beside it, so the forces on a cell sum to zero force and zero torque.
-            let magnitude = cell.pressure_constant * (self.rest_area / area - 1.0) * scale;
-            let per_length = magnitude / (2.0 * rest_spacing);
+            // Each body takes the pressure on the two half segments beside it (the area
+            // gradient), so the forces on a cell sum to zero force and zero torque.
+            let k_of_a = self.pressure_per_area_gradient(i, polygon_area(ring));
             for k in 0..n {
                 let tangent = ring[(k + 1) % n] - ring[(k + n - 1) % n];
-                forces[i * n + k] += Vec2::new(tangent.y, -tangent.x) * per_length;
+                forces[i * n + k] += Vec2::new(tangent.y, -tangent.x) * (0.5 * k_of_a);
             }
         }
     }
@@ -233,31 +308,40 @@ impl ChainModel {
     fn add_connector_forces(
         &self,
         positions: &[Vec2],
-        grid: &mut ConnectorGrid,
+        neighbours: &mut NeighbourList,
         forces: &mut [Vec2],
     ) {
-        let contact = 2.0 * self.body_radius;
-        let strength = self.magnet_force_n * self.cfg.resolution_scale() * contact * contact;
-        let range2 = self.cfg.interaction_radius.powi(2);
-        grid.rebuild(&self.connectors, positions, self.cfg.interaction_radius);
+        let clamp = 2.0 * self.body_radius * self.cfg.connector_clamp_diameters;
+        let strength = self.magnet_force_n * self.cfg.resolution_scale() * clamp * clamp;
+        let range = self.cfg.interaction_radius;
+        let range2 = range * range;
+        let repel = self.cfg.same_poles_repel;
         let n = self.n;
-        grid.for_each_pair(|a, b| {
-            if a / n == b / n {
-                return;
-            }
+        neighbours.update(
+            &self.connectors,
+            positions,
+            range,
+            CONNECTOR_MARGIN * range,
+            |a, b| a / n != b / n,
+        );
+        for &(a, b) in neighbours.pairs() {
+            let (a, b) = (a as usize, b as usize);
             let d = positions[a] - positions[b];
             let r2 = d.norm_squared();
             if r2 >= range2 || r2 == 0.0 {
-                return;
+                continue;
+            }
+            let like = self.charges[a] * self.charges[b];
+            if like > 0.0 && !repel {
+                continue;
             }
             let r = r2.sqrt();
-            // Eq. 5 with r clamped at contact so the force stays finite; like poles repel.
-            let magnitude =
-                strength * self.charges[a] * self.charges[b] / r2.max(contact * contact);
+            // Eq. 5 with r clamped so the force stays finite; like poles repel.
+            let magnitude = strength * like / r2.max(clamp * clamp);
             let f = d * (magnitude / r);
             forces[a] += f;
             forces[b] -= f;
-        });
+        }
     }
 }
 
@@ -317,66 +401,4 @@ pub fn polygon_area(ring: &[Vec2]) -> f64 {
     0.5 * (0..n)
         .map(|k| ring[k].perp(&ring[(k + 1) % n]))
         .sum::<f64>()
-}
-
-/// A uniform grid over connector positions (the broad phase): only connectors in neighbouring
-/// grid cells are tested, so distant cells cost nothing. Sorting by grid key keeps the pair order,
-/// and so the floating-point sums, deterministic.
-#[derive(Default, Clone, Debug)]
-pub struct ConnectorGrid {
-    /// (grid x, grid y, body), sorted.
-    entries: Vec<(i64, i64, u32)>,
-    /// (grid x, grid y, start, end) of each occupied grid cell's run in `entries`, sorted.
-    runs: Vec<(i64, i64, usize, usize)>,
-}
-
-impl ConnectorGrid {
-    fn rebuild(&mut self, connectors: &[u32], positions: &[Vec2], cell_size: f64) {
-        self.entries.clear();
-        self.entries.extend(connectors.iter().map(|&b| {
-            let p = positions[b as usize];
-            (
-                (p.x / cell_size).floor() as i64,
-                (p.y / cell_size).floor() as i64,
-                b,
-            )
-        }));
-        self.entries.sort_unstable();
-        self.runs.clear();
-        let mut start = 0;
-        for end in 1..=self.entries.len() {
-            let key = |i: usize| (self.entries[i].0, self.entries[i].1);
-            if end == self.entries.len() || key(end) != key(start) {
-                self.runs
-                    .push((self.entries[start].0, self.entries[start].1, start, end));
-                start = end;
-            }
-        }
-    }
-
-    /// Calls `f(a, b)` once for every pair of connectors in the same or adjacent grid cells.
-    fn for_each_pair(&self, mut f: impl FnMut(usize, usize)) {
-        let body = |i: usize| self.entries[i].2 as usize;
-        for (r, &(gx, gy, start, end)) in self.runs.iter().enumerate() {
-            for i in start..end {
-                for j in i + 1..end {
-                    f(body(i), body(j));
-                }
-            }
-            // The "forward" neighbours (gx, gy+1) and (gx+1, gy-1..=gy+1) visit every pair of
-            // adjacent grid cells once.
-            let above = self.runs.get(r + 1).filter(|n| (n.0, n.1) == (gx, gy + 1));
-            let first_right = self.runs.partition_point(|n| (n.0, n.1) < (gx + 1, gy - 1));
-            let right = self.runs[first_right..]
-                .iter()
-                .take_while(|n| (n.0, n.1) <= (gx + 1, gy + 1));
-            for &(_, _, ns, ne) in above.into_iter().chain(right) {
-                for i in start..end {
-                    for j in ns..ne {
-                        f(body(i), body(j));
-                    }
-                }
-            }
-        }
-    }
 }

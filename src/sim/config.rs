@@ -22,7 +22,7 @@ pub struct SimConfig {
     /// Time step of one simulation step, s (default 1/60, the Box2D step of the paper's simulator).
     pub dt: f64,
     /// Substeps per step; pressure and connector forces are recomputed at every substep
-    /// (default 2). Holding forces constant over a step makes stiff cells blow up.
+    /// (default 4). Holding forces constant over a step makes stiff cells blow up.
     pub substeps: usize,
     /// Constraint-solver iterations per substep (rapier `num_solver_iterations`, default 1).
     pub solver_iterations: usize,
@@ -31,6 +31,9 @@ pub struct SimConfig {
     /// ring stretched by 2 % (as with 2 iterations) changes shape at constant area, whatever its
     /// pressure constant. 32 iterations keep the stretch near 0.5 %.
     pub pgs_iterations: usize,
+    /// Constraint passes per substep of the fast backend (default 4): each solves every hinge and
+    /// pivot at once and then pushes touching bodies apart.
+    pub constraint_passes: usize,
     /// Steps run to let the chain fold before measuring (default 2000, the paper's protocol);
     /// not used with `until_settled`.
     pub fold_steps: usize,
@@ -45,6 +48,12 @@ pub struct SimConfig {
     pub max_steps: usize,
     /// Range of a magnetic connector, simulation m (default 0.5, a quarter of the cell radius).
     pub interaction_radius: f64,
+    /// Distance below which the connector force stops growing, in body diameters (default 1.43,
+    /// the paper's simulator's `9 R / N` at N = 100): the force between two connectors is
+    /// `magnet_force_n` at this distance and closer, and falls as the inverse square beyond it.
+    pub connector_clamp_diameters: f64,
+    /// Whether like poles repel (default true); otherwise they do not act on each other.
+    pub same_poles_repel: bool,
     /// Drag on each membrane body relative to the still surroundings, 1/s (default 0.05). Kept
     /// small: drag on a long swinging arm of the chain slows its folding as the cube of its length.
     pub drag_rate: f64,
@@ -83,14 +92,17 @@ impl Default for SimConfig {
             hardware_cell_diameter_m: 0.055,
             body_density: 5.0,
             dt: 1.0 / 60.0,
-            substeps: 2,
+            substeps: 4,
             solver_iterations: 1,
             pgs_iterations: 32,
+            constraint_passes: 4,
             fold_steps: 2000,
             measure_steps: 200,
             until_settled: false,
             max_steps: 20000,
             interaction_radius: 0.5,
+            connector_clamp_diameters: 1.43,
+            same_poles_repel: true,
             drag_rate: 0.05,
             relative_damping_rate: 5.0,
             pivot_damping_rate: 2.0,
@@ -130,12 +142,29 @@ impl SimConfig {
         self.dt / self.substeps as f64
     }
 
-    /// Checks that every parameter is usable; the message names the field.
+    /// Checks that every parameter is usable; the message names the field, the value and the
+    /// bound. The upper bounds keep a run's memory and time bounded.
     pub fn validate(&self) -> Result<(), String> {
+        /// Most membrane bodies per cell: four times the paper's resolution.
+        const MAX_MEMBRANE_BODIES: usize = 400;
+        /// Most substeps per step: four times what the automatic retry of an unstable fold
+        /// goes to.
+        const MAX_SUBSTEPS: usize = 64;
+        /// Most solver and PGS iterations per substep: eight times the default PGS iterations.
+        const MAX_ITERATIONS: usize = 256;
+        /// Most steps of one run, folding and measuring (at most `max_steps` with
+        /// `until_settled`): 500 times the paper's protocol, 4.6 simulated hours.
+        const MAX_RUN_STEPS: usize = 1_000_000;
+        /// Shortest fold of the fixed protocol, simulated s (60 steps at the default `dt`): a
+        /// chain's kinetic energy peaks at its release snap, within 0.17 s (measured on chains
+        /// of 2 to 6 cells, 0.3 to 5 N, `dt` 1/60 to 1/6000 s). A fold that ends before its
+        /// peak is too short to measure: the measurement takes energy growing above the fold's
+        /// peak for instability, and could not tell a sound chain from an unstable one.
+        const MIN_FOLD_S: f64 = 1.0;
         let n = self.membrane_bodies;
-        if n < 16 || n % 4 != 0 {
+        if n < 16 || n % 4 != 0 || n > MAX_MEMBRANE_BODIES {
             return Err(format!(
-                "membrane_bodies must be a multiple of 4 and at least 16, got {n}"
+                "membrane_bodies must be a multiple of 4 from 16 to {MAX_MEMBRANE_BODIES}, got {n}"
             ));
         }
         let positive = [
@@ -144,6 +173,7 @@ impl SimConfig {
             ("body_density", self.body_density),
             ("dt", self.dt),
             ("interaction_radius", self.interaction_radius),
+            ("connector_clamp_diameters", self.connector_clamp_diameters),
             (
                 "contact_tolerance_body_radii",
                 self.contact_tolerance_body_radii,
@@ -169,12 +199,51 @@ impl SimConfig {
             ("substeps", self.substeps),
             ("solver_iterations", self.solver_iterations),
             ("pgs_iterations", self.pgs_iterations),
+            ("constraint_passes", self.constraint_passes),
             ("measure_steps", self.measure_steps),
             ("settle_window_steps", self.settle_window_steps),
         ] {
             if value == 0 {
                 return Err(format!("{name} must be at least 1"));
             }
+        }
+        for (name, value, limit) in [
+            ("substeps", self.substeps, MAX_SUBSTEPS),
+            ("solver_iterations", self.solver_iterations, MAX_ITERATIONS),
+            ("pgs_iterations", self.pgs_iterations, MAX_ITERATIONS),
+            ("max_steps", self.max_steps, MAX_RUN_STEPS),
+            (
+                "settle_window_steps",
+                self.settle_window_steps,
+                MAX_RUN_STEPS,
+            ),
+            (
+                "fold_steps + measure_steps",
+                self.fold_steps.saturating_add(self.measure_steps),
+                MAX_RUN_STEPS,
+            ),
+        ] {
+            if value > limit {
+                return Err(format!("{name} must be at most {limit}, got {value}"));
+            }
+        }
+        // The fewest steps that last MIN_FOLD_S, so that the number printed is accepted.
+        let mut min_fold_steps = (MIN_FOLD_S / self.dt).ceil().min(MAX_RUN_STEPS as f64) as usize;
+        while (min_fold_steps as f64) * self.dt < MIN_FOLD_S && min_fold_steps < MAX_RUN_STEPS {
+            min_fold_steps += 1;
+        }
+        if !self.until_settled && self.fold_steps < min_fold_steps {
+            return Err(format!(
+                "fold_steps must be at least {min_fold_steps} ({MIN_FOLD_S} s at dt = {} s), got {}: a shorter fold ends while the chain is still gathering speed, too early to measure",
+                self.dt, self.fold_steps
+            ));
+        }
+        if self.interaction_radius > 2.0 * self.cell_radius {
+            return Err(format!(
+                "interaction_radius must be at most the cell diameter ({} m), got {}",
+                2.0 * self.cell_radius,
+                self.interaction_radius
+            ));
         }
         let shortest_settled_run = self.settle_window_steps + self.measure_steps;
         if self.until_settled && self.max_steps < shortest_settled_run {

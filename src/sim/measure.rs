@@ -18,29 +18,55 @@ pub fn area_ratios(model: &ChainModel, positions: &[Vec2]) -> Vec<f64> {
         .collect()
 }
 
-/// Contact fraction at every joint (paper Fig. 4a): the membrane length of a cell that touches its
-/// neighbour, over a quarter circumference, averaged over the two cells of the joint. A body
-/// touches when its surface is within the contact tolerance of a body of the other cell.
+/// Contact fraction at every joint (paper Fig. 4a): the length of a cell's membrane that touches
+/// its neighbour, over a quarter circumference, averaged over the two cells of the joint. A point
+/// of the membrane touches when its surface is within the contact tolerance of the other cell:
+/// the gap is known at the bodies and taken as linear along each hinge between them, so that the
+/// fraction moves smoothly rather than a whole body at a time.
 pub fn contact_fractions(model: &ChainModel, positions: &[Vec2]) -> Vec<f64> {
-    let reach = model.body_radius * (2.0 + model.cfg.contact_tolerance_body_radii);
-    let segment = 2.0 * std::f64::consts::PI * model.cfg.cell_radius / model.n as f64;
+    let tolerance = model.body_radius * model.cfg.contact_tolerance_body_radii;
     let quarter = 0.5 * std::f64::consts::PI * model.cfg.cell_radius;
     (0..model.num_cells().saturating_sub(1))
         .map(|i| {
             let a = model.cell_bodies(positions, i);
             let b = model.cell_bodies(positions, i + 1);
-            let touching = bodies_within(a, b, reach) + bodies_within(b, a, reach);
-            0.5 * touching as f64 * segment / quarter
+            let diameter = 2.0 * model.body_radius;
+            let touching = membrane_within(a, b, diameter, tolerance)
+                + membrane_within(b, a, diameter, tolerance);
+            0.5 * touching / quarter
         })
         .collect()
 }
 
-/// How many bodies of `a` have a body of `b` within `reach` (centre to centre).
-fn bodies_within(a: &[Vec2], b: &[Vec2], reach: f64) -> usize {
-    let reach2 = reach * reach;
-    a.iter()
-        .filter(|p| b.iter().any(|q| (*p - q).norm_squared() <= reach2))
-        .count()
+/// Length of the membrane ring `a` whose surface gap to the bodies of `b` is at most
+/// `tolerance`, simulation m.
+fn membrane_within(a: &[Vec2], b: &[Vec2], diameter: f64, tolerance: f64) -> f64 {
+    let gaps: Vec<f64> = a
+        .iter()
+        .map(|p| {
+            let nearest = b
+                .iter()
+                .map(|q| (p - q).norm_squared())
+                .fold(f64::INFINITY, f64::min);
+            nearest.sqrt() - diameter - tolerance
+        })
+        .collect();
+    let n = a.len();
+    (0..n)
+        .map(|k| {
+            let (g0, g1) = (gaps[k], gaps[(k + 1) % n]);
+            let length = (a[(k + 1) % n] - a[k]).norm();
+            let inside = if g0 <= 0.0 && g1 <= 0.0 {
+                1.0
+            } else if g0 > 0.0 && g1 > 0.0 {
+                0.0
+            } else {
+                // The gap crosses the tolerance inside this hinge.
+                -g0.min(g1) / (g0 - g1).abs()
+            };
+            length * inside
+        })
+        .sum()
 }
 
 /// Angle alpha at every interior cell between the lines to its two neighbours' centres, degrees

@@ -7,12 +7,16 @@
 pub mod cell;
 pub mod chain;
 pub mod config;
+pub mod constraints;
 pub mod deflection;
+pub mod equilibrium;
 pub mod measure;
+pub mod neighbours;
 pub mod protocol;
 pub mod rapier_backend;
 pub mod safe;
 pub mod sequence;
+pub mod setting;
 pub mod xpbd_backend;
 
 pub use cell::{CellType, FoldDirection, Pole, QuadrantPoles, SoftnessPreset};
@@ -20,7 +24,8 @@ pub use chain::{ChainModel, Vec2};
 pub use config::SimConfig;
 pub use protocol::{fold, FoldOutcome, SettlingSample};
 pub use safe::{with_safe_settings, SafeRun, SafeSettings, MAX_SUBSTEPS};
-pub use sequence::{Cell, CellSpec, Sequence, Softness, DEFAULT_MAGNET_FORCE_N};
+pub use sequence::{Cell, CellSpec, Sequence, Softness, DEFAULT_MAGNET_FORCE_N, MAX_CELLS};
+pub use setting::SimSetting;
 
 use serde::{Deserialize, Serialize};
 

@@ -1,14 +1,17 @@
 //! The reference backend: membrane bodies as rapier2d balls, hinges and pivots as impulse revolute
 //! joints. Forces of the model are recomputed before every rapier step (one per substep).
 use rapier2d::prelude::{
-    ColliderBuilder, ImpulseJointSet, PhysicsWorld, RevoluteJointBuilder, RigidBodyBuilder,
-    RigidBodyHandle,
+    ColliderBuilder, PhysicsWorld, RevoluteJointBuilder, RigidBodyBuilder, RigidBodyHandle,
 };
 
-use super::chain::{ChainModel, ConnectorGrid, Vec2};
+use super::chain::{ChainModel, Vec2};
+use super::neighbours::NeighbourList;
 use super::ForwardSim;
 
 type GlamVec2 = rapier2d::prelude::Vector;
+
+/// Natural frequency of rapier's contact constraints, Hz (rapier's default is 30).
+const CONTACT_NATURAL_FREQUENCY_HZ: f32 = 1000.0;
 
 pub struct RapierSim<'a> {
     model: &'a ChainModel,
@@ -17,7 +20,7 @@ pub struct RapierSim<'a> {
     positions: Vec<Vec2>,
     velocities: Vec<Vec2>,
     forces: Vec<Vec2>,
-    grid: ConnectorGrid,
+    grid: NeighbourList,
 }
 
 fn to_glam(v: Vec2) -> GlamVec2 {
@@ -39,6 +42,14 @@ impl<'a> RapierSim<'a> {
         params.num_internal_pgs_iterations = cfg.pgs_iterations;
         // Rapier's tolerances are tuned for objects about a metre across; ours are a body radius.
         params.length_unit = (10.0 * model.body_radius) as f32;
+        // Recycled contacts keep their points while a pair moves less than half a body radius
+        // here; in a slowly creeping fold that holds cells where they were (a 12-cell chain
+        // stopped 25 deg short at two cells), see docs/model.md.
+        params.contact_recycling = false;
+        // The model's contacts are hard. Rapier's default soft contacts (30 Hz) let loaded cells
+        // sink 5 % of a body diameter into each other, 1 deg of alpha on three soft cells; at
+        // 300 Hz and above they sink 0.1 % and fold alike.
+        params.contact_softness.natural_frequency = CONTACT_NATURAL_FREQUENCY_HZ;
 
         let positions = model.initial_positions();
         let r = model.body_radius as f32;
@@ -55,8 +66,27 @@ impl<'a> RapierSim<'a> {
                 world.insert(body, ball).0
             })
             .collect();
-        for (a, b) in model.hinges().chain(model.pivots()) {
-            add_touching_hinge(&mut world.impulse_joints, &handles, &positions, a, b);
+        // A hinge pins a body at its neighbour's centre, so the neighbours' centres stay one
+        // diameter apart and each body turns with its hinge; a pivot pins the two bodies'
+        // touching points together ([`super::constraints`]).
+        for (a, b) in model.hinges() {
+            let joint = RevoluteJointBuilder::new()
+                .local_anchor1(to_glam(positions[b] - positions[a]))
+                .local_anchor2(GlamVec2::ZERO)
+                .contacts_enabled(false);
+            world
+                .impulse_joints
+                .insert(handles[a], handles[b], joint, true);
+        }
+        for (a, b) in model.pivots() {
+            let point = model.touching_point(&positions, a);
+            let joint = RevoluteJointBuilder::new()
+                .local_anchor1(to_glam(point - positions[a]))
+                .local_anchor2(to_glam(point - positions[b]))
+                .contacts_enabled(false);
+            world
+                .impulse_joints
+                .insert(handles[a], handles[b], joint, true);
         }
         let velocities = vec![Vec2::zeros(); positions.len()];
         Self {
@@ -66,7 +96,7 @@ impl<'a> RapierSim<'a> {
             forces: vec![Vec2::zeros(); positions.len()],
             positions,
             velocities,
-            grid: ConnectorGrid::default(),
+            grid: NeighbourList::default(),
         }
     }
 
@@ -89,23 +119,6 @@ impl<'a> RapierSim<'a> {
             self.velocities[i] = from_glam(body.linvel());
         }
     }
-}
-
-/// A free pivot at the point where two touching bodies meet; hinged bodies never collide.
-fn add_touching_hinge(
-    joints: &mut ImpulseJointSet,
-    handles: &[RigidBodyHandle],
-    positions: &[Vec2],
-    a: usize,
-    b: usize,
-) {
-    // Bodies start unrotated, so local anchors are world offsets from each centre.
-    let half = (positions[b] - positions[a]) * 0.5;
-    let joint = RevoluteJointBuilder::new()
-        .local_anchor1(to_glam(half))
-        .local_anchor2(to_glam(-half))
-        .contacts_enabled(false);
-    joints.insert(handles[a], handles[b], joint, true);
 }
 
 impl ForwardSim for RapierSim<'_> {

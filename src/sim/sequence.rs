@@ -84,7 +84,7 @@ pub struct CellSpec {
 #[serde(deny_unknown_fields)]
 pub struct Sequence {
     pub cells: Vec<CellSpec>,
-    /// Force between two connectors in close contact (r = one body diameter), N (default 2.5,
+    /// Force between two connectors in close contact (r = one body diameter), N (default 1.5,
     /// [`DEFAULT_MAGNET_FORCE_N`]).
     #[serde(default = "default_magnet_force_n")]
     pub magnet_force_n: f64,
@@ -98,9 +98,20 @@ pub struct Sequence {
 }
 
 /// The project's magnet force, N: the one at which the two-cell sweep (`softfold characterize
-/// pair`, paper Fig. 4b) finds the widest range of contact fraction over softness. The paper's
-/// simulator found 1.5 N; this model finds 2.5 N (see the README).
-pub const DEFAULT_MAGNET_FORCE_N: f64 = 2.5;
+/// pair`, paper Fig. 4b) finds the widest range of contact fraction over softness, and the
+/// three-cell sweep the widest range of alpha; 1.5 N, as in the paper's simulator.
+pub const DEFAULT_MAGNET_FORCE_N: f64 = 1.5;
+
+/// Most cells a sequence may have: four times the paper's longest chains (16), and what keeps a
+/// simulation's memory and time per step bounded (with at most 400 membrane bodies per cell).
+pub const MAX_CELLS: usize = 64;
+
+/// Largest pressure constant C a cell may be given, N: 25 times the stiffest calibrated cell's.
+/// Far stiffer cells do not fold at all, and their forces, beyond what a step can resolve, stop
+/// being finite numbers, which the integrators do not all report.
+pub const MAX_PRESSURE_CONSTANT_N: f64 = 1e5;
+/// Largest magnet force, N: 40 times the default, and for the same reason.
+pub const MAX_MAGNET_FORCE_N: f64 = 100.0;
 
 fn default_magnet_force_n() -> f64 {
     DEFAULT_MAGNET_FORCE_N
@@ -141,9 +152,9 @@ impl CellSpec {
                 (c, v)
             }
             (None, Some(c)) => {
-                if !(c.is_finite() && c > 0.0) {
+                if !(c.is_finite() && c > 0.0 && c <= MAX_PRESSURE_CONSTANT_N) {
                     return Err(bad(format!(
-                        "pressure_constant must be a positive number of N, got {c}"
+                        "pressure_constant must be a positive number of N, at most {MAX_PRESSURE_CONSTANT_N:e}, got {c:?}"
                     )));
                 }
                 (c, softness_for_pressure_constant(c))
@@ -160,8 +171,10 @@ impl CellSpec {
 impl Sequence {
     /// Parses `SEQ.json` text, or a `design.json` (marked by its `softfold_design` field), whose
     /// sequence and simulation parameters it takes; the message of an error names the problem.
+    /// A key given twice in one object is an error.
     pub fn from_json(text: &str) -> Result<Self, SimError> {
         let invalid = |e: serde_json::Error| SimError::InvalidSequence(e.to_string());
+        crate::input::check_unique_keys(text).map_err(invalid)?;
         let value: serde_json::Value = serde_json::from_str(text).map_err(invalid)?;
         match value.as_object() {
             Some(design) if design.contains_key("softfold_design") => {
@@ -181,10 +194,16 @@ impl Sequence {
                 "the sequence has no cells".into(),
             ));
         }
-        if !(self.magnet_force_n.is_finite() && self.magnet_force_n >= 0.0) {
+        if self.cells.len() > MAX_CELLS {
             return Err(SimError::InvalidSequence(format!(
-                "magnet_force_n must be a non-negative number of N, got {}",
-                self.magnet_force_n
+                "the sequence has {} cells, more than the {MAX_CELLS} a chain may have",
+                self.cells.len()
+            )));
+        }
+        let force = self.magnet_force_n;
+        if !(force.is_finite() && (0.0..=MAX_MAGNET_FORCE_N).contains(&force)) {
+            return Err(SimError::InvalidSequence(format!(
+                "magnet_force_n must be a non-negative number of N, at most {MAX_MAGNET_FORCE_N}, got {force:?}"
             )));
         }
         self.sim.validate().map_err(SimError::InvalidConfig)?;

@@ -1,0 +1,276 @@
+//! Convergence of the forward model: each backend folds the benchmark chains at successively
+//! refined settings (each rung halves the integration step), until the folds stop changing; the
+//! model is the limit the rungs approach. Where both backends have converged, their folds are
+//! compared, and each backend is started from the other's settled state to see whether it stays.
+use rayon::prelude::*;
+use serde::Serialize;
+
+use super::BenchChain;
+use crate::sim::equilibrium::{residual, Residual};
+use crate::sim::{fold, Backend, FoldOutcome, SimConfig, SimError, SimSetting as Setting};
+
+/// A fold and its wall time, s.
+type TimedFold = Result<(FoldOutcome, f64), SimError>;
+
+/// Change of alpha (deg, largest over the interior cells) below which a refinement counts as
+/// converged.
+pub const CONVERGED_ALPHA_DEG: f64 = 0.5;
+/// Change of contact fraction (largest over the joints) below which a refinement counts as
+/// converged.
+pub const CONVERGED_CONTACT: f64 = 0.01;
+
+/// The refinement ladder of a backend at the paper's resolution: substeps doubling from the
+/// coarsest usable to 16 (fast) or 32 (rapier, whose iterative joints converge more slowly);
+/// solver passes (`constraint_passes`, `pgs_iterations`) as in the base configuration.
+pub fn ladder(backend: Backend) -> Vec<Setting> {
+    let substeps: &[usize] = match backend {
+        Backend::Fast => &[1, 2, 4, 8, 16],
+        Backend::Rapier => &[2, 4, 8, 16, 32],
+    };
+    substeps
+        .iter()
+        .map(|&substeps| Setting {
+            backend,
+            membrane_bodies: SimConfig::default().membrane_bodies,
+            substeps,
+        })
+        .collect()
+}
+
+/// One fold of one chain at one setting.
+#[derive(Clone, Debug, Serialize)]
+pub struct FoldRecord {
+    pub chain: String,
+    pub setting: Setting,
+    pub alpha_deg: Vec<f64>,
+    pub contact_fraction: Vec<f64>,
+    pub steps: usize,
+    pub settled: bool,
+    pub wall_s: f64,
+    /// How far the settled state is from the model's equilibrium.
+    pub residual: Residual,
+}
+
+/// A chain's ladder on one backend: the change from each rung to the next, and the first rung
+/// from which every further refinement changes less than the bounds.
+#[derive(Clone, Debug, Serialize)]
+pub struct LadderSummary {
+    pub chain: String,
+    pub backend: Backend,
+    /// `(largest |d alpha| deg, largest |d contact|)` from rung k to rung k + 1.
+    pub changes: Vec<(f64, f64)>,
+    /// Index into the ladder of the converged rung, if one is.
+    pub converged_at: Option<usize>,
+}
+
+/// The two backends on one chain: their converged (or finest) folds compared, and each started
+/// from the other's settled state.
+#[derive(Clone, Debug, Serialize)]
+pub struct Agreement {
+    pub chain: String,
+    pub fast: Setting,
+    pub rapier: Setting,
+    pub mean_d_alpha_deg: f64,
+    pub max_d_alpha_deg: f64,
+    pub max_d_contact: f64,
+    /// How far the fast backend, started at rest from rapier's settled state, moved before it came
+    /// to rest again: `(largest |d alpha| deg, largest |d contact|)`.
+    pub fast_from_rapier_moves: (f64, f64),
+    /// The same for rapier started from the fast backend's settled state.
+    pub rapier_from_fast_moves: (f64, f64),
+}
+
+/// Everything `bench convergence` measured.
+#[derive(Clone, Debug, Serialize)]
+pub struct ConvergenceReport {
+    pub softfold_version: &'static str,
+    /// The simulation parameters every fold shares, but for each setting's own.
+    pub base: SimConfig,
+    pub converged_alpha_deg: f64,
+    pub converged_contact: f64,
+    pub chains: Vec<BenchChain>,
+    pub ladders: Vec<Vec<Setting>>,
+    pub folds: Vec<FoldRecord>,
+    pub summaries: Vec<LadderSummary>,
+    pub agreement: Vec<Agreement>,
+}
+
+/// Folds every chain at every rung of both ladders (in parallel, `tick` once per fold), then the
+/// state swaps at each backend's converged rung.
+pub fn run(
+    chains: &[BenchChain],
+    base: &SimConfig,
+    tick: &(dyn Fn() + Sync),
+) -> Result<ConvergenceReport, SimError> {
+    let ladders = vec![ladder(Backend::Fast), ladder(Backend::Rapier)];
+    let jobs: Vec<(usize, Setting)> = (0..chains.len())
+        .flat_map(|c| ladders.iter().flatten().map(move |s| (c, *s)))
+        .collect();
+    let mut order: Vec<usize> = (0..jobs.len()).collect();
+    // The slowest folds first, so that the last ones to finish are short.
+    order.sort_by_key(|&j| std::cmp::Reverse(cost(&chains[jobs[j].0], &jobs[j].1)));
+    let mut outcomes: Vec<(usize, TimedFold)> = order
+        .par_iter()
+        .map(|&j| {
+            let (c, setting) = jobs[j];
+            let result = timed_fold(&chains[c], &setting, base, None);
+            tick();
+            (j, result)
+        })
+        .collect();
+    outcomes.sort_by_key(|(j, _)| *j);
+    let mut folds = Vec::with_capacity(jobs.len());
+    let mut finals = Vec::with_capacity(jobs.len());
+    for ((c, setting), (_, outcome)) in jobs.iter().zip(outcomes) {
+        let (outcome, wall_s) = outcome?;
+        let model = chains[*c].model(&setting.apply(base))?;
+        folds.push(FoldRecord {
+            chain: chains[*c].name.clone(),
+            setting: *setting,
+            residual: residual(&model, &outcome.final_positions),
+            alpha_deg: outcome.alpha_deg,
+            contact_fraction: outcome.contact_fraction,
+            steps: outcome.steps,
+            settled: outcome.settled,
+            wall_s,
+        });
+        finals.push(outcome.final_positions);
+    }
+    let summaries: Vec<LadderSummary> = chains
+        .iter()
+        .flat_map(|chain| {
+            let folds = &folds;
+            ladders.iter().map(move |ladder| {
+                let rungs: Vec<&FoldRecord> =
+                    ladder.iter().map(|s| find(folds, &chain.name, s)).collect();
+                summarise(&chain.name, ladder[0].backend, &rungs)
+            })
+        })
+        .collect();
+    let mut agreement = Vec::with_capacity(chains.len());
+    for chain in chains {
+        let pick = |backend: Backend| {
+            let summary = summaries
+                .iter()
+                .find(|s| s.chain == chain.name && s.backend == backend)
+                .expect("every chain has a ladder per backend");
+            let ladder = &ladders[if backend == Backend::Fast { 0 } else { 1 }];
+            ladder[summary.converged_at.unwrap_or(ladder.len() - 1)]
+        };
+        let (fast, rapier) = (pick(Backend::Fast), pick(Backend::Rapier));
+        let index = |s: &Setting| {
+            jobs.iter()
+                .position(|(c, j)| chains[*c].name == chain.name && j == s)
+                .expect("every rung was folded")
+        };
+        let (f, r) = (&folds[index(&fast)], &folds[index(&rapier)]);
+        let moves = |setting: &Setting, from: &[crate::sim::Vec2], settled: &FoldRecord| {
+            let (outcome, _) = timed_fold(chain, setting, base, Some(from.to_vec()))?;
+            Ok::<(f64, f64), SimError>((
+                max_abs_diff(&settled.alpha_deg, &outcome.alpha_deg),
+                max_abs_diff(&settled.contact_fraction, &outcome.contact_fraction),
+            ))
+        };
+        let d_alpha: Vec<f64> = f
+            .alpha_deg
+            .iter()
+            .zip(&r.alpha_deg)
+            .map(|(a, b)| (a - b).abs())
+            .collect();
+        agreement.push(Agreement {
+            chain: chain.name.clone(),
+            fast,
+            rapier,
+            mean_d_alpha_deg: mean(&d_alpha),
+            max_d_alpha_deg: d_alpha.iter().copied().fold(0.0, f64::max),
+            max_d_contact: max_abs_diff(&f.contact_fraction, &r.contact_fraction),
+            fast_from_rapier_moves: moves(&fast, &finals[index(&rapier)], r)?,
+            rapier_from_fast_moves: moves(&rapier, &finals[index(&fast)], f)?,
+        });
+        tick();
+    }
+    Ok(ConvergenceReport {
+        softfold_version: env!("CARGO_PKG_VERSION"),
+        base: base.clone(),
+        converged_alpha_deg: CONVERGED_ALPHA_DEG,
+        converged_contact: CONVERGED_CONTACT,
+        chains: chains.to_vec(),
+        ladders,
+        folds,
+        summaries,
+        agreement,
+    })
+}
+
+/// Progress ticks of `run`: one per rung of both ladders, and one per chain for its swaps.
+pub fn tick_count(chains: &[BenchChain]) -> usize {
+    chains.len() * (ladder(Backend::Fast).len() + ladder(Backend::Rapier).len() + 1)
+}
+
+/// Relative cost of a fold, to start the slowest first.
+fn cost(chain: &BenchChain, setting: &Setting) -> usize {
+    let per_substep = match setting.backend {
+        Backend::Rapier => 8,
+        Backend::Fast => 1,
+    };
+    per_substep * setting.substeps * chain.cells.len().pow(2)
+}
+
+fn timed_fold(
+    chain: &BenchChain,
+    setting: &Setting,
+    base: &SimConfig,
+    start: Option<Vec<crate::sim::Vec2>>,
+) -> TimedFold {
+    let mut model = chain.model(&setting.apply(base))?;
+    if let Some(positions) = start {
+        model = model.with_start_positions(positions)?;
+    }
+    let started = std::time::Instant::now();
+    let outcome = fold(&model, setting.backend, &mut |_, _| {})?;
+    Ok((outcome, started.elapsed().as_secs_f64()))
+}
+
+fn find<'a>(folds: &'a [FoldRecord], chain: &str, setting: &Setting) -> &'a FoldRecord {
+    folds
+        .iter()
+        .find(|f| f.chain == chain && f.setting == *setting)
+        .expect("every rung was folded")
+}
+
+fn summarise(chain: &str, backend: Backend, rungs: &[&FoldRecord]) -> LadderSummary {
+    let changes: Vec<(f64, f64)> = rungs
+        .windows(2)
+        .map(|w| {
+            (
+                max_abs_diff(&w[0].alpha_deg, &w[1].alpha_deg),
+                max_abs_diff(&w[0].contact_fraction, &w[1].contact_fraction),
+            )
+        })
+        .collect();
+    let small = |&(a, c): &(f64, f64)| a < CONVERGED_ALPHA_DEG && c < CONVERGED_CONTACT;
+    // The first rung after which every change is small (the finest rung has nothing to compare
+    // with, so it never counts as converged on its own).
+    let converged_at = (0..changes.len()).find(|&k| changes[k..].iter().all(small));
+    LadderSummary {
+        chain: chain.into(),
+        backend,
+        changes,
+        converged_at,
+    }
+}
+
+fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+fn mean(xs: &[f64]) -> f64 {
+    if xs.is_empty() {
+        0.0
+    } else {
+        xs.iter().sum::<f64>() / xs.len() as f64
+    }
+}

@@ -1,0 +1,102 @@
+//! `softfold bench convergence`: each backend's folds of the benchmark chains as its substeps are
+//! refined, where each converges, and how far the two backends' converged folds differ.
+use std::path::PathBuf;
+
+use anyhow::Result;
+
+use super::opt;
+use crate::cmd::output::write_json;
+use crate::cmd::progress;
+use softfold::benchmark::convergence::{self, ConvergenceReport};
+use softfold::benchmark::convergence_chains;
+use softfold::sim::SimConfig;
+
+#[derive(clap::Args)]
+pub struct ConvergenceArgs {
+    /// Write every fold, the ladders' changes and the agreement, with all parameters, as JSON.
+    #[arg(long, default_value = "convergence.json")]
+    out: PathBuf,
+    /// Only the chains whose name contains this (default: all).
+    #[arg(long)]
+    only: Option<String>,
+}
+
+pub fn run(args: ConvergenceArgs) -> Result<()> {
+    let chains: Vec<_> = convergence_chains()
+        .into_iter()
+        .filter(|c| {
+            args.only
+                .as_ref()
+                .is_none_or(|o| c.name.contains(o.as_str()))
+        })
+        .collect();
+    anyhow::ensure!(!chains.is_empty(), "--only matches no benchmark chain");
+    let base = SimConfig {
+        until_settled: true,
+        ..SimConfig::default()
+    };
+    let bar = progress::bar(convergence::tick_count(&chains) as u64, "convergence");
+    let report = convergence::run(&chains, &base, &|| bar.inc(1))?;
+    bar.finish_and_clear();
+    print_report(&report);
+    write_json(&args.out, &report)?;
+    eprintln!("wrote {}", args.out.display());
+    Ok(())
+}
+
+fn print_report(report: &ConvergenceReport) {
+    println!(
+        "Each rung halves the step; converged = every further refinement moves alpha < {} deg and contact < {}.\n",
+        report.converged_alpha_deg, report.converged_contact
+    );
+    println!("| chain | setting | steps | s per fold | max |d alpha| to next (deg) | max |d contact| to next | residual (N) | settled |");
+    println!("|---|---|---|---|---|---|---|---|");
+    for summary in &report.summaries {
+        let ladder = report
+            .ladders
+            .iter()
+            .find(|l| l[0].backend == summary.backend)
+            .expect("a ladder per backend");
+        for (k, setting) in ladder.iter().enumerate() {
+            let fold = report
+                .folds
+                .iter()
+                .find(|f| f.chain == summary.chain && f.setting == *setting)
+                .expect("every rung folded");
+            let change = summary.changes.get(k);
+            let mark = if summary.converged_at == Some(k) {
+                " (converged)"
+            } else {
+                ""
+            };
+            println!(
+                "| {} | {}{mark} | {} | {:.2} | {} | {} | {:.3} | {} |",
+                summary.chain,
+                setting.label(),
+                fold.steps,
+                fold.wall_s,
+                opt(change.map(|c| c.0), 2),
+                opt(change.map(|c| c.1), 3),
+                fold.residual.max_force_n,
+                fold.settled
+            );
+        }
+    }
+    println!("\n| chain | fast | rapier | mean |d alpha| (deg) | max |d alpha| (deg) | max |d contact| | fast from rapier's state moves (deg, contact) | rapier from fast's state moves |");
+    println!("|---|---|---|---|---|---|---|---|");
+    for a in &report.agreement {
+        println!(
+            "| {} | {} | {} | {:.2} | {:.2} | {:.3} | {:.2}, {:.3} | {:.2}, {:.3} |",
+            a.chain,
+            a.fast.label(),
+            a.rapier.label(),
+            a.mean_d_alpha_deg,
+            a.max_d_alpha_deg,
+            a.max_d_contact,
+            a.fast_from_rapier_moves.0,
+            a.fast_from_rapier_moves.1,
+            a.rapier_from_fast_moves.0,
+            a.rapier_from_fast_moves.1
+        );
+    }
+}

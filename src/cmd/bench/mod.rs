@@ -1,0 +1,51 @@
+//! `softfold bench`: the forward simulator measured, one module per subcommand. `speed` (the
+//! default) prints steps per second and how long a 16-cell chain takes to settle; `accuracy`
+//! compares backends and resolutions against a fine reference (and the fold table), with a
+//! Pareto plot of time against error; `convergence` refines each backend's settings on the
+//! benchmark chains until the folds stop changing, and checks that the two backends agree;
+//! `stability` runs hard cases on each backend.
+use anyhow::Result;
+
+mod accuracy;
+mod convergence;
+mod speed;
+mod stability;
+
+/// `softfold bench [speed|accuracy|convergence|stability]`; without a subcommand, `speed` with the flags given.
+#[derive(clap::Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct Args {
+    #[command(subcommand)]
+    command: Option<BenchCommand>,
+    #[command(flatten)]
+    speed: speed::SpeedArgs,
+}
+
+#[derive(clap::Subcommand)]
+enum BenchCommand {
+    /// Steps per second, 2 and 16 cells at N = 100 and 48, and the steps and time for 16 cells
+    /// at N = 100 to settle (the default).
+    Speed(speed::SpeedArgs),
+    /// Time against error of both backends at several resolutions, and of the fold table.
+    Accuracy(accuracy::AccuracyArgs),
+    /// Each backend's folds of the benchmark chains as its substeps and solver passes are
+    /// refined; where each converges, and how far the two backends' converged folds differ.
+    Convergence(convergence::ConvergenceArgs),
+    /// Hard cases (very stiff or soft cells, long chains, large steps) on each backend.
+    Stability(stability::StabilityArgs),
+}
+
+pub fn run(args: Args) -> Result<()> {
+    match args.command {
+        None => speed::run(args.speed),
+        Some(BenchCommand::Speed(a)) => speed::run(a),
+        Some(BenchCommand::Accuracy(a)) => accuracy::run(a),
+        Some(BenchCommand::Convergence(a)) => convergence::run(a),
+        Some(BenchCommand::Stability(a)) => stability::run(a),
+    }
+}
+
+/// `x` with `precision` decimals, or "-" for none.
+pub(super) fn opt(x: Option<f64>, precision: usize) -> String {
+    x.map_or("-".into(), |x| format!("{x:.precision$}"))
+}

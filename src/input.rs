@@ -1,0 +1,151 @@
+//! Reading untrusted input files: a size limit, a diagnosis of text that is not UTF-8 (a
+//! byte-order mark, UTF-16), and JSON that refuses duplicate object keys (serde_json keeps the
+//! last one silently, so `"type": "A", "type": "B"` would read as B).
+use std::fmt;
+use std::io::Read;
+use std::path::{Path, PathBuf};
+
+use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde::Deserialize;
+
+/// Largest input file read (SEQ.json, design parameters, targets, entropy inputs; a compressed
+/// SVG's decompressed text too), bytes: 64 MiB, far above any real input (a 1,000,000-step
+/// simulation result is about 15 MB).
+pub const MAX_INPUT_BYTES: u64 = 64 << 20;
+
+/// Errors reading an input; one line each, without the file name (the caller adds it). No
+/// variant has a `source`: its message says it all, and `{:#}` would repeat it.
+#[derive(Debug, thiserror::Error)]
+pub enum InputError {
+    #[error("cannot read: {0}")]
+    Io(std::io::Error),
+    #[error("file is larger than the {} MiB an input may have", MAX_INPUT_BYTES >> 20)]
+    TooLarge,
+    #[error("{0}")]
+    Encoding(String),
+}
+
+/// The bytes of `path`, refused above [`MAX_INPUT_BYTES`] without reading further.
+pub fn read_limited(path: &Path) -> Result<Vec<u8>, InputError> {
+    read_to_limit(std::fs::File::open(path).map_err(InputError::Io)?)
+}
+
+/// Everything `reader` yields, refused above [`MAX_INPUT_BYTES`] (e.g. a decompressing reader,
+/// whose output the input's size does not bound).
+pub fn read_to_limit(reader: impl Read) -> Result<Vec<u8>, InputError> {
+    let mut bytes = Vec::new();
+    reader
+        .take(MAX_INPUT_BYTES + 1)
+        .read_to_end(&mut bytes)
+        .map_err(InputError::Io)?;
+    if bytes.len() as u64 > MAX_INPUT_BYTES {
+        return Err(InputError::TooLarge);
+    }
+    Ok(bytes)
+}
+
+/// `bytes` as UTF-8 text; otherwise says what the encoding is instead, since a JSON or XML
+/// parser would only report an unexpected character at line 1.
+pub fn utf8_text(bytes: &[u8]) -> Result<&str, InputError> {
+    let encoding = |what: &str| {
+        Err(InputError::Encoding(format!(
+            "{what}; save the file as UTF-8 without a byte-order mark"
+        )))
+    };
+    if bytes.starts_with(b"\xEF\xBB\xBF") {
+        return encoding("text starts with a UTF-8 byte-order mark");
+    }
+    if bytes.starts_with(b"\xFF\xFE") || bytes.starts_with(b"\xFE\xFF") {
+        return encoding("text is UTF-16 (it starts with a UTF-16 byte-order mark)");
+    }
+    // UTF-16 (or UTF-32) without a mark: ASCII characters come with zero bytes between them.
+    if bytes.len() >= 2 && bytes[..bytes.len().min(64)].contains(&0) {
+        return encoding("text contains zero bytes: UTF-16 or UTF-32, or not text at all");
+    }
+    std::str::from_utf8(bytes).or_else(|e| {
+        encoding(&format!(
+            "text is not UTF-8 (invalid byte at offset {})",
+            e.valid_up_to()
+        ))
+    })
+}
+
+/// The text of the file at `path`: size limit and encoding checked, errors naming the file.
+pub fn read_text(path: &Path) -> Result<String, NamedInputError> {
+    let named = |error| NamedInputError {
+        path: path.to_path_buf(),
+        error,
+    };
+    let bytes = read_limited(path).map_err(named)?;
+    utf8_text(&bytes).map(str::to_owned).map_err(named)
+}
+
+/// An [`InputError`] with the file it came from.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {error}", path.display())]
+pub struct NamedInputError {
+    pub path: PathBuf,
+    pub error: InputError,
+}
+
+/// Checks that no JSON object in `text` has a key twice (at any depth); the error names the key
+/// and where its second occurrence ends. Syntax errors are reported as serde_json reports them.
+pub fn check_unique_keys(text: &str) -> Result<(), serde_json::Error> {
+    let mut de = serde_json::Deserializer::from_str(text);
+    UniqueKeys::deserialize(&mut de)?;
+    de.end()
+}
+
+/// Any JSON value, checked for repeated keys and then discarded.
+struct UniqueKeys;
+
+impl<'de> Deserialize<'de> for UniqueKeys {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        d.deserialize_any(UniqueKeysVisitor)
+    }
+}
+
+struct UniqueKeysVisitor;
+
+impl<'de> Visitor<'de> for UniqueKeysVisitor {
+    type Value = UniqueKeys;
+
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("any JSON value")
+    }
+
+    fn visit_bool<E>(self, _: bool) -> Result<UniqueKeys, E> {
+        Ok(UniqueKeys)
+    }
+    fn visit_i64<E>(self, _: i64) -> Result<UniqueKeys, E> {
+        Ok(UniqueKeys)
+    }
+    fn visit_u64<E>(self, _: u64) -> Result<UniqueKeys, E> {
+        Ok(UniqueKeys)
+    }
+    fn visit_f64<E>(self, _: f64) -> Result<UniqueKeys, E> {
+        Ok(UniqueKeys)
+    }
+    fn visit_str<E>(self, _: &str) -> Result<UniqueKeys, E> {
+        Ok(UniqueKeys)
+    }
+    fn visit_unit<E>(self) -> Result<UniqueKeys, E> {
+        Ok(UniqueKeys)
+    }
+
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<UniqueKeys, A::Error> {
+        while seq.next_element::<UniqueKeys>()?.is_some() {}
+        Ok(UniqueKeys)
+    }
+
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<UniqueKeys, A::Error> {
+        let mut keys = std::collections::HashSet::new();
+        while let Some(key) = map.next_key::<String>()? {
+            if !keys.insert(key.clone()) {
+                return Err(de::Error::custom(format!("duplicate key `{key}`")));
+            }
+            map.next_value::<UniqueKeys>()?;
+        }
+        Ok(UniqueKeys)
+    }
+}
