@@ -106,7 +106,7 @@ pub const DEFAULT_MAGNET_FORCE_N: f64 = 1.5;
 /// simulation's memory and time per step bounded (with at most 400 membrane bodies per cell).
 pub const MAX_CELLS: usize = 64;
 
-/// Largest pressure constant C a cell may be given, N: 25 times the stiffest calibrated cell's.
+/// Largest pressure constant C a cell may be given, N: 20 times the stiffest calibrated cell's.
 /// Far stiffer cells do not fold at all, and their forces, beyond what a step can resolve, stop
 /// being finite numbers, which the integrators do not all report.
 pub const MAX_PRESSURE_CONSTANT_N: f64 = 1e5;

@@ -35,8 +35,9 @@ impl SimSetting {
 
     /// "fast backend, N = 64, 2 substeps".
     pub fn describe(&self) -> String {
+        let plural = if self.substeps == 1 { "" } else { "s" };
         format!(
-            "{} backend, N = {}, {} substeps",
+            "{} backend, N = {}, {} substep{plural}",
             self.backend.name(),
             self.membrane_bodies,
             self.substeps
