@@ -174,24 +174,42 @@ impl Search<'_> {
         x.into_iter().map(|v| self.allowed(v)).collect()
     }
 
-    /// The seed candidate of a layout: directions by dynamic programming, softness by QP.
+    /// The seed candidate of a layout: its [`directions`](Self::directions) and their
+    /// [`seed_softness`](Self::seed_softness).
     pub fn seed(&self, layout: usize) -> Result<Candidate, DesignError> {
-        let l = &self.layouts[layout];
-        let directions = choose_directions(self.model, &l.required_deg, l.magnet_force_n)?;
-        let (lo, hi) = self.bounds();
-        let start = vec![0.5 * (lo + hi); l.cells()];
-        let log_c = self.fit_softness(
-            layout,
-            &l.required_deg,
-            &directions,
-            &start,
-            self.cfg.qp_iterations,
-        )?;
+        let directions = self.directions(layout)?;
+        let log_c = self.seed_softness(layout, &directions)?;
         Ok(Candidate {
             layout,
             directions,
             log_c,
         })
+    }
+
+    /// The directions stage, a layout's seed directions: by dynamic programming over the
+    /// joints, the up/down pattern whose best-case turning per cell is closest to the layout's.
+    pub fn directions(&self, layout: usize) -> Result<Vec<FoldDirection>, DesignError> {
+        let l = &self.layouts[layout];
+        choose_directions(self.model, &l.required_deg, l.magnet_force_n)
+    }
+
+    /// The QP stage, a layout's seed softness (ln C per cell) for `directions`: the QP's, started
+    /// from the middle of the table's range.
+    pub fn seed_softness(
+        &self,
+        layout: usize,
+        directions: &[FoldDirection],
+    ) -> Result<Vec<f64>, DesignError> {
+        let l = &self.layouts[layout];
+        let (lo, hi) = self.bounds();
+        let start = vec![0.5 * (lo + hi); l.cells()];
+        self.fit_softness(
+            layout,
+            &l.required_deg,
+            directions,
+            &start,
+            self.cfg.qp_iterations,
+        )
     }
 
     /// Predicts a candidate with the fold table and scores it against its layout.

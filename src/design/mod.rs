@@ -1,11 +1,19 @@
 //! Inverse design: from a target shape to a cell sequence (magnet types + softness), searched on
-//! the fold lookup table and verified by full simulation.
+//! the fold lookup table and verified by full simulation. [`design`] runs the stages of
+//! docs/design-method.md, one function each:
 //!
-//! 1. The target's chain path is resampled into n cells; its turning angles are what each cell
-//!    must produce ([`directions`] picks the fold directions, [`qp`] the softness).
-//! 2. An evolutionary search ([`evolve`]) refines directions, softness and the number of cells,
-//!    scored by the table's forward model.
-//! 3. The best few are simulated in full ([`verify`]) and the best verified one is kept.
+//! 1. [`plan_layouts`]: the target's chain path resampled into n cells, whose turning angles are
+//!    what each cell must produce.
+//! 2. [`Search::directions`](evolve::Search::directions): every layout's fold directions
+//!    ([`directions`]).
+//! 3. [`Search::seed_softness`](evolve::Search::seed_softness): their softness by QP ([`qp`]).
+//! 4. [`Search::run`](evolve::Search::run): the evolutionary search ([`evolve`]) refines
+//!    directions, softness and the number of cells, scored by the table's forward model.
+//! 5. `screen_and_correct`: the best candidates folded on a cheap simulator setting
+//!    ([`screening`]) and corrected by what they folded.
+//! 6. `verify_best`: the best screened ones simulated in full ([`verify`](mod@verify)); the best
+//!    verified one is kept.
+//! 7. `table_prediction` and `design_warnings`: what the report says of it.
 pub mod directions;
 pub mod evolve;
 pub mod fabrication;
@@ -287,6 +295,7 @@ impl DesignConfig {
     }
 }
 
+use std::ops::Range;
 use std::time::Instant;
 
 use rayon::prelude::*;
@@ -368,8 +377,10 @@ pub fn cell_counts(target: &Target, max_cells: usize) -> Result<Vec<usize>, Desi
     Ok((natural.saturating_sub(2).max(3)..=(natural + 1).min(max_cells)).collect())
 }
 
-/// Designs a chain for `target`: search on the fold table, then full-simulation verification of
-/// the best candidates. `on_generation` ticks once per search generation.
+/// Designs a chain for `target`, in the stages of docs/design-method.md: layouts, each seeded by
+/// fold directions and QP softness and searched on the fold table, screening and correction,
+/// verification by full simulation, and the report of the chosen design. `on_generation` ticks
+/// once per search generation.
 pub fn design(
     target: &Target,
     cfg: &DesignConfig,
@@ -379,17 +390,71 @@ pub fn design(
 ) -> Result<DesignRun, DesignError> {
     cfg.validate()?;
     check_forces_in_table(&cfg.magnet_forces_n, model)?;
-    let started = Instant::now();
-    let counts = cell_counts(target, cfg.max_cells)?;
-    let trims: &[[f64; 2]] = if target.chain_path()?.closed {
-        &LAYOUT_TRIMS[..1]
-    } else {
-        &LAYOUT_TRIMS
+    let mut clock = StageClock::start();
+    let layouts = plan_layouts(target, cfg)?;
+    let search = Search {
+        model,
+        layouts,
+        centreline: target.centreline_polylines(),
+        target,
+        cfg,
+        rest_pitch_m: cfg.sim.rest_pitch(),
     };
-    // Force-major, so that each force's layouts are one contiguous group for its search.
-    let layouts_per_force = counts.len() * trims.len();
-    let layouts = cfg
-        .magnet_forces_n
+    let plan_s = clock.lap();
+    let ranked_per_force = search_per_force(&search, on_generation)?;
+    let search_s = clock.lap();
+    let screening = choose_screening(
+        cfg.screening,
+        cfg.screen_tolerance_deg,
+        &cfg.magnet_forces_n,
+        backend,
+        &cfg.sim,
+    )?;
+    let mut folder = Folder {
+        search: &search,
+        failures: Vec::new(),
+    };
+    let screen_sim = screening.model.apply(&cfg.sim);
+    let screen_model = Simulator {
+        backend: screening.model.backend,
+        sim: &screen_sim,
+    };
+    let (per_force, forces_screened) =
+        screen_and_correct(&mut folder, &ranked_per_force, screen_model)?;
+    let screening_s = clock.lap();
+    let verification_model = Simulator {
+        backend,
+        sim: &cfg.sim,
+    };
+    let (chosen, candidates_verified) = verify_best(&mut folder, &per_force, verification_model)?;
+    let verification_s = clock.lap();
+    let predicted = table_prediction(&search, &chosen)?;
+    let warnings = design_warnings(cfg, &chosen.verified, folder.failures)?;
+    Ok(DesignRun {
+        layout: search.layouts[chosen.candidate.layout].clone(),
+        scale: chosen.verified.scale,
+        predicted,
+        verified: chosen.verified,
+        screening,
+        candidates_verified,
+        forces_screened,
+        warnings,
+        timing: Timing {
+            plan_s,
+            search_s,
+            screening_s,
+            verification_s,
+        },
+    })
+}
+
+/// The layouts stage: the target resampled into every number of cells worth trying, at every
+/// path trim, for every magnet force. Force-major, so that each force's layouts are one
+/// contiguous group for its search.
+pub fn plan_layouts(target: &Target, cfg: &DesignConfig) -> Result<Vec<Layout>, DesignError> {
+    let counts = cell_counts(target, cfg.max_cells)?;
+    let trims = layout_trims(target)?;
+    cfg.magnet_forces_n
         .iter()
         .flat_map(|&force| {
             counts.iter().flat_map(move |&n| {
@@ -398,110 +463,68 @@ pub fn design(
                     .map(move |&trim| Layout::new(target, n, trim, force))
             })
         })
-        .collect::<Result<Vec<_>, _>>()?;
-    let rest_pitch_m = cfg.sim.rest_pitch();
-    let search = Search {
-        model,
-        layouts,
-        centreline: target.centreline_polylines(),
-        target,
-        cfg,
-        rest_pitch_m,
-    };
-    let plan_s = started.elapsed().as_secs_f64();
+        .collect()
+}
 
-    let ranked_per_force = (0..cfg.magnet_forces_n.len())
-        .map(|group| {
-            let first = group * layouts_per_force;
-            search.run(first..first + layouts_per_force, on_generation)
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let search_s = started.elapsed().as_secs_f64() - plan_s;
+/// The path trims of [`LAYOUT_TRIMS`] that place a target's cells differently: a closed path has
+/// no ends to trim.
+fn layout_trims(target: &Target) -> Result<&'static [[f64; 2]], DesignError> {
+    Ok(if target.chain_path()?.closed {
+        &LAYOUT_TRIMS[..1]
+    } else {
+        &LAYOUT_TRIMS
+    })
+}
 
-    let screening = choose_screening(
-        cfg.screening,
-        cfg.screen_tolerance_deg,
-        &cfg.magnet_forces_n,
-        backend,
-        &cfg.sim,
-    )?;
-    let screen_sim = screening.model.apply(&cfg.sim);
-    let mut failures = Vec::new();
-    let fold_all = |picks: Vec<(Candidate, f64)>,
-                    (backend, sim): (Backend, &SimConfig),
-                    failures: &mut Vec<String>|
-     -> Vec<Folded> {
-        let results: Vec<_> = picks
-            .into_par_iter()
-            .map(|(candidate, scale)| {
-                let layout = &search.layouts[candidate.layout];
-                let sequence = sequence_of(&candidate, cfg.softness, layout.magnet_force_n, sim);
-                verify(sequence, scale, cfg.scale_range(), layout, target, backend).map(
-                    |verified| Folded {
-                        candidate,
-                        scale,
-                        verified,
-                    },
-                )
-            })
-            .collect();
-        let mut ok: Vec<Folded> = results
-            .into_iter()
-            .filter_map(|r| {
-                r.map_err(|e| failures.push(format!("a candidate failed to fold: {e}")))
-                    .ok()
-            })
-            .collect();
-        ok.sort_by(|a, b| a.misfit(cfg).total_cmp(&b.misfit(cfg)));
-        ok
-    };
-    let screen_model = (screening.model.backend, &screen_sim);
-    let verification_model = (backend, &cfg.sim);
-    // Each round corrects the best design so far by what its simulation folded and folds the
-    // correction on the same backend, at every gain of CORRECTION_GAINS in parallel.
-    let refine = |folded: &mut Vec<Folded>,
-                  sim_model: (Backend, &SimConfig),
-                  (rounds, breadth): (usize, usize),
-                  failures: &mut Vec<String>|
-     -> Result<(), DesignError> {
-        let search = &search;
-        for _ in 0..rounds {
-            let picks = folded
-                .iter()
-                .take(breadth)
-                .flat_map(|best| {
-                    let turning = &best.verified.outcome.turning_deg;
-                    CORRECTION_GAINS.iter().map(move |&gain| {
-                        let refined = search.corrected(&best.candidate, turning, gain)?;
-                        let scale = search.score(refined.clone())?.scale;
-                        Ok((refined, scale))
-                    })
-                })
-                .collect::<Result<Vec<_>, DesignError>>()?;
-            folded.extend(fold_all(picks, sim_model, failures));
-            folded.sort_by(|a, b| a.misfit(cfg).total_cmp(&b.misfit(cfg)));
-        }
-        Ok(())
-    };
-    // Each force is screened and corrected on its own, and the force of the best screened design
-    // is verified (near-ties: see `verification_picks`): the fold table misjudges chains of one
-    // force against another's (it ranked P better at 1 N, whose folds then missed the targets by
-    // more). A force the table puts far behind is not screened at all.
+/// The layouts of every magnet force, as ranges of indices into [`plan_layouts`]'s list.
+fn force_groups(search: &Search) -> impl Iterator<Item = Range<usize>> {
+    let per_force = search.layouts.len() / search.cfg.magnet_forces_n.len();
+    (0..search.cfg.magnet_forces_n.len()).map(move |g| g * per_force..(g + 1) * per_force)
+}
+
+/// The directions, QP and search stages: every layout seeded by its fold directions
+/// ([`Search::directions`]) and QP softness ([`Search::seed_softness`]), then the evolutionary
+/// search, once per magnet force; each force's candidates best first.
+fn search_per_force(
+    search: &Search,
+    on_generation: &(dyn Fn() + Sync),
+) -> Result<Vec<Vec<Scored>>, DesignError> {
+    force_groups(search)
+        .map(|group| search.run(group, on_generation))
+        .collect()
+}
+
+/// The screening and correction stage: each force's best candidates folded on the screening
+/// setting and corrected by what they folded; returns every force's screened designs, best
+/// first, and a summary of each.
+///
+/// Each force is screened on its own, and only the force of the best screened design is verified
+/// (near-ties: see [`verification_picks`]): the fold table misjudges chains of one force against
+/// another's (it ranked P better at 1 N, whose folds then missed the targets by more). A force
+/// the table puts far behind is not screened at all.
+fn screen_and_correct(
+    folder: &mut Folder,
+    ranked_per_force: &[Vec<Scored>],
+    screen_model: Simulator,
+) -> Result<(Vec<Vec<Folded>>, Vec<ForceScreened>), DesignError> {
+    let cfg = folder.search.cfg;
     let table_misfits: Vec<f64> = ranked_per_force.iter().map(|r| r[0].misfit).collect();
     let table_best = table_misfits.iter().copied().fold(f64::INFINITY, f64::min);
     let mut per_force = Vec::new();
     let mut forces_screened = Vec::new();
-    for (group, ranked) in ranked_per_force.iter().enumerate() {
-        let table_misfit = table_misfits[group];
+    for ((ranked, &table_misfit), &magnet_force_n) in ranked_per_force
+        .iter()
+        .zip(&table_misfits)
+        .zip(&cfg.magnet_forces_n)
+    {
         let worth_screening = table_misfit <= table_best * (1.0 + cfg.force_screen_margin);
         let folded = if worth_screening {
             let picks = best_per_layout(ranked, cfg.screen_candidates);
-            let mut folded = fold_all(picks, screen_model, &mut failures);
-            refine(
+            let mut folded = folder.fold_all(picks, screen_model);
+            folder.refine(
                 &mut folded,
                 screen_model,
                 (cfg.refine_rounds, cfg.refine_breadth),
-                &mut failures,
             )?;
             folded.dedup_by(|a, b| a.candidate == b.candidate);
             folded
@@ -510,7 +533,7 @@ pub fn design(
         };
         let best = folded.first();
         forces_screened.push(ForceScreened {
-            magnet_force_n: cfg.magnet_forces_n[group],
+            magnet_force_n,
             table_misfit,
             screened: worth_screening,
             cells: best.map(|f| f.candidate.log_c.len()),
@@ -520,47 +543,70 @@ pub fn design(
         });
         per_force.push(folded);
     }
-    let screening_s = started.elapsed().as_secs_f64() - plan_s - search_s;
-    let picks = verification_picks(&per_force, cfg)
+    Ok((per_force, forces_screened))
+}
+
+/// The verification stage: the screened designs of [`verification_picks`] folded in full and
+/// corrected; returns the best of all, and the Hausdorff distance (pitches) of every design
+/// verified, best first.
+fn verify_best(
+    folder: &mut Folder,
+    per_force: &[Vec<Folded>],
+    verification_model: Simulator,
+) -> Result<(Folded, Vec<f64>), DesignError> {
+    let cfg = folder.search.cfg;
+    let picks = verification_picks(per_force, cfg)
         .into_iter()
         .map(|f| (f.candidate.clone(), f.scale))
         .collect();
-    let mut verified = fold_all(picks, verification_model, &mut failures);
-    refine(
+    let mut verified = folder.fold_all(picks, verification_model);
+    folder.refine(
         &mut verified,
         verification_model,
         (cfg.verify_refine_rounds, 1),
-        &mut failures,
     )?;
-    let candidates_verified: Vec<f64> = verified
+    let hausdorff_pitch = verified
         .iter()
         .map(|f| f.verified.score.hausdorff_pitch)
         .collect();
     let chosen = verified.into_iter().next().ok_or_else(|| {
         DesignError::Qp(
-            failures
+            folder
+                .failures
                 .first()
                 .cloned()
                 .unwrap_or_else(|| "no candidate to verify".into()),
         )
     })?;
-    let verification_s = started.elapsed().as_secs_f64() - plan_s - search_s - screening_s;
+    Ok((chosen, hausdorff_pitch))
+}
 
-    let layout = search.layouts[chosen.candidate.layout].clone();
-    let verified = chosen.verified;
+/// The fold table's prediction of the chosen design, scored like its verification.
+fn table_prediction(search: &Search, chosen: &Folded) -> Result<ShapeScore, DesignError> {
+    let layout = &search.layouts[chosen.candidate.layout];
     let prediction = search.score(chosen.candidate.clone())?;
-    let seq_model = verified.sequence.model()?;
+    let seq_model = chosen.verified.sequence.model()?;
     let radius = seq_model.cfg.cell_outer_radius() * prediction.scale;
     // Already aligned and scaled by the search.
-    let predicted = shape_score(
+    shape_score(
         &prediction.centres_target,
         radius,
         (1.0, 1.0),
-        &layout,
-        target,
-    )?;
+        layout,
+        search.target,
+    )
+}
+
+/// What the report must warn of: the candidates that failed to fold (`failures`), cells softer
+/// than the hardware, a verification fold that needed safer settings or did not settle, and a
+/// fit outside the tolerances.
+fn design_warnings(
+    cfg: &DesignConfig,
+    verified: &Verified,
+    failures: Vec<String>,
+) -> Result<Vec<String>, DesignError> {
     let mut warnings = failures;
-    warnings.extend(softer_than_hardware(&seq_model.cells));
+    warnings.extend(softer_than_hardware(&verified.sequence.model()?.cells));
     if let Some(safe) = &verified.safe_settings {
         warnings.push(format!(
             "the verification fold was {}; verified with {} substeps instead (sim.substeps)",
@@ -585,22 +631,114 @@ pub fn design(
             verified.score.iou, cfg.iou_tolerance
         ));
     }
-    Ok(DesignRun {
-        layout,
-        scale: verified.scale,
-        predicted,
-        verified,
-        screening,
-        candidates_verified,
-        forces_screened,
-        warnings,
-        timing: Timing {
-            plan_s,
-            search_s,
-            screening_s,
-            verification_s,
-        },
-    })
+    Ok(warnings)
+}
+
+/// Seconds between the ends of consecutive stages.
+struct StageClock {
+    last: Instant,
+}
+
+impl StageClock {
+    fn start() -> Self {
+        Self {
+            last: Instant::now(),
+        }
+    }
+
+    /// Seconds since the last lap (or the start).
+    fn lap(&mut self) -> f64 {
+        let now = Instant::now();
+        let seconds = (now - self.last).as_secs_f64();
+        self.last = now;
+        seconds
+    }
+}
+
+/// A simulator setting candidates are folded by.
+#[derive(Clone, Copy)]
+struct Simulator<'a> {
+    backend: Backend,
+    sim: &'a SimConfig,
+}
+
+/// Folds candidates of the search by simulation, collecting the failures for the warnings.
+struct Folder<'a> {
+    search: &'a Search<'a>,
+    failures: Vec<String>,
+}
+
+impl Folder<'_> {
+    /// Folds every pick (a candidate and its scale) in parallel; those that fold, best first.
+    fn fold_all(&mut self, picks: Vec<(Candidate, f64)>, simulator: Simulator) -> Vec<Folded> {
+        let (search, cfg) = (self.search, self.search.cfg);
+        let results: Vec<_> = picks
+            .into_par_iter()
+            .map(|(candidate, scale)| {
+                let layout = &search.layouts[candidate.layout];
+                let sequence = sequence_of(
+                    &candidate,
+                    cfg.softness,
+                    layout.magnet_force_n,
+                    simulator.sim,
+                );
+                verify(
+                    sequence,
+                    scale,
+                    cfg.scale_range(),
+                    layout,
+                    search.target,
+                    simulator.backend,
+                )
+                .map(|verified| Folded {
+                    candidate,
+                    scale,
+                    verified,
+                })
+            })
+            .collect();
+        let mut ok: Vec<Folded> = results
+            .into_iter()
+            .filter_map(|r| {
+                r.map_err(|e| {
+                    self.failures
+                        .push(format!("a candidate failed to fold: {e}"))
+                })
+                .ok()
+            })
+            .collect();
+        ok.sort_by(|a, b| a.misfit(cfg).total_cmp(&b.misfit(cfg)));
+        ok
+    }
+
+    /// Each round corrects the `breadth` best designs so far by what their simulations folded
+    /// and folds the corrections on the same simulator, at every gain of [`CORRECTION_GAINS`]
+    /// in parallel.
+    fn refine(
+        &mut self,
+        folded: &mut Vec<Folded>,
+        simulator: Simulator,
+        (rounds, breadth): (usize, usize),
+    ) -> Result<(), DesignError> {
+        let (search, cfg) = (self.search, self.search.cfg);
+        for _ in 0..rounds {
+            let picks = folded
+                .iter()
+                .take(breadth)
+                .flat_map(|best| {
+                    let turning = &best.verified.outcome.turning_deg;
+                    CORRECTION_GAINS.iter().map(move |&gain| {
+                        let refined = search.corrected(&best.candidate, turning, gain)?;
+                        let scale = search.score(refined.clone())?.scale;
+                        Ok((refined, scale))
+                    })
+                })
+                .collect::<Result<Vec<_>, DesignError>>()?;
+            folded.extend(self.fold_all(picks, simulator));
+            folded.sort_by(|a, b| a.misfit(cfg).total_cmp(&b.misfit(cfg)));
+        }
+        Ok(())
+    }
 }
 
 /// The screened designs to verify: the best `verify_candidates` of the force whose best screened
