@@ -7,82 +7,17 @@ use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
+use crate::characterize::sweep::types_for;
 use crate::characterize::FoldModel;
-use crate::shape::{turning_angles, Target};
-use crate::sim::{FoldDirection, SoftnessPreset};
+use crate::shape::Target;
+use crate::sim::cell::softness_for_pressure_constant;
+use crate::sim::{CellSpec, FoldDirection, Sequence, SimConfig, Softness, SoftnessPreset};
 
 use super::directions::choose_directions;
+use super::fabrication::nearest_preset;
+use super::layout::{fit_to_layout, Layout};
 use super::qp::{assign_softness, QpWeights, SoftnessProblem};
-use super::verify::fit_to_layout;
 use super::{DesignConfig, DesignError, SoftnessMode};
-
-/// The target resampled into a given number of cells, for chains of a given magnet force.
-#[derive(Clone, Debug)]
-pub struct Layout {
-    /// Target cell centres, target units.
-    pub points: Vec<[f64; 2]>,
-    /// Distance between consecutive target centres, target units.
-    pub pitch: f64,
-    /// Turning wanted at every cell, degrees (0 at the two ends).
-    pub required_deg: Vec<f64>,
-    /// How much of the chain path was left uncovered at its start and end, pitches.
-    pub trim_pitches: [f64; 2],
-    /// Force between two connectors in contact of the chains designed on it, N.
-    pub magnet_force_n: f64,
-}
-
-/// Path trims (start, end; pitches) tried for every number of cells: they shift the cells along
-/// the path, so that each corner falls once on a cell and once between two. A cell turns the
-/// chain either by about 0 deg or by 45 to 80 deg, so which of the two a corner needs matters.
-pub const LAYOUT_TRIMS: [[f64; 2]; 4] = [[0.0, 0.0], [0.5, 0.0], [0.0, 0.5], [0.25, 0.25]];
-
-impl Layout {
-    pub fn new(
-        target: &Target,
-        cells: usize,
-        trim_pitches: [f64; 2],
-        magnet_force_n: f64,
-    ) -> Result<Self, DesignError> {
-        let (mut points, pitch) = target.chain_points_n_trimmed(cells, trim_pitches)?;
-        trim_revisited_ends(&mut points, pitch);
-        let mut required_deg = vec![0.0; points.len()];
-        for (slot, t) in required_deg[1..]
-            .iter_mut()
-            .zip(turning_angles(&points, false))
-        {
-            *slot = t.to_degrees();
-        }
-        Ok(Self {
-            points,
-            pitch,
-            required_deg,
-            trim_pitches,
-            magnet_force_n,
-        })
-    }
-
-    pub fn cells(&self) -> usize {
-        self.points.len()
-    }
-}
-
-/// Drops chain ends that come back onto the chain (a path that ends, or starts, at a junction it
-/// passes again, like the P's bowl closing on its stem): two cells cannot share a place.
-fn trim_revisited_ends(points: &mut Vec<[f64; 2]>, pitch: f64) {
-    let crowded = |points: &[[f64; 2]], i: usize| {
-        points.iter().enumerate().any(|(j, q)| {
-            i.abs_diff(j) > 1
-                && ((points[i][0] - q[0]).powi(2) + (points[i][1] - q[1]).powi(2)).sqrt()
-                    < 0.75 * pitch
-        })
-    };
-    while points.len() > 3 && crowded(points, points.len() - 1) {
-        points.pop();
-    }
-    while points.len() > 3 && crowded(points, 0) {
-        points.remove(0);
-    }
-}
 
 /// One point of the search space.
 #[derive(Clone, Debug, PartialEq)]
@@ -93,6 +28,34 @@ pub struct Candidate {
     pub directions: Vec<FoldDirection>,
     /// ln of every cell's pressure constant (N).
     pub log_c: Vec<f64>,
+}
+
+impl Candidate {
+    /// Its cell sequence, in the `SEQ.json` schema.
+    pub fn sequence(&self, mode: SoftnessMode, magnet_force_n: f64, sim: &SimConfig) -> Sequence {
+        let cells = types_for(&self.directions)
+            .into_iter()
+            .zip(&self.log_c)
+            .map(|(cell_type, x)| {
+                let softness = softness_for_pressure_constant(x.exp());
+                let softness = match mode {
+                    SoftnessMode::Continuous => Softness::MetresPerNewton(softness),
+                    SoftnessMode::Presets => Softness::Preset(nearest_preset(softness)),
+                };
+                CellSpec {
+                    cell_type,
+                    softness: Some(softness),
+                    pressure_constant: None,
+                }
+            })
+            .collect();
+        Sequence {
+            cells,
+            magnet_force_n,
+            sim: sim.clone(),
+            initial_joint_angles_deg: Vec::new(),
+        }
+    }
 }
 
 /// A candidate's surrogate prediction and score.

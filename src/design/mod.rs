@@ -17,6 +17,7 @@
 pub mod directions;
 pub mod evolve;
 pub mod fabrication;
+pub mod layout;
 pub mod qp;
 pub mod robustness;
 pub mod screening;
@@ -303,9 +304,10 @@ use rayon::prelude::*;
 use crate::characterize::FoldModel;
 use crate::shape::Target;
 
-use evolve::{Candidate, Layout, Scored, Search, LAYOUT_TRIMS};
+use evolve::{Candidate, Scored, Search};
+use layout::{Layout, LAYOUT_TRIMS};
 use screening::{choose_screening, ScreenChoice, ScreenPick};
-use verify::{sequence_of, shape_score, verify, ShapeScore, Verified};
+use verify::{shape_score, verify, ShapeScore, Verified};
 
 /// Seconds spent per stage.
 #[derive(Clone, Debug, Default, Serialize)]
@@ -676,12 +678,8 @@ impl Folder<'_> {
             .into_par_iter()
             .map(|(candidate, scale)| {
                 let layout = &search.layouts[candidate.layout];
-                let sequence = sequence_of(
-                    &candidate,
-                    cfg.softness,
-                    layout.magnet_force_n,
-                    simulator.sim,
-                );
+                let sequence =
+                    candidate.sequence(cfg.softness, layout.magnet_force_n, simulator.sim);
                 verify(
                     sequence,
                     scale,

@@ -21,7 +21,7 @@ use crate::sim::cell::calibrated_softness_range;
 use crate::sim::chain::MAX_INITIAL_JOINT_ANGLE_DEG;
 use crate::sim::{Backend, CellSpec, Sequence, Softness};
 
-use super::evolve::Layout;
+use super::layout::Layout;
 use super::verify::verify;
 use super::DesignError;
 

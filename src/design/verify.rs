@@ -2,18 +2,14 @@
 //! chain, aligned to the target and measured.
 use serde::Serialize;
 
-use crate::characterize::sweep::types_for;
-use crate::shape::{
-    curvature_entropy, hausdorff_farthest, iou_discs, similarity_align, turning_angles, Target,
-};
-use crate::sim::cell::softness_for_pressure_constant;
+use crate::shape::{curvature_entropy, turning_angles, Target};
 use crate::sim::{
-    fold, with_safe_settings, Backend, CellSpec, ChainModel, FoldOutcome, SafeSettings, Sequence,
-    SimConfig, SimError, Softness, Vec2,
+    fold, with_safe_settings, Backend, ChainModel, FoldOutcome, SafeSettings, Sequence, SimError,
+    Vec2,
 };
 
-use super::evolve::{Candidate, Layout};
-use super::{DesignError, SoftnessMode};
+use super::layout::{fit_to_layout, Layout};
+use super::DesignError;
 
 /// Bin width of the reported curvature entropy, degrees (the `softfold entropy` default).
 pub const ENTROPY_BIN_DEG: f64 = 5.0;
@@ -37,50 +33,6 @@ pub struct ShapeScore {
     /// Scale applied to the input centres (and the cell radius) by the alignment.
     #[serde(skip)]
     pub scale_factor: f64,
-}
-
-/// Centres moved and scaled onto a layout's points, with their errors against it.
-pub struct LayoutFit {
-    /// The centres after the alignment, target units (y up).
-    pub aligned: Vec<[f64; 2]>,
-    /// Scale the alignment applied to the centres and the cell radius.
-    pub scale_factor: f64,
-    pub cell_radius: f64,
-    pub rmsd_pitch: f64,
-    pub hausdorff_pitch: f64,
-    /// Where the Hausdorff distance is attained, target units (y up).
-    pub hausdorff_farthest: [f64; 2],
-    pub iou: f64,
-}
-
-/// Moves and scales centres (in target units, y up; by a factor within `scale_range`) onto the
-/// layout's points and measures them: index-wise RMSD to the layout, Hausdorff distance to the
-/// target's `centreline`, IoU of their discs with the target region.
-pub fn fit_to_layout(
-    world: &[[f64; 2]],
-    cell_radius_world: f64,
-    scale_range: (f64, f64),
-    layout: &Layout,
-    centreline: &[Vec<[f64; 2]>],
-    target: &Target,
-) -> Result<LayoutFit, DesignError> {
-    let (aligned, scale_factor) = similarity_align(world, &layout.points, scale_range)?;
-    let cell_radius = cell_radius_world * scale_factor;
-    let (hausdorff, hausdorff_farthest) = hausdorff_farthest(&aligned, centreline);
-    let sq: f64 = aligned
-        .iter()
-        .zip(&layout.points)
-        .map(|(a, b)| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2))
-        .sum();
-    Ok(LayoutFit {
-        rmsd_pitch: (sq / aligned.len() as f64).sqrt() / layout.pitch,
-        hausdorff_pitch: hausdorff / layout.pitch,
-        hausdorff_farthest,
-        iou: iou_discs(&aligned, cell_radius, target),
-        aligned,
-        scale_factor,
-        cell_radius,
-    })
 }
 
 /// Scores centres (in target units, y up) against the layout and target, after moving and
@@ -115,39 +67,6 @@ pub fn shape_score(
         entropy_bits: entropy.bits,
         scale_factor: fit.scale_factor,
     })
-}
-
-/// The cell sequence of a candidate, in the `SEQ.json` schema.
-pub fn sequence_of(
-    candidate: &Candidate,
-    mode: SoftnessMode,
-    magnet_force_n: f64,
-    sim: &SimConfig,
-) -> Sequence {
-    let cells = types_for(&candidate.directions)
-        .into_iter()
-        .zip(&candidate.log_c)
-        .map(|(cell_type, x)| {
-            let softness = softness_for_pressure_constant(x.exp());
-            let softness = match mode {
-                SoftnessMode::Continuous => Softness::MetresPerNewton(softness),
-                SoftnessMode::Presets => {
-                    Softness::Preset(super::fabrication::nearest_preset(softness))
-                }
-            };
-            CellSpec {
-                cell_type,
-                softness: Some(softness),
-                pressure_constant: None,
-            }
-        })
-        .collect();
-    Sequence {
-        cells,
-        magnet_force_n,
-        sim: sim.clone(),
-        initial_joint_angles_deg: Vec::new(),
-    }
 }
 
 /// A verified candidate.

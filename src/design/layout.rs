@@ -1,0 +1,118 @@
+//! Layouts: the target resampled into a given number of cells, and chains of centres fitted onto
+//! them. Shared by the search, which fits the fold table's predictions, and the verification,
+//! which fits simulated folds.
+use crate::shape::{hausdorff_farthest, iou_discs, similarity_align, turning_angles, Target};
+
+use super::DesignError;
+
+/// The target resampled into a given number of cells, for chains of a given magnet force.
+#[derive(Clone, Debug)]
+pub struct Layout {
+    /// Target cell centres, target units.
+    pub points: Vec<[f64; 2]>,
+    /// Distance between consecutive target centres, target units.
+    pub pitch: f64,
+    /// Turning wanted at every cell, degrees (0 at the two ends).
+    pub required_deg: Vec<f64>,
+    /// How much of the chain path was left uncovered at its start and end, pitches.
+    pub trim_pitches: [f64; 2],
+    /// Force between two connectors in contact of the chains designed on it, N.
+    pub magnet_force_n: f64,
+}
+
+/// Path trims (start, end; pitches) tried for every number of cells: they shift the cells along
+/// the path, so that each corner falls once on a cell and once between two. A cell turns the
+/// chain either by about 0 deg or by 45 to 80 deg, so which of the two a corner needs matters.
+pub const LAYOUT_TRIMS: [[f64; 2]; 4] = [[0.0, 0.0], [0.5, 0.0], [0.0, 0.5], [0.25, 0.25]];
+
+impl Layout {
+    pub fn new(
+        target: &Target,
+        cells: usize,
+        trim_pitches: [f64; 2],
+        magnet_force_n: f64,
+    ) -> Result<Self, DesignError> {
+        let (mut points, pitch) = target.chain_points_n_trimmed(cells, trim_pitches)?;
+        trim_revisited_ends(&mut points, pitch);
+        let mut required_deg = vec![0.0; points.len()];
+        for (slot, t) in required_deg[1..]
+            .iter_mut()
+            .zip(turning_angles(&points, false))
+        {
+            *slot = t.to_degrees();
+        }
+        Ok(Self {
+            points,
+            pitch,
+            required_deg,
+            trim_pitches,
+            magnet_force_n,
+        })
+    }
+
+    pub fn cells(&self) -> usize {
+        self.points.len()
+    }
+}
+
+/// Drops chain ends that come back onto the chain (a path that ends, or starts, at a junction it
+/// passes again, like the P's bowl closing on its stem): two cells cannot share a place.
+fn trim_revisited_ends(points: &mut Vec<[f64; 2]>, pitch: f64) {
+    let crowded = |points: &[[f64; 2]], i: usize| {
+        points.iter().enumerate().any(|(j, q)| {
+            i.abs_diff(j) > 1
+                && ((points[i][0] - q[0]).powi(2) + (points[i][1] - q[1]).powi(2)).sqrt()
+                    < 0.75 * pitch
+        })
+    };
+    while points.len() > 3 && crowded(points, points.len() - 1) {
+        points.pop();
+    }
+    while points.len() > 3 && crowded(points, 0) {
+        points.remove(0);
+    }
+}
+
+/// Centres moved and scaled onto a layout's points, with their errors against it.
+pub struct LayoutFit {
+    /// The centres after the alignment, target units (y up).
+    pub aligned: Vec<[f64; 2]>,
+    /// Scale the alignment applied to the centres and the cell radius.
+    pub scale_factor: f64,
+    pub cell_radius: f64,
+    pub rmsd_pitch: f64,
+    pub hausdorff_pitch: f64,
+    /// Where the Hausdorff distance is attained, target units (y up).
+    pub hausdorff_farthest: [f64; 2],
+    pub iou: f64,
+}
+
+/// Moves and scales centres (in target units, y up; by a factor within `scale_range`) onto the
+/// layout's points and measures them: index-wise RMSD to the layout, Hausdorff distance to the
+/// target's `centreline`, IoU of their discs with the target region.
+pub fn fit_to_layout(
+    world: &[[f64; 2]],
+    cell_radius_world: f64,
+    scale_range: (f64, f64),
+    layout: &Layout,
+    centreline: &[Vec<[f64; 2]>],
+    target: &Target,
+) -> Result<LayoutFit, DesignError> {
+    let (aligned, scale_factor) = similarity_align(world, &layout.points, scale_range)?;
+    let cell_radius = cell_radius_world * scale_factor;
+    let (hausdorff, hausdorff_farthest) = hausdorff_farthest(&aligned, centreline);
+    let sq: f64 = aligned
+        .iter()
+        .zip(&layout.points)
+        .map(|(a, b)| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2))
+        .sum();
+    Ok(LayoutFit {
+        rmsd_pitch: (sq / aligned.len() as f64).sqrt() / layout.pitch,
+        hausdorff_pitch: hausdorff / layout.pitch,
+        hausdorff_farthest,
+        iou: iou_discs(&aligned, cell_radius, target),
+        aligned,
+        scale_factor,
+        cell_radius,
+    })
+}
