@@ -3,21 +3,17 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{Context, Result};
-use serde::Serialize;
 
 use super::output::{check_destinations, json_bytes, write_all};
 use super::progress;
 use super::workers;
 use softfold::characterize::FoldModel;
-use softfold::design::fabrication::{fabricate, CellFabrication};
+use softfold::design::overlay::pictures;
+use softfold::design::report::DesignReport;
 use softfold::design::robustness::{robustness, Robustness, RobustnessConfig};
-use softfold::design::screening::ScreenPick;
-use softfold::design::verify::{ShapeScore, ENTROPY_BIN_DEG};
-use softfold::design::{design, DesignConfig, DesignRun, ForceScreened, SoftnessMode, Timing};
-use softfold::render::{self, Picture, Primitive, HAUSDORFF_VIOLET, PATH_GREEN, TARGET_FILL};
-use softfold::shape::{kabsch, Target};
-use softfold::sim::SimSetting;
-use softfold::sim::{Backend, CellSpec, FoldDirection, SafeSettings, SimConfig};
+use softfold::design::{design, DesignConfig, DesignRun, SoftnessMode};
+use softfold::shape::Target;
+use softfold::sim::Backend;
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -54,78 +50,6 @@ pub struct Args {
     /// x U(0.9, 1.1)) and report the fraction within the error tolerance (0: none).
     #[arg(long, value_name = "K", default_value_t = 0)]
     robustness: usize,
-}
-
-/// `design.json`: the sequence in the `SEQ.json` schema (cells, magnet_force_n, sim) plus
-/// everything needed to judge and rebuild it.
-#[derive(Serialize)]
-struct DesignReport<'a> {
-    /// Marks the file as a design, so `softfold simulate` takes its sequence.
-    softfold_design: u32,
-    softfold_version: &'static str,
-    seed: u64,
-    cells: &'a [CellSpec],
-    magnet_force_n: f64,
-    sim: &'a SimConfig,
-    parameters: &'a DesignConfig,
-    backend: Backend,
-    target: TargetReport,
-    directions: Vec<FoldDirection>,
-    required_turning_deg: &'a [f64],
-    /// The fold table's prediction of this sequence.
-    predicted: &'a ShapeScore,
-    /// The simulator setting that folded the screened candidates, and why it was chosen.
-    screening: &'a ScreenPick,
-    /// The best screened design at every magnet force tried (screening model): the design's
-    /// `magnet_force_n` is the best one's, or that of one within `force_tie_margin` of it which
-    /// the verification folded better.
-    magnet_forces_screened: &'a [ForceScreened],
-    /// The full simulation of this sequence from the straight chain.
-    verification: Verification<'a>,
-    fabrication: Vec<CellFabrication>,
-    warnings: &'a [String],
-    /// The design re-simulated under perturbations (`--robustness K`); absent when K = 0.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    robustness: Option<&'a Robustness>,
-    timing: TimingReport<'a>,
-}
-
-#[derive(Serialize)]
-struct TargetReport {
-    name: String,
-    /// Target units per simulation metre (one cell radius is `cell_radius` simulation m).
-    scale_target_per_m: f64,
-    /// Distance between neighbouring target cell centres, target units.
-    pitch_target: f64,
-    /// Chain path left uncovered at its start and end by the chosen layout, pitches.
-    path_trim_pitches: [f64; 2],
-    /// Metres of hardware per target unit (55 mm cells).
-    hardware_m_per_target: f64,
-}
-
-#[derive(Serialize)]
-struct Verification<'a> {
-    #[serde(flatten)]
-    score: &'a ShapeScore,
-    entropy_bin_deg: f64,
-    settled: bool,
-    steps: usize,
-    model: String,
-    /// Present when the design's settings went unstable and the fold was repeated with the
-    /// substeps now in `sim`.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    safe_settings: Option<&'a SafeSettings>,
-    /// Hausdorff distance (pitches) of every candidate verified.
-    candidates_hausdorff_pitch: &'a [f64],
-}
-
-#[derive(Serialize)]
-struct TimingReport<'a> {
-    #[serde(flatten)]
-    stages: &'a Timing,
-    /// Seconds spent on the perturbed copies (0 without `--robustness`).
-    robustness_s: f64,
-    total_s: f64,
 }
 
 /// The files a design writes into its output directory.
@@ -180,7 +104,7 @@ pub fn run(args: Args) -> Result<()> {
     let total_s = started.elapsed().as_secs_f64();
 
     let times = (robustness_s, total_s);
-    let report = report(&run, &target, &cfg, args.backend, robust.as_ref(), times)?;
+    let report = DesignReport::new(&run, &target, &cfg, args.backend, robust.as_ref(), times)?;
     let contents = [json_bytes(&report)?]
         .into_iter()
         .chain(pictures(&run, &target)?)
@@ -223,146 +147,6 @@ fn safe_name(name: &str) -> String {
             }
         })
         .collect()
-}
-
-fn report<'a>(
-    run: &'a DesignRun,
-    target: &Target,
-    cfg: &'a DesignConfig,
-    backend: Backend,
-    robustness: Option<&'a Robustness>,
-    (robustness_s, total_s): (f64, f64),
-) -> Result<DesignReport<'a>> {
-    let seq = &run.verified.sequence;
-    let model = seq.model()?;
-    let types: Vec<_> = seq.cells.iter().map(|c| c.cell_type).collect();
-    let directions = types.windows(2).map(|w| w[0].fold_towards(w[1])).collect();
-    let fabrication = model
-        .cells
-        .iter()
-        .map(|c| fabricate(c.cell_type, c.softness_m_per_n))
-        .collect();
-    let cell_diameter_m = 2.0 * model.cfg.cell_outer_radius();
-    Ok(DesignReport {
-        softfold_design: 1,
-        softfold_version: env!("CARGO_PKG_VERSION"),
-        seed: cfg.seed,
-        cells: &seq.cells,
-        magnet_force_n: seq.magnet_force_n,
-        sim: &seq.sim,
-        parameters: cfg,
-        backend,
-        target: TargetReport {
-            name: target.name().to_string(),
-            scale_target_per_m: run.scale,
-            pitch_target: run.layout.pitch,
-            path_trim_pitches: run.layout.trim_pitches,
-            hardware_m_per_target: model.cfg.hardware_cell_diameter_m
-                / (cell_diameter_m * run.scale),
-        },
-        directions,
-        required_turning_deg: &run.layout.required_deg,
-        predicted: &run.predicted,
-        screening: &run.screening,
-        magnet_forces_screened: &run.forces_screened,
-        verification: Verification {
-            score: &run.verified.score,
-            entropy_bin_deg: ENTROPY_BIN_DEG,
-            settled: run.verified.outcome.settled,
-            steps: run.verified.outcome.steps,
-            model: SimSetting {
-                backend,
-                membrane_bodies: model.cfg.membrane_bodies,
-                substeps: model.cfg.substeps,
-            }
-            .describe(),
-            safe_settings: run.verified.safe_settings.as_ref(),
-            candidates_hausdorff_pitch: &run.candidates_verified,
-        },
-        fabrication,
-        warnings: &run.warnings,
-        robustness,
-        timing: TimingReport {
-            stages: &run.timing,
-            robustness_s,
-            total_s,
-        },
-    })
-}
-
-/// The target region, the designed path and the simulated chain over it.
-fn overlay(run: &DesignRun, target: &Target, positions: &[softfold::sim::Vec2]) -> Result<Picture> {
-    let model = run.verified.sequence.model()?;
-    let mut picture = Picture::default();
-    picture.push(Primitive::Region {
-        loops: target.outline(),
-        fill: TARGET_FILL,
-    });
-    let sim_centres: Vec<[f64; 2]> = softfold::sim::measure::cell_centres(&model, positions)
-        .iter()
-        .map(|c| [c.x * run.scale, c.y * run.scale])
-        .collect();
-    let motion = kabsch(&sim_centres, &run.layout.points)?;
-    let scale = run.scale;
-    render::add_chain(
-        &mut picture,
-        &model,
-        positions,
-        &|p| motion.apply([p[0] * scale, p[1] * scale]),
-        scale,
-    );
-    picture.push(Primitive::Polyline {
-        points: run.layout.points.clone(),
-        stroke: PATH_GREEN,
-        stroke_width: 0.08 * run.layout.pitch,
-    });
-    for p in &run.layout.points {
-        picture.push(Primitive::Disc {
-            centre: *p,
-            radius: 0.08 * run.layout.pitch,
-            fill: PATH_GREEN,
-            stroke: None,
-        });
-    }
-    add_hausdorff_mark(&mut picture, target, &run.verified.score, run.layout.pitch);
-    Ok(picture)
-}
-
-/// Where the verified Hausdorff distance is attained: a dot there and a circle of that radius,
-/// which reaches the nearest cell centre (or, around a cell centre, the centreline) and has
-/// nothing nearer inside.
-fn add_hausdorff_mark(picture: &mut Picture, target: &Target, score: &ShapeScore, pitch: f64) {
-    let [cx, cy] = target.from_source(score.hausdorff_farthest_target);
-    let radius = score.hausdorff_pitch * pitch;
-    let circle = (0..=72)
-        .map(|k| {
-            let a = std::f64::consts::TAU * k as f64 / 72.0;
-            [cx + radius * a.cos(), cy + radius * a.sin()]
-        })
-        .collect();
-    picture.push(Primitive::Polyline {
-        points: circle,
-        stroke: HAUSDORFF_VIOLET,
-        stroke_width: 0.03 * pitch,
-    });
-    picture.push(Primitive::Disc {
-        centre: [cx, cy],
-        radius: 0.06 * pitch,
-        fill: HAUSDORFF_VIOLET,
-        stroke: None,
-    });
-}
-
-/// The overlay as SVG and PNG and the fold's animation, in the order of [`OUTPUT_FILES`].
-fn pictures(run: &DesignRun, target: &Target) -> Result<[Vec<u8>; 3]> {
-    let picture = overlay(run, target, &run.verified.outcome.final_positions)?;
-    let bounds = picture.bounds(0.3 * run.layout.pitch);
-    let model = run.verified.sequence.model()?;
-    Ok([
-        render::to_svg(&picture, bounds, 800).into_bytes(),
-        render::encode_png(&render::rasterize(&picture, bounds, 800))?,
-        render::fold_animation(&model, &run.verified.frames, 480)?,
-    ])
 }
 
 fn print_summary(

@@ -18,7 +18,9 @@ pub mod directions;
 pub mod evolve;
 pub mod fabrication;
 pub mod layout;
+pub mod overlay;
 pub mod qp;
+pub mod report;
 pub mod robustness;
 pub mod screening;
 pub mod verify;
@@ -26,6 +28,7 @@ pub mod verify;
 use serde::{Deserialize, Serialize};
 
 use crate::characterize::TableError;
+use crate::render::RenderError;
 use crate::shape::ShapeError;
 use crate::sim::{
     Backend, Cell, SimConfig, SimError, SoftnessPreset, DEFAULT_MAGNET_FORCE_N, MAX_CELLS,
@@ -40,6 +43,8 @@ pub enum DesignError {
     Table(#[from] TableError),
     #[error(transparent)]
     Sim(#[from] SimError),
+    #[error(transparent)]
+    Render(#[from] RenderError),
     #[error("{0}")]
     Qp(String),
     #[error("target {name} needs about {needed} cells at its stroke width, more than the {allowed} allowed (raise --cells)")]

@@ -9,6 +9,8 @@ use super::cell::{
 };
 use super::config::SimConfig;
 use super::SimError;
+#[cfg(doc)]
+use crate::design::report::DesignReport;
 
 /// Softness of a cell: one of the paper's presets by name, or a value in m/N.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -169,8 +171,8 @@ impl CellSpec {
 }
 
 impl Sequence {
-    /// Parses `SEQ.json` text, or a `design.json` (marked by its `softfold_design` field), whose
-    /// sequence and simulation parameters it takes; the message of an error names the problem.
+    /// Parses `SEQ.json` text, or a `design.json` ([`DesignReport`], marked by its
+    /// `softfold_design` field), whose sequence and simulation parameters it takes; the message of an error names the problem.
     /// A key given twice in one object is an error.
     pub fn from_json(text: &str) -> Result<Self, SimError> {
         let invalid = |e: serde_json::Error| SimError::InvalidSequence(e.to_string());

@@ -1,0 +1,108 @@
+//! The pictures of a design: the overlay of the folded chain on the target (SVG and PNG) and the
+//! animation of its fold.
+use crate::render::{self, Picture, Primitive, HAUSDORFF_VIOLET, PATH_GREEN, TARGET_FILL};
+use crate::shape::{kabsch, RigidMotion, Target};
+use crate::sim::measure::cell_centres;
+use crate::sim::{ChainModel, Vec2};
+
+use super::verify::ShapeScore;
+use super::{DesignError, DesignRun};
+
+/// Width of the overlay, px.
+const OVERLAY_WIDTH_PX: u32 = 800;
+/// Width of the fold's animation, px.
+const ANIMATION_WIDTH_PX: u32 = 480;
+
+/// The overlay as SVG and PNG and the fold's animation, in that order.
+pub fn pictures(run: &DesignRun, target: &Target) -> Result<[Vec<u8>; 3], DesignError> {
+    let model = run.verified.sequence.model()?;
+    let picture = overlay(run, target, &model, &run.verified.outcome.final_positions)?;
+    let bounds = picture.bounds(0.3 * run.layout.pitch);
+    Ok([
+        render::to_svg(&picture, bounds, OVERLAY_WIDTH_PX).into_bytes(),
+        render::encode_png(&render::rasterize(&picture, bounds, OVERLAY_WIDTH_PX))?,
+        render::fold_animation(&model, &run.verified.frames, ANIMATION_WIDTH_PX)?,
+    ])
+}
+
+/// The target region, the designed path and the simulated chain (`model` at `positions`) over it.
+fn overlay(
+    run: &DesignRun,
+    target: &Target,
+    model: &ChainModel,
+    positions: &[Vec2],
+) -> Result<Picture, DesignError> {
+    let mut picture = Picture::default();
+    picture.push(Primitive::Region {
+        loops: target.outline(),
+        fill: TARGET_FILL,
+    });
+    let motion = onto_layout(run, model, positions)?;
+    let scale = run.scale;
+    render::add_chain(
+        &mut picture,
+        model,
+        positions,
+        &|p| motion.apply([p[0] * scale, p[1] * scale]),
+        scale,
+    );
+    picture.push(Primitive::Polyline {
+        points: run.layout.points.clone(),
+        stroke: PATH_GREEN,
+        stroke_width: 0.08 * run.layout.pitch,
+    });
+    for p in &run.layout.points {
+        picture.push(Primitive::Disc {
+            centre: *p,
+            radius: 0.08 * run.layout.pitch,
+            fill: PATH_GREEN,
+            stroke: None,
+        });
+    }
+    add_hausdorff_mark(&mut picture, target, &run.verified.score, run.layout.pitch);
+    Ok(picture)
+}
+
+/// The rigid motion that lays the chain at `positions`, scaled to target units, onto the layout's
+/// points by its cell centres: the overlay shows the fold as it was measured, with no scale
+/// freedom of its own.
+fn onto_layout(
+    run: &DesignRun,
+    model: &ChainModel,
+    positions: &[Vec2],
+) -> Result<RigidMotion, DesignError> {
+    let centres: Vec<[f64; 2]> = cell_centres(model, positions)
+        .iter()
+        .map(|c| [c.x * run.scale, c.y * run.scale])
+        .collect();
+    Ok(kabsch(&centres, &run.layout.points)?)
+}
+
+/// Where the verified Hausdorff distance is attained: a dot there and a circle of that radius,
+/// which reaches the nearest cell centre (or, around a cell centre, the centreline) and has
+/// nothing nearer inside.
+fn add_hausdorff_mark(picture: &mut Picture, target: &Target, score: &ShapeScore, pitch: f64) {
+    let centre = target.from_source(score.hausdorff_farthest_target);
+    picture.push(Primitive::Polyline {
+        points: circle(centre, score.hausdorff_pitch * pitch),
+        stroke: HAUSDORFF_VIOLET,
+        stroke_width: 0.03 * pitch,
+    });
+    picture.push(Primitive::Disc {
+        centre,
+        radius: 0.06 * pitch,
+        fill: HAUSDORFF_VIOLET,
+        stroke: None,
+    });
+}
+
+/// A closed polyline around `centre` at `radius`, fine enough to look round.
+fn circle([cx, cy]: [f64; 2], radius: f64) -> Vec<[f64; 2]> {
+    const SEGMENTS: usize = 72;
+    (0..=SEGMENTS)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / SEGMENTS as f64;
+            [cx + radius * a.cos(), cy + radius * a.sin()]
+        })
+        .collect()
+}

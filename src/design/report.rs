@@ -1,0 +1,159 @@
+//! `design.json`: the format of a design's report. [`Sequence::from_json`] reads its sequence back
+//! (`softfold simulate design.json`), so the sequence's fields keep their `SEQ.json` names.
+use serde::Serialize;
+
+use crate::shape::Target;
+#[cfg(doc)]
+use crate::sim::Sequence;
+use crate::sim::{Backend, CellSpec, FoldDirection, SafeSettings, SimConfig, SimSetting};
+
+use super::fabrication::{fabricate, CellFabrication};
+use super::robustness::Robustness;
+use super::screening::ScreenPick;
+use super::verify::{ShapeScore, ENTROPY_BIN_DEG};
+use super::{DesignConfig, DesignError, DesignRun, ForceScreened, Timing};
+
+/// Version of the design.json layout, its `softfold_design` field.
+pub const DESIGN_FORMAT_VERSION: u32 = 1;
+
+/// `design.json`: the sequence in the `SEQ.json` schema (cells, magnet_force_n, sim) plus
+/// everything needed to judge and rebuild it.
+#[derive(Serialize)]
+pub struct DesignReport<'a> {
+    /// Marks the file as a design ([`DESIGN_FORMAT_VERSION`]), so that [`Sequence::from_json`]
+    /// takes its sequence.
+    softfold_design: u32,
+    softfold_version: &'static str,
+    seed: u64,
+    cells: &'a [CellSpec],
+    magnet_force_n: f64,
+    sim: &'a SimConfig,
+    parameters: &'a DesignConfig,
+    backend: Backend,
+    target: TargetReport,
+    directions: Vec<FoldDirection>,
+    required_turning_deg: &'a [f64],
+    /// The fold table's prediction of this sequence.
+    predicted: &'a ShapeScore,
+    /// The simulator setting that folded the screened candidates, and why it was chosen.
+    screening: &'a ScreenPick,
+    /// The best screened design at every magnet force tried (screening model): the design's
+    /// `magnet_force_n` is the best one's, or that of one within `force_tie_margin` of it which
+    /// the verification folded better.
+    magnet_forces_screened: &'a [ForceScreened],
+    /// The full simulation of this sequence from the straight chain.
+    verification: Verification<'a>,
+    fabrication: Vec<CellFabrication>,
+    warnings: &'a [String],
+    /// The design re-simulated under perturbations; absent when no copies were made.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    robustness: Option<&'a Robustness>,
+    timing: TimingReport<'a>,
+}
+
+#[derive(Serialize)]
+struct TargetReport {
+    name: String,
+    /// Target units per simulation metre (one cell radius is `cell_radius` simulation m).
+    scale_target_per_m: f64,
+    /// Distance between neighbouring target cell centres, target units.
+    pitch_target: f64,
+    /// Chain path left uncovered at its start and end by the chosen layout, pitches.
+    path_trim_pitches: [f64; 2],
+    /// Metres of hardware per target unit (55 mm cells).
+    hardware_m_per_target: f64,
+}
+
+#[derive(Serialize)]
+struct Verification<'a> {
+    #[serde(flatten)]
+    score: &'a ShapeScore,
+    entropy_bin_deg: f64,
+    settled: bool,
+    steps: usize,
+    model: String,
+    /// Present when the design's settings went unstable and the fold was repeated with the
+    /// substeps now in `sim`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    safe_settings: Option<&'a SafeSettings>,
+    /// Hausdorff distance (pitches) of every candidate verified.
+    candidates_hausdorff_pitch: &'a [f64],
+}
+
+#[derive(Serialize)]
+struct TimingReport<'a> {
+    #[serde(flatten)]
+    stages: &'a Timing,
+    /// Seconds spent on the perturbed copies (0 when none were made).
+    robustness_s: f64,
+    total_s: f64,
+}
+
+impl<'a> DesignReport<'a> {
+    /// The report of `run`, designed for `target` with `cfg` and verified on `backend`, with its
+    /// robustness if measured, and the seconds that and the whole run took.
+    pub fn new(
+        run: &'a DesignRun,
+        target: &Target,
+        cfg: &'a DesignConfig,
+        backend: Backend,
+        robustness: Option<&'a Robustness>,
+        (robustness_s, total_s): (f64, f64),
+    ) -> Result<Self, DesignError> {
+        let seq = &run.verified.sequence;
+        let model = seq.model()?;
+        let types: Vec<_> = seq.cells.iter().map(|c| c.cell_type).collect();
+        let directions = types.windows(2).map(|w| w[0].fold_towards(w[1])).collect();
+        let fabrication = model
+            .cells
+            .iter()
+            .map(|c| fabricate(c.cell_type, c.softness_m_per_n))
+            .collect();
+        let cell_diameter_m = 2.0 * model.cfg.cell_outer_radius();
+        Ok(DesignReport {
+            softfold_design: DESIGN_FORMAT_VERSION,
+            softfold_version: env!("CARGO_PKG_VERSION"),
+            seed: cfg.seed,
+            cells: &seq.cells,
+            magnet_force_n: seq.magnet_force_n,
+            sim: &seq.sim,
+            parameters: cfg,
+            backend,
+            target: TargetReport {
+                name: target.name().to_string(),
+                scale_target_per_m: run.scale,
+                pitch_target: run.layout.pitch,
+                path_trim_pitches: run.layout.trim_pitches,
+                hardware_m_per_target: model.cfg.hardware_cell_diameter_m
+                    / (cell_diameter_m * run.scale),
+            },
+            directions,
+            required_turning_deg: &run.layout.required_deg,
+            predicted: &run.predicted,
+            screening: &run.screening,
+            magnet_forces_screened: &run.forces_screened,
+            verification: Verification {
+                score: &run.verified.score,
+                entropy_bin_deg: ENTROPY_BIN_DEG,
+                settled: run.verified.outcome.settled,
+                steps: run.verified.outcome.steps,
+                model: SimSetting {
+                    backend,
+                    membrane_bodies: model.cfg.membrane_bodies,
+                    substeps: model.cfg.substeps,
+                }
+                .describe(),
+                safe_settings: run.verified.safe_settings.as_ref(),
+                candidates_hausdorff_pitch: &run.candidates_verified,
+            },
+            fabrication,
+            warnings: &run.warnings,
+            robustness,
+            timing: TimingReport {
+                stages: &run.timing,
+                robustness_s,
+                total_s,
+            },
+        })
+    }
+}
