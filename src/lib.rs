@@ -3,6 +3,7 @@ pub mod benchmark;
 pub mod characterize;
 pub mod design;
 pub mod input;
+pub mod numeric;
 pub mod render;
 pub mod shape;
 pub mod sim;

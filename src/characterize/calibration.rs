@@ -12,10 +12,24 @@
 //! C over the whole range, and the stiffest preset folds to alpha 139 deg instead of the paper's
 //! 148. The test runs on a membrane fine and stiff enough to be inextensible (48 bodies, 16
 //! substeps): softness is a property of the cell, not of the solver.
-use crate::sim::deflection::{deflection_curve, linearized_softness, DeflectionPoint};
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::sim::{CellSpec, CellType, SimConfig, SimError};
+use crate::numeric::{log_log_interpolate, log_spaced};
+use crate::sim::deflection::{deflection_curve, linearized_softness, DeflectionPoint};
+use crate::sim::{CellSpec, CellType, SimConfig, SimError, SoftnessPreset};
+
+/// Errors of the calibration; one line each.
+#[derive(Debug, thiserror::Error)]
+pub enum CalibrationError {
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    #[error("preset {preset} ({softness_m_per_n} m/N) is outside the measured softness range")]
+    PresetOutside {
+        preset: &'static str,
+        softness_m_per_n: f64,
+    },
+}
 
 /// The plotted range of Fig. S1b that each curve is linearized over.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -98,4 +112,92 @@ pub fn pressure_constant_for(softness: f64, window: &Window) -> Result<f64, SimE
     Err(SimError::InvalidConfig(format!(
         "no pressure constant found for softness {softness} m/N in the calibration window"
     )))
+}
+
+/// Curves of the deflection sweep: Fig. S1b has 12; 16 keep the log-log interpolation of the
+/// presets within 1 % across the kink where curves leave the plotted range at its force end
+/// instead of its deflection end (12 left the stiff preset 5 % off).
+pub const DEFLECTION_CURVES: usize = 16;
+
+/// Pressure constants of the deflection sweep, N, log-spaced over the calibrated range.
+pub fn sweep_pressure_constants() -> Vec<f64> {
+    log_spaced(2.0, 5000.0, DEFLECTION_CURVES)
+}
+
+/// One curve of the deflection sweep.
+#[derive(Clone, Debug, Serialize)]
+pub struct DeflectionCurve {
+    pub pressure_constant: f64,
+    pub softness_m_per_n: f64,
+    pub points: Vec<DeflectionPoint>,
+}
+
+/// A preset's pressure constant, interpolated on the sweep's curves.
+#[derive(Clone, Debug, Serialize)]
+pub struct PresetCalibration {
+    pub pressure_constant: f64,
+    /// Table S1's software softness, m/N.
+    pub softness_m_per_n: f64,
+    /// The softness the test measures again at the interpolated pressure constant, m/N.
+    pub measured_softness_m_per_n: f64,
+    pub points: Vec<DeflectionPoint>,
+}
+
+/// The deflection curve and softness of every pressure constant of `constants`, in parallel;
+/// `on_curve` ticks once per curve.
+pub fn measure_curves(
+    constants: &[f64],
+    window: &Window,
+    on_curve: &(dyn Fn() + Sync),
+) -> Result<Vec<DeflectionCurve>, SimError> {
+    constants
+        .par_iter()
+        .map(|&c| {
+            let (softness, points) = measure_softness(c, window)?;
+            on_curve();
+            Ok(DeflectionCurve {
+                pressure_constant: c,
+                softness_m_per_n: softness,
+                points,
+            })
+        })
+        .collect()
+}
+
+/// The pressure constant giving every preset its Table S1 softness, interpolated log-log on
+/// `curves`, and measured again there: the check of the calibration. In the order of
+/// [`SoftnessPreset::ALL`].
+pub fn calibrate_presets(
+    curves: &[DeflectionCurve],
+    window: &Window,
+) -> Result<Vec<(SoftnessPreset, PresetCalibration)>, CalibrationError> {
+    let constants = SoftnessPreset::ALL
+        .into_iter()
+        .map(|p| {
+            let s = p.paper_softness_m_per_n();
+            log_log_interpolate(curves, |c| (c.softness_m_per_n, c.pressure_constant), s)
+                .map(|c| (p, c))
+                .ok_or(CalibrationError::PresetOutside {
+                    preset: p.name(),
+                    softness_m_per_n: s,
+                })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let measured = constants
+        .par_iter()
+        .map(|(_, c)| measure_softness(*c, window))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(constants
+        .into_iter()
+        .zip(measured)
+        .map(|((p, c), (measured, points))| {
+            let calibration = PresetCalibration {
+                pressure_constant: c,
+                softness_m_per_n: p.paper_softness_m_per_n(),
+                measured_softness_m_per_n: measured,
+                points,
+            };
+            (p, calibration)
+        })
+        .collect())
 }

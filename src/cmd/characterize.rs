@@ -10,12 +10,12 @@ use serde::Serialize;
 use super::output::{write_figure, write_json};
 use super::progress;
 use super::workers;
-use softfold::characterize::calibration;
+use softfold::characterize::calibration::{self, DeflectionCurve, PresetCalibration};
 use softfold::characterize::generate::{generate_table, TableGrid};
 use softfold::characterize::sweep::{chain, fold_all};
+use softfold::numeric::log_spaced;
 use softfold::render::figure::{ramp, Heatmaps, Plot};
 use softfold::sim::cell::{pressure_constant_for_softness, SoftnessPreset};
-use softfold::sim::deflection::DeflectionPoint;
 use softfold::sim::{Backend, FoldDirection, SimConfig};
 
 #[derive(clap::Args)]
@@ -193,13 +193,11 @@ fn softness_levels(levels: usize) -> Result<Vec<f64>> {
             .map(|p| p.paper_softness_m_per_n())
             .collect());
     }
-    let (lo, hi) = (
-        SoftnessPreset::MaxStiff.paper_softness_m_per_n().ln(),
-        SoftnessPreset::MaxSoft.paper_softness_m_per_n().ln(),
-    );
-    Ok((0..levels)
-        .map(|i| (lo + (hi - lo) * i as f64 / (levels - 1) as f64).exp())
-        .collect())
+    Ok(log_spaced(
+        SoftnessPreset::MaxStiff.paper_softness_m_per_n(),
+        SoftnessPreset::MaxSoft.paper_softness_m_per_n(),
+        levels,
+    ))
 }
 
 fn check_forces(forces: &[f64]) -> Result<()> {
@@ -211,36 +209,6 @@ fn check_forces(forces: &[f64]) -> Result<()> {
 }
 
 // ---- deflection (Fig. S1) ----
-
-/// Curves of the deflection sweep: Fig. S1b has 12; 16 keep the log-log interpolation of the
-/// presets within 1 % across the kink where curves leave the plotted range at its force end
-/// instead of its deflection end (12 left the stiff preset 5 % off).
-const DEFLECTION_CURVES: usize = 16;
-
-/// Pressure constants of the deflection sweep, N, log-spaced.
-fn deflection_pressure_constants() -> Vec<f64> {
-    let (lo, hi) = (2.0_f64.ln(), 5000.0_f64.ln());
-    (0..DEFLECTION_CURVES)
-        .map(|i| (lo + (hi - lo) * i as f64 / (DEFLECTION_CURVES - 1) as f64).exp())
-        .collect()
-}
-
-#[derive(Serialize)]
-struct DeflectionCurve {
-    pressure_constant: f64,
-    softness_m_per_n: f64,
-    points: Vec<DeflectionPoint>,
-}
-
-#[derive(Serialize)]
-struct PresetCalibration {
-    pressure_constant: f64,
-    /// Table S1's software softness, m/N.
-    softness_m_per_n: f64,
-    /// The softness the test measures again at the interpolated pressure constant, m/N.
-    measured_softness_m_per_n: f64,
-    points: Vec<DeflectionPoint>,
-}
 
 #[derive(Serialize)]
 struct DeflectionReport {
@@ -254,22 +222,10 @@ struct DeflectionReport {
 }
 
 fn deflection(out: &Option<PathBuf>, png: &Option<PathBuf>) -> Result<()> {
-    use rayon::prelude::*;
     let window = calibration::Window::default();
-    let constants = deflection_pressure_constants();
+    let constants = calibration::sweep_pressure_constants();
     let bar = progress::bar(constants.len() as u64, "deflection");
-    let curves = constants
-        .par_iter()
-        .map(|&c| {
-            let (softness, points) = calibration::measure_softness(c, &window)?;
-            bar.inc(1);
-            Ok(DeflectionCurve {
-                pressure_constant: c,
-                softness_m_per_n: softness,
-                points,
-            })
-        })
-        .collect::<Result<Vec<_>, softfold::sim::SimError>>()?;
+    let curves = calibration::measure_curves(&constants, &window, &|| bar.inc(1))?;
     bar.finish_and_clear();
     eprintln!("{:>10} {:>14}", "C (N)", "softness (m/N)");
     for c in &curves {
@@ -278,39 +234,16 @@ fn deflection(out: &Option<PathBuf>, png: &Option<PathBuf>) -> Result<()> {
             c.pressure_constant, c.softness_m_per_n
         );
     }
-    let mut constants = Vec::new();
-    for p in SoftnessPreset::ALL {
-        let s = p.paper_softness_m_per_n();
-        let c = interpolate_log_log(&curves, s).with_context(|| {
-            format!(
-                "preset {} ({s} m/N) is outside the measured softness range",
-                p.name()
-            )
-        })?;
-        constants.push((p, c));
-    }
-    // Each preset is measured again at its interpolated pressure constant: the check of the
-    // calibration, and the marks on the figure.
-    let measured = constants
-        .par_iter()
-        .map(|(_, c)| calibration::measure_softness(*c, &window))
-        .collect::<Result<Vec<_>, _>>()?;
     let mut presets = std::collections::BTreeMap::new();
-    for ((p, c), (measured, points)) in constants.into_iter().zip(measured) {
-        let s = p.paper_softness_m_per_n();
+    for (p, preset) in calibration::calibrate_presets(&curves, &window)? {
         eprintln!(
-            "preset {:<9} softness {s:.1e} m/N -> C = {c:.1} N, measured again {measured:.3e} m/N",
-            p.name()
-        );
-        presets.insert(
+            "preset {:<9} softness {:.1e} m/N -> C = {:.1} N, measured again {:.3e} m/N",
             p.name(),
-            PresetCalibration {
-                pressure_constant: c,
-                softness_m_per_n: s,
-                measured_softness_m_per_n: measured,
-                points,
-            },
+            preset.softness_m_per_n,
+            preset.pressure_constant,
+            preset.measured_softness_m_per_n
         );
+        presets.insert(p.name(), preset);
     }
     if let Some(path) = png {
         write_figure(path, &deflection_figure(&curves, &presets))?;
@@ -327,20 +260,6 @@ fn deflection(out: &Option<PathBuf>, png: &Option<PathBuf>) -> Result<()> {
         write_json(path, &report)?;
     }
     Ok(())
-}
-
-/// The pressure constant of softness `s` (m/N) on the measured curves, log-log linear.
-fn interpolate_log_log(curves: &[DeflectionCurve], s: f64) -> Option<f64> {
-    curves.windows(2).find_map(|w| {
-        let (a, b) = (&w[0], &w[1]);
-        let (sa, sb) = (a.softness_m_per_n.ln(), b.softness_m_per_n.ln());
-        let x = s.ln();
-        ((x <= sa && x >= sb) || (x >= sa && x <= sb)).then(|| {
-            let t = if sa == sb { 0.0 } else { (x - sa) / (sb - sa) };
-            (a.pressure_constant.ln() + t * (b.pressure_constant.ln() - a.pressure_constant.ln()))
-                .exp()
-        })
-    })
 }
 
 fn deflection_figure(
@@ -650,13 +569,11 @@ fn table(args: &TableArgs, backend: Backend) -> Result<()> {
     // The fabricable range: the hardware's softest and stiffest rings. Softer cells fold no
     // further (three max_soft cells are within 3 deg of the floor of about 94 deg), stiffer ones
     // hardly straighten a fold more.
-    let (lo, hi) = (
-        SoftnessPreset::MaxSoft.pressure_constant()?.ln(),
-        SoftnessPreset::MaxStiff.pressure_constant()?.ln(),
+    let pressure_constants = log_spaced(
+        SoftnessPreset::MaxSoft.pressure_constant()?,
+        SoftnessPreset::MaxStiff.pressure_constant()?,
+        args.levels,
     );
-    let pressure_constants = (0..args.levels)
-        .map(|i| (lo + (hi - lo) * i as f64 / (args.levels - 1) as f64).exp())
-        .collect();
     let grid = TableGrid {
         magnet_forces_n: forces,
         pressure_constants,

@@ -9,8 +9,8 @@ use super::output::{check_destinations, json_bytes, write_all};
 use super::progress;
 use softfold::render;
 use softfold::sim::{
-    fold, with_safe_settings, Backend, Cell, ChainModel, FoldOutcome, SafeSettings, Sequence,
-    SimError, Vec2,
+    fold_with_frames, with_safe_settings, Backend, Cell, ChainModel, FoldOutcome, SafeSettings,
+    Sequence, SimError, Vec2,
 };
 
 #[derive(clap::Args)]
@@ -69,7 +69,7 @@ struct SimulationReport<'a> {
 }
 
 /// Folds `model` with a progress bar, keeping frames for the animation if one is asked for.
-fn fold_with_frames(
+fn fold_with_progress(
     model: &ChainModel,
     args: &Args,
 ) -> Result<(FoldOutcome, Vec<Vec<Vec2>>), SimError> {
@@ -83,16 +83,15 @@ fn fold_with_frames(
         planned as u64,
         &format!("folding ({} substeps)", model.cfg.substeps),
     );
-    let frame_every = (planned / ANIMATION_FRAMES).max(1);
-    let mut frames: Vec<Vec<Vec2>> = vec![model.initial_positions()];
-    let outcome = fold(model, args.backend, &mut |step, positions| {
-        bar.set_position(step as u64);
-        if args.anim.is_some() && step % frame_every == 0 {
-            frames.push(positions.to_vec());
-        }
+    let frame_every = args
+        .anim
+        .is_some()
+        .then(|| (planned / ANIMATION_FRAMES).max(1));
+    let folded = fold_with_frames(model, args.backend, frame_every, &mut |step| {
+        bar.set_position(step as u64)
     });
     bar.finish_and_clear();
-    Ok((outcome?, frames))
+    folded
 }
 
 /// Frames kept for the animation.
@@ -105,7 +104,7 @@ pub fn run(args: Args) -> Result<()> {
     check_destinations(output_paths(&args).into_iter().map(|(path, _)| path))?;
     let started = Instant::now();
     // Stiff cells can go unstable at the given substeps: the library repeats the fold with more.
-    let run = with_safe_settings(sequence.model()?, |model| fold_with_frames(model, &args))?;
+    let run = with_safe_settings(sequence.model()?, |model| fold_with_progress(model, &args))?;
     let (model, (outcome, frames), safe_settings) = (run.model, run.result, run.safe_settings);
     if let Some(safe) = &safe_settings {
         eprintln!(

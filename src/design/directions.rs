@@ -2,6 +2,7 @@
 //! over the joints picks the up/down pattern whose best-case turning at every interior cell is
 //! closest to the required one.
 use crate::characterize::FoldModel;
+use crate::numeric::log_spaced;
 use crate::sim::FoldDirection;
 
 use super::DesignError;
@@ -22,8 +23,7 @@ fn cell_cost(
 ) -> Result<f64, DesignError> {
     let (lo, hi) = model.pressure_constant_range();
     let mut best = f64::INFINITY;
-    for l in 0..LEVELS {
-        let c = (lo.ln() + (hi.ln() - lo.ln()) * l as f64 / (LEVELS - 1) as f64).exp();
+    for c in log_spaced(lo, hi, LEVELS) {
         let t = model.triple(before, after, [c, c, c], force)?.turning_deg;
         best = best.min((t - required_deg).powi(2));
     }

@@ -4,8 +4,7 @@ use serde::Serialize;
 
 use crate::shape::{curvature_entropy, turning_angles, Target};
 use crate::sim::{
-    fold, with_safe_settings, Backend, ChainModel, FoldOutcome, SafeSettings, Sequence, SimError,
-    Vec2,
+    fold_with_frames, with_safe_settings, Backend, FoldOutcome, SafeSettings, Sequence, Vec2,
 };
 
 use super::layout::{fit_to_layout, Layout};
@@ -98,7 +97,10 @@ pub fn verify(
     target: &Target,
     backend: Backend,
 ) -> Result<Verified, DesignError> {
-    let run = with_safe_settings(sequence.model()?, |model| fold_with_frames(model, backend))?;
+    let run = with_safe_settings(sequence.model()?, |model| {
+        let every = ((model.cfg.max_steps.max(model.cfg.fold_steps)) / FRAMES).max(1);
+        fold_with_frames(model, backend, Some(every), &mut |_| {})
+    })?;
     let (model, (outcome, frames)) = (run.model, run.result);
     sequence.sim.substeps = model.cfg.substeps;
     let world: Vec<[f64; 2]> = outcome
@@ -116,19 +118,4 @@ pub fn verify(
         frames,
         safe_settings: run.safe_settings,
     })
-}
-
-/// Folds `model`, keeping [`FRAMES`] frames for the animation.
-fn fold_with_frames(
-    model: &ChainModel,
-    backend: Backend,
-) -> Result<(FoldOutcome, Vec<Vec<Vec2>>), SimError> {
-    let every = ((model.cfg.max_steps.max(model.cfg.fold_steps)) / FRAMES).max(1);
-    let mut frames = vec![model.initial_positions()];
-    let outcome = fold(model, backend, &mut |step, p| {
-        if step % every == 0 {
-            frames.push(p.to_vec());
-        }
-    })?;
-    Ok((outcome, frames))
 }

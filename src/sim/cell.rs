@@ -2,6 +2,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::SimError;
+use crate::numeric::{log_log_extrapolate, log_log_interpolate};
 
 /// A magnetic pole of a connector section.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -148,21 +149,16 @@ impl SoftnessPreset {
 /// Pressure constant C (N) of a cell of the given softness (m/N), interpolated (log-log, linear)
 /// in the deflection calibration. Softness outside the calibrated range is an error.
 pub fn pressure_constant_for_softness(softness_m_per_n: f64) -> Result<f64, SimError> {
-    let points = &CALIBRATION;
     let (s_lo, s_hi) = calibrated_softness_range();
-    if !(softness_m_per_n >= s_lo && softness_m_per_n <= s_hi) {
-        return Err(SimError::InvalidSequence(format!(
+    let outside = || {
+        SimError::InvalidSequence(format!(
             "softness {softness_m_per_n} m/N is outside the calibrated range [{s_lo}, {s_hi}] m/N"
-        )));
+        ))
+    };
+    if !(softness_m_per_n >= s_lo && softness_m_per_n <= s_hi) {
+        return Err(outside());
     }
-    let x = softness_m_per_n.ln();
-    let k = points
-        .windows(2)
-        .position(|w| x <= w[0].1.ln() && x >= w[1].1.ln())
-        .unwrap_or(points.len() - 2);
-    let ((c0, s0), (c1, s1)) = (points[k], points[k + 1]);
-    let t = (x - s0.ln()) / (s1.ln() - s0.ln());
-    Ok((c0.ln() + t * (c1.ln() - c0.ln())).exp())
+    log_log_interpolate(&CALIBRATION, |&(c, s)| (s, c), softness_m_per_n).ok_or_else(outside)
 }
 
 /// The softness range the calibration covers, m/N (stiffest, softest); both ends are accepted.
@@ -175,15 +171,7 @@ pub fn calibrated_softness_range() -> (f64, f64) {
 /// Softness (m/N) of a cell with pressure constant `c` (N), interpolated log-log in the
 /// calibration; extrapolated from its end segments for C outside it.
 pub fn softness_for_pressure_constant(c: f64) -> f64 {
-    let points = &CALIBRATION;
-    let x = c.ln();
-    let k = points
-        .windows(2)
-        .position(|w| x <= w[1].0.ln())
-        .unwrap_or(points.len() - 2);
-    let ((c0, s0), (c1, s1)) = (points[k], points[k + 1]);
-    let t = (x - c0.ln()) / (c1.ln() - c0.ln());
-    (s0.ln() + t * (s1.ln() - s0.ln())).exp()
+    log_log_extrapolate(&CALIBRATION, |&point| point, c)
 }
 
 /// The softness calibration: (pressure constant C in N, softness in m/N measured by the

@@ -53,6 +53,25 @@ pub const SETTLING_SAMPLE_EVERY: usize = 10;
 /// Area ratios outside this band mean a collapsed or burst cell.
 const AREA_RATIO_BAND: (f64, f64) = (0.5, 1.5);
 
+/// Runs [`fold`], keeping the body positions at the start and after every `frame_every`-th step
+/// for an animation (only the start when `frame_every` is `None`); `on_step` sees every step's
+/// number.
+pub fn fold_with_frames(
+    model: &ChainModel,
+    backend: Backend,
+    frame_every: Option<usize>,
+    on_step: &mut dyn FnMut(usize),
+) -> Result<(FoldOutcome, Vec<Vec<Vec2>>), SimError> {
+    let mut frames = vec![model.initial_positions()];
+    let outcome = fold(model, backend, &mut |step, positions| {
+        on_step(step);
+        if frame_every.is_some_and(|every| step % every == 0) {
+            frames.push(positions.to_vec());
+        }
+    })?;
+    Ok((outcome, frames))
+}
+
 /// Runs the protocol on `backend`: fold for `fold_steps` steps, or with `until_settled` until
 /// the chain has settled (see [`SimConfig::settle_window_steps`]) or only `measure_steps` of
 /// `max_steps` are left, then measure over `measure_steps` steps; with `until_settled`, a chain
