@@ -7,6 +7,7 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use serde::Serialize;
 
+use super::choice::BackendArg;
 use super::output::{write_figure, write_json};
 use super::progress;
 use super::workers;
@@ -27,7 +28,7 @@ pub struct Args {
     jobs: Option<usize>,
     /// Integrator (fast: converged at the defaults; rapier needs 16 to 32 substeps).
     #[arg(long, value_enum, default_value = "fast", global = true)]
-    backend: Backend,
+    backend: BackendArg,
 }
 
 #[derive(clap::Subcommand)]
@@ -101,7 +102,7 @@ struct AllArgs {
 
 pub fn run(args: Args) -> Result<()> {
     let pool = workers::pool(args.jobs)?;
-    let backend = args.backend;
+    let backend = Backend::from(args.backend);
     pool.install(|| match args.sweep {
         Sweep::Deflection(a) => deflection(&a.out, &a.png),
         Sweep::Pair(a) => pair(&a, backend),

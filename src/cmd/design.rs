@@ -2,8 +2,9 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Context, Result};
+use anyhow::{anyhow, Context, Result};
 
+use super::choice::{BackendArg, SoftnessArg};
 use super::output::{check_destinations, json_bytes, write_all};
 use super::progress;
 use super::workers;
@@ -11,7 +12,7 @@ use softfold::characterize::FoldModel;
 use softfold::design::overlay::pictures;
 use softfold::design::report::DesignReport;
 use softfold::design::robustness::{robustness, Robustness, RobustnessConfig};
-use softfold::design::{design, DesignConfig, DesignRun, SoftnessMode};
+use softfold::design::{design, DesignConfig, DesignError, DesignRun, DesignWarning, SoftnessMode};
 use softfold::shape::Target;
 use softfold::sim::Backend;
 
@@ -25,7 +26,7 @@ pub struct Args {
     cells: Option<usize>,
     /// Softness values a cell may take [default: continuous].
     #[arg(long, value_enum)]
-    softness: Option<SoftnessMode>,
+    softness: Option<SoftnessArg>,
     /// Seed of the search; the same seed gives the same design.json (timing aside) [default: 0].
     #[arg(long)]
     seed: Option<u64>,
@@ -41,7 +42,7 @@ pub struct Args {
     /// Integrator of the verification (fast: converged at the defaults and checked against
     /// rapier by `softfold bench convergence`; rapier: the reference, needs 16 to 32 substeps).
     #[arg(long, value_enum, default_value = "fast")]
-    backend: Backend,
+    backend: BackendArg,
     /// Design parameters as JSON (the `parameters` object of a design.json: any field of it, the
     /// rest default; unknown fields are an error). --cells, --softness and --seed override it.
     #[arg(long, value_name = "FILE")]
@@ -60,12 +61,12 @@ pub fn run(args: Args) -> Result<()> {
     let target = Target::load(&args.target)?;
     let mut cfg = read_config(args.config.as_deref())?;
     cfg.max_cells = args.cells.unwrap_or(cfg.max_cells);
-    cfg.softness = args.softness.unwrap_or(cfg.softness);
+    cfg.softness = args.softness.map_or(cfg.softness, SoftnessMode::from);
     cfg.seed = args.seed.unwrap_or(cfg.seed);
     // Everything that can be refused is refused before the search, which takes a minute.
     cfg.validate()?;
     let rcfg = RobustnessConfig::new(args.robustness, cfg.seed, cfg.hausdorff_tolerance_pitch);
-    rcfg.validate()?;
+    rcfg.validate().map_err(with_flags)?;
     let dir = args
         .out
         .clone()
@@ -73,14 +74,15 @@ pub fn run(args: Args) -> Result<()> {
     let outputs: Vec<PathBuf> = OUTPUT_FILES.iter().map(|f| dir.join(f)).collect();
     check_destinations(outputs.iter().map(PathBuf::as_path))?;
     let model = FoldModel::builtin()?;
+    let backend = Backend::from(args.backend);
     let pool = workers::pool(args.jobs)?;
     let bar = progress::bar(
         (cfg.generations * cfg.magnet_forces_n.len()) as u64,
         "searching",
     );
-    let run = pool.install(|| design(&target, &cfg, model, args.backend, &|| bar.inc(1)));
+    let run = pool.install(|| design(&target, &cfg, model, backend, &|| bar.inc(1)));
     bar.finish_and_clear();
-    let run = run?;
+    let run = run.map_err(with_flags)?;
     let robust_started = Instant::now();
     let robust = if args.robustness > 0 {
         let bar = progress::bar(rcfg.copies as u64, "robustness");
@@ -90,7 +92,7 @@ pub fn run(args: Args) -> Result<()> {
                 run.scale,
                 &run.layout,
                 &target,
-                args.backend,
+                backend,
                 &rcfg,
                 &|| bar.inc(1),
             )
@@ -104,7 +106,16 @@ pub fn run(args: Args) -> Result<()> {
     let total_s = started.elapsed().as_secs_f64();
 
     let times = (robustness_s, total_s);
-    let report = DesignReport::new(&run, &target, &cfg, args.backend, robust.as_ref(), times)?;
+    let warnings: Vec<String> = run.warnings.iter().map(with_remedy).collect();
+    let report = DesignReport::new(
+        &run,
+        &target,
+        &cfg,
+        backend,
+        robust.as_ref(),
+        times,
+        &warnings,
+    )?;
     let contents = [json_bytes(&report)?]
         .into_iter()
         .chain(pictures(&run, &target)?)
@@ -119,7 +130,31 @@ pub fn run(args: Args) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&report)?);
     }
     print_summary(&run, robust.as_ref(), &dir, times);
+    for w in &warnings {
+        eprintln!("warning: {w}");
+    }
     Ok(())
+}
+
+/// A design error in this command's words: with the flag that fixes it.
+fn with_flags(e: DesignError) -> anyhow::Error {
+    match e {
+        DesignError::TooManyCells { .. } => anyhow!("{e} (raise --cells)"),
+        DesignError::TooManyCopies { copies, allowed } => anyhow!(
+            "invalid design parameters: --robustness must be at most {allowed} copies, got {copies}"
+        ),
+        e => e.into(),
+    }
+}
+
+/// A design warning in this command's words: with the flag that avoids it.
+fn with_remedy(w: &DesignWarning) -> String {
+    match w {
+        DesignWarning::SofterThanHardware { .. } => {
+            format!("{w} (--softness presets avoids this)")
+        }
+        DesignWarning::Note(_) => w.to_string(),
+    }
 }
 
 fn read_config(path: Option<&Path>) -> Result<DesignConfig> {
@@ -229,7 +264,4 @@ fn print_summary(
         run.timing.verification_s,
         dir.display()
     );
-    for w in &run.warnings {
-        eprintln!("warning: {w}");
-    }
 }

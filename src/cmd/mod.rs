@@ -1,6 +1,7 @@
 //! One module per subcommand; each exposes `Args` (clap) and `run(Args) -> anyhow::Result<()>`.
 pub mod bench;
 pub mod characterize;
+pub mod choice;
 pub mod design;
 pub mod entropy;
 pub mod output;

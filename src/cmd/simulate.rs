@@ -5,6 +5,7 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use serde::Serialize;
 
+use super::choice::BackendArg;
 use super::output::{check_destinations, json_bytes, write_all};
 use super::progress;
 use softfold::render;
@@ -46,7 +47,7 @@ pub struct Args {
     /// Integrator (fast: converged at the defaults; rapier, the reference, converges at 16 to
     /// 32 substeps: `--substeps`).
     #[arg(long, value_enum, default_value = "fast")]
-    backend: Backend,
+    backend: BackendArg,
 }
 
 /// Everything `--out` records: the measurements, the inputs and every parameter.
@@ -87,7 +88,7 @@ fn fold_with_progress(
         .anim
         .is_some()
         .then(|| (planned / ANIMATION_FRAMES).max(1));
-    let folded = fold_with_frames(model, args.backend, frame_every, &mut |step| {
+    let folded = fold_with_frames(model, args.backend.into(), frame_every, &mut |step| {
         bar.set_position(step as u64)
     });
     bar.finish_and_clear();
@@ -119,7 +120,7 @@ pub fn run(args: Args) -> Result<()> {
         softfold_version: env!("CARGO_PKG_VERSION"),
         seed: None,
         input: &args.seq,
-        backend: args.backend,
+        backend: args.backend.into(),
         sequence: &sequence,
         safe_settings,
         resolved_cells: &model.cells,

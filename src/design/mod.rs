@@ -25,6 +25,8 @@ pub mod robustness;
 pub mod screening;
 pub mod verify;
 
+use std::fmt;
+
 use serde::{Deserialize, Serialize};
 
 use crate::characterize::TableError;
@@ -47,7 +49,7 @@ pub enum DesignError {
     Render(#[from] RenderError),
     #[error("{0}")]
     Qp(String),
-    #[error("target {name} needs about {needed} cells at its stroke width, more than the {allowed} allowed (raise --cells)")]
+    #[error("target {name} needs about {needed} cells at its stroke width, more than the {allowed} allowed")]
     TooManyCells {
         name: String,
         needed: usize,
@@ -55,10 +57,40 @@ pub enum DesignError {
     },
     #[error("invalid design parameters: {0}")]
     InvalidConfig(String),
+    #[error("invalid design parameters: at most {allowed} perturbed copies, got {copies}")]
+    TooManyCopies { copies: usize, allowed: usize },
+}
+
+/// Something a design's report warns of.
+#[derive(Clone, Debug, PartialEq)]
+pub enum DesignWarning {
+    /// Cells (by index) softer than the hardware's softest preset: fabrication builds them as
+    /// max_soft, which folds less than designed.
+    SofterThanHardware { cells: Vec<usize> },
+    /// Any other warning, as its text.
+    Note(String),
+}
+
+impl fmt::Display for DesignWarning {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        match self {
+            DesignWarning::SofterThanHardware { cells } => {
+                let cells: Vec<String> = cells.iter().map(usize::to_string).collect();
+                write!(
+                    f,
+                    "softer than the hardware's softest preset (max_soft, {} m/N) at cell(s) {}: \
+                     built as max_soft they fold less than simulated",
+                    SoftnessPreset::MaxSoft.paper_softness_m_per_n(),
+                    cells.join(", ")
+                )
+            }
+            DesignWarning::Note(text) => f.write_str(text),
+        }
+    }
 }
 
 /// Which softness values a cell may take.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum SoftnessMode {
     /// Any calibrated softness.
@@ -360,7 +392,7 @@ pub struct DesignRun {
     /// [`DesignConfig::magnet_forces_n`]: the design's force is the best one's, or, when another is
     /// within [`DesignConfig::force_tie_margin`] of it, whichever the verification folds better.
     pub forces_screened: Vec<ForceScreened>,
-    pub warnings: Vec<String>,
+    pub warnings: Vec<DesignWarning>,
     pub timing: Timing,
 }
 
@@ -611,32 +643,32 @@ fn design_warnings(
     cfg: &DesignConfig,
     verified: &Verified,
     failures: Vec<String>,
-) -> Result<Vec<String>, DesignError> {
-    let mut warnings = failures;
+) -> Result<Vec<DesignWarning>, DesignError> {
+    let mut warnings: Vec<DesignWarning> = failures.into_iter().map(DesignWarning::Note).collect();
     warnings.extend(softer_than_hardware(&verified.sequence.model()?.cells));
     if let Some(safe) = &verified.safe_settings {
-        warnings.push(format!(
+        warnings.push(DesignWarning::Note(format!(
             "the verification fold was {}; verified with {} substeps instead (sim.substeps)",
             safe.reason, safe.substeps
-        ));
+        )));
     }
     if !verified.outcome.settled {
-        warnings.push(format!(
+        warnings.push(DesignWarning::Note(format!(
             "the verification fold had not settled after {} steps",
             verified.outcome.steps
-        ));
+        )));
     }
     if verified.score.hausdorff_pitch > cfg.hausdorff_tolerance_pitch {
         let [x, y] = verified.score.hausdorff_farthest_target;
-        warnings.push(format!(
+        warnings.push(DesignWarning::Note(format!(
             "the design fits the target only poorly: Hausdorff {:.2} pitches (tolerance {:.2}), farthest at ({x:.1}, {y:.1}) in the target's units; IoU {:.2}",
             verified.score.hausdorff_pitch, cfg.hausdorff_tolerance_pitch, verified.score.iou
-        ));
+        )));
     } else if verified.score.iou < cfg.iou_tolerance {
-        warnings.push(format!(
+        warnings.push(DesignWarning::Note(format!(
             "the design covers the target region only partly: IoU {:.2} (tolerance {:.2})",
             verified.score.iou, cfg.iou_tolerance
-        ));
+        )));
     }
     Ok(warnings)
 }
@@ -813,23 +845,16 @@ fn list_forces(forces: &[f64], separator: &str) -> String {
         .join(separator)
 }
 
-/// A warning naming the cells softer than the hardware's softest preset: fabrication builds them
-/// as max_soft, which folds less than designed.
-fn softer_than_hardware(cells: &[Cell]) -> Option<String> {
+/// The cells softer than the hardware's softest preset, if any.
+fn softer_than_hardware(cells: &[Cell]) -> Option<DesignWarning> {
     let softest = SoftnessPreset::MaxSoft.paper_softness_m_per_n();
-    let soft: Vec<String> = cells
+    let soft: Vec<usize> = cells
         .iter()
         .enumerate()
         .filter(|(_, c)| c.softness_m_per_n > softest * (1.0 + 1e-9))
-        .map(|(i, _)| i.to_string())
+        .map(|(i, _)| i)
         .collect();
-    (!soft.is_empty()).then(|| {
-        format!(
-            "softer than the hardware's softest preset (max_soft, {softest} m/N) at cell(s) {}: \
-             built as max_soft they fold less than simulated (--softness presets avoids this)",
-            soft.join(", ")
-        )
-    })
+    (!soft.is_empty()).then_some(DesignWarning::SofterThanHardware { cells: soft })
 }
 
 /// Fractions of the measured model error a correction round takes out, folded side by side (two,

@@ -91,7 +91,8 @@ struct TimingReport<'a> {
 
 impl<'a> DesignReport<'a> {
     /// The report of `run`, designed for `target` with `cfg` and verified on `backend`, with its
-    /// robustness if measured, and the seconds that and the whole run took.
+    /// robustness if measured, the seconds that and the whole run took, and `run`'s warnings as
+    /// the caller words them.
     pub fn new(
         run: &'a DesignRun,
         target: &Target,
@@ -99,6 +100,7 @@ impl<'a> DesignReport<'a> {
         backend: Backend,
         robustness: Option<&'a Robustness>,
         (robustness_s, total_s): (f64, f64),
+        warnings: &'a [String],
     ) -> Result<Self, DesignError> {
         let seq = &run.verified.sequence;
         let model = seq.model()?;
@@ -147,7 +149,7 @@ impl<'a> DesignReport<'a> {
                 candidates_hausdorff_pitch: &run.candidates_verified,
             },
             fabrication,
-            warnings: &run.warnings,
+            warnings,
             robustness,
             timing: TimingReport {
                 stages: &run.timing,

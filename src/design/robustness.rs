@@ -66,10 +66,10 @@ impl RobustnessConfig {
     /// bad one fails at once.
     pub fn validate(&self) -> Result<(), DesignError> {
         if self.copies > MAX_COPIES {
-            return Err(DesignError::InvalidConfig(format!(
-                "--robustness must be at most {MAX_COPIES} copies, got {}",
-                self.copies
-            )));
+            return Err(DesignError::TooManyCopies {
+                copies: self.copies,
+                allowed: MAX_COPIES,
+            });
         }
         let spread_ok = |s: f64| s.is_finite() && (0.0..1.0).contains(&s);
         if !(spread_ok(self.softness_spread) && spread_ok(self.magnet_force_spread)) {

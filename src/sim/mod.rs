@@ -55,7 +55,7 @@ pub trait ForwardSim {
 }
 
 /// The available integrators.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Backend {
     /// rapier2d rigid bodies and impulse joints: the reference.

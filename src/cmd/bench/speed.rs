@@ -6,6 +6,7 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 use serde::Serialize;
 
+use crate::cmd::choice::BackendArg;
 use crate::cmd::output::write_json;
 use softfold::characterize::FoldModel;
 use softfold::sim::{fold, Backend, ChainModel, FoldOutcome, SimConfig, DEFAULT_MAGNET_FORCE_N};
@@ -22,7 +23,7 @@ pub struct SpeedArgs {
     repeats: usize,
     /// Integrator.
     #[arg(long, value_enum, default_value = "rapier")]
-    backend: Backend,
+    backend: BackendArg,
     /// Also write the table as JSON here.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -96,7 +97,7 @@ pub fn run(args: SpeedArgs) -> Result<()> {
             ..SimConfig::default()
         };
         let model = mixed_chain(cells, DEFAULT_MAGNET_FORCE_N).model(&cfg)?;
-        let (median_wall_s, _) = median_fold(&model, args.backend, args.repeats)?;
+        let (median_wall_s, _) = median_fold(&model, args.backend.into(), args.repeats)?;
         let row = SpeedRow {
             cells,
             membrane_bodies,
@@ -130,7 +131,7 @@ pub fn run(args: SpeedArgs) -> Result<()> {
     if let Some(path) = &args.out {
         let report = SpeedReport {
             softfold_version: env!("CARGO_PKG_VERSION"),
-            backend: args.backend,
+            backend: args.backend.into(),
             repeats: args.repeats,
             sim: SimConfig::default(),
             rows,
@@ -169,7 +170,7 @@ fn settle_row(args: &SpeedArgs) -> Result<SettleRow> {
     };
     let membrane_bodies = cfg.membrane_bodies;
     let model = mixed_chain(SETTLE_CELLS, DEFAULT_MAGNET_FORCE_N).model(&cfg)?;
-    let (median_wall_s, outcome) = median_fold(&model, args.backend, args.repeats)?;
+    let (median_wall_s, outcome) = median_fold(&model, args.backend.into(), args.repeats)?;
     Ok(SettleRow {
         cells: SETTLE_CELLS,
         membrane_bodies,
