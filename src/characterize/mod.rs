@@ -6,4 +6,4 @@ pub mod study;
 pub mod sweep;
 pub mod table;
 
-pub use table::{FoldModel, FoldTable, TableError};
+pub use table::{FoldModel, FoldTable, TableError, LOW_MAGNET_FORCE_N, TABLE_MAGNET_FORCES_N};

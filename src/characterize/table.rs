@@ -11,10 +11,18 @@ use std::sync::OnceLock;
 
 use serde::{Deserialize, Serialize};
 
-use crate::sim::{Backend, FoldDirection, SimConfig};
+use crate::sim::{Backend, FoldDirection, SimConfig, DEFAULT_MAGNET_FORCE_N};
 
 /// Version of the table's JSON layout.
 pub const TABLE_FORMAT_VERSION: u32 = 1;
+
+/// The fold table's weaker magnet force, N, beside [`DEFAULT_MAGNET_FORCE_N`]: its smaller folds
+/// suit gentle curves.
+pub const LOW_MAGNET_FORCE_N: f64 = 0.5;
+
+/// Magnet forces of the fold table, N: what `softfold characterize table` sweeps by default and
+/// the forces a design chooses among by default.
+pub const TABLE_MAGNET_FORCES_N: [f64; 2] = [LOW_MAGNET_FORCE_N, DEFAULT_MAGNET_FORCE_N];
 
 /// Errors of the fold model; one line each.
 #[derive(Debug, thiserror::Error)]

@@ -14,6 +14,7 @@ use super::workers;
 use softfold::characterize::calibration::{self, DeflectionCurve, PresetCalibration};
 use softfold::characterize::generate::{generate_table, TableGrid};
 use softfold::characterize::sweep::{chain, fold_all};
+use softfold::characterize::TABLE_MAGNET_FORCES_N;
 use softfold::numeric::log_spaced;
 use softfold::render::figure::{ramp, Heatmaps, Plot};
 use softfold::sim::cell::{pressure_constant_for_softness, SoftnessPreset};
@@ -83,7 +84,7 @@ struct GridArgs {
 struct TableArgs {
     /// Magnet forces of the table, N (default: the forces the design chooses among, 0.5 and
     /// 1.5).
-    #[arg(long, value_delimiter = ',', default_value = "0.5,1.5")]
+    #[arg(long, value_delimiter = ',', default_values_t = TABLE_MAGNET_FORCES_N)]
     forces: Vec<f64>,
     /// Pressure-constant levels per cell, log-spaced from max_soft to max_stiff.
     #[arg(long, default_value_t = 8)]

@@ -29,12 +29,11 @@ use std::fmt;
 
 use serde::{Deserialize, Serialize};
 
-use crate::characterize::TableError;
+pub use crate::characterize::LOW_MAGNET_FORCE_N;
+use crate::characterize::{TableError, TABLE_MAGNET_FORCES_N};
 use crate::render::RenderError;
 use crate::shape::ShapeError;
-use crate::sim::{
-    Backend, Cell, SimConfig, SimError, SoftnessPreset, DEFAULT_MAGNET_FORCE_N, MAX_CELLS,
-};
+use crate::sim::{Backend, Cell, SimConfig, SimError, SoftnessPreset, MAX_CELLS};
 
 /// Errors of the design search; one line each.
 #[derive(Debug, thiserror::Error)]
@@ -98,10 +97,6 @@ pub enum SoftnessMode {
     /// Only the five fabricable presets (the hardware has five ring thicknesses).
     Presets,
 }
-
-/// The fold table's weaker magnet force, N, beside [`DEFAULT_MAGNET_FORCE_N`]: its smaller folds
-/// suit gentle curves.
-pub const LOW_MAGNET_FORCE_N: f64 = 0.5;
 
 /// Parameters of a design run.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -190,7 +185,7 @@ impl Default for DesignConfig {
             max_cells: 16,
             softness: SoftnessMode::Continuous,
             seed: 0,
-            magnet_forces_n: vec![LOW_MAGNET_FORCE_N, DEFAULT_MAGNET_FORCE_N],
+            magnet_forces_n: TABLE_MAGNET_FORCES_N.to_vec(),
             force_screen_margin: 0.3,
             force_tie_margin: 0.05,
             population: 48,
