@@ -72,32 +72,46 @@ fn same_seed_gives_the_same_design_with_one_or_two_threads() {
     assert_eq!(r["copies"], 2);
     assert_eq!(r["seed"], 3);
     assert_eq!(r["hausdorff_pitch"].as_array().unwrap().len(), 2);
-    let fraction = r["within_tolerance_fraction"].as_f64().unwrap();
+    // The fraction counts the copies whose Hausdorff distance is within the tolerance.
+    let tolerance = r["hausdorff_tolerance_pitch"].as_f64().unwrap();
+    let hausdorff: Vec<f64> = r["hausdorff_pitch"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|h| h.as_f64().unwrap())
+        .collect();
+    let within = hausdorff.iter().filter(|&&h| h <= tolerance).count();
+    assert_eq!(
+        r["within_tolerance_fraction"].as_f64(),
+        Some(within as f64 / 2.0),
+        "{hausdorff:?} against {tolerance}"
+    );
+    // Measured: both copies fold to 0.50 pitch, as the design does, well within 0.75.
+    assert_eq!(within, 2, "{hausdorff:?} against {tolerance}");
     assert!(
-        [0.0, 0.5, 1.0].contains(&fraction),
-        "fraction of 2 copies: {fraction}"
+        hausdorff.iter().all(|&h| h < 0.6),
+        "the copies fold about as well as the design (0.50 pitch): {hausdorff:?}"
     );
     let p = &r["perturbation"];
     for key in ["softness", "magnet_force", "joint_noise"] {
         assert!(p[key].is_string(), "perturbation.{key} missing: {p}");
     }
     assert!(p["joint_noise"].as_str().unwrap().contains("U(-2, 2) deg"));
-    // Every copy is released with its joints bent a little, one bend per joint.
-    let joints = d["cells"].as_array().unwrap().len() - 1;
-    for copy in r["per_copy"].as_array().unwrap() {
+    // Every copy is released with its joints bent a little, one bend per joint, and its softness
+    // and force differ from the design's, by at most 10 %.
+    let cells = d["cells"].as_array().unwrap().len();
+    let force = d["magnet_force_n"].as_f64().unwrap();
+    for (copy, h) in r["per_copy"].as_array().unwrap().iter().zip(&hausdorff) {
         let bends = copy["initial_joint_angles_deg"].as_array().unwrap();
-        assert_eq!(bends.len(), joints);
+        assert_eq!(bends.len(), cells - 1);
         assert!(
             bends.iter().all(|b| b.as_f64().unwrap().abs() <= 2.0),
             "{bends:?}"
         );
-    }
-    // The copies are perturbed: softness and force differ from the design's, by at most 10 %.
-    let force = d["magnet_force_n"].as_f64().unwrap();
-    for copy in r["per_copy"].as_array().unwrap() {
         let f = copy["magnet_force_n"].as_f64().unwrap();
         assert!(f != force && (f / force - 1.0).abs() <= 0.1, "force {f}");
-        let softness = copy["softness_m_per_n"].as_array().unwrap();
-        assert_eq!(softness.len(), d["cells"].as_array().unwrap().len());
+        assert_eq!(copy["softness_m_per_n"].as_array().unwrap().len(), cells);
+        assert_eq!(copy["hausdorff_pitch"].as_f64(), Some(*h));
+        assert_eq!(copy["within_tolerance"].as_bool(), Some(*h <= tolerance));
     }
 }

@@ -8,7 +8,10 @@ use std::path::Path;
 use std::process::Command;
 
 use serde_json::Value;
+use softfold::design::fabrication::nearest_preset;
+use softfold::design::DesignConfig;
 use softfold::shape::{hausdorff_farthest, Target};
+use softfold::sim::{CellType, FoldDirection, SimConfig, SoftnessPreset};
 
 mod common;
 use common::design;
@@ -44,9 +47,24 @@ fn distance_matrix(p: &[[f64; 2]]) -> Vec<f64> {
     d
 }
 
-/// Designs `target`, checks its verified error against the bounds, its files and fields, and
+/// What a design of a target is measured to be: its cells and magnet force, and bounds a little
+/// outside its verified Hausdorff distance and IoU.
+struct Expected {
+    cells: usize,
+    magnet_force_n: f64,
+    max_hausdorff: f64,
+    min_iou: f64,
+}
+
+/// Designs `target`, checks it against what it is measured to be, its files and fields, and
 /// that it re-simulates to the fold it reports. Returns design.json.
-fn design_and_check(target: &str, args: &[&str], max_hausdorff: f64, min_iou: f64) -> Value {
+fn design_and_check(target: &str, args: &[&str], expected: Expected) -> Value {
+    let Expected {
+        cells,
+        magnet_force_n,
+        max_hausdorff,
+        min_iou,
+    } = expected;
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("design");
     let (code, stderr) = design(target, &out, args);
@@ -69,6 +87,12 @@ fn design_and_check(target: &str, args: &[&str], max_hausdorff: f64, min_iou: f6
     assert!(
         iou >= min_iou,
         "{target}: verified IoU {iou:.3} < {min_iou}"
+    );
+    assert_eq!(d["cells"].as_array().map(Vec::len), Some(cells), "{target}");
+    assert_eq!(
+        d["magnet_force_n"].as_f64(),
+        Some(magnet_force_n),
+        "{target}"
     );
     // Within the tolerance, so no warning about the fit.
     assert!(
@@ -126,15 +150,48 @@ fn check_hausdorff_farthest(v: &Value, target: &str, pitch: f64) {
     );
 }
 
+/// The fields that follow from the cells: their fold directions, what each asks of its ring, the
+/// turning required at the chain's ends, and the hardware scale.
+fn check_derived_fields(d: &Value, cells: &[Value]) {
+    let types: Vec<CellType> = cells
+        .iter()
+        .map(|c| serde_json::from_value(c["type"].clone()).unwrap())
+        .collect();
+    let directions: Vec<FoldDirection> = serde_json::from_value(d["directions"].clone()).unwrap();
+    let expected: Vec<FoldDirection> = types.windows(2).map(|w| w[0].fold_towards(w[1])).collect();
+    assert_eq!(directions, expected);
+    let required = d["required_turning_deg"].as_array().unwrap();
+    assert_eq!(required.len(), cells.len());
+    assert_eq!(
+        (
+            num(&required[0], "turning"),
+            num(&required[cells.len() - 1], "turning")
+        ),
+        (0.0, 0.0)
+    );
+    for (f, c) in d["fabrication"].as_array().unwrap().iter().zip(cells) {
+        let softness = num(&c["softness"], "softness");
+        let preset: SoftnessPreset = serde_json::from_value(f["preset"].clone()).unwrap();
+        assert_eq!(preset, nearest_preset(softness), "{f}");
+        assert_eq!(f["type"], c["type"]);
+    }
+    let sim: SimConfig = serde_json::from_value(d["sim"].clone()).unwrap();
+    let scale = num(&d["target"]["scale_target_per_m"], "scale");
+    let hardware = num(&d["target"]["hardware_m_per_target"], "hardware scale");
+    let expected = sim.hardware_cell_diameter_m / (2.0 * sim.cell_outer_radius() * scale);
+    assert!(
+        (hardware / expected - 1.0).abs() < 1e-12,
+        "{hardware} against {expected}"
+    );
+}
+
 fn check_fields(d: &Value, target: &str) {
     assert_eq!(d["softfold_design"], 1);
     assert_eq!(d["softfold_version"], env!("CARGO_PKG_VERSION"));
-    assert!(d["seed"].is_u64(), "seed missing");
-    assert!(d["parameters"].is_object(), "parameters missing");
-    assert!(
-        d["parameters"]["hausdorff_tolerance_pitch"].is_number(),
-        "parameters lack the tolerance"
-    );
+    // Designed at the defaults, which the report records in full.
+    assert_eq!(d["seed"], 0);
+    let parameters: DesignConfig = serde_json::from_value(d["parameters"].clone()).unwrap();
+    assert_eq!(parameters, DesignConfig::default());
     // The sequence in the SEQ.json schema: every cell exactly {type, softness}.
     let cells = d["cells"].as_array().expect("cells");
     assert!(cells.len() >= 3);
@@ -143,60 +200,26 @@ fn check_fields(d: &Value, target: &str) {
         let mut keys: Vec<&str> = obj.keys().map(String::as_str).collect();
         keys.sort_unstable();
         assert_eq!(keys, ["softness", "type"], "cell {i}: {c}");
-        assert!(
-            matches!(c["type"].as_str(), Some("A" | "B" | "C" | "D")),
-            "cell {i} type {}",
-            c["type"]
-        );
-        assert!(
-            c["softness"].as_f64().is_some_and(|s| s > 0.0) || c["softness"].is_string(),
-            "cell {i} softness {}",
-            c["softness"]
-        );
     }
-    assert!(d["magnet_force_n"].as_f64().is_some_and(|f| f > 0.0));
-    assert!(d["sim"].is_object());
+    check_derived_fields(d, cells);
 
     let t = &d["target"];
     assert_eq!(t["name"], target);
-    assert!(num(&t["scale_target_per_m"], "scale") > 0.0);
-
     let v = &d["verification"];
-    for key in [
-        "cell_radius_target",
-        "rmsd_pitch",
-        "hausdorff_pitch",
-        "iou",
-        "entropy_bits",
-    ] {
-        assert!(v[key].is_number(), "verification.{key} missing: {v}");
-    }
     assert_eq!(
         points(&v["centers_target"], "centers_target").len(),
         cells.len()
     );
     check_hausdorff_farthest(v, target, num(&t["pitch_target"], "pitch"));
-    for key in ["rmsd_pitch", "hausdorff_pitch", "iou", "centers_target"] {
-        assert!(!d["predicted"][key].is_null(), "predicted.{key} missing");
-    }
-    let fab = d["fabrication"].as_array().expect("fabrication");
-    assert_eq!(fab.len(), cells.len());
-    for (f, c) in fab.iter().zip(cells) {
-        assert_eq!(f["type"], c["type"]);
-        for key in ["poles", "preset", "ring"] {
-            assert!(!f[key].is_null(), "fabrication lacks {key}: {f}");
-        }
-        assert!(f["ring"]["wall_thickness_mm"].as_f64().unwrap() > 0.0);
-    }
-    for key in [
-        "plan_s",
-        "search_s",
-        "screening_s",
-        "verification_s",
-        "total_s",
-    ] {
-        assert!(d["timing"][key].is_number(), "timing.{key} missing");
-    }
+    // The design is the best verified candidate, and the candidates are listed best first.
+    assert_eq!(
+        v["candidates_hausdorff_pitch"][0], v["hausdorff_pitch"],
+        "{v}"
+    );
+    assert_eq!(
+        points(&d["predicted"]["centers_target"], "predicted centres").len(),
+        cells.len()
+    );
     let screening = &d["screening"];
     assert!(
         screening["model"]["membrane_bodies"].is_u64() && screening["reason"].is_string(),
@@ -281,23 +304,40 @@ fn check_resimulation(d: &Value, out: &Path, tmp: &Path) {
     );
 }
 
-// Bounds: the design tolerance (Hausdorff 0.75 pitch, `hausdorff_tolerance_pitch`) and an IoU
-// floor, a little below what the designs get now (seed 0, built-in fold table, rapier
-// verification), so that a real regression fails but re-tuning noise does not.
+// Bounds: a little outside what the designs get now (seed 0, built-in fold table, fast
+// verification), so that a real regression fails but re-tuning noise does not; the cell count and
+// magnet force are what the search finds now, so a change of them is a change of the design.
 
-/// Measured: 8 cells with 1 N magnets, Hausdorff 0.60 pitch, IoU 0.62, RMSD 0.21 pitch (with
-/// 2.5 N magnets only: 0.62 / 0.63). The arc needs about 19 degrees of turning per cell, which no
-/// cell makes (a cell turns -8 to 9 degrees between opposite folds, and between like ones 49 to
-/// 79 at 2.5 N, 41 to 67 at 1 N), so the chain approximates it by a polygon.
+/// Measured: 8 cells with 0.5 N magnets, Hausdorff 0.50 pitch, IoU 0.79, RMSD 0.01 pitch. The
+/// arc needs about 19 degrees of turning per cell, which no cell makes (a cell turns about 0
+/// degrees between opposite folds and 25 to 70 between like ones at 0.5 N), so the chain
+/// approximates it by a polygon.
 #[test]
 fn arc_reaches_its_error_bound_and_resimulates() {
-    design_and_check("arc", &[], 0.68, 0.55);
+    design_and_check(
+        "arc",
+        &[],
+        Expected {
+            cells: 8,
+            magnet_force_n: 0.5,
+            max_hausdorff: 0.55,
+            min_iou: 0.75,
+        },
+    );
 }
 
-/// Measured at the defaults (16 cells allowed): 8 cells, Hausdorff 0.52 pitch, IoU 0.84 with seed
-/// 0; seeds 1 and 2 give 0.56 / 0.78 and 0.56 / 0.72, so the IoU floor is the letter
-/// target, 0.7 (and its Hausdorff target 0.75, tightened to 0.6).
+/// Measured at the defaults (16 cells allowed): 8 cells with 1.5 N magnets, Hausdorff 0.54 pitch,
+/// IoU 0.78, within the letter targets (Hausdorff 0.75, IoU 0.7).
 #[test]
 fn letter_l_reaches_its_error_bound_and_resimulates() {
-    design_and_check("L", &[], 0.6, 0.7);
+    design_and_check(
+        "L",
+        &[],
+        Expected {
+            cells: 8,
+            magnet_force_n: 1.5,
+            max_hausdorff: 0.6,
+            min_iou: 0.75,
+        },
+    );
 }

@@ -20,11 +20,7 @@ fn s(path: &Path) -> &str {
 }
 
 fn one_cell(softness: f64) -> CellSpec {
-    CellSpec {
-        cell_type: CellType::A,
-        softness: Some(Softness::MetresPerNewton(softness)),
-        pressure_constant: None,
-    }
+    common::specs(&[CellType::A], Softness::MetresPerNewton(softness)).remove(0)
 }
 
 /// The bounds an out-of-range softness error prints are the calibrated range exactly, and

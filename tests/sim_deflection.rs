@@ -1,19 +1,15 @@
 //! The force-deflection test (paper Supp. 1.1, Fig. S1a): a cell pressed between a wall and a
 //! plate behaves as a progressive spring whose softness follows the pressure constant.
 use softfold::sim::deflection::{deflection_curve, linearized_softness, DeflectionPoint};
-use softfold::sim::{Cell, CellSpec, CellType, SimConfig, Softness, SoftnessPreset};
+use softfold::sim::{Cell, CellType, SimConfig, Softness, SoftnessPreset};
+
+mod common;
 
 /// Gradually increasing loads, N.
 const FORCES_N: [f64; 5] = [0.5, 1.0, 2.0, 4.0, 8.0];
 
 fn cell(softness: Softness) -> Cell {
-    CellSpec {
-        cell_type: CellType::A,
-        softness: Some(softness),
-        pressure_constant: None,
-    }
-    .resolve(0)
-    .unwrap()
+    common::cells(&[CellType::A], softness)[0]
 }
 
 fn curve(preset: SoftnessPreset, forces: &[f64], cfg: &SimConfig) -> Vec<DeflectionPoint> {

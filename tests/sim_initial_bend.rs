@@ -2,19 +2,17 @@
 //! instead of straight: the bend is where it was asked, every hinge and pivot starts closed, no
 //! cell starts inside another, and the fold ends where the straight release ends.
 use softfold::sim::{
-    fold, measure, Backend, CellSpec, CellType, Sequence, SimConfig, Softness, SoftnessPreset, Vec2,
+    fold, measure, Backend, CellType, Sequence, SimConfig, Softness, SoftnessPreset, Vec2,
 };
+
+mod common;
 
 fn sequence(initial_joint_angles_deg: Vec<f64>) -> Sequence {
     Sequence {
-        cells: [CellType::A, CellType::B, CellType::B]
-            .into_iter()
-            .map(|cell_type| CellSpec {
-                cell_type,
-                softness: Some(Softness::Preset(SoftnessPreset::Mid)),
-                pressure_constant: None,
-            })
-            .collect(),
+        cells: common::specs(
+            &[CellType::A, CellType::B, CellType::B],
+            Softness::Preset(SoftnessPreset::Mid),
+        ),
         magnet_force_n: 2.5,
         sim: SimConfig {
             until_settled: true,

@@ -1,29 +1,22 @@
 //! Two linked cells whose facing quadrants attract fold onto each other (paper Fig. 4a-c): the
 //! contact grows with cell softness, and without magnets nothing happens.
 use softfold::sim::{
-    fold, measure, Backend, CellSpec, CellType, ChainModel, FoldOutcome, SimConfig, Softness,
-    SoftnessPreset,
+    fold, measure, Backend, CellType, ChainModel, FoldOutcome, SimConfig, Softness, SoftnessPreset,
 };
+
+mod common;
 
 /// The paper's magnet force, N (Fig. 4c: the force with the widest range of contact areas).
 const MAGNET_FORCE_N: f64 = 1.5;
 
 /// A, B: A's upper front (N) faces B's upper back (S), so the upper quadrants attract (fold up).
 fn pair(preset: SoftnessPreset, magnet_force_n: f64) -> (ChainModel, FoldOutcome) {
-    let cells = [CellType::A, CellType::B]
-        .iter()
-        .enumerate()
-        .map(|(i, &t)| {
-            CellSpec {
-                cell_type: t,
-                softness: Some(Softness::Preset(preset)),
-                pressure_constant: None,
-            }
-            .resolve(i)
-            .unwrap()
-        })
-        .collect();
-    let model = ChainModel::new(cells, magnet_force_n, SimConfig::default()).unwrap();
+    let model = common::chain(
+        &[CellType::A, CellType::B],
+        Softness::Preset(preset),
+        magnet_force_n,
+        SimConfig::default(),
+    );
     let outcome = fold(&model, Backend::Rapier, &mut |_, _| {}).unwrap();
     eprintln!(
         "{} at {magnet_force_n} N: contact {:?}, area {:?}, settled {} after {} steps",

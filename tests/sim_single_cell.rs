@@ -1,21 +1,19 @@
 //! A single free cell at rest stays at rest: no force of the model (pressure, damping) may make
 //! it drift, shrink, swell or tear, for the stiffest and the softest preset.
-use softfold::sim::{
-    measure, Backend, CellSpec, CellType, ChainModel, SimConfig, Softness, SoftnessPreset,
-};
+use softfold::sim::{measure, Backend, CellType, SimConfig, Softness, SoftnessPreset};
+
+mod common;
 
 /// Long enough to expose a slow leak or drift (83 s of simulated time at 60 Hz).
 const STEPS: usize = 5000;
 
 fn rest(preset: SoftnessPreset) {
-    let cell = CellSpec {
-        cell_type: CellType::A,
-        softness: Some(Softness::Preset(preset)),
-        pressure_constant: None,
-    }
-    .resolve(0)
-    .unwrap();
-    let model = ChainModel::new(vec![cell], 1.5, SimConfig::default()).unwrap();
+    let model = common::chain(
+        &[CellType::A],
+        Softness::Preset(preset),
+        1.5,
+        SimConfig::default(),
+    );
     let start = measure::cell_centres(&model, &model.straight_chain())[0];
     let mut sim = Backend::Rapier.start(&model);
     for step in 1..=STEPS {

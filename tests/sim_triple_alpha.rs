@@ -1,25 +1,20 @@
 //! Three cells folding the same way at both joints (paper Fig. S3): the angle alpha at the middle
 //! cell closes as the cells get softer, since soft cells flatten into a longer contact.
 use softfold::sim::{
-    fold, Backend, CellSpec, CellType, ChainModel, FoldDirection, FoldOutcome, SimConfig, Softness,
-    SoftnessPreset,
+    fold, Backend, CellType, FoldDirection, FoldOutcome, SimConfig, Softness, SoftnessPreset,
 };
+
+mod common;
 
 const MAGNET_FORCE_N: f64 = 1.5;
 
 fn triple(preset: SoftnessPreset) -> FoldOutcome {
-    let cells = (0..3)
-        .map(|i| {
-            CellSpec {
-                cell_type: CellType::A,
-                softness: Some(Softness::Preset(preset)),
-                pressure_constant: None,
-            }
-            .resolve(i)
-            .unwrap()
-        })
-        .collect();
-    let model = ChainModel::new(cells, MAGNET_FORCE_N, SimConfig::default()).unwrap();
+    let model = common::chain(
+        &[CellType::A; 3],
+        Softness::Preset(preset),
+        MAGNET_FORCE_N,
+        SimConfig::default(),
+    );
     let outcome = fold(&model, Backend::Rapier, &mut |_, _| {}).unwrap();
     eprintln!(
         "{}: alpha {:?}, turning {:?}, contact {:?}, settled {}",

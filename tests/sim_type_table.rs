@@ -2,9 +2,11 @@
 //! the two cells forms on the side of their pivot where the facing quadrants attract.
 use rayon::prelude::*;
 use softfold::sim::{
-    fold, measure, Backend, CellSpec, CellType, ChainModel, FoldDirection, SimConfig, Softness,
+    fold, measure, Backend, CellType, ChainModel, FoldDirection, SimConfig, Softness,
     SoftnessPreset, Vec2,
 };
+
+mod common;
 
 /// The side of the pivot on which cell 0 touches cell 1 in `positions`, as the signed distance
 /// (simulation m) of the mean touching body of cell 0 from the chain axis through the pivot:
@@ -40,20 +42,12 @@ fn every_type_pair_folds_to_its_side() {
     let sides: Vec<f64> = pairs
         .par_iter()
         .map(|&(a, b)| {
-            let cells = [a, b]
-                .iter()
-                .enumerate()
-                .map(|(i, &t)| {
-                    CellSpec {
-                        cell_type: t,
-                        softness: Some(Softness::Preset(SoftnessPreset::Mid)),
-                        pressure_constant: None,
-                    }
-                    .resolve(i)
-                    .unwrap()
-                })
-                .collect();
-            let model = ChainModel::new(cells, 1.5, cfg.clone()).unwrap();
+            let model = common::chain(
+                &[a, b],
+                Softness::Preset(SoftnessPreset::Mid),
+                1.5,
+                cfg.clone(),
+            );
             let outcome = fold(&model, Backend::Rapier, &mut |_, _| {}).unwrap();
             let side = contact_side(&model, &outcome.final_positions);
             eprintln!(

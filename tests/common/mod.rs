@@ -4,6 +4,39 @@ use std::ffi::OsStr;
 use std::path::Path;
 use std::process::{Command, Output};
 
+use softfold::sim::{Cell, CellSpec, CellType, ChainModel, SimConfig, Softness};
+
+/// The cells of a chain of `types`, every one of `softness`, as `SEQ.json` gives them.
+pub fn specs(types: &[CellType], softness: Softness) -> Vec<CellSpec> {
+    types
+        .iter()
+        .map(|&cell_type| CellSpec {
+            cell_type,
+            softness: Some(softness),
+            pressure_constant: None,
+        })
+        .collect()
+}
+
+/// [`specs`] resolved for simulation.
+pub fn cells(types: &[CellType], softness: Softness) -> Vec<Cell> {
+    specs(types, softness)
+        .iter()
+        .enumerate()
+        .map(|(i, spec)| spec.resolve(i).unwrap())
+        .collect()
+}
+
+/// The chain model of [`cells`] under magnets of `magnet_force_n`.
+pub fn chain(
+    types: &[CellType],
+    softness: Softness,
+    magnet_force_n: f64,
+    cfg: SimConfig,
+) -> ChainModel {
+    ChainModel::new(cells(types, softness), magnet_force_n, cfg).unwrap()
+}
+
 /// Runs `softfold design TARGET --out DIR ARGS...`; returns (exit code, stderr).
 pub fn design(target: &str, out: &Path, args: &[&str]) -> (i32, String) {
     let output = Command::new(env!("CARGO_BIN_EXE_softfold"))
