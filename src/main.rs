@@ -4,6 +4,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod cmd;
+mod serve;
 
 /// Inverse design of self-folding chains of soft robotic cells.
 #[derive(Parser)]
@@ -27,6 +28,8 @@ enum Command {
     Characterize(cmd::characterize::Args),
     /// Speed benchmarks of the forward simulator.
     Bench(cmd::bench::Args),
+    /// Design and fold in the browser: a local web page (default http://127.0.0.1:8080/).
+    Serve(cmd::serve::Args),
 }
 
 fn main() -> ExitCode {
@@ -38,6 +41,7 @@ fn main() -> ExitCode {
         Command::Entropy(args) => cmd::entropy::run(args),
         Command::Characterize(args) => cmd::characterize::run(args),
         Command::Bench(args) => cmd::bench::run(args),
+        Command::Serve(args) => cmd::serve::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

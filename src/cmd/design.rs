@@ -59,7 +59,7 @@ pub struct Args {
 /// `design.json`: the sequence in the `SEQ.json` schema (cells, magnet_force_n, sim) plus
 /// everything needed to judge and rebuild it.
 #[derive(Serialize)]
-struct DesignReport<'a> {
+pub(crate) struct DesignReport<'a> {
     /// Marks the file as a design, so `softfold simulate` takes its sequence.
     softfold_design: u32,
     softfold_version: &'static str,
@@ -225,7 +225,7 @@ fn safe_name(name: &str) -> String {
         .collect()
 }
 
-fn report<'a>(
+pub(crate) fn report<'a>(
     run: &'a DesignRun,
     target: &Target,
     cfg: &'a DesignConfig,

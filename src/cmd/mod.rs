@@ -5,6 +5,7 @@ pub mod design;
 pub mod entropy;
 pub mod output;
 pub mod progress;
+pub mod serve;
 pub mod simulate;
 pub mod targets;
 pub mod workers;

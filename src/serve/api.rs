@@ -1,0 +1,132 @@
+//! The handlers of the JSON API (docs/serve.md).
+use std::convert::Infallible;
+
+use axum::body::Bytes;
+use axum::extract::rejection::BytesRejection;
+use axum::extract::State;
+use axum::http::{StatusCode, Uri};
+use axum::response::sse::{Event, KeepAlive, Sse};
+use axum::response::{IntoResponse, Response};
+use axum::Json;
+use futures_util::stream::{self, Stream};
+use serde::de::DeserializeOwned;
+use softfold::design::DesignConfig;
+use softfold::shape::BUILTIN_TARGETS;
+use tokio::sync::mpsc;
+
+use super::design_job::{DesignEvent, DesignJob, DesignRequest};
+use super::error::ApiError;
+use super::job::{CancelFlag, CancelOnDrop, Slot};
+use super::simulate_job::FoldJob;
+use super::AppState;
+
+/// `GET /api/targets`: the built-in targets, as `softfold targets` lists them.
+pub async fn targets() -> Json<serde_json::Value> {
+    let list: Vec<_> = BUILTIN_TARGETS
+        .iter()
+        .map(|(name, description, _)| serde_json::json!({ "name": name, "description": description }))
+        .collect();
+    Json(list.into())
+}
+
+/// `GET /api/defaults`: the default design parameters.
+pub async fn defaults() -> Json<DesignConfig> {
+    Json(DesignConfig::default())
+}
+
+pub async fn not_found(uri: Uri) -> ApiError {
+    ApiError::NotFound(uri.path().to_string())
+}
+
+/// `POST /api/designs`: checks the request, then streams the design's progress and result as
+/// server-sent events; the design stops when the stream is dropped (the page went away).
+pub async fn start_design(
+    State(state): State<AppState>,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Response, ApiError> {
+    let request: DesignRequest = parse_json(body)?;
+    let slot = Slot::acquire(&state.busy)?;
+    // Rasterizing an uploaded target takes a while: off the server's threads.
+    let job = blocking(move || request.prepare()).await??;
+    let cancel = CancelFlag::default();
+    let (sender, receiver) = mpsc::unbounded_channel();
+    let flag = cancel.clone();
+    tokio::task::spawn_blocking(move || {
+        // Held until the design returns, however the page fares meanwhile.
+        let _slot = slot;
+        let send = |event| {
+            // A closed channel means the page is gone: the cancel flag stops the design.
+            let _ = sender.send(event);
+        };
+        DesignJob::run(job, &state.pool, &flag, &send);
+    });
+    let events = event_stream(receiver, cancel.on_drop());
+    Ok(Sse::new(events)
+        .keep_alive(KeepAlive::default())
+        .into_response())
+}
+
+/// The design's events until it ends; dropping the stream cancels the design.
+fn event_stream(
+    receiver: mpsc::UnboundedReceiver<DesignEvent>,
+    cancel: CancelOnDrop,
+) -> impl Stream<Item = Result<Event, Infallible>> {
+    stream::unfold((receiver, cancel), |(mut receiver, cancel)| async move {
+        let event = receiver.recv().await?;
+        Some((Ok(sse_event(event)), (receiver, cancel)))
+    })
+}
+
+fn sse_event(event: DesignEvent) -> Event {
+    let (name, data) = match event {
+        DesignEvent::Progress(progress) => ("progress", serde_json::json!(progress)),
+        DesignEvent::Result(result) => ("result", *result),
+        DesignEvent::Error(error) => ("error", serde_json::json!({ "error": error })),
+    };
+    Event::default().event(name).data(data.to_string())
+}
+
+/// `POST /api/simulations`: folds a SEQ.json (or design.json) and answers with the
+/// measurements, a picture and the fold's frames.
+pub async fn simulate(
+    State(state): State<AppState>,
+    body: Result<Bytes, BytesRejection>,
+) -> Result<Json<serde_json::Value>, ApiError> {
+    let value: serde_json::Value = parse_json(body)?;
+    let job = FoldJob::parse(&value.to_string())?;
+    let slot = Slot::acquire(&state.busy)?;
+    let cancel = CancelFlag::default();
+    // Dropped with this handler's future when the client disconnects, which stops the fold.
+    let _cancel_on_drop = cancel.on_drop();
+    let result = blocking(move || {
+        let _slot = slot;
+        super::job::run_cancellable(|| job.run(&cancel))
+    })
+    .await?;
+    // Only a dropped handler cancels, and then nobody is waiting for this answer.
+    let result = result.ok_or_else(|| ApiError::Internal("the fold was cancelled".into()))?;
+    result.map(Json)
+}
+
+/// Runs `job` on a blocking thread; a panic in it is an internal error, not a dead server.
+async fn blocking<T: Send + 'static>(
+    job: impl FnOnce() -> T + Send + 'static,
+) -> Result<T, ApiError> {
+    tokio::task::spawn_blocking(job)
+        .await
+        .map_err(|e| ApiError::Internal(format!("the job failed: {e}")))
+}
+
+/// A JSON request body: UTF-8, no key twice, the endpoint's fields; otherwise 400 (413 past the
+/// body limit).
+fn parse_json<T: DeserializeOwned>(body: Result<Bytes, BytesRejection>) -> Result<T, ApiError> {
+    let bytes = body.map_err(|rejection| match rejection.status() {
+        StatusCode::PAYLOAD_TOO_LARGE => ApiError::TooLarge,
+        _ => ApiError::BadRequest(rejection.body_text()),
+    })?;
+    let bad = |e: String| ApiError::BadRequest(format!("not a valid request: {e}"));
+    let text = softfold::input::utf8_text(&bytes).map_err(|e| bad(e.to_string()))?;
+    softfold::input::check_unique_keys(text)
+        .and_then(|()| serde_json::from_str(text))
+        .map_err(|e| bad(e.to_string()))
+}

@@ -1,0 +1,130 @@
+//! A design run for the page: the library's design, its progress as events, and the result the
+//! page shows (design.json, SEQ.json, the overlay and the fold's frames).
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+use softfold::characterize::FoldModel;
+use softfold::design::{cell_counts, design, DesignConfig, DesignRun};
+use softfold::sim::Backend;
+
+use super::error::ApiError;
+use super::job::{run_cancellable, CancelFlag};
+use super::pictures::{frame_svgs, overlay_svg};
+use super::report::design_json;
+use super::target_input::{NamedTarget, TargetInput};
+
+/// The verification's integrator: the CLI's default.
+const BACKEND: Backend = Backend::Fast;
+
+/// `POST /api/designs`: the target and the design parameters (any field of design.json's
+/// `parameters`, the rest default).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DesignRequest {
+    pub target: TargetInput,
+    #[serde(default)]
+    pub parameters: DesignConfig,
+}
+
+/// A design checked as far as it can be before the search.
+pub struct DesignJob {
+    target: NamedTarget,
+    cfg: DesignConfig,
+}
+
+impl DesignRequest {
+    /// Loads the target and refuses what the design would refuse, so that bad input is an
+    /// answer of its own rather than an error after the search.
+    pub fn prepare(self) -> Result<DesignJob, ApiError> {
+        let target = self.target.load()?;
+        let cfg = self.parameters;
+        cfg.validate()
+            .and_then(|()| cell_counts(&target.target, cfg.max_cells).map(drop))
+            .map_err(|e| ApiError::Unprocessable(target.message(e)))?;
+        Ok(DesignJob { target, cfg })
+    }
+}
+
+/// What the page is told while a design runs.
+#[derive(Serialize)]
+#[serde(tag = "stage", rename_all = "snake_case")]
+pub enum Progress {
+    /// The evolutionary search on the fold table: generations done of all (every magnet force's).
+    Search { done: usize, total: usize },
+    /// The search is done; screening and verification follow, which report no progress.
+    ScreeningAndVerification,
+}
+
+pub enum DesignEvent {
+    Progress(Progress),
+    Result(Box<serde_json::Value>),
+    Error(String),
+}
+
+impl DesignJob {
+    /// Runs the design, telling `send` its progress and then its result or error; returns early,
+    /// sending nothing more, once `cancel` is set (see [`super::job`]).
+    pub fn run(
+        self,
+        pool: &rayon::ThreadPool,
+        cancel: &CancelFlag,
+        send: &(dyn Fn(DesignEvent) + Sync),
+    ) {
+        let started = Instant::now();
+        let total = self.cfg.generations * self.cfg.magnet_forces_n.len();
+        let done = AtomicUsize::new(0);
+        let on_generation = || {
+            cancel.check();
+            let done = done.fetch_add(1, Ordering::Relaxed) + 1;
+            send(DesignEvent::Progress(Progress::Search { done, total }));
+            if done == total {
+                send(DesignEvent::Progress(Progress::ScreeningAndVerification));
+            }
+        };
+        let Some(outcome) = run_cancellable(|| {
+            let model = FoldModel::builtin().map_err(|e| ApiError::Internal(e.to_string()))?;
+            pool.install(|| {
+                design(
+                    &self.target.target,
+                    &self.cfg,
+                    model,
+                    BACKEND,
+                    &on_generation,
+                )
+            })
+            .map_err(|e| ApiError::Unprocessable(self.target.message(e)))
+        }) else {
+            return;
+        };
+        if cancel.is_cancelled() {
+            return;
+        }
+        let total_s = started.elapsed().as_secs_f64();
+        let event = match outcome.and_then(|run| self.result(&run, total_s)) {
+            Ok(result) => DesignEvent::Result(Box::new(result)),
+            Err(e) => DesignEvent::Error(e.to_string()),
+        };
+        send(event);
+    }
+
+    fn result(&self, run: &DesignRun, total_s: f64) -> Result<serde_json::Value, ApiError> {
+        let internal = |e: &dyn std::fmt::Display| ApiError::Internal(e.to_string());
+        let target = &self.target;
+        let report = design_json(
+            run,
+            &target.target,
+            &target.name,
+            &self.cfg,
+            BACKEND,
+            total_s,
+        )?;
+        let model = run.verified.sequence.model().map_err(|e| internal(&e))?;
+        Ok(serde_json::json!({
+            "design": report,
+            "sequence": run.verified.sequence,
+            "overlay_svg": overlay_svg(run, &target.target).map_err(|e| internal(&e))?,
+            "frames_svg": frame_svgs(&model, &run.verified.frames),
+        }))
+    }
+}

@@ -1,0 +1,99 @@
+//! A fold of a sequence for the page: the measurements of `softfold simulate --out`, its picture
+//! and the fold's frames.
+use std::time::Instant;
+
+use serde::Serialize;
+use softfold::render;
+use softfold::sim::{
+    fold, with_safe_settings, Backend, Cell, ChainModel, FoldOutcome, SafeSettings, Sequence,
+    SimError, Vec2,
+};
+
+use super::error::ApiError;
+use super::job::CancelFlag;
+use super::pictures::frame_svgs;
+
+/// The CLI's default integrator.
+const BACKEND: Backend = Backend::Fast;
+/// Frames kept for the page's slider (as the CLI's animation).
+const FRAMES: usize = 48;
+/// Width of the folded chain's picture, px (as the CLI's).
+const PICTURE_WIDTH_PX: u32 = 1000;
+
+/// The answer of `POST /api/simulations`: `softfold simulate --out`'s report without the input
+/// path, plus the pictures.
+#[derive(Serialize)]
+struct Simulation<'a> {
+    softfold_version: &'static str,
+    backend: Backend,
+    sequence: &'a Sequence,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    safe_settings: Option<SafeSettings>,
+    resolved_cells: &'a [Cell],
+    #[serde(flatten)]
+    outcome: &'a FoldOutcome,
+    wall_s: f64,
+    picture_svg: String,
+    frames_svg: Vec<String>,
+}
+
+/// A sequence checked before it is folded.
+pub struct FoldJob {
+    sequence: Sequence,
+    model: ChainModel,
+}
+
+impl FoldJob {
+    /// Parses SEQ.json (or a design.json) text; the library's message says what is wrong.
+    pub fn parse(text: &str) -> Result<FoldJob, ApiError> {
+        let unprocessable = |e: SimError| ApiError::Unprocessable(e.to_string());
+        let sequence = Sequence::from_json(text).map_err(unprocessable)?;
+        let model = sequence.model().map_err(unprocessable)?;
+        Ok(FoldJob { sequence, model })
+    }
+
+    /// Folds the chain (with more substeps if it goes unstable, as the CLI), unwinding out at
+    /// the next step once `cancel` is set.
+    pub fn run(self, cancel: &CancelFlag) -> Result<serde_json::Value, ApiError> {
+        let started = Instant::now();
+        let run = with_safe_settings(self.model, |model| fold_with_frames(model, cancel))
+            .map_err(|e| ApiError::Unprocessable(e.to_string()))?;
+        let (model, (outcome, frames)) = (run.model, run.result);
+        let wall_s = started.elapsed().as_secs_f64();
+        let picture = render::chain_picture(&model, &outcome.final_positions);
+        let bounds = picture.bounds(model.cfg.cell_radius * 0.5);
+        let report = Simulation {
+            softfold_version: env!("CARGO_PKG_VERSION"),
+            backend: BACKEND,
+            sequence: &self.sequence,
+            safe_settings: run.safe_settings,
+            resolved_cells: &model.cells,
+            outcome: &outcome,
+            wall_s,
+            picture_svg: render::to_svg(&picture, bounds, PICTURE_WIDTH_PX),
+            frames_svg: frame_svgs(&model, &frames),
+        };
+        serde_json::to_value(&report).map_err(|e| ApiError::Internal(e.to_string()))
+    }
+}
+
+fn fold_with_frames(
+    model: &ChainModel,
+    cancel: &CancelFlag,
+) -> Result<(FoldOutcome, Vec<Vec<Vec2>>), SimError> {
+    let cfg = &model.cfg;
+    let planned = if cfg.until_settled {
+        cfg.max_steps.max(cfg.fold_steps + cfg.measure_steps)
+    } else {
+        cfg.fold_steps + cfg.measure_steps
+    };
+    let frame_every = (planned / FRAMES).max(1);
+    let mut frames = vec![model.initial_positions()];
+    let outcome = fold(model, BACKEND, &mut |step, positions| {
+        cancel.check();
+        if step % frame_every == 0 {
+            frames.push(positions.to_vec());
+        }
+    })?;
+    Ok((outcome, frames))
+}

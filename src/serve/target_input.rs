@@ -1,0 +1,147 @@
+//! A design's target as the page sends it: a built-in's name, a drawn polyline, or an uploaded
+//! PNG, SVG or JSON polyline file.
+use std::path::Path;
+
+use base64::Engine;
+use serde::Deserialize;
+use softfold::shape::{builtin_names, PolylineFile, Target};
+
+use super::error::ApiError;
+
+/// Largest target file the page may upload, bytes (decoded): 8 MiB, far above any drawing.
+pub const MAX_UPLOAD_BYTES: usize = 8 << 20;
+
+#[derive(Debug, Deserialize)]
+#[serde(rename_all = "lowercase", deny_unknown_fields)]
+pub enum TargetInput {
+    /// A built-in target by name (`GET /api/targets`).
+    Builtin(String),
+    /// A polyline, as in a `.json` target file (drawn on the page's canvas).
+    Polyline(PolylineFile),
+    /// A file's name (its extension says the format) and its bytes in base64.
+    File { name: String, base64: String },
+}
+
+/// A loaded target and the name to show for it (an upload's own file name, not the temporary
+/// file it was read from).
+pub struct NamedTarget {
+    pub target: Target,
+    pub name: String,
+}
+
+impl NamedTarget {
+    /// `error`'s message naming the target as the user knows it.
+    pub fn message(&self, error: impl std::fmt::Display) -> String {
+        error.to_string().replace(self.target.name(), &self.name)
+    }
+}
+
+impl TargetInput {
+    pub fn load(self) -> Result<NamedTarget, ApiError> {
+        let unprocessable = |e: softfold::shape::ShapeError| ApiError::Unprocessable(e.to_string());
+        match self {
+            // Only built-ins: `Target::load` would also read any path on the server's disk.
+            TargetInput::Builtin(name) if builtin_names().contains(&name.as_str()) => {
+                let target = Target::load(&name).map_err(unprocessable)?;
+                Ok(NamedTarget { target, name })
+            }
+            TargetInput::Builtin(name) => Err(ApiError::Unprocessable(format!(
+                "unknown built-in target `{name}` (built-ins: {})",
+                builtin_names().join(", ")
+            ))),
+            TargetInput::Polyline(file) => {
+                let name = "drawn stroke".to_string();
+                let target = Target::from_polyline(&name, file.points, file.closed)
+                    .map_err(unprocessable)?;
+                Ok(NamedTarget { target, name })
+            }
+            TargetInput::File { name, base64 } => load_file(&safe_file_name(&name), &base64),
+        }
+    }
+}
+
+fn load_file(name: &str, base64: &str) -> Result<NamedTarget, ApiError> {
+    // Checked before decoding, so that a huge upload is not decoded first.
+    if base64.len() / 4 * 3 > MAX_UPLOAD_BYTES + 3 {
+        return Err(ApiError::TooLarge);
+    }
+    let bytes = base64::engine::general_purpose::STANDARD
+        .decode(base64.trim())
+        .map_err(|e| ApiError::BadRequest(format!("{name}: the upload is not base64: {e}")))?;
+    if bytes.len() > MAX_UPLOAD_BYTES {
+        return Err(ApiError::TooLarge);
+    }
+    let extension = Path::new(name)
+        .extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase());
+    match extension.as_deref() {
+        Some("json") => {
+            let file = PolylineFile::parse(&bytes).map_err(|detail| {
+                ApiError::Unprocessable(format!("{name}: not a valid JSON polyline file: {detail}"))
+            })?;
+            let target = Target::from_polyline(name, file.points, file.closed)
+                .map_err(|e| ApiError::Unprocessable(e.to_string()))?;
+            Ok(NamedTarget {
+                target,
+                name: name.to_string(),
+            })
+        }
+        Some("png" | "svg") => load_via_temp_file(name, &bytes),
+        _ => Err(ApiError::Unprocessable(format!(
+            "{name}: unsupported target extension (expected .png, .svg or .json)"
+        ))),
+    }
+}
+
+/// The library reads PNG and SVG targets from a path only: the upload goes to a file of its own
+/// name in a temporary directory, removed when this returns, and the directory is taken out of
+/// the library's messages again.
+fn load_via_temp_file(name: &str, bytes: &[u8]) -> Result<NamedTarget, ApiError> {
+    let internal = |e: std::io::Error| ApiError::Internal(format!("cannot store the upload: {e}"));
+    let dir = tempfile::Builder::new()
+        .prefix("softfold-serve-")
+        .tempdir()
+        .map_err(internal)?;
+    let path = dir.path().join(name);
+    std::fs::write(&path, bytes).map_err(internal)?;
+    let spec = path.to_string_lossy().into_owned();
+    let target = Target::load(&spec)
+        .map_err(|e| ApiError::Unprocessable(e.to_string().replace(&spec, name)))?;
+    Ok(NamedTarget {
+        target,
+        name: name.to_string(),
+    })
+}
+
+/// The last component of an uploaded file's name, with anything but letters, digits, `-`, `_`
+/// and `.` replaced, so it names a file inside the temporary directory and nothing else.
+fn safe_file_name(name: &str) -> String {
+    let last = name.rsplit(['/', '\\']).next().unwrap_or_default();
+    let safe: String = last
+        .chars()
+        .map(|c| {
+            if c.is_alphanumeric() || "-_.".contains(c) {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    match safe.trim_start_matches('.') {
+        "" => "upload".to_string(),
+        rest => rest.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn upload_names_stay_inside_the_temporary_directory() {
+        assert_eq!(safe_file_name("../../etc/passwd"), "passwd");
+        assert_eq!(safe_file_name("C:\\x\\my letter.svg"), "my_letter.svg");
+        assert_eq!(safe_file_name(".."), "upload");
+        assert_eq!(safe_file_name(".hidden.png"), "hidden.png");
+    }
+}
