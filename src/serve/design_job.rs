@@ -124,7 +124,15 @@ impl DesignJob {
             "design": report,
             "sequence": run.verified.sequence,
             "overlay_svg": overlay_svg(run, &target.target).map_err(|e| internal(&e))?,
-            "frames_svg": frame_svgs(&model, &run.verified.frames),
+            "frames_svg": frame_svgs(&model, &fold_frames(run)),
         }))
     }
+}
+
+/// The verification's frames, ending on the folded chain the overlay shows: frames are kept
+/// every few hundred steps, so the last one can be short of the end.
+fn fold_frames(run: &DesignRun) -> Vec<Vec<softfold::sim::Vec2>> {
+    let mut frames = run.verified.frames.clone();
+    frames.push(run.verified.outcome.final_positions.clone());
+    frames
 }

@@ -95,5 +95,7 @@ fn fold_with_frames(
             frames.push(positions.to_vec());
         }
     })?;
+    // Frames are kept every few steps: the last one may be short of the end.
+    frames.push(outcome.final_positions.clone());
     Ok((outcome, frames))
 }

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# The browser test of `softfold serve`: installs Debian's chromium and playwright-core (from the
+# lock file) if missing, builds and starts the server on a free port, runs test.mjs against it,
+# and leaves the screenshot in docs/serve.png.
+set -euo pipefail
+here="$(cd "$(dirname "$0")" && pwd)"
+root="$(cd "$here/../.." && pwd)"
+
+if ! command -v chromium >/dev/null; then
+  apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium
+fi
+(cd "$here" && npm ci --no-audit --no-fund --loglevel=error)
+(cd "$root" && cargo build --release --locked)
+
+log="$(mktemp)"
+"$root/target/release/softfold" serve --port 0 2>"$log" &
+server=$!
+trap 'kill "$server" 2>/dev/null || true; rm -f "$log"' EXIT
+# The server says where it listens once it does.
+url=""
+for _ in $(seq 100); do
+  url="$(grep -o 'http://[0-9.:]*/' "$log" || true)"
+  [ -n "$url" ] && break
+  kill -0 "$server" 2>/dev/null || { cat "$log"; exit 1; }
+  sleep 0.1
+done
+[ -n "$url" ] || { echo "softfold serve did not start"; cat "$log"; exit 1; }
+node "$here/test.mjs" "$url" "$root/docs/serve.png"

@@ -1,0 +1,318 @@
+//! The JSON API of `softfold serve` (docs/serve.md), against the binary listening on a free
+//! port of 127.0.0.1: a small design end to end, uploads too large or malformed, a second job
+//! while one runs, and a design that stops when its client goes.
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::TcpStream;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use serde_json::{json, Value};
+
+/// A `softfold serve --port 0`, stopped when dropped.
+struct Server {
+    child: Child,
+    address: String,
+}
+
+impl Server {
+    fn start() -> Server {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_softfold"))
+            .args(["serve", "--port", "0"])
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut line = String::new();
+        BufReader::new(child.stderr.take().unwrap())
+            .read_line(&mut line)
+            .unwrap();
+        let address = line
+            .split("http://")
+            .nth(1)
+            .and_then(|rest| rest.split('/').next())
+            .unwrap_or_else(|| panic!("no address in {line:?}"))
+            .to_string();
+        Server { child, address }
+    }
+
+    /// Sends one request and keeps the connection open for its answer.
+    fn send(&self, method: &str, path: &str, body: &[u8]) -> TcpStream {
+        let mut stream = TcpStream::connect(&self.address).unwrap();
+        stream
+            .set_read_timeout(Some(Duration::from_secs(300)))
+            .unwrap();
+        let head = format!(
+            "{method} {path} HTTP/1.1\r\nHost: {}\r\nContent-Type: application/json\r\nContent-Length: {}\r\nConnection: close\r\n\r\n",
+            self.address,
+            body.len()
+        );
+        stream.write_all(head.as_bytes()).unwrap();
+        // The server may answer (413) and close before the whole body is written.
+        let _ = stream.write_all(body);
+        stream
+    }
+
+    fn request(&self, method: &str, path: &str, body: &[u8]) -> Answer {
+        let mut raw = Vec::new();
+        self.send(method, path, body).read_to_end(&mut raw).unwrap();
+        Answer::parse(&raw)
+    }
+
+    fn post_json(&self, path: &str, body: &Value) -> Answer {
+        self.request("POST", path, body.to_string().as_bytes())
+    }
+}
+
+impl Drop for Server {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+struct Answer {
+    status: u16,
+    body: String,
+}
+
+impl Answer {
+    fn parse(raw: &[u8]) -> Answer {
+        let split = raw.windows(4).position(|w| w == b"\r\n\r\n").unwrap();
+        let head = String::from_utf8_lossy(&raw[..split]).to_ascii_lowercase();
+        let status = head[9..12].parse().unwrap();
+        let body = &raw[split + 4..];
+        let body = if head.contains("transfer-encoding: chunked") {
+            dechunk(body)
+        } else {
+            body.to_vec()
+        };
+        Answer {
+            status,
+            body: String::from_utf8(body).unwrap(),
+        }
+    }
+
+    fn json(&self) -> Value {
+        serde_json::from_str(&self.body).unwrap_or_else(|e| panic!("{e}: {}", self.body))
+    }
+
+    /// The `{"error": ...}` of a refused request.
+    fn error(&self) -> String {
+        self.json()["error"].as_str().unwrap().to_string()
+    }
+
+    /// The server-sent events of the body: (event name, data).
+    fn events(&self) -> Vec<(String, Value)> {
+        self.body
+            .split("\n\n")
+            .filter_map(|block| {
+                let field = |name: &str| {
+                    block
+                        .lines()
+                        .find_map(|l| l.strip_prefix(name).map(str::trim).map(String::from))
+                };
+                Some((
+                    field("event:")?,
+                    serde_json::from_str(&field("data:")?).unwrap(),
+                ))
+            })
+            .collect()
+    }
+}
+
+fn dechunk(mut body: &[u8]) -> Vec<u8> {
+    let mut out = Vec::new();
+    loop {
+        let end = body.windows(2).position(|w| w == b"\r\n").unwrap();
+        let size =
+            usize::from_str_radix(std::str::from_utf8(&body[..end]).unwrap().trim(), 16).unwrap();
+        if size == 0 {
+            return out;
+        }
+        out.extend_from_slice(&body[end + 2..end + 2 + size]);
+        body = &body[end + 2 + size + 2..];
+    }
+}
+
+/// A search small enough for a test: one magnet force, few candidates.
+fn small_search(cells: usize) -> Value {
+    json!({
+        "max_cells": cells, "population": 8, "generations": 3, "magnet_forces_n": [1.5],
+        "screen_candidates": 2, "refine_rounds": 0, "verify_candidates": 1,
+        "verify_refine_rounds": 0
+    })
+}
+
+fn upload(name: &str, bytes: &[u8]) -> Value {
+    use base64::Engine;
+    let data = base64::engine::general_purpose::STANDARD.encode(bytes);
+    json!({ "target": { "file": { "name": name, "base64": data } } })
+}
+
+#[test]
+fn a_small_design_streams_its_progress_and_result() {
+    let server = Server::start();
+    let started = Instant::now();
+    let request = json!({ "target": { "builtin": "arc" }, "parameters": small_search(8) });
+    let answer = server.post_json("/api/designs", &request);
+    assert_eq!(answer.status, 200, "{}", answer.body);
+    let events = answer.events();
+    let searched = events
+        .iter()
+        .filter(|(name, data)| name == "progress" && data["stage"] == "search")
+        .count();
+    assert_eq!(searched, 3, "a progress event per generation");
+    assert!(events
+        .iter()
+        .any(|(_, data)| data["stage"] == "screening_and_verification"));
+    let (name, result) = events.last().unwrap();
+    assert_eq!(name, "result", "{result}");
+    let design = &result["design"];
+    assert_eq!(design["softfold_design"], 1);
+    assert_eq!(design["target"]["name"], "arc");
+    assert_eq!(design["cells"], result["sequence"]["cells"]);
+    assert!(design["verification"]["hausdorff_pitch"]
+        .as_f64()
+        .unwrap()
+        .is_finite());
+    assert_eq!(
+        design["fabrication"].as_array().unwrap().len(),
+        design["cells"].as_array().unwrap().len()
+    );
+    assert!(result["overlay_svg"].as_str().unwrap().starts_with("<svg"));
+    assert!(result["frames_svg"].as_array().unwrap().len() > 2);
+    eprintln!("design of arc: {:.1} s", started.elapsed().as_secs_f64());
+}
+
+#[test]
+fn a_drawn_polyline_is_a_target() {
+    let server = Server::start();
+    let points: Vec<[f64; 2]> = (0..12).map(|k| [k as f64 * 10.0, (k * k) as f64]).collect();
+    let request = json!({
+        "target": { "polyline": { "points": points, "closed": false } },
+        "parameters": small_search(5)
+    });
+    let answer = server.post_json("/api/designs", &request);
+    let (name, result) = answer.events().pop().unwrap();
+    assert_eq!(name, "result", "{result}");
+    assert_eq!(result["design"]["target"]["name"], "drawn stroke");
+}
+
+#[test]
+fn an_oversized_upload_is_refused_with_413() {
+    let server = Server::start();
+    // Past the decoded limit, within the body limit: refused after decoding.
+    let answer = server.post_json("/api/designs", &upload("big.png", &vec![0; (8 << 20) + 1]));
+    assert_eq!(answer.status, 413, "{}", answer.body);
+    assert!(answer.error().contains("8 MiB"), "{}", answer.error());
+    // Past the body limit: refused before reading it.
+    let answer = server.post_json("/api/designs", &upload("bigger.svg", &vec![b' '; 12 << 20]));
+    assert_eq!(answer.status, 413, "{}", answer.body);
+    assert!(answer.error().contains("8 MiB"), "{}", answer.error());
+}
+
+#[test]
+fn malformed_input_is_refused_with_the_librarys_message() {
+    let server = Server::start();
+    let answer = server.post_json("/api/designs", &upload("broken.svg", b"<svg><path d="));
+    assert_eq!(answer.status, 422, "{}", answer.body);
+    let error = answer.error();
+    assert!(
+        error.starts_with("broken.svg: not a valid SVG file"),
+        "{error}"
+    );
+    assert!(
+        !error.contains("softfold-serve-"),
+        "names the temporary file: {error}"
+    );
+
+    let answer = server.post_json(
+        "/api/designs",
+        &json!({ "target": { "builtin": "/etc/passwd" } }),
+    );
+    assert_eq!(answer.status, 422);
+    assert!(
+        answer.error().contains("unknown built-in target"),
+        "{}",
+        answer.error()
+    );
+
+    let answer = server.request("POST", "/api/designs", b"{\"target\": ");
+    assert_eq!(answer.status, 400);
+    assert!(
+        answer.error().starts_with("not a valid request"),
+        "{}",
+        answer.error()
+    );
+
+    let bad_config = json!({ "target": { "builtin": "arc" }, "parameters": { "population": 0 } });
+    let answer = server.post_json("/api/designs", &bad_config);
+    assert_eq!(answer.status, 422);
+    assert!(
+        answer.error().starts_with("invalid design parameters"),
+        "{}",
+        answer.error()
+    );
+
+    let answer = server.post_json("/api/simulations", &json!({ "cells": [] }));
+    assert_eq!(answer.status, 422);
+    assert!(answer.error().contains("no cells"), "{}", answer.error());
+
+    assert_eq!(server.request("GET", "/api/nothing", b"").status, 404);
+}
+
+/// A fold short enough to poll with: refused while a design runs.
+fn short_fold() -> Value {
+    json!({
+        "cells": [{ "type": "A", "softness": "mid" }, { "type": "B", "softness": "mid" }],
+        "sim": { "fold_steps": 60 }
+    })
+}
+
+#[test]
+fn one_job_at_a_time_and_a_dropped_design_stops() {
+    let server = Server::start();
+    // The default search of E: minutes of work if it were not stopped.
+    let request = json!({ "target": { "builtin": "E" } });
+    let mut stream =
+        BufReader::new(server.send("POST", "/api/designs", request.to_string().as_bytes()));
+    let mut line = String::new();
+    while !line.starts_with("event: progress") {
+        line.clear();
+        assert!(
+            stream.read_line(&mut line).unwrap() > 0,
+            "the design ended early"
+        );
+    }
+
+    let answer = server.post_json("/api/designs", &json!({ "target": { "builtin": "arc" } }));
+    assert_eq!(answer.status, 409, "{}", answer.body);
+    assert!(
+        answer.error().contains("already running"),
+        "{}",
+        answer.error()
+    );
+    assert_eq!(
+        server.post_json("/api/simulations", &short_fold()).status,
+        409
+    );
+
+    drop(stream);
+    let dropped = Instant::now();
+    loop {
+        let answer = server.post_json("/api/simulations", &short_fold());
+        if answer.status == 200 {
+            assert!(answer.json()["steps"].as_u64().unwrap() > 0);
+            break;
+        }
+        assert_eq!(answer.status, 409, "{}", answer.body);
+        assert!(
+            dropped.elapsed() < Duration::from_secs(20),
+            "the design went on after its client left"
+        );
+        std::thread::sleep(Duration::from_millis(200));
+    }
+    eprintln!(
+        "the design stopped {:.1} s after its client left",
+        dropped.elapsed().as_secs_f64()
+    );
+}
