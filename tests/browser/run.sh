@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# The browser test of `softfold serve`: installs Debian's chromium and playwright-core (from the
-# lock file) if missing, builds and starts the server on a free port, runs test.mjs against it,
-# and leaves the screenshot in docs/serve.png.
+# The browser test of `softfold serve`: installs Debian's chromium (if missing) and
+# playwright-core (from the lock file), builds the binary unless SOFTFOLD names one, starts the
+# server on a free port, runs test.mjs against it and leaves the screenshot in docs/serve.png.
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -11,10 +11,14 @@ if ! command -v chromium >/dev/null; then
   DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium
 fi
 (cd "$here" && npm ci --no-audit --no-fund --loglevel=error)
-(cd "$root" && cargo build --release --locked)
+# SOFTFOLD names a binary already built (CI: the one `cargo test` built); otherwise a release build.
+if [ -z "${SOFTFOLD:-}" ]; then
+  (cd "$root" && cargo build --release --locked)
+  SOFTFOLD="$root/target/release/softfold"
+fi
 
 log="$(mktemp)"
-"$root/target/release/softfold" serve --port 0 2>"$log" &
+"$SOFTFOLD" serve --port 0 2>"$log" &
 server=$!
 trap 'kill "$server" 2>/dev/null || true; rm -f "$log"' EXIT
 # The server says where it listens once it does.
