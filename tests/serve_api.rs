@@ -198,6 +198,21 @@ fn a_drawn_polyline_is_a_target() {
 }
 
 #[test]
+fn an_uploaded_svg_is_a_target_named_by_its_file() {
+    let server = Server::start();
+    let svg = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/targets/arc.svg")).unwrap();
+    let mut request = upload("my arc.svg", &svg);
+    request["parameters"] = small_search(8);
+    let (name, result) = server
+        .post_json("/api/designs", &request)
+        .events()
+        .pop()
+        .unwrap();
+    assert_eq!(name, "result", "{result}");
+    assert_eq!(result["design"]["target"]["name"], "my_arc.svg");
+}
+
+#[test]
 fn an_oversized_upload_is_refused_with_413() {
     let server = Server::start();
     // Past the decoded limit, within the body limit: refused after decoding.

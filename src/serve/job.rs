@@ -5,7 +5,6 @@
 //! [`run_cancellable`] catches exactly that payload; any other panic is propagated. The design
 //! search and a fold observe the flag at every generation or step; the design's screening and
 //! verification have no callback, so a cancel there takes effect when they return.
-use std::any::Any;
 use std::panic::{catch_unwind, resume_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -70,13 +69,9 @@ pub fn run_cancellable<T>(job: impl FnOnce() -> T) -> Option<T> {
     // unwind leaves consistent.
     match catch_unwind(AssertUnwindSafe(job)) {
         Ok(value) => Some(value),
-        Err(payload) if is_cancelled(&*payload) => None,
+        Err(payload) if payload.is::<Cancelled>() => None,
         Err(payload) => resume_unwind(payload),
     }
-}
-
-fn is_cancelled(payload: &(dyn Any + Send)) -> bool {
-    payload.is::<Cancelled>()
 }
 
 #[cfg(test)]
