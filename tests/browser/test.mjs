@@ -30,6 +30,16 @@ try {
   await page.goto(url);
   await page.waitForFunction(() => document.querySelectorAll('#builtin option').length > 0);
 
+  // A malformed upload is refused with the library's message on the page.
+  await page.setInputFiles('#file', { name: 'broken.svg', mimeType: 'image/svg+xml', buffer: Buffer.from('<svg><path d=') });
+  await page.check('input[name=source][value=file]');
+  await page.click('#design-button');
+  await page.waitForSelector('#error:not([hidden])');
+  const refused = await page.textContent('#error');
+  check('a malformed upload is refused on the page', refused.startsWith('broken.svg: not a valid SVG file'), refused);
+  await page.setInputFiles('#file', []);
+  await page.check('input[name=source][value=builtin]');
+
   // Design L with a smaller search than the default, to keep CI short.
   await page.selectOption('#builtin', 'L');
   await page.click('details summary');
