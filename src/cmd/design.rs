@@ -148,7 +148,7 @@ fn with_flags(e: DesignError) -> anyhow::Error {
 }
 
 /// A design warning in this command's words: with the flag that avoids it.
-fn with_remedy(w: &DesignWarning) -> String {
+pub(crate) fn with_remedy(w: &DesignWarning) -> String {
     match w {
         DesignWarning::SofterThanHardware { .. } => {
             format!("{w} (--softness presets avoids this)")

@@ -25,6 +25,14 @@ pub fn pictures(run: &DesignRun, target: &Target) -> Result<[Vec<u8>; 3], Design
     ])
 }
 
+/// The overlay alone, as SVG (overlay.svg).
+pub fn overlay_svg(run: &DesignRun, target: &Target) -> Result<String, DesignError> {
+    let model = run.verified.sequence.model()?;
+    let picture = overlay(run, target, &model, &run.verified.outcome.final_positions)?;
+    let bounds = picture.bounds(0.3 * run.layout.pitch);
+    Ok(render::to_svg(&picture, bounds, OVERLAY_WIDTH_PX))
+}
+
 /// The target region, the designed path and the simulated chain (`model` at `positions`) over it.
 fn overlay(
     run: &DesignRun,
