@@ -47,8 +47,11 @@ pub struct FoldRecord {
     pub steps: usize,
     pub settled: bool,
     pub wall_s: f64,
-    /// How far the settled state is from the model's equilibrium.
-    pub residual: Residual,
+    /// How far the settled state is from the model's equilibrium (absent when unstable).
+    pub residual: Option<Residual>,
+    /// The diagnosis of a fold that went unstable at this setting: the rung then has no
+    /// measurements, and the ladder has not converged below it.
+    pub unstable: Option<String>,
 }
 
 /// A chain's ladder on one backend: the change from each rung to the next, and the first rung
@@ -122,19 +125,39 @@ pub fn run(
     let mut folds = Vec::with_capacity(jobs.len());
     let mut finals = Vec::with_capacity(jobs.len());
     for ((c, setting), (_, outcome)) in jobs.iter().zip(outcomes) {
-        let (outcome, wall_s) = outcome?;
-        let model = chains[*c].model(&setting.apply(base))?;
-        folds.push(FoldRecord {
-            chain: chains[*c].name.clone(),
-            setting: *setting,
-            residual: residual(&model, &outcome.final_positions),
-            alpha_deg: outcome.alpha_deg,
-            contact_fraction: outcome.contact_fraction,
-            steps: outcome.steps,
-            settled: outcome.settled,
-            wall_s,
-        });
-        finals.push(outcome.final_positions);
+        let chain = chains[*c].name.clone();
+        match outcome {
+            Ok((outcome, wall_s)) => {
+                let model = chains[*c].model(&setting.apply(base))?;
+                folds.push(FoldRecord {
+                    chain,
+                    setting: *setting,
+                    residual: Some(residual(&model, &outcome.final_positions)),
+                    alpha_deg: outcome.alpha_deg,
+                    contact_fraction: outcome.contact_fraction,
+                    steps: outcome.steps,
+                    settled: outcome.settled,
+                    wall_s,
+                    unstable: None,
+                });
+                finals.push(outcome.final_positions);
+            }
+            Err(unstable @ SimError::Unstable { .. }) => {
+                folds.push(FoldRecord {
+                    chain,
+                    setting: *setting,
+                    residual: None,
+                    alpha_deg: Vec::new(),
+                    contact_fraction: Vec::new(),
+                    steps: 0,
+                    settled: false,
+                    wall_s: 0.0,
+                    unstable: Some(unstable.to_string()),
+                });
+                finals.push(Vec::new());
+            }
+            Err(e) => return Err(e),
+        }
     }
     let summaries: Vec<LadderSummary> = chains
         .iter()
@@ -164,6 +187,11 @@ pub fn run(
                 .expect("every rung was folded")
         };
         let (f, r) = (&folds[index(&fast)], &folds[index(&rapier)]);
+        // A ladder unstable up to its finest rung has no fold to compare.
+        if f.unstable.is_some() || r.unstable.is_some() {
+            tick();
+            continue;
+        }
         let moves = |setting: &Setting, from: &[crate::sim::Vec2], settled: &FoldRecord| {
             let (outcome, _) = timed_fold(chain, setting, base, Some(from.to_vec()))?;
             Ok::<(f64, f64), SimError>((
@@ -239,13 +267,15 @@ fn find<'a>(folds: &'a [FoldRecord], chain: &str, setting: &Setting) -> &'a Fold
 }
 
 fn summarise(chain: &str, backend: Backend, rungs: &[&FoldRecord]) -> LadderSummary {
+    // An unstable rung changes by an unbounded amount (written as null).
     let changes: Vec<(f64, f64)> = rungs
         .windows(2)
-        .map(|w| {
-            (
+        .map(|w| match (&w[0].unstable, &w[1].unstable) {
+            (None, None) => (
                 max_abs_diff(&w[0].alpha_deg, &w[1].alpha_deg),
                 max_abs_diff(&w[0].contact_fraction, &w[1].contact_fraction),
-            )
+            ),
+            _ => (f64::INFINITY, f64::INFINITY),
         })
         .collect();
     let small = |&(a, c): &(f64, f64)| a < CONVERGED_ALPHA_DEG && c < CONVERGED_CONTACT;
@@ -272,5 +302,47 @@ fn mean(xs: &[f64]) -> f64 {
         0.0
     } else {
         xs.iter().sum::<f64>() / xs.len() as f64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rung(substeps: usize, alpha: f64, unstable: bool) -> FoldRecord {
+        FoldRecord {
+            chain: "chain".into(),
+            setting: Setting {
+                backend: Backend::Fast,
+                membrane_bodies: 100,
+                substeps,
+            },
+            alpha_deg: if unstable { vec![] } else { vec![alpha] },
+            contact_fraction: if unstable { vec![] } else { vec![0.5] },
+            steps: 1000,
+            settled: !unstable,
+            wall_s: 1.0,
+            residual: None,
+            unstable: unstable.then(|| "simulation unstable".into()),
+        }
+    }
+
+    #[test]
+    fn a_ladder_converges_only_above_its_unstable_and_its_moving_rungs() {
+        let rungs = [
+            rung(1, 0.0, true),
+            rung(2, 120.0, false),
+            rung(4, 121.0, false),
+            rung(8, 121.2, false),
+            rung(16, 121.3, false),
+        ];
+        let refs: Vec<&FoldRecord> = rungs.iter().collect();
+        let summary = summarise("chain", Backend::Fast, &refs);
+        assert!(summary.changes[0].0.is_infinite());
+        assert!((summary.changes[1].0 - 1.0).abs() < 1e-9);
+        assert_eq!(summary.converged_at, Some(2));
+        let unstable_at_the_top = [rung(2, 120.0, false), rung(4, 0.0, true)];
+        let refs: Vec<&FoldRecord> = unstable_at_the_top.iter().collect();
+        assert_eq!(summarise("chain", Backend::Fast, &refs).converged_at, None);
     }
 }

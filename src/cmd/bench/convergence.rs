@@ -69,15 +69,23 @@ fn print_report(report: &ConvergenceReport) {
             } else {
                 ""
             };
+            if let Some(diagnosis) = &fold.unstable {
+                println!(
+                    "| {} | {} | unstable: {diagnosis} | | | | | |",
+                    summary.chain,
+                    setting.label()
+                );
+                continue;
+            }
             println!(
-                "| {} | {}{mark} | {} | {:.2} | {} | {} | {:.3} | {} |",
+                "| {} | {}{mark} | {} | {:.2} | {} | {} | {} | {} |",
                 summary.chain,
                 setting.label(),
                 fold.steps,
                 fold.wall_s,
-                opt(change.map(|c| c.0), 2),
-                opt(change.map(|c| c.1), 3),
-                fold.residual.max_force_n,
+                opt(change.map(|c| c.0).filter(|c| c.is_finite()), 2),
+                opt(change.map(|c| c.1).filter(|c| c.is_finite()), 3),
+                opt(fold.residual.as_ref().map(|r| r.max_force_n), 3),
                 fold.settled
             );
         }
