@@ -49,7 +49,7 @@ fn print_report(report: &ConvergenceReport) {
         "Each rung halves the step; converged = every further refinement moves alpha < {} deg and contact < {}.\n",
         report.converged_alpha_deg, report.converged_contact
     );
-    println!("| chain | setting | steps | s per fold | max |d alpha| to next (deg) | max |d contact| to next | residual (N) | settled |");
+    println!("| chain | setting | steps | s per fold | max \\|d alpha\\| to next (deg) | max \\|d contact\\| to next | residual (N) | settled |");
     println!("|---|---|---|---|---|---|---|---|");
     for summary in &report.summaries {
         let ladder = report
@@ -90,7 +90,7 @@ fn print_report(report: &ConvergenceReport) {
             );
         }
     }
-    println!("\n| chain | fast | rapier | mean |d alpha| (deg) | max |d alpha| (deg) | max |d contact| | fast from rapier's state moves (deg, contact) | rapier from fast's state moves |");
+    println!("\n| chain | fast | rapier | mean \\|d alpha\\| (deg) | max \\|d alpha\\| (deg) | max \\|d contact\\| | fast from rapier's state moves (deg, contact) | rapier from fast's state moves |");
     println!("|---|---|---|---|---|---|---|---|");
     for a in &report.agreement {
         println!(
