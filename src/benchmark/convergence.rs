@@ -77,10 +77,12 @@ pub struct Agreement {
     pub max_d_alpha_deg: f64,
     pub max_d_contact: f64,
     /// How far the fast backend, started at rest from rapier's settled state, moved before it came
-    /// to rest again: `(largest |d alpha| deg, largest |d contact|)`.
-    pub fast_from_rapier_moves: (f64, f64),
+    /// to rest again: `(largest |d alpha| deg, largest |d contact|)`; absent when it went unstable.
+    pub fast_from_rapier_moves: Option<(f64, f64)>,
     /// The same for rapier started from the fast backend's settled state.
-    pub rapier_from_fast_moves: (f64, f64),
+    pub rapier_from_fast_moves: Option<(f64, f64)>,
+    /// The diagnosis of every swap that went unstable.
+    pub swap_diagnoses: Vec<String>,
 }
 
 /// Everything `bench convergence` measured.
@@ -192,13 +194,26 @@ pub fn run(
             tick();
             continue;
         }
-        let moves = |setting: &Setting, from: &[crate::sim::Vec2], settled: &FoldRecord| {
-            let (outcome, _) = timed_fold(chain, setting, base, Some(from.to_vec()))?;
-            Ok::<(f64, f64), SimError>((
-                max_abs_diff(&settled.alpha_deg, &outcome.alpha_deg),
-                max_abs_diff(&settled.contact_fraction, &outcome.contact_fraction),
-            ))
-        };
+        let mut swap_diagnoses = Vec::new();
+        let mut moves =
+            |setting: &Setting, from: &[crate::sim::Vec2], settled: &FoldRecord| match timed_fold(
+                chain,
+                setting,
+                base,
+                Some(from.to_vec()),
+            ) {
+                Ok((outcome, _)) => Ok(Some((
+                    max_abs_diff(&settled.alpha_deg, &outcome.alpha_deg),
+                    max_abs_diff(&settled.contact_fraction, &outcome.contact_fraction),
+                ))),
+                Err(unstable @ SimError::Unstable { .. }) => {
+                    swap_diagnoses.push(format!("{}: {unstable}", setting.label()));
+                    Ok(None)
+                }
+                Err(e) => Err(e),
+            };
+        let fast_from_rapier_moves = moves(&fast, &finals[index(&rapier)], r)?;
+        let rapier_from_fast_moves = moves(&rapier, &finals[index(&fast)], f)?;
         let d_alpha: Vec<f64> = f
             .alpha_deg
             .iter()
@@ -212,8 +227,9 @@ pub fn run(
             mean_d_alpha_deg: mean(&d_alpha),
             max_d_alpha_deg: d_alpha.iter().copied().fold(0.0, f64::max),
             max_d_contact: max_abs_diff(&f.contact_fraction, &r.contact_fraction),
-            fast_from_rapier_moves: moves(&fast, &finals[index(&rapier)], r)?,
-            rapier_from_fast_moves: moves(&rapier, &finals[index(&fast)], f)?,
+            fast_from_rapier_moves,
+            rapier_from_fast_moves,
+            swap_diagnoses,
         });
         tick();
     }

@@ -94,17 +94,27 @@ fn print_report(report: &ConvergenceReport) {
     println!("|---|---|---|---|---|---|---|---|");
     for a in &report.agreement {
         println!(
-            "| {} | {} | {} | {:.2} | {:.2} | {:.3} | {:.2}, {:.3} | {:.2}, {:.3} |",
+            "| {} | {} | {} | {:.2} | {:.2} | {:.3} | {} | {} |",
             a.chain,
             a.fast.label(),
             a.rapier.label(),
             a.mean_d_alpha_deg,
             a.max_d_alpha_deg,
             a.max_d_contact,
-            a.fast_from_rapier_moves.0,
-            a.fast_from_rapier_moves.1,
-            a.rapier_from_fast_moves.0,
-            a.rapier_from_fast_moves.1
+            swap_moves(a.fast_from_rapier_moves),
+            swap_moves(a.rapier_from_fast_moves)
         );
     }
+    for a in &report.agreement {
+        for diagnosis in &a.swap_diagnoses {
+            println!("\n{}: the swap went unstable at {diagnosis}", a.chain);
+        }
+    }
+}
+
+/// A swap's moves as "d alpha, d contact", or "unstable".
+fn swap_moves(moves: Option<(f64, f64)>) -> String {
+    moves.map_or("unstable".into(), |(alpha, contact)| {
+        format!("{alpha:.2}, {contact:.3}")
+    })
 }
