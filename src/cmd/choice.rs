@@ -5,10 +5,10 @@ use softfold::sim::Backend;
 /// [`Backend`] on the command line; the variants' comments are `--backend`'s help.
 #[derive(Clone, Copy, clap::ValueEnum)]
 pub enum BackendArg {
-    /// rapier2d rigid bodies and impulse joints: the reference.
+    /// rapier2d rigid bodies and impulse joints; converges at 16 to 32 substeps.
     Rapier,
-    /// Position-based dynamics (XPBD) on the same model: several times faster, and stable at
-    /// stiffer cells ([`xpbd_backend`]).
+    /// Position-based dynamics with an exact joint solve on the same model: converged at the
+    /// default 4 substeps, about 3 times faster per step.
     Fast,
 }
 
