@@ -10,8 +10,8 @@ use super::output::{check_destinations, json_bytes, write_all};
 use super::progress;
 use softfold::render;
 use softfold::sim::{
-    fold_with_frames, with_safe_settings, Backend, Cell, ChainModel, FoldOutcome, SafeSettings,
-    Sequence, SimError, Vec2,
+    fold_with_frames, with_safe_settings, ChainModel, FoldOutcome, FoldReport, Sequence, SimError,
+    Vec2,
 };
 
 #[derive(clap::Args)]
@@ -53,20 +53,9 @@ pub struct Args {
 /// Everything `--out` records: the measurements, the inputs and every parameter.
 #[derive(Serialize)]
 struct SimulationReport<'a> {
-    softfold_version: &'static str,
-    /// The simulation has no random input; recorded so every output file names its seed.
-    seed: Option<u64>,
     input: &'a Path,
-    backend: Backend,
-    sequence: &'a Sequence,
-    /// Present when the given settings went unstable and the run was repeated with more substeps.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    safe_settings: Option<SafeSettings>,
-    /// The cells as simulated, with the pressure constant each softness maps to.
-    resolved_cells: &'a [Cell],
     #[serde(flatten)]
-    outcome: &'a FoldOutcome,
-    wall_s: f64,
+    fold: FoldReport<'a>,
 }
 
 /// Folds `model` with a progress bar, keeping frames for the animation if one is asked for.
@@ -117,15 +106,17 @@ pub fn run(args: Args) -> Result<()> {
     print_summary(&model, &outcome, wall_s);
 
     let report = SimulationReport {
-        softfold_version: env!("CARGO_PKG_VERSION"),
-        seed: None,
         input: &args.seq,
-        backend: args.backend.into(),
-        sequence: &sequence,
-        safe_settings,
-        resolved_cells: &model.cells,
-        outcome: &outcome,
-        wall_s,
+        fold: FoldReport {
+            softfold_version: env!("CARGO_PKG_VERSION"),
+            seed: None,
+            backend: args.backend.into(),
+            sequence: &sequence,
+            safe_settings,
+            resolved_cells: &model.cells,
+            outcome: &outcome,
+            wall_s,
+        },
     };
     let picture = render::chain_picture(&model, &outcome.final_positions);
     let bounds = picture.bounds(model.cfg.cell_radius * 0.5);

@@ -5,8 +5,8 @@ use std::time::Instant;
 use serde::Serialize;
 use softfold::render;
 use softfold::sim::{
-    fold, with_safe_settings, Backend, Cell, ChainModel, FoldOutcome, SafeSettings, Sequence,
-    SimError, Vec2,
+    fold, with_safe_settings, Backend, ChainModel, FoldOutcome, FoldReport, Sequence, SimError,
+    Vec2,
 };
 
 use super::error::ApiError;
@@ -24,15 +24,8 @@ const PICTURE_WIDTH_PX: u32 = 1000;
 /// path, plus the pictures.
 #[derive(Serialize)]
 struct Simulation<'a> {
-    softfold_version: &'static str,
-    backend: Backend,
-    sequence: &'a Sequence,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    safe_settings: Option<SafeSettings>,
-    resolved_cells: &'a [Cell],
     #[serde(flatten)]
-    outcome: &'a FoldOutcome,
-    wall_s: f64,
+    fold: FoldReport<'a>,
     picture_svg: String,
     frames_svg: Vec<String>,
 }
@@ -63,13 +56,16 @@ impl FoldJob {
         let picture = render::chain_picture(&model, &outcome.final_positions);
         let bounds = picture.bounds(model.cfg.cell_radius * 0.5);
         let report = Simulation {
-            softfold_version: env!("CARGO_PKG_VERSION"),
-            backend: BACKEND,
-            sequence: &self.sequence,
-            safe_settings: run.safe_settings,
-            resolved_cells: &model.cells,
-            outcome: &outcome,
-            wall_s,
+            fold: FoldReport {
+                softfold_version: env!("CARGO_PKG_VERSION"),
+                seed: None,
+                backend: BACKEND,
+                sequence: &self.sequence,
+                safe_settings: run.safe_settings,
+                resolved_cells: &model.cells,
+                outcome: &outcome,
+                wall_s,
+            },
             picture_svg: render::to_svg(&picture, bounds, PICTURE_WIDTH_PX),
             frames_svg: frame_svgs(&model, &frames),
         };

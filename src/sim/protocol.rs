@@ -4,6 +4,8 @@ use serde::{Deserialize, Serialize};
 
 use super::chain::{ChainModel, Vec2};
 use super::measure;
+use super::safe::SafeSettings;
+use super::sequence::{Cell, Sequence};
 use super::{Backend, ForwardSim, SimConfig, SimError};
 
 /// Kinetic energy and speed at one step, to show how the chain settles.
@@ -45,6 +47,25 @@ pub struct FoldOutcome {
     /// Membrane body positions at the last step, simulation m.
     #[serde(skip)]
     pub final_positions: Vec<Vec2>,
+}
+
+/// What a fold of a sequence records (`softfold simulate --out`, the web app's fold): the
+/// measurements, the inputs and every parameter.
+#[derive(Serialize)]
+pub struct FoldReport<'a> {
+    pub softfold_version: &'static str,
+    /// The simulation has no random input; recorded so every output file names its seed.
+    pub seed: Option<u64>,
+    pub backend: Backend,
+    pub sequence: &'a Sequence,
+    /// Present when the given settings went unstable and the run was repeated with more substeps.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub safe_settings: Option<SafeSettings>,
+    /// The cells as simulated, with the pressure constant each softness maps to.
+    pub resolved_cells: &'a [Cell],
+    #[serde(flatten)]
+    pub outcome: &'a FoldOutcome,
+    pub wall_s: f64,
 }
 
 /// Steps between two settling samples.
