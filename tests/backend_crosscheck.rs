@@ -16,8 +16,13 @@ const MAX_CONTACT: f64 = 0.03;
 const AREA_BAND: (f64, f64) = (0.85, 1.02);
 
 /// Folds `chain` on the fast backend with `fast_substeps` and on rapier with `rapier_substeps`,
-/// both until settled, and checks that they agree.
-fn cross_check(chain: &BenchChain, fast_substeps: usize, rapier_substeps: usize) {
+/// both until settled, and checks that they agree. Returns the reference's fold and the fast
+/// backend's configuration.
+fn cross_check(
+    chain: &BenchChain,
+    fast_substeps: usize,
+    rapier_substeps: usize,
+) -> (FoldOutcome, SimConfig) {
     let name = &chain.name;
     let settled = SimConfig {
         until_settled: true,
@@ -46,6 +51,13 @@ fn cross_check(chain: &BenchChain, fast_substeps: usize, rapier_substeps: usize)
             outcome.steps
         );
     }
+    assert_alike(name, &reference, &fast);
+    check_sound(name, &model, &fast);
+    (reference, fast_cfg)
+}
+
+/// Alpha and contact of two folds of one chain within the bounds.
+fn assert_alike(name: &str, reference: &FoldOutcome, fast: &FoldOutcome) {
     let d_alpha = differences(&reference.alpha_deg, &fast.alpha_deg);
     let d_contact = differences(&reference.contact_fraction, &fast.contact_fraction);
     let mean_alpha = d_alpha.iter().sum::<f64>() / d_alpha.len().max(1) as f64;
@@ -67,7 +79,6 @@ fn cross_check(chain: &BenchChain, fast_substeps: usize, rapier_substeps: usize)
         max_contact <= MAX_CONTACT,
         "{name}: contact fraction differs by {d_contact:?}"
     );
-    check_sound(name, &model, &fast);
 }
 
 fn differences(a: &[f64], b: &[f64]) -> Vec<f64> {
@@ -145,7 +156,20 @@ fn six_cells() {
 /// last cells are four times softer than max_soft, and the fast backend needs 16 substeps to
 /// settle their nearly straight end joint as rapier does (at 4 it rests 1.5 deg straighter, with
 /// 0.05 less contact).
+///
+/// Started at rest from rapier's rest state (whose soft contacts let bodies overlap a little),
+/// the fast backend must stay there: its joints' quasi-Newton passes once diverged from it.
 #[test]
 fn v_chain_folds_alike() {
-    cross_check(&v_chain(), 16, 2);
+    let chain = v_chain();
+    let (reference, fast_cfg) = cross_check(&chain, 16, 2);
+    let model = chain
+        .model(&fast_cfg)
+        .unwrap()
+        .with_start_positions(reference.final_positions.clone())
+        .unwrap();
+    let swapped = fold(&model, Backend::Fast, &mut |_, _| {})
+        .unwrap_or_else(|e| panic!("fast backend from rapier's rest state: {e}"));
+    assert_alike("fast from rapier's rest state", &reference, &swapped);
+    check_sound("fast from rapier's rest state", &model, &swapped);
 }

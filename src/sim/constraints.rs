@@ -195,10 +195,20 @@ impl EqualityConstraints {
     /// Like [`EqualityConstraints::project`], but with `J J^T` as last factored: a quasi-Newton
     /// step, for the passes of a substep after its first, where the bodies have moved a
     /// fraction of a body radius since (the constraints converge a little slower per pass, at a
-    /// third of the cost).
-    pub fn project_again(&mut self, x: &mut [Vec2]) -> f64 {
+    /// third of the cost). Where the largest constraint error exceeds `bound` (simulation m),
+    /// the stale factor is no longer trusted and `J J^T` is factored afresh: far from the
+    /// factored state (a chain started from another model's rest state, pushed apart by its
+    /// contacts) the quasi-Newton steps grow the error tenfold per pass instead of shrinking it.
+    pub fn project_again(&mut self, x: &mut [Vec2], bound: f64) -> f64 {
         self.evaluate(x);
+        if self.largest_error() > bound {
+            self.factor();
+        }
         self.step(x)
+    }
+
+    fn largest_error(&self) -> f64 {
+        self.values.iter().fold(0.0, |e, v| e.max(v.abs()))
     }
 
     fn step(&mut self, x: &mut [Vec2]) -> f64 {
@@ -210,7 +220,7 @@ impl EqualityConstraints {
                 x[body] -= g * y;
             }
         }
-        self.values.iter().fold(0.0, |e, v| e.max(v.abs()))
+        self.largest_error()
     }
 
     /// The constraint forces that best balance `forces` (per body, N) at `x`, in the least-squares

@@ -22,6 +22,19 @@ use super::ForwardSim;
 /// diameter plus this, and is rebuilt once some body has moved half the margin since.
 const CONTACT_MARGIN_DIAMETERS: f64 = 0.5;
 
+/// How many times the constraint error a substep's first pass found a later pass may find
+/// before the quasi-Newton passes count as diverging and refactor. Normal folds stay below it
+/// (in the V chain's first 3000 steps: never at 2 and 4 substeps, nor at N = 64 and 1 substep,
+/// in 0.3 % of substeps at 16); diverging passes grow the error tenfold per pass (the V chain
+/// started from rapier's rest state, whose soft contacts let bodies overlap).
+const DIVERGING_ERROR_GROWTH: f64 = 4.0;
+
+/// Constraint error and overlap, in body diameters, below which a start state is admissible.
+const ADMISSIBLE_TOLERANCE_DIAMETERS: f64 = 1e-9;
+/// Passes of projection that make a start state admissible, at most (the constraints and the
+/// contacts converge in a few).
+const MAX_ADMISSIBLE_PASSES: usize = 50;
+
 pub struct XpbdSim<'a> {
     model: &'a ChainModel,
     /// Hinges and pivots.
@@ -45,7 +58,7 @@ impl<'a> XpbdSim<'a> {
         let n = model.n;
         let positions = model.initial_positions();
         let count = positions.len();
-        Self {
+        let mut sim = Self {
             model,
             equality: EqualityConstraints::new(model),
             previous: positions.clone(),
@@ -56,7 +69,36 @@ impl<'a> XpbdSim<'a> {
             pressure_impulse: vec![0.0; model.num_cells()],
             connectors: NeighbourList::default(),
             contacts: ContactList::default(),
+        };
+        sim.make_start_admissible();
+        sim
+    }
+
+    /// Moves the bodies of a start state that breaks the model's constraints (another backend's
+    /// rest state, whose hinges stretch and whose soft contacts let bodies overlap a little)
+    /// onto them, at rest. Left to the first substep, the corrections would become a kick of
+    /// velocity: tens of body diameters per second, enough to move the nearly neutral joints
+    /// of very soft cells by degrees. A bent chain's round cells, turned about their pivot,
+    /// overlap beside it and are separated here too. The straight chain is admissible already
+    /// and is left as it is, to the bit.
+    fn make_start_admissible(&mut self) {
+        let diameter = 2.0 * self.model.body_radius;
+        let tolerance = ADMISSIBLE_TOLERANCE_DIAMETERS * diameter;
+        // Its own contact list, so that a fold from an admissible start begins as without it.
+        let mut contacts = ContactList::default();
+        for _ in 0..MAX_ADMISSIBLE_PASSES {
+            let (hinge, pivot) = self.equality.errors(&self.positions);
+            contacts.update(self.model, &self.positions, diameter);
+            let overlap = contacts.deepest_overlap(&self.positions, diameter);
+            if hinge.max(pivot).max(overlap) <= tolerance {
+                break;
+            }
+            self.equality.project(&mut self.positions);
+            for &(a, b) in contacts.neighbours.pairs() {
+                separate(&mut self.positions, a, b, diameter, 0.0);
+            }
         }
+        self.previous.copy_from_slice(&self.positions);
     }
 
     /// Changes velocities by the model's forces over a substep of `h` (explicitly; the
@@ -124,12 +166,18 @@ impl<'a> XpbdSim<'a> {
         self.contacts.update(model, &self.positions, diameter);
         // Equal masses share every correction half and half, which keeps momentum. Contacts are
         // projected plainly, so they never push bodies further apart than touching.
+        // The error bound of the substep's later passes, above which they refactor.
+        let mut diverging_error = f64::INFINITY;
         for pass in 0..model.cfg.constraint_passes {
             self.correct_pressure(h);
-            if pass == 0 && first_substep {
-                self.equality.project(&mut self.positions);
+            let error = if pass == 0 && first_substep {
+                self.equality.project(&mut self.positions)
             } else {
-                self.equality.project_again(&mut self.positions);
+                self.equality
+                    .project_again(&mut self.positions, diverging_error)
+            };
+            if pass == 0 {
+                diverging_error = DIVERGING_ERROR_GROWTH * error;
             }
             let contacts = &mut self.contacts;
             for (&(a, b), push) in contacts.neighbours.pairs().iter().zip(&mut contacts.push) {
@@ -217,5 +265,62 @@ impl ContactList {
         );
         self.push.clear();
         self.push.resize(self.neighbours.pairs().len(), 0.0);
+    }
+
+    /// How far the closest pair of the list overlaps, m (0 when none does).
+    fn deepest_overlap(&self, positions: &[Vec2], diameter: f64) -> f64 {
+        self.neighbours
+            .pairs()
+            .iter()
+            .map(|&(a, b)| diameter - (positions[b as usize] - positions[a as usize]).norm())
+            .fold(0.0, f64::max)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::benchmark::mixed_chain;
+    use crate::sim::SimConfig;
+
+    #[test]
+    fn the_straight_chain_starts_as_it_is() {
+        let model = mixed_chain(4, 1.5).model(&SimConfig::default()).unwrap();
+        let sim = XpbdSim::new(&model);
+        assert_eq!(sim.positions, model.initial_positions());
+    }
+
+    /// Starts that break the constraints are moved onto them, at rest: a bent chain (round
+    /// cells turned about their touching point overlap beside it) and a chain with stretched
+    /// hinges whose cells overlap by a tenth of a body diameter.
+    #[test]
+    fn a_start_that_breaks_the_constraints_is_made_admissible() {
+        let straight = mixed_chain(4, 1.5).model(&SimConfig::default()).unwrap();
+        let diameter = 2.0 * straight.body_radius;
+        let bent = straight
+            .clone()
+            .with_initial_joint_angles(&[8.0, -5.0, 3.0])
+            .unwrap();
+        let mut squeezed = straight.initial_positions();
+        for (k, p) in squeezed.iter_mut().enumerate() {
+            p.x -= 0.1 * diameter * (k / straight.n) as f64;
+            p.y += 1e-3 * diameter * (k % 7) as f64;
+        }
+        let squeezed = straight.with_start_positions(squeezed).unwrap();
+        for model in [bent, squeezed] {
+            let sim = XpbdSim::new(&model);
+            assert_ne!(sim.positions, model.initial_positions());
+            let (hinge, pivot) = EqualityConstraints::new(&model).errors(&sim.positions);
+            let tolerance = 1e-6 * diameter;
+            assert!(
+                hinge < tolerance && pivot < tolerance,
+                "hinge {hinge}, pivot {pivot}"
+            );
+            let mut contacts = ContactList::default();
+            contacts.update(&model, &sim.positions, diameter);
+            let overlap = contacts.deepest_overlap(&sim.positions, diameter);
+            assert!(overlap < tolerance, "overlap {overlap}");
+            assert!(sim.velocities.iter().all(|v| *v == Vec2::zeros()));
+        }
     }
 }
