@@ -9,6 +9,7 @@ use std::process::Command;
 
 use serde_json::Value;
 use softfold::design::fabrication::nearest_preset;
+use softfold::design::turning::BEYOND_RANGE_WARNING_DEG;
 use softfold::design::DesignConfig;
 use softfold::shape::{hausdorff_farthest, Target};
 use softfold::sim::{CellType, FoldDirection, SimConfig, SoftnessPreset};
@@ -169,6 +170,7 @@ fn check_derived_fields(d: &Value, cells: &[Value]) {
         ),
         (0.0, 0.0)
     );
+    check_turning(d, &directions, required);
     for (f, c) in d["fabrication"].as_array().unwrap().iter().zip(cells) {
         let softness = num(&c["softness"], "softness");
         let preset: SoftnessPreset = serde_json::from_value(f["preset"].clone()).unwrap();
@@ -183,6 +185,34 @@ fn check_derived_fields(d: &Value, cells: &[Value]) {
         (hardware / expected - 1.0).abs() < 1e-12,
         "{hardware} against {expected}"
     );
+}
+
+/// Every interior cell's turning is listed beside its folds' range (like folds turn one way,
+/// opposite folds either way), and the warning names cells beyond it exactly when there are.
+fn check_turning(d: &Value, directions: &[FoldDirection], required: &[Value]) {
+    let turning = d["turning"].as_array().expect("turning");
+    assert_eq!(turning.len(), directions.len() - 1);
+    let mut beyond = false;
+    for (k, t) in turning.iter().enumerate() {
+        assert_eq!(t["cell"], k + 1);
+        assert_eq!(t["required_deg"], required[k + 1]);
+        let lo = num(&t["reachable_deg"][0], "reachable_deg");
+        let hi = num(&t["reachable_deg"][1], "reachable_deg");
+        if directions[k] == directions[k + 1] {
+            assert!(lo * hi > 0.0, "like folds: {t}");
+        } else {
+            assert!(lo < 0.0 && hi > 0.0, "opposite folds: {t}");
+        }
+        let asked = num(&t["required_deg"], "required_deg");
+        beyond |= asked < lo - BEYOND_RANGE_WARNING_DEG || asked > hi + BEYOND_RANGE_WARNING_DEG;
+        assert!(num(&t["verified_deg"], "verified_deg").is_finite());
+    }
+    let warned = d["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|w| w.as_str().unwrap().starts_with("turning beyond"));
+    assert_eq!(warned, beyond, "{:?}", d["warnings"]);
 }
 
 fn check_fields(d: &Value, target: &str) {

@@ -11,9 +11,7 @@ use serde::{Deserialize, Serialize};
 use super::{accuracy_chains, BenchChain};
 use crate::characterize::{FoldModel, TableError};
 use crate::shape::{procrustes_rmsd, ShapeError};
-use crate::sim::{
-    fold, measure, Backend, FoldDirection, FoldOutcome, SimConfig, SimError, SimSetting, Vec2,
-};
+use crate::sim::{fold, measure, Backend, FoldOutcome, SimConfig, SimError, SimSetting, Vec2};
 
 /// Errors of the accuracy benchmark and of reading its report.
 #[derive(Debug, thiserror::Error)]
@@ -315,11 +313,7 @@ fn table_row(
         let model = chain.model(&SimConfig::default())?;
         let pressure_constants: Vec<f64> =
             model.cells.iter().map(|c| c.pressure_constant).collect();
-        let directions: Vec<FoldDirection> = model
-            .cells
-            .windows(2)
-            .map(|w| w[0].cell_type.fold_towards(w[1].cell_type))
-            .collect();
+        let directions = model.fold_directions();
         let predict = || {
             table.predict_centres(
                 &pressure_constants,

@@ -223,6 +223,31 @@ impl FoldModel {
         Ok(acc)
     }
 
+    /// Smallest and largest turning angle (deg, positive = left) a middle cell whose joints fold
+    /// `before` and `after` can make under `magnet_force_n`, over every softness of the three
+    /// cells the table holds. The interpolation is multilinear, so the extremes are at grid
+    /// points.
+    pub fn turning_range_deg(
+        &self,
+        before: FoldDirection,
+        after: FoldDirection,
+        magnet_force_n: f64,
+    ) -> Result<(f64, f64), TableError> {
+        let c = &self.table.pressure_constants;
+        let mut range = (f64::INFINITY, f64::NEG_INFINITY);
+        for &c0 in c {
+            for &c1 in c {
+                for &c2 in c {
+                    let t = self
+                        .triple(before, after, [c0, c1, c2], magnet_force_n)?
+                        .turning_deg;
+                    range = (range.0.min(t), range.1.max(t));
+                }
+            }
+        }
+        Ok(range)
+    }
+
     /// Predicted cell centres of a chain (simulation m), its first cell at the origin and its
     /// first joint along +x: each interior cell turns the chain by its table turning angle, and
     /// each joint's length is the mean of the two table estimates beside it.

@@ -13,7 +13,8 @@
 //!    ([`screening`]) and corrected by what they folded.
 //! 6. `verify_best`: the best screened ones simulated in full ([`verify`](mod@verify)); the best
 //!    verified one is kept.
-//! 7. `table_prediction` and `design_warnings`: what the report says of it.
+//! 7. `table_prediction`, the cells' turning against their folds' range ([`turning`]) and
+//!    `design_warnings`: what the report says of it.
 pub mod directions;
 pub mod evolve;
 pub mod fabrication;
@@ -23,6 +24,7 @@ pub mod qp;
 pub mod report;
 pub mod robustness;
 pub mod screening;
+pub mod turning;
 pub mod verify;
 
 use std::fmt;
@@ -66,6 +68,12 @@ pub enum DesignWarning {
     /// Cells (by index) softer than the hardware's softest preset: fabrication builds them as
     /// max_soft, which folds less than designed.
     SofterThanHardware { cells: Vec<usize> },
+    /// Cells asked to turn more than [`turning::BEYOND_RANGE_WARNING_DEG`] beyond what their
+    /// folds reach at the design's magnet force (N): the target cannot be folded there.
+    BeyondFoldRange {
+        cells: Vec<turning::CellTurning>,
+        magnet_force_n: f64,
+    },
     /// Any other warning, as its text.
     Note(String),
 }
@@ -81,6 +89,27 @@ impl fmt::Display for DesignWarning {
                      built as max_soft they fold less than simulated",
                     SoftnessPreset::MaxSoft.paper_softness_m_per_n(),
                     cells.join(", ")
+                )
+            }
+            DesignWarning::BeyondFoldRange {
+                cells,
+                magnet_force_n,
+            } => {
+                let cells: Vec<String> = cells
+                    .iter()
+                    .map(|t| {
+                        let [lo, hi] = t.reachable_deg;
+                        format!(
+                            "cell {} needs {:.0} deg, its folds reach {lo:.0} to {hi:.0}",
+                            t.cell, t.required_deg
+                        )
+                    })
+                    .collect();
+                write!(
+                    f,
+                    "turning beyond what the cells can fold at {magnet_force_n} N ({}): \
+                     the target cannot be folded there with this layout",
+                    cells.join("; ")
                 )
             }
             DesignWarning::Note(text) => f.write_str(text),
@@ -387,6 +416,8 @@ pub struct DesignRun {
     /// [`DesignConfig::magnet_forces_n`]: the design's force is the best one's, or, when another is
     /// within [`DesignConfig::force_tie_margin`] of it, whichever the verification folds better.
     pub forces_screened: Vec<ForceScreened>,
+    /// Every interior cell's turning: asked by the layout, reachable by its folds, verified.
+    pub turning: Vec<turning::CellTurning>,
     pub warnings: Vec<DesignWarning>,
     pub timing: Timing,
 }
@@ -463,15 +494,31 @@ pub fn design(
     let (chosen, candidates_verified) = verify_best(&mut folder, &per_force, verification_model)?;
     let verification_s = clock.lap();
     let predicted = table_prediction(&search, &chosen)?;
-    let warnings = design_warnings(cfg, &chosen.verified, folder.failures)?;
+    let layout = search.layouts[chosen.candidate.layout].clone();
+    let turning = turning::cell_turnings(
+        search.model,
+        &chosen.verified.sequence.model()?.fold_directions(),
+        chosen.verified.sequence.magnet_force_n,
+        &layout.required_deg,
+        &chosen.verified.outcome.turning_deg,
+    )?;
+    let mut warnings = design_warnings(cfg, &chosen.verified, folder.failures)?;
+    let beyond = turning::beyond_range(&turning);
+    if !beyond.is_empty() {
+        warnings.push(DesignWarning::BeyondFoldRange {
+            cells: beyond,
+            magnet_force_n: chosen.verified.sequence.magnet_force_n,
+        });
+    }
     Ok(DesignRun {
-        layout: search.layouts[chosen.candidate.layout].clone(),
+        layout,
         scale: chosen.verified.scale,
         predicted,
         verified: chosen.verified,
         screening,
         candidates_verified,
         forces_screened,
+        turning,
         warnings,
         timing: Timing {
             plan_s,

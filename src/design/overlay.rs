@@ -1,10 +1,13 @@
 //! The pictures of a design: the overlay of the folded chain on the target (SVG and PNG) and the
 //! animation of its fold.
-use crate::render::{self, Picture, Primitive, HAUSDORFF_VIOLET, PATH_GREEN, TARGET_FILL};
+use crate::render::{
+    self, Picture, Primitive, BEYOND_RANGE_ORANGE, HAUSDORFF_VIOLET, PATH_GREEN, TARGET_FILL,
+};
 use crate::shape::{kabsch, RigidMotion, Target};
 use crate::sim::measure::cell_centres;
 use crate::sim::{ChainModel, Vec2};
 
+use super::turning::beyond_range;
 use super::verify::ShapeScore;
 use super::{DesignError, DesignRun};
 
@@ -67,8 +70,21 @@ fn overlay(
             stroke: None,
         });
     }
+    add_beyond_range_marks(&mut picture, run);
     add_hausdorff_mark(&mut picture, target, &run.verified.score, run.layout.pitch);
     Ok(picture)
+}
+
+/// A ring around the layout's place of every cell asked to turn beyond what its folds reach.
+fn add_beyond_range_marks(picture: &mut Picture, run: &DesignRun) {
+    let pitch = run.layout.pitch;
+    for turning in beyond_range(&run.turning) {
+        picture.push(Primitive::Polyline {
+            points: circle(run.layout.points[turning.cell], 0.45 * pitch),
+            stroke: BEYOND_RANGE_ORANGE,
+            stroke_width: 0.05 * pitch,
+        });
+    }
 }
 
 /// The rigid motion that lays the chain at `positions`, scaled to target units, onto the layout's

@@ -10,6 +10,7 @@ use crate::sim::{Backend, CellSpec, FoldDirection, SafeSettings, SimConfig, SimS
 use super::fabrication::{fabricate, CellFabrication};
 use super::robustness::Robustness;
 use super::screening::ScreenPick;
+use super::turning::CellTurning;
 use super::verify::{ShapeScore, ENTROPY_BIN_DEG};
 use super::{DesignConfig, DesignError, DesignRun, ForceScreened, Timing};
 
@@ -33,6 +34,9 @@ pub struct DesignReport<'a> {
     target: TargetReport,
     directions: Vec<FoldDirection>,
     required_turning_deg: &'a [f64],
+    /// Every interior cell's turning: asked by the layout, reachable by its two joints' folds
+    /// at `magnet_force_n` (over every softness of the fold table), and verified, deg.
+    turning: &'a [CellTurning],
     /// The fold table's prediction of this sequence.
     predicted: &'a ShapeScore,
     /// The simulator setting that folded the screened candidates, and why it was chosen.
@@ -104,8 +108,6 @@ impl<'a> DesignReport<'a> {
     ) -> Result<Self, DesignError> {
         let seq = &run.verified.sequence;
         let model = seq.model()?;
-        let types: Vec<_> = seq.cells.iter().map(|c| c.cell_type).collect();
-        let directions = types.windows(2).map(|w| w[0].fold_towards(w[1])).collect();
         let fabrication = model
             .cells
             .iter()
@@ -129,8 +131,9 @@ impl<'a> DesignReport<'a> {
                 hardware_m_per_target: model.cfg.hardware_cell_diameter_m
                     / (cell_diameter_m * run.scale),
             },
-            directions,
+            directions: model.fold_directions(),
             required_turning_deg: &run.layout.required_deg,
+            turning: &run.turning,
             predicted: &run.predicted,
             screening: &run.screening,
             magnet_forces_screened: &run.forces_screened,

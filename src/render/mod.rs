@@ -34,6 +34,8 @@ pub const TARGET_FILL: Rgb = Rgb(255, 214, 153);
 pub const PATH_GREEN: Rgb = Rgb(44, 160, 44);
 /// Marks where a design's Hausdorff distance is attained.
 pub const HAUSDORFF_VIOLET: Rgb = Rgb(128, 0, 160);
+/// Rings a design's cells that are asked to turn beyond what their folds reach.
+pub const BEYOND_RANGE_ORANGE: Rgb = Rgb(230, 85, 13);
 
 /// One thing to draw, in world coordinates (y up).
 #[derive(Clone, Debug, PartialEq)]

@@ -4,7 +4,7 @@ use std::f64::consts::PI;
 
 use nalgebra::Vector2;
 
-use super::cell::Pole;
+use super::cell::{FoldDirection, Pole};
 use super::config::SimConfig;
 use super::neighbours::NeighbourList;
 use super::sequence::Cell;
@@ -127,6 +127,14 @@ impl ChainModel {
         }
         self.start_positions = Some(positions);
         Ok(self)
+    }
+
+    /// The way each joint folds, from the types of the cells beside it.
+    pub fn fold_directions(&self) -> Vec<FoldDirection> {
+        self.cells
+            .windows(2)
+            .map(|w| w[0].cell_type.fold_towards(w[1].cell_type))
+            .collect()
     }
 
     pub fn num_cells(&self) -> usize {

@@ -149,11 +149,7 @@ fn surrogate_speed(cells: usize) -> Result<f64> {
     let model = mixed_chain(cells, DEFAULT_MAGNET_FORCE_N).model(&SimConfig::default())?;
     let table = FoldModel::builtin()?;
     let c: Vec<f64> = model.cells.iter().map(|c| c.pressure_constant).collect();
-    let directions: Vec<_> = model
-        .cells
-        .windows(2)
-        .map(|w| w[0].cell_type.fold_towards(w[1].cell_type))
-        .collect();
+    let directions = model.fold_directions();
     let pitch = model.cfg.rest_pitch();
     let (evaluations, wall_s) = accuracy::time_calls(|| {
         table.predict_centres(&c, &directions, model.magnet_force_n, pitch)
