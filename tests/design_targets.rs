@@ -10,7 +10,7 @@ use std::process::Command;
 use serde_json::Value;
 use softfold::design::fabrication::nearest_preset;
 use softfold::design::turning::BEYOND_RANGE_WARNING_DEG;
-use softfold::design::DesignConfig;
+use softfold::design::{DesignConfig, SCREENING_DISAGREEMENT_PITCH};
 use softfold::shape::{hausdorff_farthest, Target};
 use softfold::sim::{CellType, FoldDirection, SimConfig, SoftnessPreset};
 
@@ -215,6 +215,26 @@ fn check_turning(d: &Value, directions: &[FoldDirection], required: &[Value]) {
     assert_eq!(warned, beyond, "{:?}", d["warnings"]);
 }
 
+/// Every screened candidate verified has both fits listed, and the report warns exactly when
+/// one verified much worse than it screened.
+fn check_screening_against_verification(d: &Value) {
+    let checks = d["verification"]["screened_candidates"]
+        .as_array()
+        .expect("screened_candidates");
+    assert!(!checks.is_empty());
+    let disagree = checks.iter().any(|c| {
+        num(&c["verified_hausdorff_pitch"], "verified")
+            - num(&c["screened_hausdorff_pitch"], "screened")
+            > SCREENING_DISAGREEMENT_PITCH
+    });
+    let warned = d["warnings"].as_array().unwrap().iter().any(|w| {
+        w.as_str()
+            .unwrap()
+            .starts_with("screening and verification disagree")
+    });
+    assert_eq!(warned, disagree, "{checks:?}");
+}
+
 fn check_fields(d: &Value, target: &str) {
     assert_eq!(d["softfold_design"], 1);
     assert_eq!(d["softfold_version"], env!("CARGO_PKG_VERSION"));
@@ -246,6 +266,7 @@ fn check_fields(d: &Value, target: &str) {
         v["candidates_hausdorff_pitch"][0], v["hausdorff_pitch"],
         "{v}"
     );
+    check_screening_against_verification(d);
     assert_eq!(
         points(&d["predicted"]["centers_target"], "predicted centres").len(),
         cells.len()

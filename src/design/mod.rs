@@ -412,6 +412,8 @@ pub struct DesignRun {
     pub screening: ScreenPick,
     /// Candidates verified, with their verified Hausdorff distance (pitches).
     pub candidates_verified: Vec<f64>,
+    /// The screened candidates verified, best screened first: their fit screened and verified.
+    pub screening_checks: Vec<ScreeningCheck>,
     /// The best screened design of every magnet force, in the order of
     /// [`DesignConfig::magnet_forces_n`]: the design's force is the best one's, or, when another is
     /// within [`DesignConfig::force_tie_margin`] of it, whichever the verification folds better.
@@ -491,7 +493,8 @@ pub fn design(
         backend,
         sim: &cfg.sim,
     };
-    let (chosen, candidates_verified) = verify_best(&mut folder, &per_force, verification_model)?;
+    let (chosen, candidates_verified, screening_checks) =
+        verify_best(&mut folder, &per_force, verification_model)?;
     let verification_s = clock.lap();
     let predicted = table_prediction(&search, &chosen)?;
     let layout = search.layouts[chosen.candidate.layout].clone();
@@ -503,6 +506,7 @@ pub fn design(
         &chosen.verified.outcome.turning_deg,
     )?;
     let mut warnings = design_warnings(cfg, &chosen.verified, folder.failures)?;
+    warnings.extend(screening_disagreement(&screening_checks));
     let beyond = turning::beyond_range(&turning);
     if !beyond.is_empty() {
         warnings.push(DesignWarning::BeyondFoldRange {
@@ -517,6 +521,7 @@ pub fn design(
         verified: chosen.verified,
         screening,
         candidates_verified,
+        screening_checks,
         forces_screened,
         turning,
         warnings,
@@ -628,19 +633,30 @@ fn screen_and_correct(
 }
 
 /// The verification stage: the screened designs of [`verification_picks`] folded in full and
-/// corrected; returns the best of all, and the Hausdorff distance (pitches) of every design
-/// verified, best first.
+/// corrected; returns the best of all, the Hausdorff distance (pitches) of every design
+/// verified, best first, and each screened pick's Hausdorff distance screened and verified.
 fn verify_best(
     folder: &mut Folder,
     per_force: &[Vec<Folded>],
     verification_model: Simulator,
-) -> Result<(Folded, Vec<f64>), DesignError> {
+) -> Result<(Folded, Vec<f64>, Vec<ScreeningCheck>), DesignError> {
     let cfg = folder.search.cfg;
-    let picks = verification_picks(per_force, cfg)
-        .into_iter()
+    let screened = verification_picks(per_force, cfg);
+    let picks = screened
+        .iter()
         .map(|f| (f.candidate.clone(), f.scale))
         .collect();
     let mut verified = folder.fold_all(picks, verification_model);
+    let checks = screened
+        .iter()
+        .filter_map(|s| {
+            let v = verified.iter().find(|v| v.candidate == s.candidate)?;
+            Some(ScreeningCheck {
+                screened_hausdorff_pitch: s.verified.score.hausdorff_pitch,
+                verified_hausdorff_pitch: v.verified.score.hausdorff_pitch,
+            })
+        })
+        .collect();
     folder.refine(
         &mut verified,
         verification_model,
@@ -659,7 +675,45 @@ fn verify_best(
                 .unwrap_or_else(|| "no candidate to verify".into()),
         )
     })?;
-    Ok((chosen, hausdorff_pitch))
+    Ok((chosen, hausdorff_pitch, checks))
+}
+
+/// Hausdorff distance (pitches) by which a screened candidate may verify worse than it screened
+/// before the report warns that screening and verification disagree: beyond the screening's
+/// measured error, which moves a fit by a tenth of a pitch or two.
+pub const SCREENING_DISAGREEMENT_PITCH: f64 = 0.5;
+
+/// A screened candidate's fit on the screening setting and in the verification.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ScreeningCheck {
+    pub screened_hausdorff_pitch: f64,
+    pub verified_hausdorff_pitch: f64,
+}
+
+/// The warning that screening misjudged candidates, naming them, if it did.
+fn screening_disagreement(checks: &[ScreeningCheck]) -> Option<DesignWarning> {
+    let worse: Vec<String> = checks
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| {
+            c.verified_hausdorff_pitch - c.screened_hausdorff_pitch > SCREENING_DISAGREEMENT_PITCH
+        })
+        .map(|(k, c)| {
+            format!(
+                "screened candidate {} fits within {:.2} pitches screened, {:.2} verified",
+                k + 1,
+                c.screened_hausdorff_pitch,
+                c.verified_hausdorff_pitch
+            )
+        })
+        .collect();
+    (!worse.is_empty()).then(|| {
+        DesignWarning::Note(format!(
+            "screening and verification disagree ({}): the design is the best of the {} candidates verified",
+            worse.join("; "),
+            checks.len()
+        ))
+    })
 }
 
 /// The fold table's prediction of the chosen design, scored like its verification.
@@ -915,5 +969,36 @@ impl Folded {
     fn misfit(&self, cfg: &DesignConfig) -> f64 {
         let s = &self.verified.score;
         cfg.misfit(s.rmsd_pitch, s.hausdorff_pitch, s.iou)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn check(screened: f64, verified: f64) -> ScreeningCheck {
+        ScreeningCheck {
+            screened_hausdorff_pitch: screened,
+            verified_hausdorff_pitch: verified,
+        }
+    }
+
+    #[test]
+    fn a_candidate_that_verifies_far_worse_than_it_screened_is_reported() {
+        assert_eq!(
+            screening_disagreement(&[check(0.6, 0.7), check(0.8, 0.5)]),
+            None
+        );
+        let warning = screening_disagreement(&[check(0.6, 0.7), check(0.9, 2.9)])
+            .expect("a disagreement")
+            .to_string();
+        assert!(
+            warning.contains("candidate 2 fits within 0.90 pitches screened, 2.90 verified"),
+            "{warning}"
+        );
+        assert!(
+            warning.contains("best of the 2 candidates verified"),
+            "{warning}"
+        );
     }
 }

@@ -12,7 +12,7 @@ use super::robustness::Robustness;
 use super::screening::ScreenPick;
 use super::turning::CellTurning;
 use super::verify::{ShapeScore, ENTROPY_BIN_DEG};
-use super::{DesignConfig, DesignError, DesignRun, ForceScreened, Timing};
+use super::{DesignConfig, DesignError, DesignRun, ForceScreened, ScreeningCheck, Timing};
 
 /// Version of the design.json layout, its `softfold_design` field.
 pub const DESIGN_FORMAT_VERSION: u32 = 1;
@@ -82,6 +82,9 @@ struct Verification<'a> {
     safe_settings: Option<&'a SafeSettings>,
     /// Hausdorff distance (pitches) of every candidate verified.
     candidates_hausdorff_pitch: &'a [f64],
+    /// The screened candidates verified, best screened first: their Hausdorff distance
+    /// (pitches) on the screening setting and in the verification.
+    screened_candidates: &'a [ScreeningCheck],
 }
 
 #[derive(Serialize)]
@@ -150,6 +153,7 @@ impl<'a> DesignReport<'a> {
                 .describe(),
                 safe_settings: run.verified.safe_settings.as_ref(),
                 candidates_hausdorff_pitch: &run.candidates_verified,
+                screened_candidates: &run.screening_checks,
             },
             fabrication,
             warnings,
