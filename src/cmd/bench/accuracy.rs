@@ -74,7 +74,7 @@ fn print_accuracy(rows: &[AccuracyRow]) {
         .iter()
         .map(|f| format!(" vs verification at {f} N (deg) |"))
         .collect();
-    println!("| setting | s per fold | steps | settled | mean |d alpha| (deg) | max |d contact| | RMSD (pitches) | mean |d alpha|{at_forces}");
+    println!("| setting | s per fold | steps | settled | mean \\|d alpha\\| (deg) | max \\|d contact\\| | RMSD (pitches) | mean \\|d alpha\\|{at_forces}");
     println!(
         "|---|---|---|---|---|---|---|{}",
         "---|".repeat(forces.len() + 1)
