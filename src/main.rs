@@ -26,7 +26,8 @@ enum Command {
     Entropy(cmd::entropy::Args),
     /// Characterization sweeps of the paper (Fig. S1, Fig. 4, Fig. S3) and the fold lookup table.
     Characterize(cmd::characterize::Args),
-    /// Speed benchmarks of the forward simulator.
+    /// Benchmarks: the forward simulator's speed, accuracy, convergence and stability; the
+    /// design corpus.
     Bench(cmd::bench::Args),
     /// Design and fold in the browser: a local web page (default http://127.0.0.1:8080/).
     Serve(cmd::serve::Args),

@@ -1,9 +1,11 @@
 //! The benchmark chains: the fixed chains that `softfold bench` folds to measure speed,
-//! accuracy and convergence, and that the cross-check tests fold on both backends.
+//! accuracy and convergence, and that the cross-check tests fold on both backends; and the
+//! design corpus ([`corpus`]) that `softfold bench corpus` designs.
 use serde::{Deserialize, Serialize};
 
 pub mod accuracy;
 pub mod convergence;
+pub mod corpus;
 
 use crate::characterize::sweep::types_for;
 use crate::sim::{

@@ -137,7 +137,7 @@ pub fn run(args: Args) -> Result<()> {
 }
 
 /// A design error in this command's words: with the flag that fixes it.
-fn with_flags(e: DesignError) -> anyhow::Error {
+pub(crate) fn with_flags(e: DesignError) -> anyhow::Error {
     match e {
         DesignError::TooManyCells { .. } => anyhow!("{e} (raise --cells)"),
         DesignError::TooManyCopies { copies, allowed } => anyhow!(

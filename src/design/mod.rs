@@ -322,6 +322,12 @@ impl DesignConfig {
         rmsd_pitch + hausdorff_pitch + self.iou_weight * (1.0 - iou)
     }
 
+    /// Whether a verified fold meets both tolerances: Hausdorff distance (pitches) at most
+    /// `hausdorff_tolerance_pitch` and IoU at least `iou_tolerance`.
+    pub fn within_tolerance(&self, hausdorff_pitch: f64, iou: f64) -> bool {
+        hausdorff_pitch <= self.hausdorff_tolerance_pitch && iou >= self.iou_tolerance
+    }
+
     /// Scale factors the alignment may apply to a folded chain.
     pub fn scale_range(&self) -> (f64, f64) {
         (1.0 - self.scale_freedom, 1.0 + self.scale_freedom)
@@ -653,17 +659,21 @@ fn design_warnings(
             verified.outcome.steps
         )));
     }
-    if verified.score.hausdorff_pitch > cfg.hausdorff_tolerance_pitch {
-        let [x, y] = verified.score.hausdorff_farthest_target;
-        warnings.push(DesignWarning::Note(format!(
-            "the design fits the target only poorly: Hausdorff {:.2} pitches (tolerance {:.2}), farthest at ({x:.1}, {y:.1}) in the target's units; IoU {:.2}",
-            verified.score.hausdorff_pitch, cfg.hausdorff_tolerance_pitch, verified.score.iou
-        )));
-    } else if verified.score.iou < cfg.iou_tolerance {
-        warnings.push(DesignWarning::Note(format!(
-            "the design covers the target region only partly: IoU {:.2} (tolerance {:.2})",
-            verified.score.iou, cfg.iou_tolerance
-        )));
+    let score = &verified.score;
+    if !cfg.within_tolerance(score.hausdorff_pitch, score.iou) {
+        let text = if score.hausdorff_pitch > cfg.hausdorff_tolerance_pitch {
+            let [x, y] = score.hausdorff_farthest_target;
+            format!(
+                "the design fits the target only poorly: Hausdorff {:.2} pitches (tolerance {:.2}), farthest at ({x:.1}, {y:.1}) in the target's units; IoU {:.2}",
+                score.hausdorff_pitch, cfg.hausdorff_tolerance_pitch, score.iou
+            )
+        } else {
+            format!(
+                "the design covers the target region only partly: IoU {:.2} (tolerance {:.2})",
+                score.iou, cfg.iou_tolerance
+            )
+        };
+        warnings.push(DesignWarning::Note(text));
     }
     Ok(warnings)
 }

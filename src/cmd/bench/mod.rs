@@ -3,15 +3,17 @@
 //! compares backends and resolutions against a fine reference (and the fold table), with a
 //! Pareto plot of time against error; `convergence` refines each backend's settings on the
 //! benchmark chains until the folds stop changing, and checks that the two backends agree;
-//! `stability` runs hard cases on each backend.
+//! `stability` runs hard cases on each backend; `corpus` designs every target of the design
+//! corpus and reports the success rate.
 use anyhow::Result;
 
 mod accuracy;
 mod convergence;
+mod corpus;
 mod speed;
 mod stability;
 
-/// `softfold bench [speed|accuracy|convergence|stability]`; without a subcommand, `speed` with the flags given.
+/// `softfold bench [speed|accuracy|convergence|stability|corpus]`; without a subcommand, `speed` with the flags given.
 #[derive(clap::Args)]
 #[command(args_conflicts_with_subcommands = true)]
 pub struct Args {
@@ -33,6 +35,10 @@ enum BenchCommand {
     Convergence(convergence::ConvergenceArgs),
     /// Hard cases (very stiff or soft cells, long chains, large steps) on each backend.
     Stability(stability::StabilityArgs),
+    /// Designs every target of the corpus (targets/corpus/: two faces' letters and digits,
+    /// silhouettes, strokes) with the design defaults: a table of cells, errors, entropy and
+    /// time, and the success rate.
+    Corpus(corpus::CorpusArgs),
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -42,6 +48,7 @@ pub fn run(args: Args) -> Result<()> {
         Some(BenchCommand::Accuracy(a)) => accuracy::run(a),
         Some(BenchCommand::Convergence(a)) => convergence::run(a),
         Some(BenchCommand::Stability(a)) => stability::run(a),
+        Some(BenchCommand::Corpus(a)) => corpus::run(a),
     }
 }
 

@@ -1,0 +1,279 @@
+//! `softfold bench corpus`: designs every target of the corpus (docs/corpus.md) as `softfold
+//! design` does with its defaults, one after another, and reports each design's cells, errors,
+//! entropy and time, and the success rate. A target the design refuses is a row with the reason.
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{ensure, Result};
+use serde::Serialize;
+
+use crate::cmd::design::{with_flags, with_remedy};
+use crate::cmd::output::{check_destination, write_json};
+use crate::cmd::{progress, workers};
+use softfold::benchmark::corpus::{corpus_files, target_name, CORPUS_DIR};
+use softfold::characterize::FoldModel;
+use softfold::design::{design, DesignConfig, DesignRun};
+use softfold::shape::{ChainPath, Target};
+use softfold::sim::Backend;
+
+#[derive(clap::Args)]
+pub struct CorpusArgs {
+    /// Only the targets whose name (file name without .png) contains this (default: all).
+    #[arg(long)]
+    only: Option<String>,
+    /// Most cells a chain may have, as `softfold design --cells` [default: 16].
+    #[arg(long)]
+    cells: Option<usize>,
+    /// Seed of every design's search [default: 0].
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Worker threads (default: all cores); the JSON does not depend on it.
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Write every row, with the seed, softfold version and all parameters, as JSON here.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Directory of the corpus PNGs.
+    #[arg(long, default_value = CORPUS_DIR)]
+    corpus: PathBuf,
+}
+
+/// The chain path a design folds along: whether it closes on itself, and where it doubles back.
+#[derive(Serialize)]
+struct PathSummary {
+    closed: bool,
+    /// Strokes the path walks a second time (a glyph's branches and the strokes between them).
+    retraced_strokes: usize,
+    /// Points where it turns back at a stroke's free end.
+    hairpins: usize,
+}
+
+impl PathSummary {
+    fn new(path: &ChainPath) -> Self {
+        Self {
+            closed: path.closed,
+            retraced_strokes: path.retraced().len(),
+            hairpins: path.reversals.len(),
+        }
+    }
+
+    /// "open", "closed", or "doubles back Nx" (N strokes walked twice), for the table.
+    fn describe(&self) -> String {
+        match (self.closed, self.retraced_strokes) {
+            (true, _) => "closed".into(),
+            (false, 0) => "open".into(),
+            (false, n) => format!("doubles back {n}x"),
+        }
+    }
+}
+
+/// The verified design of a target.
+#[derive(Serialize)]
+struct Designed {
+    cells: usize,
+    /// Force between two connectors in contact, N.
+    magnet_force_n: f64,
+    rmsd_pitch: f64,
+    hausdorff_pitch: f64,
+    iou: f64,
+    /// Curvature entropy of the verified fold, bits.
+    entropy_bits: f64,
+    settled: bool,
+    /// Within both tolerances of the parameters (Hausdorff and IoU).
+    success: bool,
+    /// The design's warnings, as `softfold design` prints them.
+    warnings: Vec<String>,
+}
+
+/// What became of a target.
+#[derive(Serialize)]
+#[serde(tag = "outcome", rename_all = "lowercase")]
+enum Outcome {
+    Designed(Designed),
+    /// The target did not load or the design refused it: the error, as `softfold design`
+    /// prints it.
+    Refused {
+        reason: String,
+    },
+}
+
+#[derive(Serialize)]
+struct CorpusRow {
+    target: String,
+    /// Absent when the target did not load or has no chain path.
+    path: Option<PathSummary>,
+    #[serde(flatten)]
+    outcome: Outcome,
+}
+
+impl CorpusRow {
+    fn success(&self) -> bool {
+        matches!(&self.outcome, Outcome::Designed(d) if d.success)
+    }
+}
+
+/// The report: every row and what produced it. No times or thread counts, so that it is the
+/// same, byte for byte, whatever `--jobs` is.
+#[derive(Serialize)]
+struct CorpusReport<'a> {
+    softfold_version: &'static str,
+    seed: u64,
+    corpus: &'a Path,
+    only: Option<&'a str>,
+    backend: Backend,
+    parameters: &'a DesignConfig,
+    targets: usize,
+    designed: usize,
+    succeeded: usize,
+    /// Targets within both tolerances, of all targets (refused ones included).
+    success_rate: f64,
+    rows: &'a [CorpusRow],
+}
+
+pub fn run(args: CorpusArgs) -> Result<()> {
+    let files: Vec<PathBuf> = corpus_files(&args.corpus)?
+        .into_iter()
+        .filter(|f| {
+            args.only
+                .as_ref()
+                .is_none_or(|o| target_name(f).contains(o.as_str()))
+        })
+        .collect();
+    ensure!(!files.is_empty(), "--only matches no corpus target");
+    let defaults = DesignConfig::default();
+    let cfg = DesignConfig {
+        max_cells: args.cells.unwrap_or(defaults.max_cells),
+        seed: args.seed.unwrap_or(defaults.seed),
+        ..defaults
+    };
+    cfg.validate().map_err(with_flags)?;
+    if let Some(out) = &args.out {
+        check_destination(out)?;
+    }
+    let model = FoldModel::builtin()?;
+    let backend = Backend::Fast;
+    let pool = workers::pool(args.jobs)?;
+
+    let bar = progress::bar(files.len() as u64, "designing");
+    let print = |line: String| bar.suspend(|| println!("{line}"));
+    print(
+        "| target | path | cells | Hausdorff (pitch) | IoU | entropy (bits) | time (s) | success |"
+            .into(),
+    );
+    print("|---|---|---|---|---|---|---|---|".into());
+    let mut rows = Vec::new();
+    for file in &files {
+        let name = target_name(file);
+        bar.set_message(name.clone());
+        let started = Instant::now();
+        let row = design_row(name, file, &cfg, model, backend, &pool);
+        print(table_row(&row, started.elapsed().as_secs_f64()));
+        rows.push(row);
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+
+    let designed = rows
+        .iter()
+        .filter(|r| matches!(r.outcome, Outcome::Designed(_)))
+        .count();
+    let succeeded = rows.iter().filter(|r| r.success()).count();
+    let success_rate = succeeded as f64 / rows.len() as f64;
+    println!(
+        "\nSuccess (Hausdorff <= {} pitch and IoU >= {}): {succeeded} of {} targets ({:.0} %); \
+         {designed} designed, {} refused.",
+        cfg.hausdorff_tolerance_pitch,
+        cfg.iou_tolerance,
+        rows.len(),
+        100.0 * success_rate,
+        rows.len() - designed
+    );
+    if let Some(out) = &args.out {
+        let report = CorpusReport {
+            softfold_version: env!("CARGO_PKG_VERSION"),
+            seed: cfg.seed,
+            corpus: &args.corpus,
+            only: args.only.as_deref(),
+            backend,
+            parameters: &cfg,
+            targets: rows.len(),
+            designed,
+            succeeded,
+            success_rate,
+            rows: &rows,
+        };
+        write_json(out, &report)?;
+        eprintln!("wrote {}", out.display());
+    }
+    Ok(())
+}
+
+/// Loads and designs one target as `softfold design FILE` does; a target that does not load or
+/// that the design refuses is a row with the reason.
+fn design_row(
+    name: String,
+    file: &Path,
+    cfg: &DesignConfig,
+    model: &FoldModel,
+    backend: Backend,
+    pool: &rayon::ThreadPool,
+) -> CorpusRow {
+    // In the words `softfold design` would print.
+    let refused = |e: anyhow::Error| Outcome::Refused {
+        reason: format!("{e:#}"),
+    };
+    let (path, outcome) = match Target::load(&file.to_string_lossy()) {
+        Err(e) => (None, refused(e.into())),
+        Ok(target) => match target.chain_path() {
+            Err(e) => (None, refused(e.into())),
+            Ok(chain_path) => {
+                let path = Some(PathSummary::new(&chain_path));
+                match pool.install(|| design(&target, cfg, model, backend, &|| {})) {
+                    Ok(run) => (path, Outcome::Designed(designed(&run, cfg))),
+                    Err(e) => (path, refused(with_flags(e))),
+                }
+            }
+        },
+    };
+    CorpusRow {
+        target: name,
+        path,
+        outcome,
+    }
+}
+
+fn designed(run: &DesignRun, cfg: &DesignConfig) -> Designed {
+    let s = &run.verified.score;
+    Designed {
+        cells: run.verified.sequence.cells.len(),
+        magnet_force_n: run.verified.sequence.magnet_force_n,
+        rmsd_pitch: s.rmsd_pitch,
+        hausdorff_pitch: s.hausdorff_pitch,
+        iou: s.iou,
+        entropy_bits: s.entropy_bits,
+        settled: run.verified.outcome.settled,
+        success: cfg.within_tolerance(s.hausdorff_pitch, s.iou),
+        warnings: run.warnings.iter().map(with_remedy).collect(),
+    }
+}
+
+/// A row of the markdown table; `wall_s` is the seconds the target took.
+fn table_row(row: &CorpusRow, wall_s: f64) -> String {
+    let path = row.path.as_ref().map_or("-".into(), PathSummary::describe);
+    match &row.outcome {
+        Outcome::Designed(d) => format!(
+            "| {} | {path} | {} | {:.3} | {:.3} | {:.2} | {wall_s:.1} | {} |",
+            row.target,
+            d.cells,
+            d.hausdorff_pitch,
+            d.iou,
+            d.entropy_bits,
+            if d.success { "yes" } else { "no" }
+        ),
+        Outcome::Refused { reason } => format!(
+            "| {} | {path} | - | - | - | - | {wall_s:.1} | refused: {} |",
+            row.target,
+            reason.replace('|', "\\|")
+        ),
+    }
+}
