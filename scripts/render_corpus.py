@@ -86,7 +86,7 @@ def heart():
 
 
 def star():
-    """A five-pointed star, 280 px across its points, its arms about as wide as long."""
+    """A five-pointed star: points 140 px and notches 75 px from its centre."""
     outer, inner = 140, 75
     points = [
         (r * math.sin(math.pi * k / 5), -r * math.cos(math.pi * k / 5))
