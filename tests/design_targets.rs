@@ -9,8 +9,9 @@ use std::process::Command;
 
 use serde_json::Value;
 use softfold::design::fabrication::nearest_preset;
+use softfold::design::screening::SCREENING_DISAGREEMENT_PITCH;
 use softfold::design::turning::BEYOND_RANGE_WARNING_DEG;
-use softfold::design::{DesignConfig, SCREENING_DISAGREEMENT_PITCH};
+use softfold::design::DesignConfig;
 use softfold::shape::{hausdorff_farthest, Target};
 use softfold::sim::{CellType, FoldDirection, SimConfig, SoftnessPreset};
 

@@ -36,6 +36,7 @@ use crate::characterize::{TableError, TABLE_MAGNET_FORCES_N};
 use crate::render::RenderError;
 use crate::shape::ShapeError;
 use crate::sim::{Backend, Cell, SimConfig, SimError, SoftnessPreset, MAX_CELLS};
+use screening::{screening_disagreement, ScreeningCheck};
 
 /// Errors of the design search; one line each.
 #[derive(Debug, thiserror::Error)]
@@ -511,15 +512,13 @@ pub fn design(
         &layout.required_deg,
         &chosen.verified.outcome.turning_deg,
     )?;
-    let mut warnings = design_warnings(cfg, &chosen.verified, folder.failures)?;
-    warnings.extend(screening_disagreement(&screening_checks));
-    let beyond = turning::beyond_range(&turning);
-    if !beyond.is_empty() {
-        warnings.push(DesignWarning::BeyondFoldRange {
-            cells: beyond,
-            magnet_force_n: chosen.verified.sequence.magnet_force_n,
-        });
-    }
+    let warnings = design_warnings(
+        cfg,
+        &chosen.verified,
+        folder.failures,
+        &screening_checks,
+        &turning,
+    )?;
     Ok(DesignRun {
         layout,
         scale: chosen.verified.scale,
@@ -684,44 +683,6 @@ fn verify_best(
     Ok((chosen, hausdorff_pitch, checks))
 }
 
-/// Hausdorff distance (pitches) by which a screened candidate may verify worse than it screened
-/// before the report warns that screening and verification disagree: beyond the screening's
-/// measured error, which moves a fit by a tenth of a pitch or two.
-pub const SCREENING_DISAGREEMENT_PITCH: f64 = 0.5;
-
-/// A screened candidate's fit on the screening setting and in the verification.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
-pub struct ScreeningCheck {
-    pub screened_hausdorff_pitch: f64,
-    pub verified_hausdorff_pitch: f64,
-}
-
-/// The warning that screening misjudged candidates, naming them, if it did.
-fn screening_disagreement(checks: &[ScreeningCheck]) -> Option<DesignWarning> {
-    let worse: Vec<String> = checks
-        .iter()
-        .enumerate()
-        .filter(|(_, c)| {
-            c.verified_hausdorff_pitch - c.screened_hausdorff_pitch > SCREENING_DISAGREEMENT_PITCH
-        })
-        .map(|(k, c)| {
-            format!(
-                "screened candidate {} fits within {:.2} pitches screened, {:.2} verified",
-                k + 1,
-                c.screened_hausdorff_pitch,
-                c.verified_hausdorff_pitch
-            )
-        })
-        .collect();
-    (!worse.is_empty()).then(|| {
-        DesignWarning::Note(format!(
-            "screening and verification disagree ({}): the design is the best of the {} candidates verified",
-            worse.join("; "),
-            checks.len()
-        ))
-    })
-}
-
 /// The fold table's prediction of the chosen design, scored like its verification.
 fn table_prediction(search: &Search, chosen: &Folded) -> Result<ShapeScore, DesignError> {
     let layout = &search.layouts[chosen.candidate.layout];
@@ -739,12 +700,15 @@ fn table_prediction(search: &Search, chosen: &Folded) -> Result<ShapeScore, Desi
 }
 
 /// What the report must warn of: the candidates that failed to fold (`failures`), cells softer
-/// than the hardware, a verification fold that needed safer settings or did not settle, and a
-/// fit outside the tolerances.
+/// than the hardware, a verification fold that needed safer settings or did not settle, a fit
+/// outside the tolerances, screened candidates that verified far worse (`checks`), and cells
+/// asked to turn beyond their folds' range (`turning`).
 fn design_warnings(
     cfg: &DesignConfig,
     verified: &Verified,
     failures: Vec<String>,
+    checks: &[ScreeningCheck],
+    turning: &[turning::CellTurning],
 ) -> Result<Vec<DesignWarning>, DesignError> {
     let mut warnings: Vec<DesignWarning> = failures.into_iter().map(DesignWarning::Note).collect();
     warnings.extend(softer_than_hardware(&verified.sequence.model()?.cells));
@@ -775,6 +739,14 @@ fn design_warnings(
             )
         };
         warnings.push(DesignWarning::Note(text));
+    }
+    warnings.extend(screening_disagreement(checks));
+    let beyond = turning::beyond_range(turning);
+    if !beyond.is_empty() {
+        warnings.push(DesignWarning::BeyondFoldRange {
+            cells: beyond,
+            magnet_force_n: verified.sequence.magnet_force_n,
+        });
     }
     Ok(warnings)
 }
@@ -979,36 +951,5 @@ impl Folded {
     fn misfit(&self, cfg: &DesignConfig) -> f64 {
         let s = &self.verified.score;
         cfg.misfit(s.rmsd_pitch, s.hausdorff_pitch, s.iou)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn check(screened: f64, verified: f64) -> ScreeningCheck {
-        ScreeningCheck {
-            screened_hausdorff_pitch: screened,
-            verified_hausdorff_pitch: verified,
-        }
-    }
-
-    #[test]
-    fn a_candidate_that_verifies_far_worse_than_it_screened_is_reported() {
-        assert_eq!(
-            screening_disagreement(&[check(0.6, 0.7), check(0.8, 0.5)]),
-            None
-        );
-        let warning = screening_disagreement(&[check(0.6, 0.7), check(0.9, 2.9)])
-            .expect("a disagreement")
-            .to_string();
-        assert!(
-            warning.contains("candidate 2 fits within 0.90 pitches screened, 2.90 verified"),
-            "{warning}"
-        );
-        assert!(
-            warning.contains("best of the 2 candidates verified"),
-            "{warning}"
-        );
     }
 }

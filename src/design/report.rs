@@ -9,10 +9,10 @@ use crate::sim::{Backend, CellSpec, FoldDirection, SafeSettings, SimConfig, SimS
 
 use super::fabrication::{fabricate, CellFabrication};
 use super::robustness::Robustness;
-use super::screening::ScreenPick;
+use super::screening::{ScreenPick, ScreeningCheck};
 use super::turning::CellTurning;
 use super::verify::{ShapeScore, ENTROPY_BIN_DEG};
-use super::{DesignConfig, DesignError, DesignRun, ForceScreened, ScreeningCheck, Timing};
+use super::{DesignConfig, DesignError, DesignRun, ForceScreened, Timing};
 
 /// Version of the design.json layout, its `softfold_design` field.
 pub const DESIGN_FORMAT_VERSION: u32 = 1;

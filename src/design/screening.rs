@@ -1,12 +1,13 @@
 //! The simulator setting of the design's screening folds, chosen from the speed and error of
 //! every setting as measured by `softfold bench accuracy` (`data/accuracy.json`): the cheapest
-//! one whose fold angles agree with the verification's within a tolerance.
+//! one whose fold angles agree with the verification's within a tolerance; and the check that
+//! the screened candidates verified fit as they screened.
 use serde::{Deserialize, Serialize};
 
 use crate::benchmark::accuracy::AccuracyReport;
 use crate::sim::{Backend, SimConfig, SimSetting};
 
-use super::{list_forces, DesignError};
+use super::{list_forces, DesignError, DesignWarning};
 
 /// How the screening setting is chosen: `"auto"`, or `{"fixed": {"backend": "fast",
 /// "membrane_bodies": 64, "substeps": 2}}`.
@@ -152,4 +153,73 @@ fn same_physics(a: &SimConfig, b: &SimConfig) -> bool {
         ..c.clone()
     };
     stop_free(a) == stop_free(b)
+}
+
+/// Hausdorff distance (pitches) by which a screened candidate may verify worse than it screened
+/// before the report warns that screening and verification disagree: beyond the screening's
+/// measured error, which moves a fit by a tenth of a pitch or two.
+pub const SCREENING_DISAGREEMENT_PITCH: f64 = 0.5;
+
+/// A screened candidate's fit on the screening setting and in the verification.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ScreeningCheck {
+    pub screened_hausdorff_pitch: f64,
+    pub verified_hausdorff_pitch: f64,
+}
+
+/// The warning that screening misjudged candidates, naming them, if it did.
+pub(super) fn screening_disagreement(checks: &[ScreeningCheck]) -> Option<DesignWarning> {
+    let worse: Vec<String> = checks
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| {
+            c.verified_hausdorff_pitch - c.screened_hausdorff_pitch > SCREENING_DISAGREEMENT_PITCH
+        })
+        .map(|(k, c)| {
+            format!(
+                "screened candidate {} fits within {:.2} pitches screened, {:.2} verified",
+                k + 1,
+                c.screened_hausdorff_pitch,
+                c.verified_hausdorff_pitch
+            )
+        })
+        .collect();
+    (!worse.is_empty()).then(|| {
+        DesignWarning::Note(format!(
+            "screening and verification disagree ({}): the design is the best of the {} candidates verified",
+            worse.join("; "),
+            checks.len()
+        ))
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn check(screened: f64, verified: f64) -> ScreeningCheck {
+        ScreeningCheck {
+            screened_hausdorff_pitch: screened,
+            verified_hausdorff_pitch: verified,
+        }
+    }
+
+    #[test]
+    fn a_candidate_that_verifies_far_worse_than_it_screened_is_reported() {
+        assert_eq!(
+            screening_disagreement(&[check(0.6, 0.7), check(0.8, 0.5)]),
+            None
+        );
+        let warning = screening_disagreement(&[check(0.6, 0.7), check(0.9, 2.9)])
+            .expect("a disagreement")
+            .to_string();
+        assert!(
+            warning.contains("candidate 2 fits within 0.90 pitches screened, 2.90 verified"),
+            "{warning}"
+        );
+        assert!(
+            warning.contains("best of the 2 candidates verified"),
+            "{warning}"
+        );
+    }
 }

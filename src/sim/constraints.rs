@@ -189,7 +189,8 @@ impl EqualityConstraints {
     pub fn project(&mut self, x: &mut [Vec2]) -> f64 {
         self.evaluate(x);
         self.factor();
-        self.step(x)
+        self.step(x);
+        self.largest_error()
     }
 
     /// Like [`EqualityConstraints::project`], but with `J J^T` as last factored: a quasi-Newton
@@ -201,17 +202,21 @@ impl EqualityConstraints {
     /// contacts) the quasi-Newton steps grow the error tenfold per pass instead of shrinking it.
     pub fn project_again(&mut self, x: &mut [Vec2], bound: f64) -> f64 {
         self.evaluate(x);
-        if self.largest_error() > bound {
+        let error = self.largest_error();
+        if error > bound {
             self.factor();
         }
-        self.step(x)
+        self.step(x);
+        error
     }
 
     fn largest_error(&self) -> f64 {
         self.values.iter().fold(0.0, |e, v| e.max(v.abs()))
     }
 
-    fn step(&mut self, x: &mut [Vec2]) -> f64 {
+    /// Moves the bodies by the Newton step of the constraints last evaluated (the values stay
+    /// those before the step).
+    fn step(&mut self, x: &mut [Vec2]) {
         self.solution.copy_from_slice(&self.values);
         self.factor.solve(&mut self.solution);
         for r in 0..self.rows.len() {
@@ -220,7 +225,6 @@ impl EqualityConstraints {
                 x[body] -= g * y;
             }
         }
-        self.largest_error()
     }
 
     /// The constraint forces that best balance `forces` (per body, N) at `x`, in the least-squares
