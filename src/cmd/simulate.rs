@@ -107,16 +107,14 @@ pub fn run(args: Args) -> Result<()> {
 
     let report = SimulationReport {
         input: &args.seq,
-        fold: FoldReport {
-            softfold_version: env!("CARGO_PKG_VERSION"),
-            seed: None,
-            backend: args.backend.into(),
-            sequence: &sequence,
+        fold: FoldReport::new(
+            args.backend.into(),
+            &sequence,
             safe_settings,
-            resolved_cells: &model.cells,
-            outcome: &outcome,
+            &model.cells,
+            &outcome,
             wall_s,
-        },
+        ),
     };
     let picture = render::chain_picture(&model, &outcome.final_positions);
     let bounds = picture.bounds(model.cfg.cell_radius * 0.5);

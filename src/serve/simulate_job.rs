@@ -56,16 +56,14 @@ impl FoldJob {
         let picture = render::chain_picture(&model, &outcome.final_positions);
         let bounds = picture.bounds(model.cfg.cell_radius * 0.5);
         let report = Simulation {
-            fold: FoldReport {
-                softfold_version: env!("CARGO_PKG_VERSION"),
-                seed: None,
-                backend: BACKEND,
-                sequence: &self.sequence,
-                safe_settings: run.safe_settings,
-                resolved_cells: &model.cells,
-                outcome: &outcome,
+            fold: FoldReport::new(
+                BACKEND,
+                &self.sequence,
+                run.safe_settings,
+                &model.cells,
+                &outcome,
                 wall_s,
-            },
+            ),
             picture_svg: render::to_svg(&picture, bounds, PICTURE_WIDTH_PX),
             frames_svg: frame_svgs(&model, &frames),
         };

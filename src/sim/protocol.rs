@@ -68,6 +68,30 @@ pub struct FoldReport<'a> {
     pub wall_s: f64,
 }
 
+impl<'a> FoldReport<'a> {
+    /// The report of `outcome`, folded from `sequence` (its cells resolved as `resolved_cells`)
+    /// on `backend` in `wall_s` seconds, with this softfold's version and no seed.
+    pub fn new(
+        backend: Backend,
+        sequence: &'a Sequence,
+        safe_settings: Option<SafeSettings>,
+        resolved_cells: &'a [Cell],
+        outcome: &'a FoldOutcome,
+        wall_s: f64,
+    ) -> Self {
+        Self {
+            softfold_version: env!("CARGO_PKG_VERSION"),
+            seed: None,
+            backend,
+            sequence,
+            safe_settings,
+            resolved_cells,
+            outcome,
+            wall_s,
+        }
+    }
+}
+
 /// Steps between two settling samples.
 pub const SETTLING_SAMPLE_EVERY: usize = 10;
 
