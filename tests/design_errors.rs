@@ -106,8 +106,9 @@ fn unreadable_files_are_refused() {
 }
 
 /// A T: the chain can cover its three arms only by folding back on itself at the junction, and
-/// no fold comes near 180 degrees (a cell turns at most about 65 degrees), so the fit is poor
-/// (measured: 7 cells, Hausdorff 1.07 pitches against the 0.75 tolerance, IoU 0.30). A JSON
+/// no fold comes near 180 degrees (a cell turns at most about 82 degrees), so the fit is poor
+/// (measured: 7 cells, Hausdorff 0.90 pitches against the 0.75 tolerance, IoU 0.40); even its
+/// layouts, folded exactly, miss the tolerances, and the design says so. A JSON
 /// polyline zig-zag is no good here: a polyline has no stroke width, the search may then use
 /// as few as `--cells` - 4 cells at a long pitch, and its Hausdorff distance in pitches stays
 /// within the tolerance.
@@ -147,6 +148,22 @@ fn poorly_designable_target_gives_a_design_with_a_warning() {
     assert!(warnings
         .iter()
         .any(|w| w.as_str().unwrap().contains("poorly")));
+    // Not even the best layout, folded exactly, meets the tolerances (measured: IoU 0.65 and
+    // Hausdorff 0.95 pitch at 7 cells, the stem walked out and back), and a warning says so.
+    let best = &d["best_layout_ceiling"];
+    let best_iou = best["iou"].as_f64().unwrap();
+    assert!(
+        best_iou < d["parameters"]["iou_tolerance"].as_f64().unwrap()
+            || best["hausdorff_pitch"].as_f64().unwrap() > tolerance,
+        "{best}"
+    );
+    assert!(
+        warnings.iter().any(|w| {
+            let w = w.as_str().unwrap();
+            w.starts_with("no layout of") && w.contains(&format!("IoU {best_iou:.2}"))
+        }),
+        "{warnings:?}"
+    );
     assert!(out.join("overlay.png").exists() && out.join("fold.gif").exists());
 }
 

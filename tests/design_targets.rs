@@ -236,6 +236,25 @@ fn check_screening_against_verification(d: &Value) {
     assert_eq!(warned, disagree, "{checks:?}");
 }
 
+/// The chosen layout's ceiling is of the design's cell count and covers no more than the best
+/// planned layout's; the warning that no layout can meet the tolerances comes only when the best
+/// misses one.
+fn check_layout_ceiling(d: &Value, cfg: &DesignConfig, cells: usize) {
+    let (chosen, best) = (&d["layout_ceiling"], &d["best_layout_ceiling"]);
+    assert_eq!(chosen["cells"], cells, "{chosen}");
+    assert!(num(&best["iou"], "best iou") >= num(&chosen["iou"], "iou"));
+    let best_meets = cfg.within_tolerance(
+        num(&best["hausdorff_pitch"], "best hausdorff"),
+        num(&best["iou"], "best iou"),
+    );
+    let warned = d["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|w| w.as_str().unwrap().starts_with("no layout of"));
+    assert!(!(warned && best_meets), "{best}");
+}
+
 fn check_fields(d: &Value, target: &str) {
     assert_eq!(d["softfold_design"], 1);
     assert_eq!(d["softfold_version"], env!("CARGO_PKG_VERSION"));
@@ -268,6 +287,7 @@ fn check_fields(d: &Value, target: &str) {
         "{v}"
     );
     check_screening_against_verification(d);
+    check_layout_ceiling(d, &parameters, cells.len());
     assert_eq!(
         points(&d["predicted"]["centers_target"], "predicted centres").len(),
         cells.len()

@@ -1,7 +1,7 @@
 //! Shape error metrics against hand-computed cases.
 use softfold::shape::{
-    hausdorff, hausdorff_farthest, iou_discs, procrustes_rmsd, similarity_align, Frame, Mask,
-    SourceKind, Target,
+    disc_coverage, hausdorff, hausdorff_farthest, iou_discs, procrustes_rmsd, similarity_align,
+    Frame, Mask, SourceKind, Target,
 };
 
 const SQUARE: [[f64; 2]; 4] = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]];
@@ -121,4 +121,22 @@ fn iou_of_discs_with_a_region() {
     let line = Target::from_polyline("line", vec![[0.0, 0.0], [10.0, 0.0]], false).unwrap();
     let band = iou_discs(&[[5.0, 0.0]], 1.0, &line);
     assert!((band - pi / (20.0 + pi)).abs() < 0.01, "{band}");
+}
+
+#[test]
+fn the_region_a_disc_misses_most_is_the_farthest_corner() {
+    let t = square_target();
+    let coverage = disc_coverage(&[[3.0, 3.0]], 2.0, &t);
+    assert_eq!(coverage.iou, iou_discs(&[[3.0, 3.0]], 2.0, &t));
+    let (p, depth) = coverage.deepest_uncovered.unwrap();
+    // The corner (10, 10), sampled at the nearest pixel centre inside the square.
+    assert!(
+        (p[0] - 10.0).abs() < 0.1 && (p[1] - 10.0).abs() < 0.1,
+        "{p:?}"
+    );
+    let expected = (7.0f64.hypot(7.0)) - 2.0;
+    assert!((depth - expected).abs() < 0.1, "{depth} vs {expected}");
+    // A disc covering the whole square leaves nothing uncovered.
+    let all = disc_coverage(&[[5.0, 5.0]], 8.0, &t);
+    assert_eq!(all.deepest_uncovered, None);
 }

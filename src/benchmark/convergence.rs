@@ -54,6 +54,23 @@ pub struct FoldRecord {
     pub unstable: Option<String>,
 }
 
+impl FoldRecord {
+    /// The record of a fold that went unstable: its diagnosis and no measurements.
+    fn unstable(chain: String, setting: Setting, diagnosis: String) -> Self {
+        Self {
+            chain,
+            setting,
+            alpha_deg: Vec::new(),
+            contact_fraction: Vec::new(),
+            steps: 0,
+            settled: false,
+            wall_s: 0.0,
+            residual: None,
+            unstable: Some(diagnosis),
+        }
+    }
+}
+
 /// A chain's ladder on one backend: the change from each rung to the next, and the first rung
 /// from which every further refinement changes less than the bounds.
 #[derive(Clone, Debug, Serialize)]
@@ -145,17 +162,7 @@ pub fn run(
                 finals.push(outcome.final_positions);
             }
             Err(unstable @ SimError::Unstable { .. }) => {
-                folds.push(FoldRecord {
-                    chain,
-                    setting: *setting,
-                    residual: None,
-                    alpha_deg: Vec::new(),
-                    contact_fraction: Vec::new(),
-                    steps: 0,
-                    settled: false,
-                    wall_s: 0.0,
-                    unstable: Some(unstable.to_string()),
-                });
+                folds.push(FoldRecord::unstable(chain, *setting, unstable.to_string()));
                 finals.push(Vec::new());
             }
             Err(e) => return Err(e),
@@ -326,20 +333,24 @@ mod tests {
     use super::*;
 
     fn rung(substeps: usize, alpha: f64, unstable: bool) -> FoldRecord {
+        let setting = Setting {
+            backend: Backend::Fast,
+            membrane_bodies: 100,
+            substeps,
+        };
+        if unstable {
+            return FoldRecord::unstable("chain".into(), setting, "simulation unstable".into());
+        }
         FoldRecord {
             chain: "chain".into(),
-            setting: Setting {
-                backend: Backend::Fast,
-                membrane_bodies: 100,
-                substeps,
-            },
-            alpha_deg: if unstable { vec![] } else { vec![alpha] },
-            contact_fraction: if unstable { vec![] } else { vec![0.5] },
+            setting,
+            alpha_deg: vec![alpha],
+            contact_fraction: vec![0.5],
             steps: 1000,
-            settled: !unstable,
+            settled: true,
             wall_s: 1.0,
             residual: None,
-            unstable: unstable.then(|| "simulation unstable".into()),
+            unstable: None,
         }
     }
 

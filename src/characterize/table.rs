@@ -233,19 +233,44 @@ impl FoldModel {
         after: FoldDirection,
         magnet_force_n: f64,
     ) -> Result<(f64, f64), TableError> {
+        Ok(min_max(
+            self.grid_folds(before, after, magnet_force_n)?
+                .iter()
+                .map(|f| f.turning_deg),
+        ))
+    }
+
+    /// Shortest and longest distance between neighbouring cell centres (simulation m) in the
+    /// table's folds under `magnet_force_n`, over both fold kinds and every softness: how
+    /// closely a fold packs its cells.
+    pub fn pitch_range_m(&self, magnet_force_n: f64) -> Result<(f64, f64), TableError> {
+        let mut pitches = Vec::new();
+        for after in [FoldDirection::Up, FoldDirection::Down] {
+            for f in self.grid_folds(FoldDirection::Up, after, magnet_force_n)? {
+                pitches.extend([f.pitch_before_m, f.pitch_after_m]);
+            }
+        }
+        Ok(min_max(pitches.into_iter()))
+    }
+
+    /// The folds of joints `before` and `after` at every softness grid point of the three
+    /// cells, under `magnet_force_n`.
+    fn grid_folds(
+        &self,
+        before: FoldDirection,
+        after: FoldDirection,
+        magnet_force_n: f64,
+    ) -> Result<Vec<TripleFold>, TableError> {
         let c = &self.table.pressure_constants;
-        let mut range = (f64::INFINITY, f64::NEG_INFINITY);
+        let mut folds = Vec::with_capacity(c.len().pow(3));
         for &c0 in c {
             for &c1 in c {
                 for &c2 in c {
-                    let t = self
-                        .triple(before, after, [c0, c1, c2], magnet_force_n)?
-                        .turning_deg;
-                    range = (range.0.min(t), range.1.max(t));
+                    folds.push(self.triple(before, after, [c0, c1, c2], magnet_force_n)?);
                 }
             }
         }
-        Ok(range)
+        Ok(folds)
     }
 
     /// Predicted cell centres of a chain (simulation m), its first cell at the origin and its
@@ -304,4 +329,11 @@ impl FoldModel {
         }
         Ok(centres)
     }
+}
+
+/// Smallest and largest of some values ((inf, -inf) for none).
+fn min_max(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    })
 }

@@ -153,7 +153,9 @@ pub(crate) fn with_remedy(w: &DesignWarning) -> String {
         DesignWarning::SofterThanHardware { .. } => {
             format!("{w} (--softness presets avoids this)")
         }
-        DesignWarning::BeyondFoldRange { .. } | DesignWarning::Note(_) => w.to_string(),
+        DesignWarning::BeyondFoldRange { .. }
+        | DesignWarning::LayoutCeiling { .. }
+        | DesignWarning::Note(_) => w.to_string(),
     }
 }
 

@@ -5,10 +5,14 @@ use std::path::{Path, PathBuf};
 use anyhow::{bail, Context, Result};
 use serde::Serialize;
 
+use softfold::characterize::FoldModel;
+use softfold::design::layout::{best_ceiling_per_count, layout_ceilings, LayoutCeiling};
+use softfold::design::{cell_counts, plan_layouts_of, DesignConfig};
 use softfold::render::plot::Canvas;
 use softfold::shape::{
     turning_angles, CentrelineGraph, ChainPath, SourceKind, Target, BUILTIN_TARGETS,
 };
+use softfold::sim::MAX_CELLS;
 
 use super::output::{check_destinations, json_bytes, write_all};
 
@@ -37,6 +41,37 @@ pub struct Args {
     /// Draw the target region, centreline, chain path and cells to this PNG.
     #[arg(long)]
     pub png: Option<PathBuf>,
+    /// Also score the design's layouts of 3 to this many cells as if folded exactly (their
+    /// ceilings: the best path trim and magnet force of each count; a layout whose end comes
+    /// back onto the chain has that end's cells dropped), and name the counts `softfold design`
+    /// tries.
+    #[arg(long, value_name = "MAX_CELLS")]
+    pub ceilings: Option<usize>,
+}
+
+/// Most cells `--ceilings` scores layouts for: the simulator's longest chain.
+const MAX_CEILING_CELLS: usize = MAX_CELLS;
+
+/// The best layout of one cell count, folded exactly.
+#[derive(Serialize)]
+struct CountCeiling {
+    /// Magnet force of the layout, N (the fold table's packing of cells depends on it).
+    magnet_force_n: f64,
+    #[serde(flatten)]
+    ceiling: LayoutCeiling,
+    /// Within both tolerances of the default design parameters.
+    meets_tolerances: bool,
+}
+
+/// What `--ceilings` adds: the ceilings by count and what `softfold design` would plan.
+#[derive(Serialize)]
+struct Ceilings {
+    by_count: Vec<CountCeiling>,
+    /// The cell counts `softfold design` tries at its defaults; absent when it refuses the
+    /// target.
+    design_cell_counts: Option<Vec<usize>>,
+    /// Why `softfold design` refuses the target, if it does.
+    design_refusal: Option<String>,
 }
 
 #[derive(Serialize)]
@@ -63,13 +98,19 @@ struct Description<'a> {
     chain_path: &'a ChainPath,
     chain_path_length: f64,
     cells: Cells,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    layout_ceilings: Option<Ceilings>,
 }
 
 pub fn run(args: Args) -> Result<()> {
     let Some(spec) = args.target.as_deref() else {
-        if args.cells.is_some() || args.pitch.is_some() || args.out.is_some() || args.png.is_some()
+        if args.cells.is_some()
+            || args.pitch.is_some()
+            || args.out.is_some()
+            || args.png.is_some()
+            || args.ceilings.is_some()
         {
-            bail!("--cells, --pitch, --out and --png need a TARGET");
+            bail!("--cells, --pitch, --out, --png and --ceilings need a TARGET");
         }
         return list(args.json);
     };
@@ -77,6 +118,10 @@ pub fn run(args: Args) -> Result<()> {
     check_destinations(args.out.iter().chain(&args.png).map(PathBuf::as_path))?;
     let path = target.chain_path()?;
     let cells = resample(&target, &path, &args)?;
+    let layout_ceilings = args
+        .ceilings
+        .map(|most| ceilings(&target, most))
+        .transpose()?;
     let description = Description {
         name: target.name(),
         kind: target.kind(),
@@ -86,6 +131,7 @@ pub fn run(args: Args) -> Result<()> {
         chain_path: &path,
         chain_path_length: path.length(),
         cells,
+        layout_ceilings,
     };
     // Build every output before writing any, so an error leaves no file behind.
     let preview = args
@@ -157,6 +203,63 @@ fn resample(target: &Target, path: &ChainPath, args: &Args) -> Result<Cells> {
     })
 }
 
+/// The best layout ceiling of every cell count from 3 to `most`, as the design plans layouts at
+/// its default parameters.
+fn ceilings(target: &Target, most: usize) -> Result<Ceilings> {
+    if !(3..=MAX_CEILING_CELLS).contains(&most) {
+        bail!("--ceilings must be between 3 and {MAX_CEILING_CELLS} cells, got {most}");
+    }
+    let cfg = DesignConfig::default();
+    let counts: Vec<usize> = (3..=most).collect();
+    let layouts = plan_layouts_of(target, &cfg, &counts)?;
+    let model = FoldModel::builtin()?;
+    let all = layout_ceilings(&layouts, model, target, &target.centreline_polylines())?;
+    let by_count = best_ceiling_per_count(&layouts, &all)
+        .into_iter()
+        .map(|(magnet_force_n, ceiling)| CountCeiling {
+            magnet_force_n,
+            meets_tolerances: cfg.within_tolerance(ceiling.hausdorff_pitch, ceiling.iou),
+            ceiling,
+        })
+        .collect();
+    let design_counts = cell_counts(target, cfg.max_cells);
+    Ok(Ceilings {
+        by_count,
+        design_refusal: design_counts.as_ref().err().map(ToString::to_string),
+        design_cell_counts: design_counts.ok(),
+    })
+}
+
+fn print_ceilings(c: &Ceilings) {
+    if let Some(counts) = &c.design_cell_counts {
+        println!("design tries {counts:?} cells");
+    }
+    if let Some(reason) = &c.design_refusal {
+        println!("design refuses: {reason}");
+    }
+    println!("folded exactly (layout ceilings, best path trim and magnet force per count):");
+    for count in &c.by_count {
+        let l = &count.ceiling;
+        let uncovered = l.deepest_uncovered.map_or(String::new(), |u| {
+            format!(
+                ", farthest uncovered ({:.1}, {:.1}) {:.2} pitch out",
+                u.at_source[0], u.at_source[1], u.depth_pitch
+            )
+        });
+        println!(
+            "  {:>2} cells  IoU {:.3}  Hausdorff {:.3} pitch  {}{uncovered}",
+            l.cells,
+            l.iou,
+            l.hausdorff_pitch,
+            if count.meets_tolerances {
+                "meets both"
+            } else {
+                "misses"
+            }
+        );
+    }
+}
+
 fn print_summary(d: &Description) {
     let g = d.centreline;
     println!("target      {} ({:?})", d.name, d.kind);
@@ -203,6 +306,9 @@ fn print_summary(d: &Description) {
         d.cells.count, d.cells.pitch
     );
     println!("turns (deg) [{}]", angles.join(", "));
+    if let Some(c) = &d.layout_ceilings {
+        print_ceilings(c);
+    }
 }
 
 fn preview_png(target: &Target, path: &ChainPath, cells: &Cells) -> Result<Vec<u8>> {

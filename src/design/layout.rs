@@ -1,9 +1,15 @@
 //! Layouts: the target resampled into a given number of cells, and chains of centres fitted onto
 //! them. Shared by the search, which fits the fold table's predictions, and the verification,
 //! which fits simulated folds.
-use crate::shape::{hausdorff_farthest, iou_discs, similarity_align, turning_angles, Target};
+use serde::Serialize;
+
+use crate::shape::{
+    disc_coverage, hausdorff, hausdorff_farthest, iou_discs, similarity_align, turning_angles,
+    DiscCoverage, Target,
+};
 
 use super::DesignError;
+use crate::characterize::FoldModel;
 
 /// The target resampled into a given number of cells, for chains of a given magnet force.
 #[derive(Clone, Debug)]
@@ -53,6 +59,103 @@ impl Layout {
     pub fn cells(&self) -> usize {
         self.points.len()
     }
+
+    /// The layout's points taken as a chain folded exactly onto them, with cells `radius_pitch`
+    /// pitches in radius (the best of the range's ends and middle): what the search and the
+    /// verification fit every fold against, so no fold of this layout scores much better.
+    pub fn ceiling(
+        &self,
+        target: &Target,
+        centreline: &[Vec<[f64; 2]>],
+        radius_pitch: (f64, f64),
+    ) -> LayoutCeiling {
+        let (lo, hi) = radius_pitch;
+        let (radius_pitch, coverage) = [lo, 0.5 * (lo + hi), hi]
+            .into_iter()
+            .map(|r| (r, disc_coverage(&self.points, r * self.pitch, target)))
+            .fold(
+                None,
+                |best: Option<(f64, DiscCoverage)>, (r, c)| match best {
+                    Some((_, b)) if b.iou >= c.iou => best,
+                    _ => Some((r, c)),
+                },
+            )
+            .expect("three radii");
+        LayoutCeiling {
+            cells: self.cells(),
+            trim_pitches: self.trim_pitches,
+            radius_pitch,
+            iou: coverage.iou,
+            hausdorff_pitch: hausdorff(&self.points, centreline) / self.pitch,
+            deepest_uncovered: coverage.deepest_uncovered.map(|(at, depth)| Uncovered {
+                at_source: target.to_source(at),
+                depth_pitch: depth / self.pitch,
+            }),
+        }
+    }
+}
+
+/// The ceiling of every layout ([`Layout::ceiling`]), its cells as large against their pitch as
+/// the fold table's folds at the layout's magnet force pack them, and as small.
+pub fn layout_ceilings(
+    layouts: &[Layout],
+    model: &FoldModel,
+    target: &Target,
+    centreline: &[Vec<[f64; 2]>],
+) -> Result<Vec<LayoutCeiling>, DesignError> {
+    let cell_radius_m = model.table().generated_with.sim.cell_outer_radius();
+    layouts
+        .iter()
+        .map(|l| {
+            let (shortest_m, longest_m) = model.pitch_range_m(l.magnet_force_n)?;
+            let radius_pitch = (cell_radius_m / longest_m, cell_radius_m / shortest_m);
+            Ok(l.ceiling(target, centreline, radius_pitch))
+        })
+        .collect()
+}
+
+/// For every cell count, the ceiling of its layouts (every path trim and magnet force of
+/// `layouts`) that covers the target most, with that layout's magnet force (N); by count.
+pub fn best_ceiling_per_count(
+    layouts: &[Layout],
+    ceilings: &[LayoutCeiling],
+) -> Vec<(f64, LayoutCeiling)> {
+    let mut best: Vec<(f64, LayoutCeiling)> = Vec::new();
+    for (layout, ceiling) in layouts.iter().zip(ceilings) {
+        match best.iter_mut().find(|(_, b)| b.cells == ceiling.cells) {
+            Some(slot) if slot.1.iou >= ceiling.iou => {}
+            Some(slot) => *slot = (layout.magnet_force_n, ceiling.clone()),
+            None => best.push((layout.magnet_force_n, ceiling.clone())),
+        }
+    }
+    best.sort_by_key(|(_, c)| c.cells);
+    best
+}
+
+/// How well a layout's points would fit the target if a chain folded exactly onto them
+/// ([`Layout::ceiling`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct LayoutCeiling {
+    pub cells: usize,
+    /// The layout's path trims (start, end), pitches.
+    pub trim_pitches: [f64; 2],
+    /// Cell radius of the best coverage, pitches.
+    pub radius_pitch: f64,
+    /// IoU of the cells' discs with the target region.
+    pub iou: f64,
+    /// Hausdorff distance of the points to the target's centreline, pitches.
+    pub hausdorff_pitch: f64,
+    /// Where the target lies farthest outside every cell; absent when the cells cover it all.
+    pub deepest_uncovered: Option<Uncovered>,
+}
+
+/// A point of the target that a chain leaves uncovered.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Uncovered {
+    /// Source coordinates (PNG pixels or SVG units, y down; polyline units as given).
+    pub at_source: [f64; 2],
+    /// Distance from the nearest cell's edge, pitches.
+    pub depth_pitch: f64,
 }
 
 /// Drops chain ends that come back onto the chain (a path that ends, or starts, at a junction it

@@ -75,6 +75,14 @@ pub enum DesignWarning {
         cells: Vec<turning::CellTurning>,
         magnet_force_n: f64,
     },
+    /// No layout of the cell counts tried meets the tolerances even folded exactly onto it:
+    /// `best` is the one covering the target most.
+    LayoutCeiling {
+        best: layout::LayoutCeiling,
+        cells: (usize, usize),
+        hausdorff_tolerance_pitch: f64,
+        iou_tolerance: f64,
+    },
     /// Any other warning, as its text.
     Note(String),
 }
@@ -112,6 +120,30 @@ impl fmt::Display for DesignWarning {
                      the target cannot be folded there with this layout",
                     cells.join("; ")
                 )
+            }
+            DesignWarning::LayoutCeiling {
+                best,
+                cells: (fewest, most),
+                hausdorff_tolerance_pitch,
+                iou_tolerance,
+            } => {
+                write!(
+                    f,
+                    "no layout of {fewest} to {most} cells meets the tolerances even if folded exactly: \
+                     the best ({} cells) reaches IoU {:.2} (tolerance {iou_tolerance:.2}) and \
+                     Hausdorff {:.2} pitches (tolerance {hausdorff_tolerance_pitch:.2})",
+                    best.cells, best.iou, best.hausdorff_pitch
+                )?;
+                if let Some(u) = best.deepest_uncovered {
+                    let [x, y] = u.at_source;
+                    write!(
+                        f,
+                        "; its cells, one size along the whole chain, miss the target most at \
+                         ({x:.1}, {y:.1}) in the target's units, {:.2} pitches outside every cell",
+                        u.depth_pitch
+                    )?;
+                }
+                Ok(())
             }
             DesignWarning::Note(text) => f.write_str(text),
         }
@@ -373,7 +405,7 @@ use crate::characterize::FoldModel;
 use crate::shape::Target;
 
 use evolve::{Candidate, Scored, Search};
-use layout::{Layout, LAYOUT_TRIMS};
+use layout::{layout_ceilings, Layout, LayoutCeiling, LAYOUT_TRIMS};
 use screening::{choose_screening, ScreenChoice, ScreenPick};
 use verify::{shape_score, verify, ShapeScore, Verified};
 
@@ -427,6 +459,10 @@ pub struct DesignRun {
     pub forces_screened: Vec<ForceScreened>,
     /// Every interior cell's turning: asked by the layout, reachable by its folds, verified.
     pub turning: Vec<turning::CellTurning>,
+    /// The chosen layout's ceiling: its fit if the chain folded exactly onto it.
+    pub layout_ceiling: LayoutCeiling,
+    /// The ceiling of the layout, of all those planned, that covers the target most.
+    pub best_layout_ceiling: LayoutCeiling,
     pub warnings: Vec<DesignWarning>,
     pub timing: Timing,
 }
@@ -512,13 +548,16 @@ pub fn design(
         &layout.required_deg,
         &chosen.verified.outcome.turning_deg,
     )?;
-    let warnings = design_warnings(
+    let ceilings = layout_ceilings(&search.layouts, model, target, &search.centreline)?;
+    let best_layout_ceiling = best_ceiling(&ceilings);
+    let mut warnings = design_warnings(
         cfg,
         &chosen.verified,
         folder.failures,
         &screening_checks,
         &turning,
     )?;
+    warnings.extend(ceiling_warning(cfg, &ceilings, &best_layout_ceiling));
     Ok(DesignRun {
         layout,
         scale: chosen.verified.scale,
@@ -529,6 +568,8 @@ pub fn design(
         screening_checks,
         forces_screened,
         turning,
+        layout_ceiling: ceilings[chosen.candidate.layout].clone(),
+        best_layout_ceiling,
         warnings,
         timing: Timing {
             plan_s,
@@ -543,7 +584,15 @@ pub fn design(
 /// path trim, for every magnet force. Force-major, so that each force's layouts are one
 /// contiguous group for its search.
 pub fn plan_layouts(target: &Target, cfg: &DesignConfig) -> Result<Vec<Layout>, DesignError> {
-    let counts = cell_counts(target, cfg.max_cells)?;
+    plan_layouts_of(target, cfg, &cell_counts(target, cfg.max_cells)?)
+}
+
+/// [`plan_layouts`] for the given cell counts.
+pub fn plan_layouts_of(
+    target: &Target,
+    cfg: &DesignConfig,
+    counts: &[usize],
+) -> Result<Vec<Layout>, DesignError> {
     let trims = layout_trims(target)?;
     cfg.magnet_forces_n
         .iter()
@@ -749,6 +798,39 @@ fn design_warnings(
         });
     }
     Ok(warnings)
+}
+
+/// The ceiling covering the target most (the first of equals).
+fn best_ceiling(ceilings: &[LayoutCeiling]) -> LayoutCeiling {
+    ceilings
+        .iter()
+        .fold(None, |best: Option<&LayoutCeiling>, c| match best {
+            Some(b) if b.iou >= c.iou => best,
+            _ => Some(c),
+        })
+        .expect("a design has layouts")
+        .clone()
+}
+
+/// The warning that no layout could meet the tolerances, however well it folded.
+fn ceiling_warning(
+    cfg: &DesignConfig,
+    ceilings: &[LayoutCeiling],
+    best: &LayoutCeiling,
+) -> Option<DesignWarning> {
+    if ceilings
+        .iter()
+        .any(|c| cfg.within_tolerance(c.hausdorff_pitch, c.iou))
+    {
+        return None;
+    }
+    let counts = ceilings.iter().map(|c| c.cells);
+    Some(DesignWarning::LayoutCeiling {
+        best: best.clone(),
+        cells: (counts.clone().min()?, counts.max()?),
+        hausdorff_tolerance_pitch: cfg.hausdorff_tolerance_pitch,
+        iou_tolerance: cfg.iou_tolerance,
+    })
 }
 
 /// Seconds between the ends of consecutive stages.

@@ -2,6 +2,7 @@
 //! animation of its fold.
 use crate::render::{
     self, Picture, Primitive, BEYOND_RANGE_ORANGE, HAUSDORFF_VIOLET, PATH_GREEN, TARGET_FILL,
+    UNCOVERED_BLACK,
 };
 use crate::shape::{kabsch, RigidMotion, Target};
 use crate::sim::measure::cell_centres;
@@ -9,7 +10,7 @@ use crate::sim::{ChainModel, Vec2};
 
 use super::turning::beyond_range;
 use super::verify::ShapeScore;
-use super::{DesignError, DesignRun};
+use super::{DesignError, DesignRun, DesignWarning};
 
 /// Width of the overlay, px.
 const OVERLAY_WIDTH_PX: u32 = 800;
@@ -71,6 +72,7 @@ fn overlay(
         });
     }
     add_beyond_range_marks(&mut picture, run);
+    add_uncovered_mark(&mut picture, target, run);
     add_hausdorff_mark(&mut picture, target, &run.verified.score, run.layout.pitch);
     Ok(picture)
 }
@@ -83,6 +85,27 @@ fn add_beyond_range_marks(picture: &mut Picture, run: &DesignRun) {
             points: circle(run.layout.points[turning.cell], 0.45 * pitch),
             stroke: BEYOND_RANGE_ORANGE,
             stroke_width: 0.05 * pitch,
+        });
+    }
+}
+
+/// A cross where the target lies farthest outside the cells of the best layout, when no layout
+/// could meet the tolerances (the design's [`DesignWarning::LayoutCeiling`]).
+fn add_uncovered_mark(picture: &mut Picture, target: &Target, run: &DesignRun) {
+    let uncovered = run.warnings.iter().find_map(|w| match w {
+        DesignWarning::LayoutCeiling { best, .. } => best.deepest_uncovered,
+        _ => None,
+    });
+    let Some(uncovered) = uncovered else {
+        return;
+    };
+    let [x, y] = target.from_source(uncovered.at_source);
+    let arm = 0.25 * run.layout.pitch;
+    for (dx, dy) in [(arm, arm), (arm, -arm)] {
+        picture.push(Primitive::Polyline {
+            points: vec![[x - dx, y - dy], [x + dx, y + dy]],
+            stroke: UNCOVERED_BLACK,
+            stroke_width: 0.06 * run.layout.pitch,
         });
     }
 }

@@ -8,6 +8,7 @@ use crate::sim::Sequence;
 use crate::sim::{Backend, CellSpec, FoldDirection, SafeSettings, SimConfig, SimSetting};
 
 use super::fabrication::{fabricate, CellFabrication};
+use super::layout::LayoutCeiling;
 use super::robustness::Robustness;
 use super::screening::{ScreenPick, ScreeningCheck};
 use super::turning::CellTurning;
@@ -37,6 +38,12 @@ pub struct DesignReport<'a> {
     /// Every interior cell's turning: asked by the layout, reachable by its two joints' folds
     /// at `magnet_force_n` (over every softness of the fold table), and verified, deg.
     turning: &'a [CellTurning],
+    /// The chosen layout's points taken as a chain folded exactly onto them: what no fold of it
+    /// beats by much.
+    layout_ceiling: &'a LayoutCeiling,
+    /// The same for the layout, of all those planned (every cell count, path trim and magnet
+    /// force), that covers the target most; when even it misses a tolerance, a warning says so.
+    best_layout_ceiling: &'a LayoutCeiling,
     /// The fold table's prediction of this sequence.
     predicted: &'a ShapeScore,
     /// The simulator setting that folded the screened candidates, and why it was chosen.
@@ -137,6 +144,8 @@ impl<'a> DesignReport<'a> {
             directions: model.fold_directions(),
             required_turning_deg: &run.layout.required_deg,
             turning: &run.turning,
+            layout_ceiling: &run.layout_ceiling,
+            best_layout_ceiling: &run.best_layout_ceiling,
             predicted: &run.predicted,
             screening: &run.screening,
             magnet_forces_screened: &run.forces_screened,

@@ -216,6 +216,33 @@ type Inside<'a> = Box<dyn Fn([f64; 2]) -> bool + 'a>;
 /// region, measured on a grid: the target's own pixels for a raster target; for a polyline
 /// target, whose region is the band of half-width `radius` around it, a grid of radius/8.
 pub fn iou_discs(centres: &[[f64; 2]], radius: f64, target: &Target) -> f64 {
+    measure_discs(centres, radius, target, false).iou
+}
+
+/// How a union of discs covers a target region.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiscCoverage {
+    /// Intersection over union of the discs with the region ([`iou_discs`]).
+    pub iou: f64,
+    /// The point of the region farthest from every disc, and how far it lies outside the
+    /// nearest disc (same units as the input); `None` when the discs cover the whole region.
+    pub deepest_uncovered: Option<([f64; 2], f64)>,
+}
+
+/// [`iou_discs`], with the region's point that the discs miss by most: where a chain of these
+/// cells leaves the target most visibly uncovered.
+pub fn disc_coverage(centres: &[[f64; 2]], radius: f64, target: &Target) -> DiscCoverage {
+    measure_discs(centres, radius, target, true)
+}
+
+/// The grid walk of [`disc_coverage`]; without `find_uncovered` it stops at the first disc
+/// covering a point (the search measures IoU many thousand times) and finds no uncovered point.
+fn measure_discs(
+    centres: &[[f64; 2]],
+    radius: f64,
+    target: &Target,
+    find_uncovered: bool,
+) -> DiscCoverage {
     let (origin, step, inside): ([f64; 2], f64, Inside<'_>) = match target.region() {
         Region::Mask { mask, frame } => (
             frame.pixel_centre(0.0, 0.0),
@@ -256,6 +283,7 @@ pub fn iou_discs(centres: &[[f64; 2]], radius: f64, target: &Target) -> f64 {
     let (i0, i1) = (index(x0, origin[0]) - 1, index(x1, origin[0]) + 1);
     let (j0, j1) = (index(y0, origin[1]) - 1, index(y1, origin[1]) + 1);
     let (mut both, mut either) = (0u64, 0u64);
+    let mut deepest: Option<([f64; 2], f64)> = None;
     for j in j0..=j1 {
         for i in i0..=i1 {
             let p = [origin[0] + i as f64 * step, origin[1] + j as f64 * step];
@@ -263,11 +291,24 @@ pub fn iou_discs(centres: &[[f64; 2]], radius: f64, target: &Target) -> f64 {
             let in_discs = centres.iter().any(|&c| norm2(sub(p, c)) <= r * r);
             both += u64::from(in_target && in_discs);
             either += u64::from(in_target || in_discs);
+            if find_uncovered && in_target && !in_discs {
+                let nearest2 = centres
+                    .iter()
+                    .map(|&c| norm2(sub(p, c)))
+                    .fold(f64::INFINITY, f64::min);
+                let depth = nearest2.sqrt() - r;
+                if deepest.is_none_or(|(_, d)| depth > d) {
+                    deepest = Some((p, depth));
+                }
+            }
         }
     }
-    if either == 0 {
-        0.0
-    } else {
-        both as f64 / either as f64
+    DiscCoverage {
+        iou: if either == 0 {
+            0.0
+        } else {
+            both as f64 / either as f64
+        },
+        deepest_uncovered: deepest,
     }
 }

@@ -28,8 +28,8 @@ pub use error::ShapeError;
 pub use graph::{CentrelineGraph, GraphEdge};
 pub use mask::{Frame, Mask};
 pub use metrics::{
-    hausdorff, hausdorff_farthest, iou_discs, kabsch, kabsch_align, procrustes_rmsd,
-    similarity_align, RigidMotion,
+    disc_coverage, hausdorff, hausdorff_farthest, iou_discs, kabsch, kabsch_align, procrustes_rmsd,
+    similarity_align, DiscCoverage, RigidMotion,
 };
 pub use path::{ChainPath, Traversal};
 pub use raster::{MAX_PNG_PIXELS, MAX_SVG_DEPTH, MAX_SVG_ELEMENTS};

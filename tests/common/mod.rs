@@ -85,6 +85,21 @@ where
         .unwrap()
 }
 
+/// Runs softfold with `args` (bounded), asserts it succeeded and returns its stdout as JSON.
+pub fn stdout_json<I, S>(args: I) -> serde_json::Value
+where
+    I: IntoIterator<Item = S>,
+    S: AsRef<OsStr>,
+{
+    let out = softfold_bounded(args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
 /// Asserts that a run was refused as the README says: exit code 2 and exactly one line
 /// `error: ...` on stderr, no panic; returns that line.
 pub fn assert_refusal(output: &Output, what: &str) -> String {

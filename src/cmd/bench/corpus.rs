@@ -12,7 +12,8 @@ use crate::cmd::output::{check_destination, write_json};
 use crate::cmd::{progress, workers};
 use softfold::benchmark::corpus::{corpus_files, target_name, CORPUS_DIR};
 use softfold::characterize::FoldModel;
-use softfold::design::{design, DesignConfig, DesignRun};
+use softfold::design::layout::LayoutCeiling;
+use softfold::design::{design, DesignConfig, DesignRun, DesignWarning};
 use softfold::shape::{ChainPath, Target};
 use softfold::sim::Backend;
 
@@ -81,6 +82,13 @@ struct Designed {
     settled: bool,
     /// Within both tolerances of the parameters (Hausdorff and IoU).
     success: bool,
+    /// The chosen layout folded exactly ([`LayoutCeiling`]).
+    layout_ceiling: LayoutCeiling,
+    /// The planned layout covering the target most, folded exactly.
+    best_layout_ceiling: LayoutCeiling,
+    /// Whether some planned layout, folded exactly, would meet both tolerances: when not, the
+    /// target cannot be designed within them by any fold of the layouts tried.
+    layout_can_succeed: bool,
     /// The design's warnings, as `softfold design` prints them.
     warnings: Vec<String>,
 }
@@ -89,7 +97,7 @@ struct Designed {
 #[derive(Serialize)]
 #[serde(tag = "outcome", rename_all = "lowercase")]
 enum Outcome {
-    Designed(Designed),
+    Designed(Box<Designed>),
     /// The target did not load or the design refused it: the error, as `softfold design`
     /// prints it.
     Refused {
@@ -110,6 +118,11 @@ impl CorpusRow {
     fn success(&self) -> bool {
         matches!(&self.outcome, Outcome::Designed(d) if d.success)
     }
+
+    /// A designed target that missed although one of its layouts could have met both tolerances.
+    fn fold_missed(&self) -> bool {
+        matches!(&self.outcome, Outcome::Designed(d) if !d.success && d.layout_can_succeed)
+    }
 }
 
 /// The report: every row and what produced it. No times or thread counts, so that it is the
@@ -125,6 +138,9 @@ struct CorpusReport<'a> {
     targets: usize,
     designed: usize,
     succeeded: usize,
+    /// Designed targets that missed although a planned layout, folded exactly, met both
+    /// tolerances; the other misses no fold of the layouts tried could have avoided.
+    fold_missed: usize,
     /// Targets within both tolerances, of all targets (refused ones included).
     success_rate: f64,
     rows: &'a [CorpusRow],
@@ -157,10 +173,10 @@ pub fn run(args: CorpusArgs) -> Result<()> {
     let bar = progress::bar(files.len() as u64, "designing");
     let print = |line: String| bar.suspend(|| println!("{line}"));
     print(
-        "| target | path | cells | Hausdorff (pitch) | IoU | entropy (bits) | time (s) | success |"
+        "| target | path | cells | Hausdorff (pitch) | IoU | entropy (bits) | best layout IoU | time (s) | success |"
             .into(),
     );
-    print("|---|---|---|---|---|---|---|---|".into());
+    print("|---|---|---|---|---|---|---|---|---|".into());
     let mut rows = Vec::new();
     for file in &files {
         let name = target_name(file);
@@ -178,15 +194,19 @@ pub fn run(args: CorpusArgs) -> Result<()> {
         .filter(|r| matches!(r.outcome, Outcome::Designed(_)))
         .count();
     let succeeded = rows.iter().filter(|r| r.success()).count();
+    let fold_missed = rows.iter().filter(|r| r.fold_missed()).count();
     let success_rate = succeeded as f64 / rows.len() as f64;
     println!(
         "\nSuccess (Hausdorff <= {} pitch and IoU >= {}): {succeeded} of {} targets ({:.0} %); \
-         {designed} designed, {} refused.",
+         {designed} designed, {} refused. Of the {} designed misses, {fold_missed} had a layout \
+         that folded exactly would meet both; the other {} had none.",
         cfg.hausdorff_tolerance_pitch,
         cfg.iou_tolerance,
         rows.len(),
         100.0 * success_rate,
-        rows.len() - designed
+        rows.len() - designed,
+        designed - succeeded,
+        designed - succeeded - fold_missed
     );
     if let Some(out) = &args.out {
         let report = CorpusReport {
@@ -199,6 +219,7 @@ pub fn run(args: CorpusArgs) -> Result<()> {
             targets: rows.len(),
             designed,
             succeeded,
+            fold_missed,
             success_rate,
             rows: &rows,
         };
@@ -229,7 +250,7 @@ fn design_row(
             Ok(chain_path) => {
                 let path = Some(PathSummary::new(&chain_path));
                 match pool.install(|| design(&target, cfg, model, backend, &|| {})) {
-                    Ok(run) => (path, Outcome::Designed(designed(&run, cfg))),
+                    Ok(run) => (path, Outcome::Designed(Box::new(designed(&run, cfg)))),
                     Err(e) => (path, refused(with_flags(e))),
                 }
             }
@@ -253,6 +274,12 @@ fn designed(run: &DesignRun, cfg: &DesignConfig) -> Designed {
         entropy_bits: s.entropy_bits,
         settled: run.verified.outcome.settled,
         success: cfg.within_tolerance(s.hausdorff_pitch, s.iou),
+        layout_ceiling: run.layout_ceiling.clone(),
+        best_layout_ceiling: run.best_layout_ceiling.clone(),
+        layout_can_succeed: !run
+            .warnings
+            .iter()
+            .any(|w| matches!(w, DesignWarning::LayoutCeiling { .. })),
         warnings: run.warnings.iter().map(with_remedy).collect(),
     }
 }
@@ -262,16 +289,21 @@ fn table_row(row: &CorpusRow, wall_s: f64) -> String {
     let path = row.path.as_ref().map_or("-".into(), PathSummary::describe);
     match &row.outcome {
         Outcome::Designed(d) => format!(
-            "| {} | {path} | {} | {:.3} | {:.3} | {:.2} | {wall_s:.1} | {} |",
+            "| {} | {path} | {} | {:.3} | {:.3} | {:.2} | {:.3} | {wall_s:.1} | {} |",
             row.target,
             d.cells,
             d.hausdorff_pitch,
             d.iou,
             d.entropy_bits,
-            if d.success { "yes" } else { "no" }
+            d.best_layout_ceiling.iou,
+            match (d.success, d.layout_can_succeed) {
+                (true, _) => "yes",
+                (false, true) => "no (fold)",
+                (false, false) => "no (layout)",
+            }
         ),
         Outcome::Refused { reason } => format!(
-            "| {} | {path} | - | - | - | - | {wall_s:.1} | refused: {} |",
+            "| {} | {path} | - | - | - | - | - | {wall_s:.1} | refused: {} |",
             row.target,
             reason.replace('|', "\\|")
         ),
