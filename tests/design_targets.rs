@@ -236,6 +236,24 @@ fn check_screening_against_verification(d: &Value) {
     assert_eq!(warned, disagree, "{checks:?}");
 }
 
+/// The verified chain's deepest uncovered point lies outside every cell by the depth reported.
+fn check_deepest_uncovered(v: &Value, pitch: f64) {
+    let Some(u) = v["deepest_uncovered"].as_object() else {
+        return;
+    };
+    let at = [num(&u["at_source"][0], "x"), num(&u["at_source"][1], "y")];
+    let nearest = points(&v["centers_target"], "centers_target")
+        .iter()
+        .map(|c| (c[0] - at[0]).hypot(c[1] - at[1]))
+        .fold(f64::INFINITY, f64::min);
+    let depth = (nearest - num(&v["cell_radius_target"], "radius")) / pitch;
+    assert!(depth > 0.0, "{u:?}");
+    assert!(
+        (depth - num(&u["depth_pitch"], "depth")).abs() < 1e-6,
+        "{depth} vs {u:?}"
+    );
+}
+
 /// The chosen layout's ceiling is of the design's cell count and covers no more than the best
 /// planned layout's; the warning that no layout can meet the tolerances comes only when the best
 /// misses one.
@@ -281,6 +299,7 @@ fn check_fields(d: &Value, target: &str) {
         cells.len()
     );
     check_hausdorff_farthest(v, target, num(&t["pitch_target"], "pitch"));
+    check_deepest_uncovered(v, num(&t["pitch_target"], "pitch"));
     // The design is the best verified candidate, and the candidates are listed best first.
     assert_eq!(
         v["candidates_hausdorff_pitch"][0], v["hausdorff_pitch"],

@@ -158,6 +158,17 @@ pub struct Uncovered {
     pub depth_pitch: f64,
 }
 
+impl Uncovered {
+    /// The point `at` (world units) lying `depth` (world units) outside every cell of a chain
+    /// of `pitch`.
+    pub fn new(at: [f64; 2], depth: f64, pitch: f64, target: &Target) -> Self {
+        Self {
+            at_source: target.to_source(at),
+            depth_pitch: depth / pitch,
+        }
+    }
+}
+
 /// Drops chain ends that come back onto the chain (a path that ends, or starts, at a junction it
 /// passes again, like the P's bowl closing on its stem): two cells cannot share a place.
 fn trim_revisited_ends(points: &mut Vec<[f64; 2]>, pitch: f64) {

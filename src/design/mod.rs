@@ -782,8 +782,15 @@ fn design_warnings(
                 score.hausdorff_pitch, cfg.hausdorff_tolerance_pitch, score.iou
             )
         } else {
+            let least = score.deepest_uncovered.map_or(String::new(), |u| {
+                let [x, y] = u.at_source;
+                format!(
+                    ", least at ({x:.1}, {y:.1}) in the target's units, {:.2} pitches outside every cell",
+                    u.depth_pitch
+                )
+            });
             format!(
-                "the design covers the target region only partly: IoU {:.2} (tolerance {:.2})",
+                "the design covers the target region only partly: IoU {:.2} (tolerance {:.2}){least}",
                 score.iou, cfg.iou_tolerance
             )
         };

@@ -10,7 +10,7 @@ use crate::sim::{ChainModel, Vec2};
 
 use super::turning::beyond_range;
 use super::verify::ShapeScore;
-use super::{DesignError, DesignRun, DesignWarning};
+use super::{DesignError, DesignRun};
 
 /// Width of the overlay, px.
 const OVERLAY_WIDTH_PX: u32 = 800;
@@ -89,14 +89,9 @@ fn add_beyond_range_marks(picture: &mut Picture, run: &DesignRun) {
     }
 }
 
-/// A cross where the target lies farthest outside the cells of the best layout, when no layout
-/// could meet the tolerances (the design's [`DesignWarning::LayoutCeiling`]).
+/// A cross where the target lies farthest outside every cell of the verified chain.
 fn add_uncovered_mark(picture: &mut Picture, target: &Target, run: &DesignRun) {
-    let uncovered = run.warnings.iter().find_map(|w| match w {
-        DesignWarning::LayoutCeiling { best, .. } => best.deepest_uncovered,
-        _ => None,
-    });
-    let Some(uncovered) = uncovered else {
+    let Some(uncovered) = run.verified.score.deepest_uncovered else {
         return;
     };
     let [x, y] = target.from_source(uncovered.at_source);

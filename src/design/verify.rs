@@ -2,12 +2,12 @@
 //! chain, aligned to the target and measured.
 use serde::Serialize;
 
-use crate::shape::{curvature_entropy, turning_angles, Target};
+use crate::shape::{curvature_entropy, disc_coverage, turning_angles, Target};
 use crate::sim::{
     fold_with_frames, with_safe_settings, Backend, FoldOutcome, SafeSettings, Sequence, Vec2,
 };
 
-use super::layout::{fit_to_layout, Layout};
+use super::layout::{fit_to_layout, Layout, Uncovered};
 use super::DesignError;
 
 /// Bin width of the reported curvature entropy, degrees (the `softfold entropy` default).
@@ -28,6 +28,8 @@ pub struct ShapeScore {
     /// from the centreline.
     pub hausdorff_farthest_target: [f64; 2],
     pub iou: f64,
+    /// Where the target lies farthest outside every cell; absent when the cells cover it all.
+    pub deepest_uncovered: Option<Uncovered>,
     pub entropy_bits: f64,
     /// Scale applied to the input centres (and the cell radius) by the alignment.
     #[serde(skip)]
@@ -52,6 +54,9 @@ pub fn shape_score(
         &centreline,
         target,
     )?;
+    let deepest_uncovered = disc_coverage(&fit.aligned, fit.cell_radius, target)
+        .deepest_uncovered
+        .map(|(at, depth)| Uncovered::new(at, depth, layout.pitch, target));
     let entropy = curvature_entropy(
         &turning_angles(&fit.aligned, false),
         ENTROPY_BIN_DEG.to_radians(),
@@ -63,6 +68,7 @@ pub fn shape_score(
         hausdorff_pitch: fit.hausdorff_pitch,
         hausdorff_farthest_target: target.to_source(fit.hausdorff_farthest),
         iou: fit.iou,
+        deepest_uncovered,
         entropy_bits: entropy.bits,
         scale_factor: fit.scale_factor,
     })

@@ -36,7 +36,7 @@ pub const PATH_GREEN: Rgb = Rgb(44, 160, 44);
 pub const HAUSDORFF_VIOLET: Rgb = Rgb(128, 0, 160);
 /// Rings a design's cells that are asked to turn beyond what their folds reach.
 pub const BEYOND_RANGE_ORANGE: Rgb = Rgb(230, 85, 13);
-/// Crosses the point of a target that no layout of a design covers well enough.
+/// Crosses the point of a target that a designed chain leaves farthest uncovered.
 pub const UNCOVERED_BLACK: Rgb = Rgb(20, 20, 20);
 
 /// One thing to draw, in world coordinates (y up).
