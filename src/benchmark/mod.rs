@@ -174,10 +174,15 @@ pub fn convergence_chains() -> Vec<BenchChain> {
     chains.extend(accuracy_chains(force));
     chains.push(v_chain());
     chains.push(mixed_chain(16, force));
-    chains.push(BenchChain::new(
+    chains.push(self_folding_chain());
+    chains
+}
+
+/// 12 of the softest cells all folding one way, which curl onto themselves.
+pub fn self_folding_chain() -> BenchChain {
+    BenchChain::new(
         "12 x max_soft, folding onto itself",
         [(CellType::A, Softness::Preset(SoftnessPreset::MaxSoft)); 12],
-        force,
-    ));
-    chains
+        DEFAULT_MAGNET_FORCE_N,
+    )
 }

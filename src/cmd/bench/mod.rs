@@ -3,17 +3,19 @@
 //! compares backends and resolutions against a fine reference (and the fold table), with a
 //! Pareto plot of time against error; `convergence` refines each backend's settings on the
 //! benchmark chains until the folds stop changing, and checks that the two backends agree;
-//! `stability` runs hard cases on each backend; `corpus` designs every target of the design
+//! `stability` runs hard cases on each backend; `equilibrium` folds two chains to rest at every
+//! setting a design could verify with, time beside error; `corpus` designs every target of the design
 //! corpus and reports the success rate.
 use anyhow::Result;
 
 mod accuracy;
 mod convergence;
 mod corpus;
+mod equilibrium;
 mod speed;
 mod stability;
 
-/// `softfold bench [speed|accuracy|convergence|stability|corpus]`; without a subcommand, `speed` with the flags given.
+/// `softfold bench [speed|accuracy|convergence|stability|equilibrium|corpus]`; without a subcommand, `speed` with the flags given.
 #[derive(clap::Args)]
 #[command(args_conflicts_with_subcommands = true)]
 pub struct Args {
@@ -35,6 +37,9 @@ enum BenchCommand {
     Convergence(convergence::ConvergenceArgs),
     /// Hard cases (very stiff or soft cells, long chains, large steps) on each backend.
     Stability(stability::StabilityArgs),
+    /// The 16-cell chain and 12 curling cells folded to rest at every setting a design could
+    /// verify with: each setting's time beside its error against the converged reference.
+    Equilibrium(equilibrium::EquilibriumArgs),
     /// Designs every target of the corpus (targets/corpus/: two faces' letters and digits,
     /// silhouettes, strokes) with the design defaults: a table of cells, errors, entropy and
     /// time, and the success rate.
@@ -48,6 +53,7 @@ pub fn run(args: Args) -> Result<()> {
         Some(BenchCommand::Accuracy(a)) => accuracy::run(a),
         Some(BenchCommand::Convergence(a)) => convergence::run(a),
         Some(BenchCommand::Stability(a)) => stability::run(a),
+        Some(BenchCommand::Equilibrium(a)) => equilibrium::run(a),
         Some(BenchCommand::Corpus(a)) => corpus::run(a),
     }
 }
