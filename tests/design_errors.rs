@@ -160,7 +160,7 @@ fn poorly_designable_target_gives_a_design_with_a_warning() {
     assert!(
         warnings.iter().any(|w| {
             let w = w.as_str().unwrap();
-            w.starts_with("no layout of") && w.contains(&format!("IoU {best_iou:.2}"))
+            w.starts_with("no layout of") && w.contains(&format!("IoU {best_iou:.3}"))
         }),
         "{warnings:?}"
     );

@@ -77,8 +77,8 @@ impl fmt::Display for DesignWarning {
                 write!(
                     f,
                     "no layout of {fewest} to {most} cells meets the tolerances even if folded exactly: \
-                     the best ({} cells) reaches IoU {:.2} (tolerance {iou_tolerance:.2}) and \
-                     Hausdorff {:.2} pitches (tolerance {hausdorff_tolerance_pitch:.2})",
+                     the best ({} cells) reaches IoU {:.3} (tolerance {iou_tolerance:.2}) and \
+                     Hausdorff {:.3} pitches (tolerance {hausdorff_tolerance_pitch:.2})",
                     best.cells, best.iou, best.hausdorff_pitch
                 )?;
                 if let Some(u) = best.deepest_uncovered {
