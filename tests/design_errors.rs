@@ -141,8 +141,8 @@ fn poorly_designable_target_gives_a_design_with_a_warning() {
     assert!(h > tolerance);
     // The warning names the error, as reported in design.json.
     assert!(
-        warning.contains(&format!("Hausdorff {h:.2}")),
-        "{warning:?} should name Hausdorff {h:.2}"
+        warning.contains(&format!("Hausdorff {h:.3}")),
+        "{warning:?} should name Hausdorff {h:.3}"
     );
     let warnings = d["warnings"].as_array().unwrap();
     assert!(warnings

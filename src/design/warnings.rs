@@ -127,7 +127,7 @@ pub(super) fn design_warnings(
         let text = if score.hausdorff_pitch > cfg.hausdorff_tolerance_pitch {
             let [x, y] = score.hausdorff_farthest_target;
             format!(
-                "the design fits the target only poorly: Hausdorff {:.2} pitches (tolerance {:.2}), farthest at ({x:.1}, {y:.1}) in the target's units; IoU {:.2}",
+                "the design fits the target only poorly: Hausdorff {:.3} pitches (tolerance {:.2}), farthest at ({x:.1}, {y:.1}) in the target's units; IoU {:.3}",
                 score.hausdorff_pitch, cfg.hausdorff_tolerance_pitch, score.iou
             )
         } else {
@@ -139,7 +139,7 @@ pub(super) fn design_warnings(
                 )
             });
             format!(
-                "the design covers the target region only partly: IoU {:.2} (tolerance {:.2}){least}",
+                "the design covers the target region only partly: IoU {:.3} (tolerance {:.2}){least}",
                 score.iou, cfg.iou_tolerance
             )
         };
