@@ -126,7 +126,7 @@ fn iou_of_discs_with_a_region() {
 #[test]
 fn the_region_a_disc_misses_most_is_the_farthest_corner() {
     let t = square_target();
-    let coverage = disc_coverage(&[[3.0, 3.0]], 2.0, &t);
+    let coverage = disc_coverage(&[[3.0, 3.0]], 2.0, &t, true);
     assert_eq!(coverage.iou, iou_discs(&[[3.0, 3.0]], 2.0, &t));
     let (p, depth) = coverage.deepest_uncovered.unwrap();
     // The corner (10, 10), sampled at the nearest pixel centre inside the square.
@@ -137,6 +137,6 @@ fn the_region_a_disc_misses_most_is_the_farthest_corner() {
     let expected = (7.0f64.hypot(7.0)) - 2.0;
     assert!((depth - expected).abs() < 0.1, "{depth} vs {expected}");
     // A disc covering the whole square leaves nothing uncovered.
-    let all = disc_coverage(&[[5.0, 5.0]], 8.0, &t);
+    let all = disc_coverage(&[[5.0, 5.0]], 8.0, &t, true);
     assert_eq!(all.deepest_uncovered, None);
 }

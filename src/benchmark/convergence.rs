@@ -313,7 +313,8 @@ fn summarise(chain: &str, backend: Backend, rungs: &[&FoldRecord]) -> LadderSumm
     }
 }
 
-fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+/// Largest |a_i - b_i| over the pairs (0 for none).
+pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
     a.iter()
         .zip(b)
         .map(|(x, y)| (x - y).abs())

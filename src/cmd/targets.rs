@@ -49,9 +49,6 @@ pub struct Args {
     pub ceilings: Option<usize>,
 }
 
-/// Most cells `--ceilings` scores layouts for: the simulator's longest chain.
-const MAX_CEILING_CELLS: usize = MAX_CELLS;
-
 /// The best layout of one cell count, folded exactly.
 #[derive(Serialize)]
 struct CountCeiling {
@@ -206,8 +203,9 @@ fn resample(target: &Target, path: &ChainPath, args: &Args) -> Result<Cells> {
 /// The best layout ceiling of every cell count from 3 to `most`, as the design plans layouts at
 /// its default parameters.
 fn ceilings(target: &Target, most: usize) -> Result<Ceilings> {
-    if !(3..=MAX_CEILING_CELLS).contains(&most) {
-        bail!("--ceilings must be between 3 and {MAX_CEILING_CELLS} cells, got {most}");
+    // At most the simulator's longest chain.
+    if !(3..=MAX_CELLS).contains(&most) {
+        bail!("--ceilings must be between 3 and {MAX_CELLS} cells, got {most}");
     }
     let cfg = DesignConfig::default();
     let counts: Vec<usize> = (3..=most).collect();

@@ -199,8 +199,8 @@ impl Search<'_> {
             self.cfg.sim.cell_outer_radius() * nominal,
             self.cfg.scale_range(),
             l,
-            &self.centreline,
-            self.target,
+            (&self.centreline, self.target),
+            false,
         )?;
         Ok(Scored {
             candidate,

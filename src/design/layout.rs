@@ -4,8 +4,8 @@
 use serde::Serialize;
 
 use crate::shape::{
-    disc_coverage, hausdorff, hausdorff_farthest, iou_discs, similarity_align, turning_angles,
-    DiscCoverage, Target,
+    disc_coverage, hausdorff, hausdorff_farthest, similarity_align, turning_angles, DiscCoverage,
+    Target,
 };
 
 use super::DesignError;
@@ -72,7 +72,7 @@ impl Layout {
         let (lo, hi) = radius_pitch;
         let (radius_pitch, coverage) = [lo, 0.5 * (lo + hi), hi]
             .into_iter()
-            .map(|r| (r, disc_coverage(&self.points, r * self.pitch, target)))
+            .map(|r| (r, disc_coverage(&self.points, r * self.pitch, target, true)))
             .fold(
                 None,
                 |best: Option<(f64, DiscCoverage)>, (r, c)| match best {
@@ -87,10 +87,9 @@ impl Layout {
             radius_pitch,
             iou: coverage.iou,
             hausdorff_pitch: hausdorff(&self.points, centreline) / self.pitch,
-            deepest_uncovered: coverage.deepest_uncovered.map(|(at, depth)| Uncovered {
-                at_source: target.to_source(at),
-                depth_pitch: depth / self.pitch,
-            }),
+            deepest_uncovered: coverage
+                .deepest_uncovered
+                .map(|(at, depth)| Uncovered::new(at, depth, self.pitch, target)),
         }
     }
 }
@@ -199,18 +198,21 @@ pub struct LayoutFit {
     /// Where the Hausdorff distance is attained, target units (y up).
     pub hausdorff_farthest: [f64; 2],
     pub iou: f64,
+    /// Where the target lies farthest outside every cell, when asked for.
+    pub deepest_uncovered: Option<Uncovered>,
 }
 
 /// Moves and scales centres (in target units, y up; by a factor within `scale_range`) onto the
 /// layout's points and measures them: index-wise RMSD to the layout, Hausdorff distance to the
-/// target's `centreline`, IoU of their discs with the target region.
+/// target's `centreline`, IoU of their discs with the target region, and with `find_uncovered`
+/// the target's point farthest outside them.
 pub fn fit_to_layout(
     world: &[[f64; 2]],
     cell_radius_world: f64,
     scale_range: (f64, f64),
     layout: &Layout,
-    centreline: &[Vec<[f64; 2]>],
-    target: &Target,
+    (centreline, target): (&[Vec<[f64; 2]>], &Target),
+    find_uncovered: bool,
 ) -> Result<LayoutFit, DesignError> {
     let (aligned, scale_factor) = similarity_align(world, &layout.points, scale_range)?;
     let cell_radius = cell_radius_world * scale_factor;
@@ -220,11 +222,15 @@ pub fn fit_to_layout(
         .zip(&layout.points)
         .map(|(a, b)| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2))
         .sum();
+    let coverage = disc_coverage(&aligned, cell_radius, target, find_uncovered);
     Ok(LayoutFit {
         rmsd_pitch: (sq / aligned.len() as f64).sqrt() / layout.pitch,
         hausdorff_pitch: hausdorff / layout.pitch,
         hausdorff_farthest,
-        iou: iou_discs(&aligned, cell_radius, target),
+        iou: coverage.iou,
+        deepest_uncovered: coverage
+            .deepest_uncovered
+            .map(|(at, depth)| Uncovered::new(at, depth, layout.pitch, target)),
         aligned,
         scale_factor,
         cell_radius,

@@ -2,7 +2,7 @@
 //! chain, aligned to the target and measured.
 use serde::Serialize;
 
-use crate::shape::{curvature_entropy, disc_coverage, turning_angles, Target};
+use crate::shape::{curvature_entropy, turning_angles, Target};
 use crate::sim::{
     fold_with_frames, with_safe_settings, Backend, FoldOutcome, SafeSettings, Sequence, Vec2,
 };
@@ -51,12 +51,9 @@ pub fn shape_score(
         cell_radius_world,
         scale_range,
         layout,
-        &centreline,
-        target,
+        (&centreline, target),
+        true,
     )?;
-    let deepest_uncovered = disc_coverage(&fit.aligned, fit.cell_radius, target)
-        .deepest_uncovered
-        .map(|(at, depth)| Uncovered::new(at, depth, layout.pitch, target));
     let entropy = curvature_entropy(
         &turning_angles(&fit.aligned, false),
         ENTROPY_BIN_DEG.to_radians(),
@@ -68,7 +65,7 @@ pub fn shape_score(
         hausdorff_pitch: fit.hausdorff_pitch,
         hausdorff_farthest_target: target.to_source(fit.hausdorff_farthest),
         iou: fit.iou,
-        deepest_uncovered,
+        deepest_uncovered: fit.deepest_uncovered,
         entropy_bits: entropy.bits,
         scale_factor: fit.scale_factor,
     })

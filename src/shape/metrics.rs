@@ -216,7 +216,7 @@ type Inside<'a> = Box<dyn Fn([f64; 2]) -> bool + 'a>;
 /// region, measured on a grid: the target's own pixels for a raster target; for a polyline
 /// target, whose region is the band of half-width `radius` around it, a grid of radius/8.
 pub fn iou_discs(centres: &[[f64; 2]], radius: f64, target: &Target) -> f64 {
-    measure_discs(centres, radius, target, false).iou
+    disc_coverage(centres, radius, target, false).iou
 }
 
 /// How a union of discs covers a target region.
@@ -229,15 +229,10 @@ pub struct DiscCoverage {
     pub deepest_uncovered: Option<([f64; 2], f64)>,
 }
 
-/// [`iou_discs`], with the region's point that the discs miss by most: where a chain of these
-/// cells leaves the target most visibly uncovered.
-pub fn disc_coverage(centres: &[[f64; 2]], radius: f64, target: &Target) -> DiscCoverage {
-    measure_discs(centres, radius, target, true)
-}
-
-/// The grid walk of [`disc_coverage`]; without `find_uncovered` it stops at the first disc
-/// covering a point (the search measures IoU many thousand times) and finds no uncovered point.
-fn measure_discs(
+/// [`iou_discs`], with (when `find_uncovered`) the region's point that the discs miss by most:
+/// where a chain of these cells leaves the target most visibly uncovered. Without it the walk
+/// stops at the first disc covering a point (the search measures IoU many thousand times).
+pub fn disc_coverage(
     centres: &[[f64; 2]],
     radius: f64,
     target: &Target,

@@ -10,6 +10,7 @@ use serde::Serialize;
 
 use crate::cmd::output::{check_destination, write_json};
 use softfold::benchmark::accuracy::{verification, REFERENCE};
+use softfold::benchmark::convergence::max_abs_diff;
 use softfold::benchmark::{mixed_chain, self_folding_chain, BenchChain};
 use softfold::sim::{fold, Backend, FoldOutcome, SimConfig, SimSetting, DEFAULT_MAGNET_FORCE_N};
 
@@ -150,12 +151,15 @@ fn compare(
     wall_s: f64,
     reference: &FoldOutcome,
 ) -> EquilibriumRow {
-    let d_alpha: Vec<f64> = abs_diffs(&outcome.alpha_deg, &reference.alpha_deg);
-    let mean_abs_d_alpha_deg = d_alpha.iter().sum::<f64>() / d_alpha.len().max(1) as f64;
-    let max_abs_d_alpha_deg = d_alpha.iter().copied().fold(0.0, f64::max);
-    let max_abs_d_contact = abs_diffs(&outcome.contact_fraction, &reference.contact_fraction)
-        .into_iter()
-        .fold(0.0, f64::max);
+    let (alpha, reference_alpha) = (&outcome.alpha_deg, &reference.alpha_deg);
+    let mean_abs_d_alpha_deg = alpha
+        .iter()
+        .zip(reference_alpha)
+        .map(|(a, b)| (a - b).abs())
+        .sum::<f64>()
+        / alpha.len().max(1) as f64;
+    let max_abs_d_alpha_deg = max_abs_diff(alpha, reference_alpha);
+    let max_abs_d_contact = max_abs_diff(&outcome.contact_fraction, &reference.contact_fraction);
     EquilibriumRow {
         chain: chain.name.clone(),
         setting,
@@ -170,8 +174,4 @@ fn compare(
             && mean_abs_d_alpha_deg <= TARGET_MEAN_DEG
             && max_abs_d_alpha_deg <= TARGET_MAX_DEG,
     }
-}
-
-fn abs_diffs(a: &[f64], b: &[f64]) -> Vec<f64> {
-    a.iter().zip(b).map(|(x, y)| (x - y).abs()).collect()
 }
