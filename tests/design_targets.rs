@@ -316,6 +316,17 @@ fn check_fields(d: &Value, target: &str) {
         screening["model"]["membrane_bodies"].is_u64() && screening["reason"].is_string(),
         "screening model missing: {screening}"
     );
+    // The fast backend's verification folds on from the rest state of the screening setting, and
+    // says so (re-simulating it follows the same path: check_resimulation).
+    let verify_from_screening = d["parameters"]["verify_from_screening"] == true;
+    if d["backend"] == "fast" && verify_from_screening {
+        assert_eq!(d["sim"]["coarse_start"], screening["model"], "{}", d["sim"]);
+        let model = v["model"].as_str().expect("verification model");
+        assert!(
+            model.contains(", from the rest state of fast backend, N = "),
+            "{model}"
+        );
+    }
     // Every force tried is listed; the design's is the best screened one, or one within the tie
     // margin of it (the verification decides near-ties).
     let forces = d["magnet_forces_screened"]

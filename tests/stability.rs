@@ -242,11 +242,11 @@ fn verification_of_an_unstable_sequence_records_safe_settings() {
     let scale = layout.pitch / sequence.sim.rest_pitch();
     let verified = verify(
         sequence,
-        scale,
-        (0.5, 2.0),
+        (scale, (0.5, 2.0)),
         &layout,
         &target,
         Backend::Rapier,
+        None,
     )
     .expect("more substeps make the chain stable");
     let safe = verified

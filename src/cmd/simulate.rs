@@ -64,8 +64,10 @@ fn fold_with_progress(
     args: &Args,
 ) -> Result<(FoldOutcome, Vec<Vec<Vec2>>), SimError> {
     let total = model.cfg.fold_steps + model.cfg.measure_steps;
+    // A coarse start is a second fold to rest, of at most `max_steps` too.
+    let stages = 1 + usize::from(model.cfg.coarse_start.is_some());
     let planned = if model.cfg.until_settled {
-        model.cfg.max_steps.max(total)
+        stages * model.cfg.max_steps.max(total)
     } else {
         total
     };
@@ -183,10 +185,15 @@ fn print_summary(model: &ChainModel, outcome: &FoldOutcome, wall_s: f64) {
             .join(" ")
     };
     let cfg = &model.cfg;
-    let protocol = if cfg.until_settled {
-        format!("folded until settled, at most {} steps", cfg.max_steps)
-    } else {
-        "the paper's fixed protocol".to_string()
+    let protocol = match (cfg.until_settled, cfg.coarse_start) {
+        (true, Some(coarse)) => format!(
+            "folded until settled at {} first ({} steps), then on from its rest state; at most {} steps each",
+            coarse.describe(),
+            outcome.coarse_start_steps,
+            cfg.max_steps
+        ),
+        (true, None) => format!("folded until settled, at most {} steps", cfg.max_steps),
+        (false, _) => "the paper's fixed protocol".to_string(),
     };
     eprintln!(
         "{} cells, {} steps ({} folding + {} measuring; {protocol}) in {wall_s:.2} s ({:.0} steps/s), {}",

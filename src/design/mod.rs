@@ -11,7 +11,8 @@
 //!    directions, softness and the number of cells, scored by the table's forward model.
 //! 5. `screen_and_correct`: the best candidates folded on a cheap simulator setting
 //!    ([`screening`]) and corrected by what they folded.
-//! 6. `verify_best`: the best screened ones simulated in full ([`verify`](mod@verify)); the best
+//! 6. `verify_best`: the best screened ones simulated in full ([`verify`](mod@verify)), on from
+//!    their screening folds' rest states ([`DesignConfig::verify_from_screening`]); the best
 //!    verified one is kept.
 //! 7. `table_prediction`, the cells' turning against their folds' range ([`turning`]) and
 //!    [`warnings`]: what the report says of it, and the ceilings of its layouts ([`layout`]).
@@ -34,7 +35,7 @@ pub use crate::characterize::LOW_MAGNET_FORCE_N;
 use crate::characterize::{TableError, TABLE_MAGNET_FORCES_N};
 use crate::render::RenderError;
 use crate::shape::ShapeError;
-use crate::sim::{Backend, SimConfig, SimError, MAX_CELLS};
+use crate::sim::{Backend, SimConfig, SimError, SimSetting, MAX_CELLS};
 use screening::ScreeningCheck;
 pub use warnings::DesignWarning;
 use warnings::{best_ceiling, ceiling_warning, design_warnings};
@@ -128,6 +129,13 @@ pub struct DesignConfig {
     /// Best screened candidates simulated by the verification backend; the best verified one is
     /// the design (default 2).
     pub verify_candidates: usize,
+    /// Whether the fast backend's verification folds start from the rest state each chain
+    /// reaches at the screening setting (a [`SimConfig::coarse_start`]) instead of from straight
+    /// (default true): the rest state the folds from straight reach, refined at the
+    /// verification's setting, in about half the time (docs/experiments/2026-12-coarse-start.md).
+    /// Not used when `sim` has a coarse start of its own or folds for a fixed number of steps,
+    /// nor by rapier, whose verification is the check from straight.
+    pub verify_from_screening: bool,
     /// QP penalty on ln C differences between neighbours, deg^2 (default 20.0; see the README for
     /// the sweep that chose it).
     pub qp_smoothness: f64,
@@ -173,6 +181,7 @@ impl Default for DesignConfig {
             refine_breadth: 2,
             verify_refine_rounds: 1,
             verify_candidates: 2,
+            verify_from_screening: true,
             qp_smoothness: 20.0,
             qp_trust: 20.0,
             qp_iterations: 4,
@@ -321,7 +330,7 @@ use crate::shape::Target;
 use evolve::{Candidate, Scored, Search};
 use layout::{layout_ceilings, Layout, LayoutCeiling, LAYOUT_TRIMS};
 use screening::{choose_screening, ScreenChoice, ScreenPick};
-use verify::{shape_score, verify, ShapeScore, Verified};
+use verify::{shape_score, verify, CoarseRest, ShapeScore, Verified};
 
 /// Seconds spent per stage.
 #[derive(Clone, Debug, Default, Serialize)]
@@ -446,12 +455,13 @@ pub fn design(
     let (per_force, forces_screened) =
         screen_and_correct(&mut folder, &ranked_per_force, screen_model)?;
     let screening_s = clock.lap();
+    let verification_sim = verification_config(cfg, &screening, backend);
     let verification_model = Simulator {
         backend,
-        sim: &cfg.sim,
+        sim: &verification_sim,
     };
     let (chosen, candidates_verified, screening_checks) =
-        verify_best(&mut folder, &per_force, verification_model)?;
+        verify_best(&mut folder, &per_force, (screen_model, verification_model))?;
     let verification_s = clock.lap();
     let predicted = table_prediction(&search, &chosen)?;
     let layout = search.layouts[chosen.candidate.layout].clone();
@@ -492,6 +502,21 @@ pub fn design(
             verification_s,
         },
     })
+}
+
+/// The verification's simulation parameters: the design's, started from the screening setting's
+/// rest state when [`DesignConfig::verify_from_screening`] asks for it and it applies.
+fn verification_config(cfg: &DesignConfig, screening: &ScreenPick, backend: Backend) -> SimConfig {
+    let mut sim = cfg.sim.clone();
+    let applies = cfg.verify_from_screening
+        && backend == Backend::Fast
+        && sim.until_settled
+        && sim.coarse_start.is_none()
+        && screening.model != SimSetting::of(backend, &sim);
+    if applies {
+        sim.coarse_start = Some(screening.model);
+    }
+    sim
 }
 
 /// The layouts stage: the target resampled into every number of cells worth trying, at every
@@ -606,15 +631,21 @@ fn screen_and_correct(
 fn verify_best(
     folder: &mut Folder,
     per_force: &[Vec<Folded>],
-    verification_model: Simulator,
+    (screen_model, verification_model): (Simulator, Simulator),
 ) -> Result<(Folded, Vec<f64>, Vec<ScreeningCheck>), DesignError> {
     let cfg = folder.search.cfg;
     let screened = verification_picks(per_force, cfg);
     let picks = screened
         .iter()
-        .map(|f| (f.candidate.clone(), f.scale))
+        .map(|f| {
+            let coarse_rest = CoarseRest {
+                backend: screen_model.backend,
+                screened: &f.verified,
+            };
+            (f.candidate.clone(), f.scale, Some(coarse_rest))
+        })
         .collect();
-    let mut verified = folder.fold_all(picks, verification_model);
+    let mut verified = folder.fold_picks(picks, verification_model);
     let checks = screened
         .iter()
         .filter_map(|s| {
@@ -683,6 +714,9 @@ impl StageClock {
     }
 }
 
+/// A candidate to fold, its scale, and the screening fold it may continue from.
+type Pick<'a> = (Candidate, f64, Option<CoarseRest<'a>>);
+
 /// A simulator setting candidates are folded by.
 #[derive(Clone, Copy)]
 struct Simulator<'a> {
@@ -699,20 +733,27 @@ struct Folder<'a> {
 impl Folder<'_> {
     /// Folds every pick (a candidate and its scale) in parallel; those that fold, best first.
     fn fold_all(&mut self, picks: Vec<(Candidate, f64)>, simulator: Simulator) -> Vec<Folded> {
+        let picks = picks.into_iter().map(|(c, scale)| (c, scale, None));
+        self.fold_picks(picks.collect(), simulator)
+    }
+
+    /// [`Self::fold_all`], each pick with a screening fold it may continue from
+    /// ([`verify`](verify::verify)).
+    fn fold_picks(&mut self, picks: Vec<Pick>, simulator: Simulator) -> Vec<Folded> {
         let (search, cfg) = (self.search, self.search.cfg);
         let results: Vec<_> = picks
             .into_par_iter()
-            .map(|(candidate, scale)| {
+            .map(|(candidate, scale, coarse_rest)| {
                 let layout = &search.layouts[candidate.layout];
                 let sequence =
                     candidate.sequence(cfg.softness, layout.magnet_force_n, simulator.sim);
                 verify(
                     sequence,
-                    scale,
-                    cfg.scale_range(),
+                    (scale, cfg.scale_range()),
                     layout,
                     search.target,
                     simulator.backend,
+                    coarse_rest,
                 )
                 .map(|verified| Folded {
                     candidate,

@@ -154,12 +154,7 @@ impl<'a> DesignReport<'a> {
                 entropy_bin_deg: ENTROPY_BIN_DEG,
                 settled: run.verified.outcome.settled,
                 steps: run.verified.outcome.steps,
-                model: SimSetting {
-                    backend,
-                    membrane_bodies: model.cfg.membrane_bodies,
-                    substeps: model.cfg.substeps,
-                }
-                .describe(),
+                model: SimSetting::describe_run(backend, &model.cfg),
                 safe_settings: run.verified.safe_settings.as_ref(),
                 candidates_hausdorff_pitch: &run.candidates_verified,
                 screened_candidates: &run.screening_checks,

@@ -249,7 +249,7 @@ pub fn robustness(
             let magnet_force_n = copy.magnet_force_n;
             let initial_joint_angles_deg = copy.initial_joint_angles_deg.clone();
             // At the design's own scale: a perturbed chain is the same chain, not redrawn to fit.
-            let result = verify(copy, scale, (1.0, 1.0), layout, target, backend);
+            let result = verify(copy, (scale, (1.0, 1.0)), layout, target, backend, None);
             on_copy();
             match result {
                 Ok(v) => PerturbedCopy {

@@ -1,10 +1,12 @@
 //! Verification: a candidate as a cell sequence, folded by full simulation from the straight
-//! chain, aligned to the target and measured.
+//! chain (through its coarse start's rest state, if it has one), aligned to the target and
+//! measured.
 use serde::Serialize;
 
 use crate::shape::{curvature_entropy, turning_angles, Target};
 use crate::sim::{
-    fold_with_frames, with_safe_settings, Backend, FoldOutcome, SafeSettings, Sequence, Vec2,
+    continue_fold_with_frames, fold_with_frames, with_safe_settings, Backend, ChainModel,
+    FoldOutcome, SafeSettings, Sequence, Vec2,
 };
 
 use super::layout::{fit_to_layout, Layout, Uncovered};
@@ -86,26 +88,60 @@ pub struct Verified {
     pub safe_settings: Option<SafeSettings>,
 }
 
+/// The screening fold of a chain, which its verification may continue from instead of folding
+/// the chain at the coarse start's setting again ([`crate::sim::SimConfig::coarse_start`]).
+#[derive(Clone, Copy)]
+pub struct CoarseRest<'a> {
+    /// The screening's backend.
+    pub backend: Backend,
+    pub screened: &'a Verified,
+}
+
+impl CoarseRest<'_> {
+    /// Whether the screening fold is the coarse start `model` would fold for `sequence`: the
+    /// same chain and parameters at the coarse start's setting, folded stably at it.
+    fn is_coarse_start_of(&self, sequence: &Sequence, model: &ChainModel) -> bool {
+        let Some(coarse) = model.cfg.coarse_start else {
+            return false;
+        };
+        let as_coarse_start = Sequence {
+            sim: coarse.apply(&model.cfg),
+            ..sequence.clone()
+        };
+        coarse.backend == self.backend
+            && self.screened.safe_settings.is_none()
+            && self.screened.sequence == as_coarse_start
+    }
+}
+
 /// Frames kept of a verification fold.
 const FRAMES: usize = 40;
 
 /// Folds `sequence` in full and scores it at `scale` target units per simulation metre, times a
 /// factor within `scale_range` that fits it best. A fold that goes unstable is repeated with more
 /// substeps, which the returned sequence then carries, so that simulating it reproduces this fold.
+/// A fold with a coarse start continues `coarse_rest` when that is its coarse start: the same
+/// fold, without folding the coarse start again.
 pub fn verify(
     mut sequence: Sequence,
-    scale: f64,
-    scale_range: (f64, f64),
+    (scale, scale_range): (f64, (f64, f64)),
     layout: &Layout,
     target: &Target,
     backend: Backend,
+    coarse_rest: Option<CoarseRest>,
 ) -> Result<Verified, DesignError> {
     let run = with_safe_settings(sequence.model()?, |model| {
-        let every = ((model.cfg.max_steps.max(model.cfg.fold_steps)) / FRAMES).max(1);
-        fold_with_frames(model, backend, Some(every), &mut |_| {})
+        let every = Some(((model.cfg.max_steps.max(model.cfg.fold_steps)) / FRAMES).max(1));
+        match coarse_rest.filter(|c| c.is_coarse_start_of(&sequence, model)) {
+            Some(c) => {
+                let coarse = (&c.screened.outcome, c.screened.frames.as_slice());
+                continue_fold_with_frames(model, backend, coarse, every, &mut |_| {})
+            }
+            None => fold_with_frames(model, backend, every, &mut |_| {}),
+        }
     })?;
     let (model, (outcome, frames)) = (run.model, run.result);
-    sequence.sim.substeps = model.cfg.substeps;
+    sequence.sim = model.cfg.clone();
     let world: Vec<[f64; 2]> = outcome
         .centers
         .iter()

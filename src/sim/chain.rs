@@ -129,6 +129,18 @@ impl ChainModel {
         Ok(self)
     }
 
+    /// The same chain (cells, magnets, initial bends, start positions resampled to the new
+    /// resolution) with the simulation parameters `cfg`.
+    pub fn with_config(&self, cfg: SimConfig) -> Result<Self, SimError> {
+        let mut model = Self::new(self.cells.clone(), self.magnet_force_n, cfg)?;
+        model.initial_joint_angles = self.initial_joint_angles.clone();
+        model.start_positions = self
+            .start_positions
+            .as_ref()
+            .map(|p| resample_membranes(p, self.n, model.n));
+        Ok(model)
+    }
+
     /// The way each joint folds, from the types of the cells beside it.
     pub fn fold_directions(&self) -> Vec<FoldDirection> {
         self.cells
@@ -401,6 +413,22 @@ fn connector_pole(cell: &Cell, k: usize, n: usize) -> Option<Pole> {
         2 => q.lower_back,
         _ => q.lower_front,
     })
+}
+
+/// Body positions (cell-major, `from` bodies per cell) resampled to `to` bodies per cell: body
+/// `k` of `to` lies on its membrane's polygon at the fraction `k / to` of the way round, as body
+/// `k` of the straight chain does, so the pivots' bodies (the front and the back) stay in place.
+pub fn resample_membranes(positions: &[Vec2], from: usize, to: usize) -> Vec<Vec2> {
+    positions
+        .chunks_exact(from)
+        .flat_map(|ring| {
+            (0..to).map(move |k| {
+                let along = (k * from) as f64 / to as f64;
+                let (before, t) = (along.floor() as usize, along.fract());
+                ring[before % from] * (1.0 - t) + ring[(before + 1) % from] * t
+            })
+        })
+        .collect()
 }
 
 /// Signed polygon area (shoelace), positive for counter-clockwise vertices.

@@ -1,6 +1,8 @@
 //! Every parameter of the forward simulator, in one serde struct with documented units and defaults.
 use serde::{Deserialize, Serialize};
 
+use super::SimSetting;
+
 /// Membrane resolution the paper's constants refer to (Supp. 1.1: "a hundred rigid bodies").
 pub const REFERENCE_MEMBRANE_BODIES: usize = 100;
 
@@ -82,6 +84,14 @@ pub struct SimConfig {
     /// Distance a settled chain's cell centres stay within over the settle window, after the
     /// best rigid motion of the chain, simulation m (default 0.02, 1 % of the cell radius).
     pub settle_distance: f64,
+    /// A cheaper setting to fold to rest at first (default none: fold from the straight chain at
+    /// this configuration's own setting). With it, the chain folds from straight at that
+    /// setting until settled, and its rest state, each membrane resampled to `membrane_bodies`,
+    /// is then released at this configuration's own setting until settled again: the rest state
+    /// the dynamics from straight choose (its basin), refined, in about half the steps at this
+    /// setting (docs/experiments/2026-12-coarse-start.md). Needs `until_settled`; each stage takes
+    /// at most `max_steps`.
+    pub coarse_start: Option<SimSetting>,
 }
 
 impl Default for SimConfig {
@@ -110,6 +120,7 @@ impl Default for SimConfig {
             settle_window_steps: 400,
             settle_speed: 0.02,
             settle_distance: 0.02,
+            coarse_start: None,
         }
     }
 }
@@ -252,6 +263,23 @@ impl SimConfig {
                 self.max_steps
             ));
         }
-        Ok(())
+        self.validate_coarse_start()
+    }
+
+    /// The coarse start must be a setting of its own that this configuration can run.
+    fn validate_coarse_start(&self) -> Result<(), String> {
+        let Some(coarse) = self.coarse_start else {
+            return Ok(());
+        };
+        if !self.until_settled {
+            return Err(
+                "coarse_start needs until_settled: it continues from the rest state of a fold to rest"
+                    .into(),
+            );
+        }
+        coarse
+            .apply(self)
+            .validate()
+            .map_err(|e| format!("coarse_start: {e}"))
     }
 }

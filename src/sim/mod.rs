@@ -22,7 +22,10 @@ pub mod xpbd_backend;
 pub use cell::{CellType, FoldDirection, Pole, QuadrantPoles, SoftnessPreset};
 pub use chain::{ChainModel, Vec2};
 pub use config::SimConfig;
-pub use protocol::{fold, fold_with_frames, FoldOutcome, FoldReport, SettlingSample};
+pub use protocol::{
+    continue_fold, continue_fold_with_frames, fold, fold_with_frames, FoldOutcome, FoldReport,
+    SettlingSample,
+};
 pub use safe::{with_safe_settings, SafeRun, SafeSettings, MAX_SUBSTEPS};
 pub use sequence::{Cell, CellSpec, Sequence, Softness, DEFAULT_MAGNET_FORCE_N, MAX_CELLS};
 pub use setting::SimSetting;

@@ -2,11 +2,11 @@
 //! steps, then average the measurements over a window; with stability checks at every step.
 use serde::{Deserialize, Serialize};
 
-use super::chain::{ChainModel, Vec2};
+use super::chain::{resample_membranes, ChainModel, Vec2};
 use super::measure;
 use super::safe::SafeSettings;
 use super::sequence::{Cell, Sequence};
-use super::{Backend, ForwardSim, SimConfig, SimError};
+use super::{Backend, ForwardSim, SimConfig, SimError, SimSetting};
 
 /// Kinetic energy and speed at one step, to show how the chain settles.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -40,8 +40,15 @@ pub struct FoldOutcome {
     /// faster than `settle_speed` or farther than `settle_distance` from where it was at the
     /// window start. With `until_settled`, false means `max_steps` ran out first.
     pub settled: bool,
-    /// Steps simulated, folding and measuring.
+    /// Steps simulated, folding and measuring (with a coarse start, its steps too).
     pub steps: usize,
+    /// Steps of these taken at the coarse start's setting ([`SimConfig::coarse_start`]; 0
+    /// without one).
+    #[serde(default)]
+    pub coarse_start_steps: usize,
+    /// Largest kinetic energy of the membrane bodies while folding, J.
+    #[serde(default)]
+    pub peak_kinetic_energy_j: f64,
     /// Kinetic energy and max speed every [`SETTLING_SAMPLE_EVERY`] steps.
     pub settling: Vec<SettlingSample>,
     /// Membrane body positions at the last step, simulation m.
@@ -108,31 +115,145 @@ pub fn fold_with_frames(
     on_step: &mut dyn FnMut(usize),
 ) -> Result<(FoldOutcome, Vec<Vec<Vec2>>), SimError> {
     let mut frames = vec![model.initial_positions()];
-    let outcome = fold(model, backend, &mut |step, positions| {
+    let outcome = fold(
+        model,
+        backend,
+        &mut frame_recorder(&mut frames, frame_every, on_step),
+    )?;
+    Ok((outcome, frames))
+}
+
+/// Runs [`continue_fold`] from `coarse` and the frames [`fold_with_frames`] kept of it, every
+/// `frame_every`-th step: the frames are those `fold_with_frames` keeps of a fold with `coarse`'s
+/// setting as its coarse start, membranes resampled to `model`'s resolution.
+pub fn continue_fold_with_frames(
+    model: &ChainModel,
+    backend: Backend,
+    (coarse, coarse_frames): (&FoldOutcome, &[Vec<Vec2>]),
+    frame_every: Option<usize>,
+    on_step: &mut dyn FnMut(usize),
+) -> Result<(FoldOutcome, Vec<Vec<Vec2>>), SimError> {
+    let coarse_n = coarse.final_positions.len() / model.num_cells().max(1);
+    let mut frames = vec![model.initial_positions()];
+    frames.extend(
+        coarse_frames
+            .iter()
+            .skip(1)
+            .map(|f| resample_membranes(f, coarse_n, model.n)),
+    );
+    let outcome = continue_fold(
+        model,
+        backend,
+        coarse,
+        &mut frame_recorder(&mut frames, frame_every, on_step),
+    )?;
+    Ok((outcome, frames))
+}
+
+/// An observer that keeps the body positions of every `frame_every`-th step in `frames`.
+fn frame_recorder<'a>(
+    frames: &'a mut Vec<Vec<Vec2>>,
+    frame_every: Option<usize>,
+    on_step: &'a mut dyn FnMut(usize),
+) -> impl FnMut(usize, &[Vec2]) + 'a {
+    move |step, positions| {
         on_step(step);
         if frame_every.is_some_and(|every| step % every == 0) {
             frames.push(positions.to_vec());
         }
-    })?;
-    Ok((outcome, frames))
+    }
 }
 
 /// Runs the protocol on `backend`: fold for `fold_steps` steps, or with `until_settled` until
 /// the chain has settled (see [`SimConfig::settle_window_steps`]) or only `measure_steps` of
 /// `max_steps` are left, then measure over `measure_steps` steps; with `until_settled`, a chain
-/// that moves again while being measured folds on. `observer` sees the body positions after
-/// every step.
+/// that moves again while being measured folds on. With a [`SimConfig::coarse_start`], the chain
+/// first folds to rest at that setting and [`continue_fold`] goes on from there. `observer` sees
+/// the body positions after every step (at this model's resolution in both stages).
 pub fn fold(
     model: &ChainModel,
     backend: Backend,
+    observer: &mut dyn FnMut(usize, &[Vec2]),
+) -> Result<FoldOutcome, SimError> {
+    let Some(coarse) = model.cfg.coarse_start else {
+        return fold_stage(model, backend, Stage::default(), observer);
+    };
+    let coarse_model = model.with_config(coarse.apply(&model.cfg))?;
+    let first = fold_stage(
+        &coarse_model,
+        coarse.backend,
+        Stage::default(),
+        &mut |step, positions| {
+            observer(
+                step,
+                &resample_membranes(positions, coarse_model.n, model.n),
+            )
+        },
+    )
+    .map_err(|e| in_coarse_start(e, &coarse))?;
+    continue_fold(model, backend, &first, observer)
+}
+
+/// Continues `coarse`, a fold to rest of the same chain at another setting, on `model` and
+/// `backend`: its last body positions, each membrane resampled to `model`'s resolution, are
+/// released at rest and folded until settled again. Steps and settling samples count on from
+/// `coarse`'s; the measurement's instability check compares with the peak kinetic energy of
+/// both stages.
+pub fn continue_fold(
+    model: &ChainModel,
+    backend: Backend,
+    coarse: &FoldOutcome,
+    observer: &mut dyn FnMut(usize, &[Vec2]),
+) -> Result<FoldOutcome, SimError> {
+    let coarse_n = coarse.final_positions.len() / model.num_cells().max(1);
+    let start = resample_membranes(&coarse.final_positions, coarse_n, model.n);
+    let model = model.clone().with_start_positions(start)?;
+    let stage = Stage {
+        first_step: coarse.steps,
+        peak_energy: coarse.peak_kinetic_energy_j,
+        settling: coarse.settling.clone(),
+    };
+    let mut outcome = fold_stage(&model, backend, stage, observer)?;
+    outcome.coarse_start_steps = coarse.steps;
+    Ok(outcome)
+}
+
+/// A coarse start's instability, named as such: it happened at the coarse start's setting, not
+/// at the model's own.
+fn in_coarse_start(e: SimError, coarse: &SimSetting) -> SimError {
+    match e {
+        SimError::Unstable { step, cell, reason } => SimError::Unstable {
+            step,
+            cell,
+            reason: format!("{reason} (in the coarse start, {})", coarse.describe()),
+        },
+        e => e,
+    }
+}
+
+/// Where a stage of a fold starts: the steps, the peak kinetic energy (J) and the settling
+/// samples of the stages before it.
+#[derive(Default)]
+struct Stage {
+    first_step: usize,
+    peak_energy: f64,
+    settling: Vec<SettlingSample>,
+}
+
+/// One stage of [`fold`], on `model` as it is (its coarse start aside).
+fn fold_stage(
+    model: &ChainModel,
+    backend: Backend,
+    stage: Stage,
     observer: &mut dyn FnMut(usize, &[Vec2]),
 ) -> Result<FoldOutcome, SimError> {
     let cfg = &model.cfg;
     let mut run = Run {
         model,
         sim: backend.start(model),
+        first_step: stage.first_step,
         step: 0,
-        settling: Vec::new(),
+        settling: stage.settling,
         settle: SettleTracker::new(model),
         observer,
     };
@@ -141,7 +262,7 @@ pub fn fold(
     } else {
         (cfg.fold_steps, false)
     };
-    let mut peak_energy = 0.0_f64;
+    let mut peak_energy = stage.peak_energy;
     let window = loop {
         while run.step < fold_limit && !(stop_when_settled && run.settle.settled) {
             peak_energy = peak_energy.max(run.advance()?);
@@ -156,7 +277,8 @@ pub fn fold(
     Ok(window.finish(
         run.sim.positions().to_vec(),
         run.settle.settled,
-        run.step,
+        run.first_step + run.step,
+        peak_energy,
         run.settling,
     ))
 }
@@ -173,6 +295,9 @@ fn resting_energy_j(model: &ChainModel) -> f64 {
 struct Run<'a> {
     model: &'a ChainModel,
     sim: Box<dyn ForwardSim + 'a>,
+    /// Steps of the stages before this one.
+    first_step: usize,
+    /// Steps of this stage so far.
     step: usize,
     settling: Vec<SettlingSample>,
     settle: SettleTracker,
@@ -183,9 +308,10 @@ impl Run<'_> {
     /// One step: integrate, check stability, record; returns the kinetic energy, J.
     fn advance(&mut self) -> Result<f64, SimError> {
         self.step += 1;
+        let step = self.first_step + self.step;
         self.sim.step();
         let (positions, velocities) = (self.sim.positions(), self.sim.velocities());
-        check_stability(self.model, self.step, positions, velocities)?;
+        check_stability(self.model, step, positions, velocities)?;
         let (ke, vmax) = measure::kinetic_energy_and_max_speed(self.model, velocities);
         let centres = measure::cell_centres(self.model, positions);
         let centre_velocities = measure::cell_centres(self.model, velocities);
@@ -195,15 +321,15 @@ impl Run<'_> {
             .fold(0.0, f64::max);
         let shape_speed = measure::max_shape_speed(&centres, &centre_velocities);
         self.settle.observe(&self.model.cfg, centres, shape_speed);
-        if self.step % SETTLING_SAMPLE_EVERY == 0 {
+        if step % SETTLING_SAMPLE_EVERY == 0 {
             self.settling.push(SettlingSample {
-                step: self.step,
+                step,
                 kinetic_energy_j: ke,
                 max_speed: vmax,
                 max_cell_speed: cell_speed,
             });
         }
-        (self.observer)(self.step, positions);
+        (self.observer)(step, positions);
         Ok(ke)
     }
 
@@ -215,7 +341,7 @@ impl Run<'_> {
             let ke = self.advance()?;
             if ke > peak_energy && ke > resting_energy_j(self.model) {
                 return Err(SimError::Unstable {
-                    step: self.step,
+                    step: self.first_step + self.step,
                     cell: fastest_cell(self.model, self.sim.velocities()),
                     reason: format!("kinetic energy {ke:.3e} J grew above its peak while folding ({peak_energy:.3e} J)"),
                 });
@@ -367,6 +493,7 @@ impl Window {
         final_positions: Vec<Vec2>,
         settled: bool,
         steps: usize,
+        peak_kinetic_energy_j: f64,
         settling: Vec<SettlingSample>,
     ) -> FoldOutcome {
         let k = self.samples.max(1) as f64;
@@ -379,6 +506,8 @@ impl Window {
             area_ratio: self.area.iter().map(|a| a / k).collect(),
             settled,
             steps,
+            coarse_start_steps: 0,
+            peak_kinetic_energy_j,
             settling,
             final_positions,
         }

@@ -72,10 +72,15 @@ pub fn with_safe_settings<T>(
     }
 }
 
-/// `model` with `substeps` substeps per step, everything else (the initial joint bends too) as
-/// it was; nothing of the model depends on the substeps.
+/// `model` with `substeps` substeps per step, and its coarse start (if any) with as many more,
+/// everything else (the initial joint bends too) as it was; nothing of the model depends on the
+/// substeps.
 fn with_substeps(model: &ChainModel, substeps: usize) -> ChainModel {
     let mut model = model.clone();
+    let factor = substeps / model.cfg.substeps;
     model.cfg.substeps = substeps;
+    if let Some(coarse) = &mut model.cfg.coarse_start {
+        coarse.substeps = (coarse.substeps * factor).min(MAX_SUBSTEPS);
+    }
     model
 }

@@ -24,11 +24,13 @@ impl SimSetting {
         }
     }
 
-    /// `sim` with this setting's resolution and substeps.
+    /// `sim` with this setting's resolution and substeps, folded at this setting alone (no
+    /// [`SimConfig::coarse_start`]).
     pub fn apply(&self, sim: &SimConfig) -> SimConfig {
         SimConfig {
             membrane_bodies: self.membrane_bodies,
             substeps: self.substeps,
+            coarse_start: None,
             ..sim.clone()
         }
     }
@@ -42,6 +44,16 @@ impl SimSetting {
             self.membrane_bodies,
             self.substeps
         )
+    }
+
+    /// How `sim` folds on `backend`: "fast backend, N = 100, 4 substeps", and with a coarse start
+    /// ", from the rest state of fast backend, N = 64, 1 substep".
+    pub fn describe_run(backend: Backend, sim: &SimConfig) -> String {
+        let own = Self::of(backend, sim).describe();
+        match sim.coarse_start {
+            Some(coarse) => format!("{own}, from the rest state of {}", coarse.describe()),
+            None => own,
+        }
     }
 
     /// "fast N=64 sub=2", for tables.
