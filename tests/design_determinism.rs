@@ -72,22 +72,32 @@ fn same_seed_gives_the_same_design_with_one_or_two_threads() {
     assert_eq!(r["copies"], 2);
     assert_eq!(r["seed"], 3);
     assert_eq!(r["hausdorff_pitch"].as_array().unwrap().len(), 2);
-    // The fraction counts the copies whose Hausdorff distance is within the tolerance.
+    // The fraction counts the copies within both tolerances, as a design must be.
     let tolerance = r["hausdorff_tolerance_pitch"].as_f64().unwrap();
+    let iou_tolerance = r["iou_tolerance"].as_f64().unwrap();
+    assert_eq!(r["iou_tolerance"], d["parameters"]["iou_tolerance"]);
     let hausdorff: Vec<f64> = r["hausdorff_pitch"]
         .as_array()
         .unwrap()
         .iter()
         .map(|h| h.as_f64().unwrap())
         .collect();
-    let within = hausdorff.iter().filter(|&&h| h <= tolerance).count();
+    let ious: Vec<f64> = r["per_copy"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["iou"].as_f64().unwrap())
+        .collect();
+    let meets = |(h, iou): (&f64, &f64)| *h <= tolerance && *iou >= iou_tolerance;
+    let within = hausdorff.iter().zip(&ious).filter(|&p| meets(p)).count();
     assert_eq!(
         r["within_tolerance_fraction"].as_f64(),
         Some(within as f64 / 2.0),
         "{hausdorff:?} against {tolerance}"
     );
-    // Measured: both copies fold to 0.50 pitch, as the design does, well within 0.75.
-    assert_eq!(within, 2, "{hausdorff:?} against {tolerance}");
+    // Measured: both copies fold to 0.50 pitch and IoU 0.79, as the design does, well within
+    // 0.75 and 0.7.
+    assert_eq!(within, 2, "{hausdorff:?}, {ious:?}");
     assert!(
         hausdorff.iter().all(|&h| h < 0.6),
         "the copies fold about as well as the design (0.50 pitch): {hausdorff:?}"
@@ -101,7 +111,13 @@ fn same_seed_gives_the_same_design_with_one_or_two_threads() {
     // and force differ from the design's, by at most 10 %.
     let cells = d["cells"].as_array().unwrap().len();
     let force = d["magnet_force_n"].as_f64().unwrap();
-    for (copy, h) in r["per_copy"].as_array().unwrap().iter().zip(&hausdorff) {
+    for ((copy, h), iou) in r["per_copy"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(&hausdorff)
+        .zip(&ious)
+    {
         let bends = copy["initial_joint_angles_deg"].as_array().unwrap();
         assert_eq!(bends.len(), cells - 1);
         assert!(
@@ -112,6 +128,6 @@ fn same_seed_gives_the_same_design_with_one_or_two_threads() {
         assert!(f != force && (f / force - 1.0).abs() <= 0.1, "force {f}");
         assert_eq!(copy["softness_m_per_n"].as_array().unwrap().len(), cells);
         assert_eq!(copy["hausdorff_pitch"].as_f64(), Some(*h));
-        assert_eq!(copy["within_tolerance"].as_bool(), Some(*h <= tolerance));
+        assert_eq!(copy["within_tolerance"].as_bool(), Some(meets((h, iou))));
     }
 }

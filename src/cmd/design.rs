@@ -65,7 +65,8 @@ pub fn run(args: Args) -> Result<()> {
     cfg.seed = args.seed.unwrap_or(cfg.seed);
     // Everything that can be refused is refused before the search, which takes a minute.
     cfg.validate()?;
-    let rcfg = RobustnessConfig::new(args.robustness, cfg.seed, cfg.hausdorff_tolerance_pitch);
+    let tolerances = (cfg.hausdorff_tolerance_pitch, cfg.iou_tolerance);
+    let rcfg = RobustnessConfig::new(args.robustness, cfg.seed, tolerances);
     rcfg.validate().map_err(with_flags)?;
     let dir = args
         .out
@@ -209,10 +210,11 @@ fn print_summary(
             p.softness, p.magnet_force, p.joint_noise
         );
         eprintln!(
-            "robustness: {}/{} perturbed copies within {:.2} pitch Hausdorff ({:.0}%); median {}, worst {} pitch{}{}",
+            "robustness: {}/{} perturbed copies within {:.2} pitch Hausdorff and IoU {:.2} ({:.0}%); Hausdorff median {}, worst {} pitch{}{}",
             r.within(),
             r.copies,
             r.hausdorff_tolerance_pitch,
+            r.iou_tolerance,
             100.0 * r.within_tolerance_fraction,
             h(r.median_hausdorff_pitch()),
             h(r.worst_hausdorff_pitch()),

@@ -48,10 +48,19 @@ pub struct RobustnessConfig {
     pub joint_noise_deg: f64,
     /// Verified Hausdorff distance up to which a copy counts as within tolerance, pitches.
     pub hausdorff_tolerance_pitch: f64,
+    /// Verified IoU from which a copy counts as within tolerance.
+    pub iou_tolerance: f64,
 }
 
 impl RobustnessConfig {
-    pub fn new(copies: usize, seed: u64, hausdorff_tolerance_pitch: f64) -> Self {
+    /// `copies` copies drawn with `seed`, each within tolerance when its verified Hausdorff
+    /// distance (pitches) and IoU are within `(hausdorff_tolerance_pitch, iou_tolerance)`, the
+    /// design's own.
+    pub fn new(
+        copies: usize,
+        seed: u64,
+        (hausdorff_tolerance_pitch, iou_tolerance): (f64, f64),
+    ) -> Self {
         Self {
             copies,
             seed,
@@ -59,7 +68,14 @@ impl RobustnessConfig {
             magnet_force_spread: 0.1,
             joint_noise_deg: 2.0,
             hausdorff_tolerance_pitch,
+            iou_tolerance,
         }
+    }
+
+    /// Whether a copy verified at Hausdorff distance `hausdorff_pitch` and `iou` is within both
+    /// tolerances.
+    fn within_tolerance(&self, hausdorff_pitch: f64, iou: f64) -> bool {
+        hausdorff_pitch <= self.hausdorff_tolerance_pitch && iou >= self.iou_tolerance
     }
 
     /// Checks the configuration; the design command calls it before the design's search, so a
@@ -87,6 +103,11 @@ impl RobustnessConfig {
         if !(self.hausdorff_tolerance_pitch.is_finite() && self.hausdorff_tolerance_pitch >= 0.0) {
             return Err(DesignError::InvalidConfig(
                 "the Hausdorff tolerance must be a non-negative number of pitches".into(),
+            ));
+        }
+        if !(0.0..=1.0).contains(&self.iou_tolerance) {
+            return Err(DesignError::InvalidConfig(
+                "the IoU tolerance must be a number from 0 to 1".into(),
             ));
         }
         Ok(())
@@ -130,7 +151,9 @@ pub struct Robustness {
     pub copies: usize,
     pub seed: u64,
     pub hausdorff_tolerance_pitch: f64,
-    /// Copies whose verified Hausdorff distance is within the tolerance, over all copies.
+    pub iou_tolerance: f64,
+    /// Copies whose verified Hausdorff distance and IoU are both within their tolerances, over
+    /// all copies.
     pub within_tolerance_fraction: f64,
     /// Verified Hausdorff distance of every copy, pitches (null where the simulation failed).
     pub hausdorff_pitch: Vec<Option<f64>>,
@@ -261,7 +284,7 @@ pub fn robustness(
                     rmsd_pitch: Some(v.score.rmsd_pitch),
                     iou: Some(v.score.iou),
                     settled: v.outcome.settled,
-                    within_tolerance: v.score.hausdorff_pitch <= cfg.hausdorff_tolerance_pitch,
+                    within_tolerance: cfg.within_tolerance(v.score.hausdorff_pitch, v.score.iou),
                     error: None,
                 },
                 Err(e) => PerturbedCopy {
@@ -286,6 +309,7 @@ pub fn robustness(
         copies: cfg.copies,
         seed: cfg.seed,
         hausdorff_tolerance_pitch: cfg.hausdorff_tolerance_pitch,
+        iou_tolerance: cfg.iou_tolerance,
         within_tolerance_fraction: if cfg.copies == 0 {
             0.0
         } else {
@@ -341,11 +365,11 @@ mod tests {
     fn perturbations_are_seeded_bounded_and_clamped() {
         let (lo, hi) = calibrated_softness_range();
         let seq = sequence(&[lo, 0.02, hi]);
-        let cfg = RobustnessConfig::new(50, 7, 0.75);
+        let cfg = RobustnessConfig::new(50, 7, (0.75, 0.7));
         let a = perturbed_copies(&seq, &cfg).unwrap();
         let b = perturbed_copies(&seq, &cfg).unwrap();
         assert_eq!(a, b, "same seed, same copies");
-        let c = perturbed_copies(&seq, &RobustnessConfig::new(50, 8, 0.75)).unwrap();
+        let c = perturbed_copies(&seq, &RobustnessConfig::new(50, 8, (0.75, 0.7))).unwrap();
         assert_ne!(a, c, "another seed, other copies");
         let mut clamped = [0; 3];
         for (copy, cl) in &a {
