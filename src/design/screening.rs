@@ -144,12 +144,14 @@ pub fn choose_screening(
     })
 }
 
-/// Whether two configurations fold alike: equal but for when a fold stops.
+/// Whether two configurations fold alike: equal but for when a fold stops and where it starts
+/// (a coarse start reaches the rest state of the fold from straight).
 fn same_physics(a: &SimConfig, b: &SimConfig) -> bool {
     let stop_free = |c: &SimConfig| SimConfig {
         until_settled: false,
         fold_steps: 0,
         max_steps: 0,
+        coarse_start: None,
         ..c.clone()
     };
     stop_free(a) == stop_free(b)
