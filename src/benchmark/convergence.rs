@@ -221,18 +221,12 @@ pub fn run(
             };
         let fast_from_rapier_moves = moves(&fast, &finals[index(&rapier)], r)?;
         let rapier_from_fast_moves = moves(&rapier, &finals[index(&fast)], f)?;
-        let d_alpha: Vec<f64> = f
-            .alpha_deg
-            .iter()
-            .zip(&r.alpha_deg)
-            .map(|(a, b)| (a - b).abs())
-            .collect();
         agreement.push(Agreement {
             chain: chain.name.clone(),
             fast,
             rapier,
-            mean_d_alpha_deg: mean(&d_alpha),
-            max_d_alpha_deg: d_alpha.iter().copied().fold(0.0, f64::max),
+            mean_d_alpha_deg: mean_abs_diff(&f.alpha_deg, &r.alpha_deg),
+            max_d_alpha_deg: max_abs_diff(&f.alpha_deg, &r.alpha_deg),
             max_d_contact: max_abs_diff(&f.contact_fraction, &r.contact_fraction),
             fast_from_rapier_moves,
             rapier_from_fast_moves,
@@ -321,12 +315,13 @@ pub fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-fn mean(xs: &[f64]) -> f64 {
-    if xs.is_empty() {
-        0.0
-    } else {
-        xs.iter().sum::<f64>() / xs.len() as f64
+/// Mean |a_i - b_i| over the pairs (0 for none).
+pub fn mean_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    let pairs = a.len().min(b.len());
+    if pairs == 0 {
+        return 0.0;
     }
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).sum::<f64>() / pairs as f64
 }
 
 #[cfg(test)]

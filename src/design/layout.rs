@@ -70,26 +70,16 @@ impl Layout {
         radius_pitch: (f64, f64),
     ) -> LayoutCeiling {
         let (lo, hi) = radius_pitch;
-        let (radius_pitch, coverage) = [lo, 0.5 * (lo + hi), hi]
-            .into_iter()
-            .map(|r| (r, disc_coverage(&self.points, r * self.pitch, target, true)))
-            .fold(
-                None,
-                |best: Option<(f64, DiscCoverage)>, (r, c)| match best {
-                    Some((_, b)) if b.iou >= c.iou => best,
-                    _ => Some((r, c)),
-                },
-            )
-            .expect("three radii");
+        let radii = [lo, 0.5 * (lo + hi), hi]
+            .map(|r| (r, disc_coverage(&self.points, r * self.pitch, target, true)));
+        let (radius_pitch, coverage) = most_covering(radii, |(_, c)| c.iou).expect("three radii");
         LayoutCeiling {
             cells: self.cells(),
             trim_pitches: self.trim_pitches,
             radius_pitch,
             iou: coverage.iou,
             hausdorff_pitch: hausdorff(&self.points, centreline) / self.pitch,
-            deepest_uncovered: coverage
-                .deepest_uncovered
-                .map(|(at, depth)| Uncovered::new(at, depth, self.pitch, target)),
+            deepest_uncovered: Uncovered::of(&coverage, self.pitch, target),
         }
     }
 }
@@ -119,16 +109,27 @@ pub fn best_ceiling_per_count(
     layouts: &[Layout],
     ceilings: &[LayoutCeiling],
 ) -> Vec<(f64, LayoutCeiling)> {
-    let mut best: Vec<(f64, LayoutCeiling)> = Vec::new();
-    for (layout, ceiling) in layouts.iter().zip(ceilings) {
-        match best.iter_mut().find(|(_, b)| b.cells == ceiling.cells) {
-            Some(slot) if slot.1.iou >= ceiling.iou => {}
-            Some(slot) => *slot = (layout.magnet_force_n, ceiling.clone()),
-            None => best.push((layout.magnet_force_n, ceiling.clone())),
-        }
-    }
-    best.sort_by_key(|(_, c)| c.cells);
-    best
+    let mut counts: Vec<usize> = ceilings.iter().map(|c| c.cells).collect();
+    counts.sort_unstable();
+    counts.dedup();
+    counts
+        .into_iter()
+        .filter_map(|n| {
+            let of_count = layouts.iter().zip(ceilings).filter(|(_, c)| c.cells == n);
+            let (layout, ceiling) = most_covering(of_count, |(_, c)| c.iou)?;
+            Some((layout.magnet_force_n, ceiling.clone()))
+        })
+        .collect()
+}
+
+/// The item of largest IoU, `iou` of it (the first of equals); `None` for none.
+pub(crate) fn most_covering<T>(
+    items: impl IntoIterator<Item = T>,
+    iou: impl Fn(&T) -> f64,
+) -> Option<T> {
+    items
+        .into_iter()
+        .reduce(|best, item| if iou(&item) > iou(&best) { item } else { best })
 }
 
 /// How well a layout's points would fit the target if a chain folded exactly onto them
@@ -158,13 +159,13 @@ pub struct Uncovered {
 }
 
 impl Uncovered {
-    /// The point `at` (world units) lying `depth` (world units) outside every cell of a chain
-    /// of `pitch`.
-    pub fn new(at: [f64; 2], depth: f64, pitch: f64, target: &Target) -> Self {
-        Self {
+    /// The point of `target` that the discs of `coverage`, cells of a chain of `pitch` (world
+    /// units), miss by most; `None` when they cover it all.
+    pub fn of(coverage: &DiscCoverage, pitch: f64, target: &Target) -> Option<Self> {
+        coverage.deepest_uncovered.map(|(at, depth)| Self {
             at_source: target.to_source(at),
             depth_pitch: depth / pitch,
-        }
+        })
     }
 }
 
@@ -228,9 +229,7 @@ pub fn fit_to_layout(
         hausdorff_pitch: hausdorff / layout.pitch,
         hausdorff_farthest,
         iou: coverage.iou,
-        deepest_uncovered: coverage
-            .deepest_uncovered
-            .map(|(at, depth)| Uncovered::new(at, depth, layout.pitch, target)),
+        deepest_uncovered: Uncovered::of(&coverage, layout.pitch, target),
         aligned,
         scale_factor,
         cell_radius,

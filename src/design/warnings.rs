@@ -4,7 +4,7 @@ use std::fmt;
 
 use crate::sim::{Cell, SoftnessPreset};
 
-use super::layout::LayoutCeiling;
+use super::layout::{most_covering, LayoutCeiling};
 use super::screening::{screening_disagreement, ScreeningCheck};
 use super::turning::{self, CellTurning};
 use super::verify::Verified;
@@ -158,12 +158,7 @@ pub(super) fn design_warnings(
 
 /// The ceiling covering the target most (the first of equals).
 pub(super) fn best_ceiling(ceilings: &[LayoutCeiling]) -> LayoutCeiling {
-    ceilings
-        .iter()
-        .fold(None, |best: Option<&LayoutCeiling>, c| match best {
-            Some(b) if b.iou >= c.iou => best,
-            _ => Some(c),
-        })
+    most_covering(ceilings, |c| c.iou)
         .expect("a design has layouts")
         .clone()
 }

@@ -133,7 +133,7 @@ pub fn continue_fold_with_frames(
     frame_every: Option<usize>,
     on_step: &mut dyn FnMut(usize),
 ) -> Result<(FoldOutcome, Vec<Vec<Vec2>>), SimError> {
-    let coarse_n = coarse.final_positions.len() / model.num_cells().max(1);
+    let coarse_n = bodies_per_cell(coarse, model);
     let mut frames = vec![model.initial_positions()];
     frames.extend(
         coarse_frames
@@ -205,8 +205,11 @@ pub fn continue_fold(
     coarse: &FoldOutcome,
     observer: &mut dyn FnMut(usize, &[Vec2]),
 ) -> Result<FoldOutcome, SimError> {
-    let coarse_n = coarse.final_positions.len() / model.num_cells().max(1);
-    let start = resample_membranes(&coarse.final_positions, coarse_n, model.n);
+    let start = resample_membranes(
+        &coarse.final_positions,
+        bodies_per_cell(coarse, model),
+        model.n,
+    );
     let model = model.clone().with_start_positions(start)?;
     let stage = Stage {
         first_step: coarse.steps,
@@ -216,6 +219,11 @@ pub fn continue_fold(
     let mut outcome = fold_stage(&model, backend, stage, observer)?;
     outcome.coarse_start_steps = coarse.steps;
     Ok(outcome)
+}
+
+/// Membrane bodies per cell of `outcome`, a fold of `model`'s chain at any resolution.
+fn bodies_per_cell(outcome: &FoldOutcome, model: &ChainModel) -> usize {
+    outcome.final_positions.len() / model.num_cells().max(1)
 }
 
 /// A coarse start's instability, named as such: it happened at the coarse start's setting, not
@@ -277,7 +285,7 @@ fn fold_stage(
     Ok(window.finish(
         run.sim.positions().to_vec(),
         run.settle.settled,
-        run.first_step + run.step,
+        run.fold_step(),
         peak_energy,
         run.settling,
     ))
@@ -305,10 +313,15 @@ struct Run<'a> {
 }
 
 impl Run<'_> {
+    /// Steps of the whole fold so far, the stages before this one included.
+    fn fold_step(&self) -> usize {
+        self.first_step + self.step
+    }
+
     /// One step: integrate, check stability, record; returns the kinetic energy, J.
     fn advance(&mut self) -> Result<f64, SimError> {
         self.step += 1;
-        let step = self.first_step + self.step;
+        let step = self.fold_step();
         self.sim.step();
         let (positions, velocities) = (self.sim.positions(), self.sim.velocities());
         check_stability(self.model, step, positions, velocities)?;
@@ -341,7 +354,7 @@ impl Run<'_> {
             let ke = self.advance()?;
             if ke > peak_energy && ke > resting_energy_j(self.model) {
                 return Err(SimError::Unstable {
-                    step: self.first_step + self.step,
+                    step: self.fold_step(),
                     cell: fastest_cell(self.model, self.sim.velocities()),
                     reason: format!("kinetic energy {ke:.3e} J grew above its peak while folding ({peak_energy:.3e} J)"),
                 });

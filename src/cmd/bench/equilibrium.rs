@@ -10,7 +10,7 @@ use serde::Serialize;
 
 use crate::cmd::output::{check_destination, write_figure, write_json};
 use softfold::benchmark::accuracy::{verification, REFERENCE};
-use softfold::benchmark::convergence::max_abs_diff;
+use softfold::benchmark::convergence::{max_abs_diff, mean_abs_diff};
 use softfold::benchmark::{mixed_chain, self_folding_chain, BenchChain};
 use softfold::render::figure::{ramp, Plot};
 use softfold::sim::{
@@ -202,12 +202,7 @@ fn fold_at(
 
 fn compare(outcome: &FoldOutcome, wall_s: f64, reference: &FoldOutcome) -> Measured {
     let (alpha, reference_alpha) = (&outcome.alpha_deg, &reference.alpha_deg);
-    let mean_abs_d_alpha_deg = alpha
-        .iter()
-        .zip(reference_alpha)
-        .map(|(a, b)| (a - b).abs())
-        .sum::<f64>()
-        / alpha.len().max(1) as f64;
+    let mean_abs_d_alpha_deg = mean_abs_diff(alpha, reference_alpha);
     let max_abs_d_alpha_deg = max_abs_diff(alpha, reference_alpha);
     Measured {
         steps: outcome.steps,
