@@ -284,10 +284,8 @@ impl ChainModel {
             // Each body takes the pressure on the two half segments beside it (the area
             // gradient), so the forces on a cell sum to zero force and zero torque.
             let k_of_a = self.pressure_per_area_gradient(i, polygon_area(ring));
-            for k in 0..n {
-                let tangent = ring[(k + 1) % n] - ring[(k + n - 1) % n];
-                forces[i * n + k] += Vec2::new(tangent.y, -tangent.x) * (0.5 * k_of_a);
-            }
+            let cell_forces = &mut forces[i * n..(i + 1) * n];
+            for_each_area_gradient(ring, |k, gradient| cell_forces[k] += gradient * k_of_a);
         }
     }
 
@@ -429,6 +427,20 @@ pub fn resample_membranes(positions: &[Vec2], from: usize, to: usize) -> Vec<Vec
             })
         })
         .collect()
+}
+
+/// Calls `each` with every vertex of a closed ring and the gradient of the ring's
+/// [`polygon_area`] at it, m: half the vector from the vertex before to the one after, turned a
+/// right angle outwards. The pressure's inner loop, so the ring wraps around without an integer
+/// division per vertex.
+pub fn for_each_area_gradient(ring: &[Vec2], mut each: impl FnMut(usize, Vec2)) {
+    let n = ring.len();
+    let gradient = |tangent: Vec2| Vec2::new(tangent.y, -tangent.x) * 0.5;
+    each(0, gradient(ring[1] - ring[n - 1]));
+    for (k, w) in ring.windows(3).enumerate() {
+        each(k + 1, gradient(w[2] - w[0]));
+    }
+    each(n - 1, gradient(ring[0] - ring[n - 2]));
 }
 
 /// Signed polygon area (shoelace), positive for counter-clockwise vertices.

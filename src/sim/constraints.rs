@@ -266,11 +266,22 @@ impl EqualityConstraints {
 
 /// Cholesky factorization `A = L L^T` of a symmetric positive definite band matrix, stored by
 /// rows: `L[i][band - (i - j)]` for `i - band <= j <= i`.
+///
+/// The solve uses `L` scaled by its diagonal, so that each unknown of a sweep waits on its
+/// neighbour's through one multiply and subtract instead of a multiply, two adds and a division:
+/// the sweeps are chains of dependent rows, and their latency is most of the fast backend's time.
 #[derive(Default)]
 struct BandedCholesky {
     size: usize,
     band: usize,
     l: Vec<f64>,
+    /// `1 / L[i][i]`.
+    inverse_diagonal: Vec<f64>,
+    /// Row `i` of `L` divided by `L[i][i]`, laid out like `l`: the forward sweep's coefficients.
+    forward: Vec<f64>,
+    /// Column `j` of `L` below the diagonal divided by `L[j][j]`, by columns:
+    /// `L[j + m][j] / L[j][j]` at `j * (band + 1) + m`, the backward sweep's coefficients.
+    backward: Vec<f64>,
 }
 
 impl BandedCholesky {
@@ -308,27 +319,96 @@ impl BandedCholesky {
                 };
             }
         }
+        self.scale_for_solves();
     }
 
-    /// Solves `A y = rhs` in place: `L z = rhs` by rows, then `L^T y = z` by columns of `L^T`,
-    /// which are the rows of `L`, so both sweeps read `L` in order.
+    /// The copies of `L` scaled by its diagonal that [`BandedCholesky::solve`] sweeps over.
+    fn scale_for_solves(&mut self) {
+        let (b, w) = (self.band, self.band + 1);
+        self.inverse_diagonal.clear();
+        self.inverse_diagonal
+            .extend(self.l.chunks_exact(w).map(|row| 1.0 / row[b]));
+        self.forward.resize(self.l.len(), 0.0);
+        for ((scaled, row), inv) in self
+            .forward
+            .chunks_exact_mut(w)
+            .zip(self.l.chunks_exact(w))
+            .zip(&self.inverse_diagonal)
+        {
+            for (s, l) in scaled.iter_mut().zip(row) {
+                *s = l * inv;
+            }
+        }
+        self.backward.clear();
+        self.backward.resize(self.l.len(), 0.0);
+        for i in 0..self.size {
+            for j in i.saturating_sub(b)..i {
+                self.backward[j * w + i - j] = self.l[i * w + b + j - i] * self.inverse_diagonal[j];
+            }
+        }
+    }
+
+    /// Solves `A y = rhs` in place: `L z = rhs`, then `L^T y = z`, each unknown from its
+    /// farthest neighbour in the band to its nearest, the one it waits on.
     fn solve(&self, y: &mut [f64]) {
         let (b, w) = (self.band, self.band + 1);
-        for (i, row) in self.l.chunks_exact(w).enumerate() {
+        for i in 0..self.size {
             let first = i.saturating_sub(b);
-            let dot: f64 = row[b + first - i..b]
-                .iter()
-                .zip(&y[first..i])
-                .map(|(l, y)| l * y)
-                .sum();
-            y[i] = (y[i] - dot) / row[b];
+            let row = &self.forward[i * w + b + first - i..i * w + b];
+            let mut z = y[i] * self.inverse_diagonal[i];
+            for (l, y) in row.iter().zip(&y[first..i]) {
+                z -= l * y;
+            }
+            y[i] = z;
         }
-        for (i, row) in self.l.chunks_exact(w).enumerate().rev() {
-            y[i] /= row[b];
-            let first = i.saturating_sub(b);
-            let yi = y[i];
-            for (yk, l) in y[first..i].iter_mut().zip(&row[b + first - i..b]) {
-                *yk -= l * yi;
+        for j in (0..self.size).rev() {
+            let last = (j + b).min(self.size - 1);
+            let column = &self.backward[j * w + 1..j * w + 1 + last - j];
+            let mut x = y[j] * self.inverse_diagonal[j];
+            for (l, y) in column.iter().zip(&y[j + 1..=last]).rev() {
+                x -= l * y;
+            }
+            y[j] = x;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The scaled sweeps solve the band system they factored: `A y` gives back the right-hand
+    /// side, for a diagonally dominant band matrix of the joints' half-bandwidth and for a
+    /// narrower one.
+    #[test]
+    fn the_solve_inverts_the_band_matrix() {
+        for (size, band) in [(37, 4), (9, 1)] {
+            let entry = |i: usize, j: usize| {
+                if i == j {
+                    10.0 + (i % 3) as f64
+                } else {
+                    ((i * 7 + j * 3) % 5) as f64 * 0.3 - 0.6
+                }
+            };
+            let mut cholesky = BandedCholesky::default();
+            cholesky.reset(size, band);
+            for i in 0..size {
+                for j in i.saturating_sub(band)..=i {
+                    cholesky.add(i, j, entry(i, j));
+                }
+            }
+            cholesky.factor();
+            let rhs: Vec<f64> = (0..size).map(|i| (i as f64 * 0.7).sin()).collect();
+            let mut y = rhs.clone();
+            cholesky.solve(&mut y);
+            for (i, expected) in rhs.iter().enumerate() {
+                let row: f64 = (i.saturating_sub(band)..=(i + band).min(size - 1))
+                    .map(|j| entry(i.max(j), i.min(j)) * y[j])
+                    .sum();
+                assert!(
+                    (row - expected).abs() < 1e-12,
+                    "row {i}: {row} against {expected}"
+                );
             }
         }
     }

@@ -13,7 +13,7 @@
 //! a banded linear solve, so a ring's hinges hold to rounding after two or three passes instead
 //! of the n^2 Gauss-Seidel passes a ring of n single hinges would need), then pushes touching
 //! bodies apart.
-use super::chain::{polygon_area, ChainModel, Vec2};
+use super::chain::{for_each_area_gradient, polygon_area, ChainModel, Vec2};
 use super::constraints::EqualityConstraints;
 use super::neighbours::NeighbourList;
 use super::ForwardSim;
@@ -138,10 +138,7 @@ impl<'a> XpbdSim<'a> {
         for i in 0..model.num_cells() {
             let ring = &mut self.positions[i * n..(i + 1) * n];
             let area = polygon_area(ring);
-            for k in 0..n {
-                let t = ring[(k + 1) % n] - ring[(k + n - 1) % n];
-                g[k] = Vec2::new(t.y, -t.x) * 0.5;
-            }
+            for_each_area_gradient(ring, |k, gradient| g[k] = gradient);
             let g2: f64 = g.iter().map(|g| g.norm_squared()).sum();
             let kappa = model.pressure_stiffness(i, area);
             let target = h * h * model.pressure_per_area_gradient(i, area);
