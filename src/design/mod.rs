@@ -153,10 +153,11 @@ pub struct DesignConfig {
     /// scale would let a poor fold hide by shrinking.
     pub scale_freedom: f64,
     /// A design is acceptable when its verified Hausdorff distance is at most this, pitches
-    /// (default 0.75); worse designs are kept with a warning.
+    /// (default 0.75); worse designs are kept with a warning. Folds within both tolerances rank
+    /// before those that are not, in every ranking of simulated folds.
     pub hausdorff_tolerance_pitch: f64,
     /// A design covering less of the target region than this IoU (default 0.7) is kept with a
-    /// warning.
+    /// warning; see `hausdorff_tolerance_pitch` for the ranking.
     pub iou_tolerance: f64,
     /// Simulation parameters of the full-simulation verification (default: the simulator's, run
     /// until settled).
@@ -319,6 +320,7 @@ impl DesignConfig {
     }
 }
 
+use std::cmp::Ordering;
 use std::ops::Range;
 use std::time::Instant;
 
@@ -772,7 +774,7 @@ impl Folder<'_> {
                 .ok()
             })
             .collect();
-        ok.sort_by(|a, b| a.misfit(cfg).total_cmp(&b.misfit(cfg)));
+        ok.sort_by(|a, b| a.rank(cfg, b));
         ok
     }
 
@@ -800,26 +802,23 @@ impl Folder<'_> {
                 })
                 .collect::<Result<Vec<_>, DesignError>>()?;
             folded.extend(self.fold_all(picks, simulator));
-            folded.sort_by(|a, b| a.misfit(cfg).total_cmp(&b.misfit(cfg)));
+            folded.sort_by(|a, b| a.rank(cfg, b));
         }
         Ok(())
     }
 }
 
 /// The screened designs to verify: the best `verify_candidates` of the force whose best screened
-/// design fits best, except that the best design of a force within `force_tie_margin` of it takes
+/// design ranks best ([`FoldRank`]), except that the best design of a force within `force_tie_margin` of it takes
 /// the place of its last: a near-tie between forces is left to the verification.
 fn verification_picks<'a>(per_force: &'a [Vec<Folded>], cfg: &DesignConfig) -> Vec<&'a Folded> {
-    let bests: Vec<Option<f64>> = per_force
-        .iter()
-        .map(|l| l.first().map(|f| f.misfit(cfg)))
-        .collect();
     // The first on ties.
-    let Some((winner, best)) = bests
+    let Some((winner, best)) = per_force
         .iter()
         .enumerate()
-        .filter_map(|(g, m)| m.map(|m| (g, m)))
-        .reduce(|a, b| if b.1 < a.1 { b } else { a })
+        .filter_map(|(g, l)| Some((g, l.first()?)))
+        .reduce(|a, b| if b.1.rank(cfg, a.1).is_lt() { b } else { a })
+        .map(|(g, f)| (g, f.misfit(cfg)))
     else {
         return Vec::new();
     };
@@ -891,5 +890,58 @@ impl Folded {
     fn misfit(&self, cfg: &DesignConfig) -> f64 {
         let s = &self.verified.score;
         cfg.misfit(s.rmsd_pitch, s.hausdorff_pitch, s.iou)
+    }
+
+    /// Its order against `other` in every ranking of folds, better first ([`FoldRank`]).
+    fn rank(&self, cfg: &DesignConfig, other: &Folded) -> Ordering {
+        FoldRank::of(self, cfg).cmp(&FoldRank::of(other, cfg))
+    }
+}
+
+/// What ranks a fold: whether it misses a tolerance, then its misfit. A fold that meets both
+/// tolerances ranks before one that does not, whatever their misfits: a design within what the
+/// user accepts beats a closer fit that is not.
+#[derive(Clone, Copy, Debug)]
+struct FoldRank {
+    misses_tolerance: bool,
+    misfit: f64,
+}
+
+impl FoldRank {
+    fn of(folded: &Folded, cfg: &DesignConfig) -> Self {
+        let s = &folded.verified.score;
+        Self {
+            misses_tolerance: !cfg.within_tolerance(s.hausdorff_pitch, s.iou),
+            misfit: folded.misfit(cfg),
+        }
+    }
+
+    fn cmp(&self, other: &Self) -> Ordering {
+        self.misses_tolerance
+            .cmp(&other.misses_tolerance)
+            .then(self.misfit.total_cmp(&other.misfit))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn rank(misses_tolerance: bool, misfit: f64) -> FoldRank {
+        FoldRank {
+            misses_tolerance,
+            misfit,
+        }
+    }
+
+    /// A fold within both tolerances ranks before any that misses one, however much closer the
+    /// other fits; among folds alike in that, the smaller misfit first.
+    #[test]
+    fn a_fold_within_tolerance_ranks_before_a_closer_fit_that_misses() {
+        assert_eq!(rank(false, 1.6).cmp(&rank(true, 1.2)), Ordering::Less);
+        assert_eq!(rank(true, 1.2).cmp(&rank(false, 1.6)), Ordering::Greater);
+        assert_eq!(rank(false, 1.2).cmp(&rank(false, 1.6)), Ordering::Less);
+        assert_eq!(rank(true, 1.6).cmp(&rank(true, 1.2)), Ordering::Greater);
+        assert_eq!(rank(true, 1.2).cmp(&rank(true, 1.2)), Ordering::Equal);
     }
 }
