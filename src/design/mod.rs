@@ -809,8 +809,9 @@ impl Folder<'_> {
 }
 
 /// The screened designs to verify: the best `verify_candidates` of the force whose best screened
-/// design ranks best ([`FoldRank`]), except that the best design of a force within `force_tie_margin` of it takes
-/// the place of its last: a near-tie between forces is left to the verification.
+/// design ranks best ([`FoldRank`]), except that the best design of a force within
+/// `force_tie_margin` of its misfit takes the place of its last: a near-tie between forces is
+/// left to the verification.
 fn verification_picks<'a>(per_force: &'a [Vec<Folded>], cfg: &DesignConfig) -> Vec<&'a Folded> {
     // The first on ties.
     let Some((winner, best)) = per_force
