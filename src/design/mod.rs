@@ -311,7 +311,10 @@ impl DesignConfig {
     /// Whether a verified fold meets both tolerances: Hausdorff distance (pitches) at most
     /// `hausdorff_tolerance_pitch` and IoU at least `iou_tolerance`.
     pub fn within_tolerance(&self, hausdorff_pitch: f64, iou: f64) -> bool {
-        hausdorff_pitch <= self.hausdorff_tolerance_pitch && iou >= self.iou_tolerance
+        within_tolerances(
+            (hausdorff_pitch, iou),
+            (self.hausdorff_tolerance_pitch, self.iou_tolerance),
+        )
     }
 
     /// Scale factors the alignment may apply to a folded chain.
@@ -333,6 +336,15 @@ use evolve::{Candidate, Scored, Search};
 use layout::{layout_ceilings, Layout, LayoutCeiling, LAYOUT_TRIMS};
 use screening::{choose_screening, ScreenChoice, ScreenPick};
 use verify::{shape_score, verify, CoarseRest, ShapeScore, Verified};
+
+/// Whether a fold's `(hausdorff_pitch, iou)` meets `(hausdorff_tolerance_pitch, iou_tolerance)`:
+/// Hausdorff distance at most its tolerance and IoU at least its own.
+pub(crate) fn within_tolerances(
+    (hausdorff_pitch, iou): (f64, f64),
+    (hausdorff_tolerance_pitch, iou_tolerance): (f64, f64),
+) -> bool {
+    hausdorff_pitch <= hausdorff_tolerance_pitch && iou >= iou_tolerance
+}
 
 /// Seconds spent per stage.
 #[derive(Clone, Debug, Default, Serialize)]

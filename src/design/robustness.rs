@@ -75,7 +75,10 @@ impl RobustnessConfig {
     /// Whether a copy verified at Hausdorff distance `hausdorff_pitch` and `iou` is within both
     /// tolerances.
     fn within_tolerance(&self, hausdorff_pitch: f64, iou: f64) -> bool {
-        hausdorff_pitch <= self.hausdorff_tolerance_pitch && iou >= self.iou_tolerance
+        super::within_tolerances(
+            (hausdorff_pitch, iou),
+            (self.hausdorff_tolerance_pitch, self.iou_tolerance),
+        )
     }
 
     /// Checks the configuration; the design command calls it before the design's search, so a
