@@ -107,8 +107,8 @@ fn unreadable_files_are_refused() {
 
 /// A T: the chain can cover its three arms only by folding back on itself at the junction, and
 /// no fold comes near 180 degrees (a cell turns at most about 82 degrees), so the fit is poor
-/// (measured: 7 cells, Hausdorff 0.90 pitches against the 0.75 tolerance, IoU 0.40); even its
-/// layouts, folded exactly, miss the tolerances, and the design says so. A JSON
+/// (measured: 7 cells, Hausdorff 0.75 pitch, just within its tolerance once placed, and IoU 0.58
+/// against 0.70); even its layouts, folded exactly, miss the tolerances, and the design says so. A JSON
 /// polyline zig-zag is no good here: a polyline has no stroke width, the search may then use
 /// as few as `--cells` - 4 cells at a long pitch, and its Hausdorff distance in pitches stays
 /// within the tolerance.
@@ -123,38 +123,40 @@ fn poorly_designable_target_gives_a_design_with_a_warning() {
     let out = dir.path().join("out");
     let (code, stderr) = design(target.to_str().unwrap(), &out, &["--cells", "7"]);
     assert_eq!(code, 0, "a poor design is still a design: {stderr}");
-    let warning = stderr
-        .lines()
-        .find(|l| l.starts_with("warning: ") && l.contains("poorly"))
-        .unwrap_or_else(|| panic!("no warning about the fit in {stderr:?}"));
     let d: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("design.json")).unwrap()).unwrap();
     let h = d["verification"]["hausdorff_pitch"].as_f64().unwrap();
+    let iou = d["verification"]["iou"].as_f64().unwrap();
     let tolerance = d["parameters"]["hausdorff_tolerance_pitch"]
         .as_f64()
         .unwrap();
+    let iou_tolerance = d["parameters"]["iou_tolerance"].as_f64().unwrap();
     eprintln!(
-        "T: {} cells, Hausdorff {h:.3} pitch, IoU {}",
+        "T: {} cells, Hausdorff {h:.3} pitch, IoU {iou:.3}",
         d["cells"].as_array().unwrap().len(),
-        d["verification"]["iou"]
     );
-    assert!(h > tolerance);
-    // The warning names the error, as reported in design.json.
-    assert!(
-        warning.contains(&format!("Hausdorff {h:.3}")),
-        "{warning:?} should name Hausdorff {h:.3}"
-    );
+    assert!(h > tolerance || iou < iou_tolerance, "{h} / {iou}");
+    // Each tolerance missed has its warning, naming the error as reported in design.json, on
+    // stderr and in design.json.
     let warnings = d["warnings"].as_array().unwrap();
-    assert!(warnings
-        .iter()
-        .any(|w| w.as_str().unwrap().contains("poorly")));
-    // Not even the best layout, folded exactly, meets the tolerances (measured: IoU 0.65 and
-    // Hausdorff 0.95 pitch at 7 cells, the stem walked out and back), and a warning says so.
+    let missed = [
+        (h > tolerance, "poorly", format!("Hausdorff {h:.3}")),
+        (iou < iou_tolerance, "only partly", format!("IoU {iou:.3}")),
+    ];
+    for (_, kind, value) in missed.iter().filter(|(missed, ..)| *missed) {
+        let warning = stderr
+            .lines()
+            .find(|l| l.starts_with("warning: ") && l.contains(kind))
+            .unwrap_or_else(|| panic!("no warning {kind:?} in {stderr:?}"));
+        assert!(warning.contains(value), "{warning:?} should name {value}");
+        assert!(warnings.iter().any(|w| w.as_str().unwrap().contains(kind)));
+    }
+    // Not even the best layout, folded exactly, meets the tolerances (measured: IoU 0.67 and
+    // Hausdorff 0.74 pitch at 7 cells, the stem walked out and back), and a warning says so.
     let best = &d["best_layout_ceiling"];
     let best_iou = best["iou"].as_f64().unwrap();
     assert!(
-        best_iou < d["parameters"]["iou_tolerance"].as_f64().unwrap()
-            || best["hausdorff_pitch"].as_f64().unwrap() > tolerance,
+        best_iou < iou_tolerance || best["hausdorff_pitch"].as_f64().unwrap() > tolerance,
         "{best}"
     );
     assert!(

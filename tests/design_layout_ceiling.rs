@@ -1,7 +1,7 @@
 //! The layout ceiling: a layout's points taken as a chain folded exactly onto them. Before any
 //! fold it says whether a target can be covered within the tolerances, and where it cannot.
 use softfold::characterize::FoldModel;
-use softfold::design::layout::{layout_ceilings, Layout, LayoutCeiling};
+use softfold::design::layout::{layout_ceilings, Layout, LayoutCeiling, Placement};
 use softfold::design::{plan_layouts, DesignConfig};
 use softfold::shape::{Frame, Mask, SourceKind, Target};
 
@@ -30,10 +30,23 @@ fn bar(foot: bool) -> Target {
 
 /// Every planned layout of `target` at the default parameters, with its ceiling.
 fn ceilings(target: &Target) -> Vec<(Layout, LayoutCeiling)> {
+    ceilings_placed(target, DesignConfig::default().placement())
+}
+
+/// The layouts' own points, not moved: where a test needs to know them.
+fn unplaced() -> Placement {
+    Placement {
+        scale_range: (1.0, 1.0),
+        goal: None,
+    }
+}
+
+/// [`ceilings`], the layouts' points placed on the target as `placement` says.
+fn ceilings_placed(target: &Target, placement: Placement) -> Vec<(Layout, LayoutCeiling)> {
     let layouts = plan_layouts(target, &DesignConfig::default()).unwrap();
     let model = FoldModel::builtin().unwrap();
-    let ceilings =
-        layout_ceilings(&layouts, model, target, &target.centreline_polylines()).unwrap();
+    let centreline = target.centreline_polylines();
+    let ceilings = layout_ceilings(&layouts, model, (target, &centreline), placement).unwrap();
     layouts.into_iter().zip(ceilings).collect()
 }
 
@@ -56,6 +69,9 @@ fn a_bar_one_cell_wide_is_covered_by_its_layouts() {
     for (layout, c) in &all {
         assert_eq!(c.cells, layout.cells());
         assert!(c.iou > 0.0 && c.iou <= 1.0, "{c:?}");
+    }
+    // Placed as they are, whatever covers the bar best.
+    for (_, c) in &ceilings_placed(&bar(false), unplaced()) {
         // Only the gaps between round cells and the bar's square ends are left uncovered, and
         // the path a layout trims off its ends.
         let depth = c.deepest_uncovered.map_or(0.0, |u| u.depth_pitch);
@@ -71,7 +87,7 @@ fn a_foot_wider_than_the_cells_is_where_the_layouts_miss() {
     let (_, with_foot) = best(&footed);
     assert!(best(&plain).1.iou - with_foot.iou > 0.05, "{with_foot:?}");
     let w = WIDTH_PX as f64;
-    for (_, c) in &footed {
+    for (_, c) in &ceilings_placed(&bar(true), unplaced()) {
         let u = c.deepest_uncovered.expect("the foot is uncovered");
         let [x, y] = u.at_source;
         // In the foot, beside the stem, and farther from every cell than the plain bar's gaps.
@@ -84,7 +100,8 @@ fn a_foot_wider_than_the_cells_is_where_the_layouts_miss() {
 #[test]
 fn the_deepest_uncovered_point_is_outside_every_cell_by_its_depth() {
     let target = bar(true);
-    for (layout, c) in ceilings(&target) {
+    // At the layout's own points, which the test knows.
+    for (layout, c) in ceilings_placed(&target, unplaced()) {
         let u = c.deepest_uncovered.unwrap();
         let p = target.from_source(u.at_source);
         let nearest = layout

@@ -140,3 +140,87 @@ fn the_region_a_disc_misses_most_is_the_farthest_corner() {
     let all = disc_coverage(&[[5.0, 5.0]], 8.0, &t, true);
     assert_eq!(all.deepest_uncovered, None);
 }
+
+/// A ring (annulus of radii 2 and 4 about (5, 5)) rastered at 0.05 per pixel: a region with a
+/// hole, so that a row of it has two runs.
+fn ring_target() -> Target {
+    let frame = Frame {
+        origin: [0.0, 10.0],
+        pixel_size: 0.05,
+    };
+    let mask = Mask::from_fn(200, 200, |c, r| {
+        let p = frame.pixel_centre(c as f64, r as f64);
+        let d = (p[0] - 5.0).hypot(p[1] - 5.0);
+        (2.0..=4.0).contains(&d)
+    });
+    Target::from_mask("ring", SourceKind::Mask, mask, frame).unwrap()
+}
+
+/// Overlapping discs scattered over and beyond a region, the same draws every run.
+fn scattered_discs(count: usize, around: [f64; 2], spread: f64, seed: u64) -> Vec<[f64; 2]> {
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    (0..count)
+        .map(|_| {
+            [
+                around[0] + rng.random_range(-spread..spread),
+                around[1] + rng.random_range(-spread..spread),
+            ]
+        })
+        .collect()
+}
+
+#[test]
+fn a_raster_iou_counted_by_runs_equals_the_pixel_by_pixel_walk() {
+    // Without `find_uncovered` a raster's IoU is counted from its rows' runs; with it, every
+    // pixel is visited. Both must count the same pixels, so the IoUs agree to the bit.
+    let t = ring_target();
+    for seed in 0..20 {
+        let centres = scattered_discs(12, [5.0, 5.0], 6.0, seed);
+        let radius = 0.3 + 0.1 * seed as f64;
+        let by_runs = disc_coverage(&centres, radius, &t, false).iou;
+        let walked = disc_coverage(&centres, radius, &t, true).iou;
+        assert_eq!(by_runs, walked, "seed {seed}, radius {radius}");
+        assert!(by_runs > 0.0 && by_runs < 1.0, "seed {seed}: {by_runs}");
+    }
+}
+
+#[test]
+fn a_band_iou_matches_a_brute_force_count() {
+    // A zigzag polyline's region is the band of the cells' radius around it.
+    let zigzag = vec![[0.0, 0.0], [4.0, 3.0], [8.0, 0.0], [12.0, 3.0]];
+    let t = Target::from_polyline("zigzag", zigzag.clone(), false).unwrap();
+    let to_zigzag = |p: [f64; 2]| {
+        zigzag
+            .windows(2)
+            .map(|w| {
+                let (a, b) = (w[0], w[1]);
+                let d = [b[0] - a[0], b[1] - a[1]];
+                let s = (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1])
+                    / (d[0] * d[0] + d[1] * d[1]))
+                    .clamp(0.0, 1.0);
+                (p[0] - a[0] - s * d[0]).hypot(p[1] - a[1] - s * d[1])
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    for seed in 0..5 {
+        let centres = scattered_discs(10, [6.0, 1.5], 6.0, seed);
+        let radius = 1.0;
+        let step = radius / 40.0;
+        let (mut both, mut either) = (0u64, 0u64);
+        for j in -240..=400 {
+            for i in -280..=760 {
+                let p = [i as f64 * step, j as f64 * step];
+                let in_band = to_zigzag(p) <= radius;
+                let in_discs = centres
+                    .iter()
+                    .any(|c| (p[0] - c[0]).hypot(p[1] - c[1]) <= radius);
+                both += u64::from(in_band && in_discs);
+                either += u64::from(in_band || in_discs);
+            }
+        }
+        let brute = both as f64 / either as f64;
+        let iou = iou_discs(&centres, radius, &t);
+        assert!((iou - brute).abs() < 0.01, "seed {seed}: {iou} vs {brute}");
+    }
+}

@@ -1,7 +1,7 @@
 //! Hard cases for the forward simulator: cells far stiffer than the presets, and a setting at which
 //! the rapier reference is known to blow up. A stable run must keep its physics (finite state, cell
 //! areas, closed hinges); an unstable one must stop with a diagnosis, not a panic or NaN.
-use softfold::design::layout::Layout;
+use softfold::design::layout::{Layout, Placement};
 use softfold::design::verify::verify;
 use softfold::shape::Target;
 use softfold::sim::measure::{interpenetrations, widest_hinge_gap};
@@ -242,7 +242,13 @@ fn verification_of_an_unstable_sequence_records_safe_settings() {
     let scale = layout.pitch / sequence.sim.rest_pitch();
     let verified = verify(
         sequence,
-        (scale, (0.5, 2.0)),
+        (
+            scale,
+            Placement {
+                scale_range: (0.5, 2.0),
+                goal: None,
+            },
+        ),
         &layout,
         &target,
         Backend::Rapier,

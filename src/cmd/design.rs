@@ -90,7 +90,7 @@ pub fn run(args: Args) -> Result<()> {
         let result = pool.install(|| {
             robustness(
                 &run.verified.sequence,
-                run.scale,
+                (run.scale, cfg.placement()),
                 &run.layout,
                 &target,
                 backend,

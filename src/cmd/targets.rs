@@ -211,7 +211,8 @@ fn ceilings(target: &Target, most: usize) -> Result<Ceilings> {
     let counts: Vec<usize> = (3..=most).collect();
     let layouts = plan_layouts_of(target, &cfg, &counts)?;
     let model = FoldModel::builtin()?;
-    let all = layout_ceilings(&layouts, model, target, &target.centreline_polylines())?;
+    let centreline = target.centreline_polylines();
+    let all = layout_ceilings(&layouts, model, (target, &centreline), cfg.placement())?;
     let by_count = best_ceiling_per_count(&layouts, &all)
         .into_iter()
         .map(|(magnet_force_n, ceiling)| CountCeiling {

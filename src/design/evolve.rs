@@ -15,7 +15,7 @@ use crate::sim::{CellSpec, FoldDirection, Sequence, SimConfig, Softness, Softnes
 
 use super::directions::choose_directions;
 use super::fabrication::nearest_preset;
-use super::layout::{fit_to_layout, Layout};
+use super::layout::{fit_to_layout, Layout, Placement};
 use super::qp::{assign_softness, QpWeights, SoftnessProblem};
 use super::{DesignConfig, DesignError, SoftnessMode};
 
@@ -197,7 +197,11 @@ impl Search<'_> {
         let fit = fit_to_layout(
             &scaled,
             self.cfg.sim.cell_outer_radius() * nominal,
-            self.cfg.scale_range(),
+            // Placing every prediction by a search would cost more than the search itself.
+            Placement {
+                goal: None,
+                ..self.cfg.placement()
+            },
             l,
             (&self.centreline, self.target),
             false,

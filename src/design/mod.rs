@@ -152,6 +152,12 @@ pub struct DesignConfig {
     /// the target, a fraction (default 0.15): the target has no size of its own, but a free
     /// scale would let a poor fold hide by shrinking.
     pub scale_freedom: f64,
+    /// Whether every simulated fold, and every layout's ceiling, is placed on the target by a
+    /// search for the pose (shift, turn and scale within `scale_freedom`) that meets the
+    /// tolerances and covers the target best, starting from the least-squares alignment onto
+    /// its layout (default true; false keeps that alignment, as the search's fold-table
+    /// predictions always do). The target has no pose of its own either.
+    pub placement_search: bool,
     /// A design is acceptable when its verified Hausdorff distance is at most this, pitches
     /// (default 0.75); worse designs are kept with a warning. Folds within both tolerances rank
     /// before those that are not, in every ranking of simulated folds.
@@ -188,6 +194,7 @@ impl Default for DesignConfig {
             qp_iterations: 4,
             iou_weight: 1.0,
             scale_freedom: 0.15,
+            placement_search: true,
             hausdorff_tolerance_pitch: 0.75,
             iou_tolerance: 0.7,
             sim: SimConfig {
@@ -321,6 +328,17 @@ impl DesignConfig {
     pub fn scale_range(&self) -> (f64, f64) {
         (1.0 - self.scale_freedom, 1.0 + self.scale_freedom)
     }
+
+    /// How a simulated fold is placed on the target ([`DesignConfig::placement_search`]).
+    pub fn placement(&self) -> Placement {
+        Placement {
+            scale_range: self.scale_range(),
+            goal: self.placement_search.then_some(PlacementGoal {
+                tolerances: (self.hausdorff_tolerance_pitch, self.iou_tolerance),
+                iou_weight: self.iou_weight,
+            }),
+        }
+    }
 }
 
 use std::cmp::Ordering;
@@ -333,7 +351,7 @@ use crate::characterize::FoldModel;
 use crate::shape::Target;
 
 use evolve::{Candidate, Scored, Search};
-use layout::{layout_ceilings, Layout, LayoutCeiling, LAYOUT_TRIMS};
+use layout::{layout_ceilings, Layout, LayoutCeiling, Placement, PlacementGoal, LAYOUT_TRIMS};
 use screening::{choose_screening, ScreenChoice, ScreenPick};
 use verify::{shape_score, verify, CoarseRest, ShapeScore, Verified};
 
@@ -486,7 +504,12 @@ pub fn design(
         &layout.required_deg,
         &chosen.verified.outcome.turning_deg,
     )?;
-    let ceilings = layout_ceilings(&search.layouts, model, target, &search.centreline)?;
+    let ceilings = layout_ceilings(
+        &search.layouts,
+        model,
+        (target, &search.centreline),
+        cfg.placement(),
+    )?;
     let best_layout_ceiling = best_ceiling(&ceilings);
     let mut warnings = design_warnings(
         cfg,
@@ -698,10 +721,14 @@ fn table_prediction(search: &Search, chosen: &Folded) -> Result<ShapeScore, Desi
     let seq_model = chosen.verified.sequence.model()?;
     let radius = seq_model.cfg.cell_outer_radius() * prediction.scale;
     // Already aligned and scaled by the search.
+    let placement = Placement {
+        scale_range: (1.0, 1.0),
+        ..search.cfg.placement()
+    };
     shape_score(
         &prediction.centres_target,
         radius,
-        (1.0, 1.0),
+        placement,
         layout,
         search.target,
     )
@@ -763,7 +790,7 @@ impl Folder<'_> {
                     candidate.sequence(cfg.softness, layout.magnet_force_n, simulator.sim);
                 verify(
                     sequence,
-                    (scale, cfg.scale_range()),
+                    (scale, cfg.placement()),
                     layout,
                     search.target,
                     simulator.backend,

@@ -21,7 +21,7 @@ use crate::sim::cell::calibrated_softness_range;
 use crate::sim::chain::MAX_INITIAL_JOINT_ANGLE_DEG;
 use crate::sim::{Backend, CellSpec, Sequence, Softness};
 
-use super::layout::Layout;
+use super::layout::{Layout, Placement};
 use super::verify::verify;
 use super::DesignError;
 
@@ -253,10 +253,11 @@ pub fn perturbed_copies(
 
 /// Folds `cfg.copies` perturbed copies of `sequence` in full (in parallel, on the current rayon
 /// pool) and scores them like the design's own verification: at `scale` target units per
-/// simulation metre against `layout` and `target`. `on_copy` ticks once per copy folded.
+/// simulation metre against `layout` and `target`, placed as the design's `placement` says but
+/// at that scale. `on_copy` ticks once per copy folded.
 pub fn robustness(
     sequence: &Sequence,
-    scale: f64,
+    (scale, placement): (f64, Placement),
     layout: &Layout,
     target: &Target,
     backend: Backend,
@@ -275,7 +276,11 @@ pub fn robustness(
             let magnet_force_n = copy.magnet_force_n;
             let initial_joint_angles_deg = copy.initial_joint_angles_deg.clone();
             // At the design's own scale: a perturbed chain is the same chain, not redrawn to fit.
-            let result = verify(copy, (scale, (1.0, 1.0)), layout, target, backend, None);
+            let placement = Placement {
+                scale_range: (1.0, 1.0),
+                ..placement
+            };
+            let result = verify(copy, (scale, placement), layout, target, backend, None);
             on_copy();
             match result {
                 Ok(v) => PerturbedCopy {

@@ -9,7 +9,7 @@ use crate::sim::{
     FoldOutcome, SafeSettings, Sequence, Vec2,
 };
 
-use super::layout::{fit_to_layout, Layout, Uncovered};
+use super::layout::{fit_to_layout, Layout, Placement, Uncovered};
 use super::DesignError;
 
 /// Bin width of the reported curvature entropy, degrees (the `softfold entropy` default).
@@ -39,11 +39,11 @@ pub struct ShapeScore {
 }
 
 /// Scores centres (in target units, y up) against the layout and target, after moving and
-/// scaling them (by a factor within `scale_range`) onto the layout's points.
+/// scaling them onto the layout's points and placing them as `placement` says.
 pub fn shape_score(
     world: &[[f64; 2]],
     cell_radius_world: f64,
-    scale_range: (f64, f64),
+    placement: Placement,
     layout: &Layout,
     target: &Target,
 ) -> Result<ShapeScore, DesignError> {
@@ -51,7 +51,7 @@ pub fn shape_score(
     let fit = fit_to_layout(
         world,
         cell_radius_world,
-        scale_range,
+        placement,
         layout,
         (&centreline, target),
         true,
@@ -117,14 +117,14 @@ impl CoarseRest<'_> {
 /// Frames kept of a verification fold.
 const FRAMES: usize = 40;
 
-/// Folds `sequence` in full and scores it at `scale` target units per simulation metre, times a
-/// factor within `scale_range` that fits it best. A fold that goes unstable is repeated with more
+/// Folds `sequence` in full and scores it at `scale` target units per simulation metre, placed as
+/// `placement` says (times a factor within its scale range). A fold that goes unstable is repeated with more
 /// substeps, which the returned sequence then carries, so that simulating it reproduces this fold.
 /// A fold with a coarse start continues `coarse_rest` when that is its coarse start: the same
 /// fold, without folding the coarse start again.
 pub fn verify(
     mut sequence: Sequence,
-    (scale, scale_range): (f64, (f64, f64)),
+    (scale, placement): (f64, Placement),
     layout: &Layout,
     target: &Target,
     backend: Backend,
@@ -148,7 +148,7 @@ pub fn verify(
         .map(|c| [c[0] * scale, c[1] * scale])
         .collect();
     let radius = model.cfg.cell_outer_radius() * scale;
-    let score = shape_score(&world, radius, scale_range, layout, target)?;
+    let score = shape_score(&world, radius, placement, layout, target)?;
     Ok(Verified {
         sequence,
         outcome,

@@ -74,6 +74,22 @@ impl Mask {
         self.bits.iter().filter(|&&b| b).count()
     }
 
+    /// Foreground pixels per row prefix ([`RowCounts`]).
+    pub fn row_counts(&self) -> RowCounts {
+        let stride = self.width + 1;
+        let mut prefix = vec![0u32; stride * self.height];
+        for r in 0..self.height {
+            for c in 0..self.width {
+                prefix[r * stride + c + 1] = prefix[r * stride + c] + u32::from(self.get(c, r));
+            }
+        }
+        RowCounts {
+            width: self.width,
+            height: self.height,
+            prefix,
+        }
+    }
+
     /// Foreground pixels in raster order.
     pub fn pixels(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
         (0..self.height)
@@ -144,6 +160,40 @@ impl Mask {
             ring += 1;
         }
         best
+    }
+}
+
+/// How many foreground pixels every row of a [`Mask`] holds up to each column: counts over any
+/// run of a row in constant time.
+#[derive(Clone, Debug)]
+pub struct RowCounts {
+    width: usize,
+    height: usize,
+    /// Row r's count before column c at r * (width + 1) + c.
+    prefix: Vec<u32>,
+}
+
+impl RowCounts {
+    /// Foreground pixels of the whole mask.
+    pub fn total(&self) -> u64 {
+        (0..self.height)
+            .map(|r| u64::from(self.prefix[r * (self.width + 1) + self.width]))
+            .sum()
+    }
+
+    /// Foreground pixels of row `r` in columns `c0..=c1` (pixels outside the mask are
+    /// background).
+    pub fn count(&self, r: isize, (c0, c1): (isize, isize)) -> u64 {
+        if r < 0 || r as usize >= self.height {
+            return 0;
+        }
+        let clamp = |c: isize| c.clamp(0, self.width as isize) as usize;
+        let (lo, hi) = (clamp(c0), clamp(c1 + 1));
+        if hi <= lo {
+            return 0;
+        }
+        let row = r as usize * (self.width + 1);
+        u64::from(self.prefix[row + hi] - self.prefix[row + lo])
     }
 }
 

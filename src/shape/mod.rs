@@ -26,7 +26,7 @@ pub use complexity::{max_entropy_curves, uniform_distinct_angles, ComplexityPoin
 pub use entropy::{curvature_entropy, turning_angles, Entropy, MIN_BIN_WIDTH_DEG};
 pub use error::ShapeError;
 pub use graph::{CentrelineGraph, GraphEdge};
-pub use mask::{Frame, Mask};
+pub use mask::{Frame, Mask, RowCounts};
 pub use metrics::{
     disc_coverage, hausdorff, hausdorff_farthest, iou_discs, kabsch, kabsch_align, procrustes_rmsd,
     similarity_align, DiscCoverage, RigidMotion,

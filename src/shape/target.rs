@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use super::builtin::{builtin_names, builtin_svg};
 use super::error::ShapeError;
 use super::graph::CentrelineGraph;
-use super::mask::{Frame, Mask};
+use super::mask::{Frame, Mask, RowCounts};
 use super::outline::trace_outline;
 use super::path::{plan, ChainPath};
 use super::raster::{png_region, svg_region};
@@ -66,6 +66,10 @@ pub struct Target {
     kind: SourceKind,
     region: Region,
     graph: CentrelineGraph,
+    /// [`Target::bbox`], kept: every IoU measurement needs it.
+    bbox: [[f64; 2]; 2],
+    /// A raster region's pixels counted along its rows, for fast IoU measurements.
+    row_counts: Option<RowCounts>,
 }
 
 impl Target {
@@ -144,12 +148,12 @@ impl Target {
             });
         }
         let graph = CentrelineGraph::from_region(&mask, &frame);
-        Ok(Target {
-            name: name.to_string(),
+        Ok(Target::with_bbox(
+            name,
             kind,
-            region: Region::Mask { mask, frame },
+            Region::Mask { mask, frame },
             graph,
-        })
+        ))
     }
 
     /// A target from a polyline (its own centreline; points in world units, y up).
@@ -192,12 +196,26 @@ impl Target {
                 detail: "all points coincide".into(),
             });
         }
-        Ok(Target {
-            name: name.to_string(),
-            kind: SourceKind::Polyline,
-            region: Region::Polyline { points, closed },
+        Ok(Target::with_bbox(
+            name,
+            SourceKind::Polyline,
+            Region::Polyline { points, closed },
             graph,
-        })
+        ))
+    }
+
+    fn with_bbox(name: &str, kind: SourceKind, region: Region, graph: CentrelineGraph) -> Target {
+        Target {
+            name: name.to_string(),
+            kind,
+            bbox: region_bbox(&region),
+            row_counts: match &region {
+                Region::Mask { mask, .. } => Some(mask.row_counts()),
+                Region::Polyline { .. } => None,
+            },
+            region,
+            graph,
+        }
     }
 
     pub fn name(&self) -> &str {
@@ -261,27 +279,12 @@ impl Target {
     /// Axis-aligned bounding box [[xmin, ymin], [xmax, ymax]] of the region (raster) or the
     /// polyline, world units.
     pub fn bbox(&self) -> [[f64; 2]; 2] {
-        let points: Vec<[f64; 2]> = match &self.region {
-            Region::Mask { mask, frame } => {
-                let h = 0.5 * frame.pixel_size;
-                mask.pixels()
-                    .flat_map(|(c, r)| {
-                        let p = frame.pixel_centre(c as f64, r as f64);
-                        [[p[0] - h, p[1] - h], [p[0] + h, p[1] + h]]
-                    })
-                    .collect()
-            }
-            Region::Polyline { points, .. } => points.clone(),
-        };
-        points.iter().fold(
-            [[f64::INFINITY; 2], [f64::NEG_INFINITY; 2]],
-            |[lo, hi], p| {
-                [
-                    [lo[0].min(p[0]), lo[1].min(p[1])],
-                    [hi[0].max(p[0]), hi[1].max(p[1])],
-                ]
-            },
-        )
+        self.bbox
+    }
+
+    /// A raster region's pixels counted along its rows; `None` for a polyline.
+    pub fn row_counts(&self) -> Option<&RowCounts> {
+        self.row_counts.as_ref()
     }
 
     /// Maps a world point back to source coordinates: PNG pixels or SVG canvas units (x right,
@@ -423,4 +426,29 @@ fn polyline_extent(points: &[[f64; 2]]) -> f64 {
             hi - lo
         })
         .fold(0.0, f64::max)
+}
+
+/// Axis-aligned bounding box of a region ([`Target::bbox`]).
+fn region_bbox(region: &Region) -> [[f64; 2]; 2] {
+    let points: Vec<[f64; 2]> = match region {
+        Region::Mask { mask, frame } => {
+            let h = 0.5 * frame.pixel_size;
+            mask.pixels()
+                .flat_map(|(c, r)| {
+                    let p = frame.pixel_centre(c as f64, r as f64);
+                    [[p[0] - h, p[1] - h], [p[0] + h, p[1] + h]]
+                })
+                .collect()
+        }
+        Region::Polyline { points, .. } => points.clone(),
+    };
+    points.iter().fold(
+        [[f64::INFINITY; 2], [f64::NEG_INFINITY; 2]],
+        |[lo, hi], p| {
+            [
+                [lo[0].min(p[0]), lo[1].min(p[1])],
+                [hi[0].max(p[0]), hi[1].max(p[1])],
+            ]
+        },
+    )
 }
