@@ -16,6 +16,7 @@
 //!    verified one is kept.
 //! 7. `table_prediction`, the cells' turning against their folds' range ([`turning`]) and
 //!    [`warnings`]: what the report says of it, and the ceilings of its layouts ([`layout`]).
+mod config;
 pub mod directions;
 pub mod evolve;
 pub mod fabrication;
@@ -29,14 +30,27 @@ pub mod turning;
 pub mod verify;
 pub mod warnings;
 
-use serde::{Deserialize, Serialize};
+use std::cmp::Ordering;
+use std::ops::Range;
+use std::time::Instant;
+
+use rayon::prelude::*;
+use serde::Serialize;
 
 pub use crate::characterize::LOW_MAGNET_FORCE_N;
-use crate::characterize::{TableError, TABLE_MAGNET_FORCES_N};
+use crate::characterize::{FoldModel, TableError};
 use crate::render::RenderError;
-use crate::shape::ShapeError;
-use crate::sim::{Backend, SimConfig, SimError, SimSetting, MAX_CELLS};
-use screening::ScreeningCheck;
+use crate::shape::{ShapeError, Target};
+use crate::sim::{Backend, SimConfig, SimError, SimSetting};
+pub(crate) use config::within_tolerances;
+pub use config::{
+    DesignConfig, SoftnessMode, MAX_GENERATIONS, MAX_POPULATION, MAX_QP_ITERATIONS, MAX_ROUNDS,
+    MAX_SCREEN_CANDIDATES,
+};
+use evolve::{Candidate, Scored, Search};
+use layout::{layout_ceilings, Layout, LayoutCeiling, Placement, LAYOUT_TRIMS};
+use screening::{choose_screening, ScreenPick, ScreeningCheck};
+use verify::{shape_score, verify, CoarseRest, ShapeScore, Verified};
 pub use warnings::DesignWarning;
 use warnings::{best_ceiling, ceiling_warning, design_warnings};
 
@@ -63,305 +77,6 @@ pub enum DesignError {
     InvalidConfig(String),
     #[error("invalid design parameters: at most {allowed} perturbed copies, got {copies}")]
     TooManyCopies { copies: usize, allowed: usize },
-}
-
-/// Which softness values a cell may take.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum SoftnessMode {
-    /// Any calibrated softness.
-    Continuous,
-    /// Only the five fabricable presets (the hardware has five ring thicknesses).
-    Presets,
-}
-
-/// Parameters of a design run.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct DesignConfig {
-    /// Most cells the chain may have (default 16).
-    pub max_cells: usize,
-    /// Softness values allowed (default continuous).
-    pub softness: SoftnessMode,
-    /// Seed of the evolutionary search (default 0).
-    pub seed: u64,
-    /// Magnet forces (between two connectors in contact, N) the chain may be designed for: the
-    /// search runs once per force, each force near the best is screened on its own, and the best
-    /// screened force is verified (default [0.5, 1.5], the fold table's forces; one value fixes
-    /// the force). Weaker magnets fold every cell less: 25 to 70 deg of turning at 0.5 N against
-    /// 31 to 82 at 1.5.
-    pub magnet_forces_n: Vec<f64>,
-    /// A magnet force is screened only when the fold table's best misfit at it is within this
-    /// fraction of the best force's (default 0.3): on the letters the table ranked the two forces
-    /// up to 23 % the wrong way round (L with seed 2; P with seed 0 by 15 %), and put E's 1 N
-    /// designs 34 to 38 % behind, where screening agreed.
-    pub force_screen_margin: f64,
-    /// When another force's best screened design is within this fraction of the best one's
-    /// misfit (default 0.05), the verification folds it in place of the best force's last
-    /// candidate, and rapier decides between the forces (L with seed 1: 0.82 against 0.83).
-    pub force_tie_margin: f64,
-    /// Candidates per generation (default 48).
-    pub population: usize,
-    /// Generations of the evolutionary search (default 40).
-    pub generations: usize,
-    /// Best candidates of the search folded by the screening backend, at most one per layout
-    /// (default 8).
-    pub screen_candidates: usize,
-    /// Simulator setting of the screening folds (default `"auto"`: the cheapest setting that
-    /// `softfold bench accuracy` measured within `screen_tolerance_deg` of the verification's
-    /// fold angles at every force of `magnet_forces_n`, see [`screening`]; or `{"fixed":
-    /// {"backend", "membrane_bodies", "substeps"}}`).
-    pub screening: ScreenChoice,
-    /// Mean |d alpha| against the verification that an automatically chosen screening setting
-    /// may have, degrees (default 3.5).
-    pub screen_tolerance_deg: f64,
-    /// Rounds of correcting the best screened design by what its simulation folded: the fold
-    /// model's error at every cell is taken off the required turning and the softness refitted
-    /// (default 2).
-    pub refine_rounds: usize,
-    /// Screened designs corrected in every screening round, best first (default 2: the best
-    /// screened design is not always the best corrected one).
-    pub refine_breadth: usize,
-    /// Rounds of the same correction on the best verified design, folded by the verification
-    /// backend (default 1): the screening backend's folds differ from the reference's by a few
-    /// degrees, most at stiff cells.
-    pub verify_refine_rounds: usize,
-    /// Best screened candidates simulated by the verification backend; the best verified one is
-    /// the design (default 2).
-    pub verify_candidates: usize,
-    /// Whether the fast backend's verification folds start from the rest state each chain
-    /// reaches at the screening setting (a [`SimConfig::coarse_start`]) instead of from straight
-    /// (default true): the rest state the folds from straight reach, refined at the
-    /// verification's setting, in about half the time (docs/experiments/2026-12-coarse-start.md).
-    /// Not used when `sim` has a coarse start of its own or folds for a fixed number of steps,
-    /// nor by rapier, whose verification is the check from straight.
-    pub verify_from_screening: bool,
-    /// QP penalty on ln C differences between neighbours, deg^2 (default 20.0; see the README for
-    /// the sweep that chose it).
-    pub qp_smoothness: f64,
-    /// QP trust-region penalty on ln C steps, deg^2 (default 20.0).
-    pub qp_trust: f64,
-    /// QP re-linearizations (default 4).
-    pub qp_iterations: usize,
-    /// Weight of the region misfit (1 - IoU) beside the RMSD and Hausdorff distance (pitches) in
-    /// what the search minimizes and in the choice among verified designs (default 1.0). Without
-    /// it, fewer and larger cells than the strokes are wide look best, since errors are counted in
-    /// pitches.
-    pub iou_weight: f64,
-    /// How much the folded chain may be drawn larger or smaller than the layout's pitch to fit
-    /// the target, a fraction (default 0.15): the target has no size of its own, but a free
-    /// scale would let a poor fold hide by shrinking.
-    pub scale_freedom: f64,
-    /// Whether every simulated fold, and every layout's ceiling, is placed on the target by a
-    /// search for the pose (shift, turn and scale within `scale_freedom`) that meets the
-    /// tolerances and covers the target best, starting from the least-squares alignment onto
-    /// its layout (default true; false keeps that alignment, as the search's fold-table
-    /// predictions always do). The target has no pose of its own either.
-    pub placement_search: bool,
-    /// A design is acceptable when its verified Hausdorff distance is at most this, pitches
-    /// (default 0.75); worse designs are kept with a warning. Folds within both tolerances rank
-    /// before those that are not, in every ranking of simulated folds.
-    pub hausdorff_tolerance_pitch: f64,
-    /// A design covering less of the target region than this IoU (default 0.7) is kept with a
-    /// warning; see `hausdorff_tolerance_pitch` for the ranking.
-    pub iou_tolerance: f64,
-    /// Simulation parameters of the full-simulation verification (default: the simulator's, run
-    /// until settled).
-    pub sim: SimConfig,
-}
-
-impl Default for DesignConfig {
-    fn default() -> Self {
-        Self {
-            max_cells: 16,
-            softness: SoftnessMode::Continuous,
-            seed: 0,
-            magnet_forces_n: TABLE_MAGNET_FORCES_N.to_vec(),
-            force_screen_margin: 0.3,
-            force_tie_margin: 0.05,
-            population: 48,
-            generations: 40,
-            screen_candidates: 8,
-            screening: ScreenChoice::Auto,
-            screen_tolerance_deg: 3.5,
-            refine_rounds: 2,
-            refine_breadth: 2,
-            verify_refine_rounds: 1,
-            verify_candidates: 2,
-            verify_from_screening: true,
-            qp_smoothness: 20.0,
-            qp_trust: 20.0,
-            qp_iterations: 4,
-            iou_weight: 1.0,
-            scale_freedom: 0.15,
-            placement_search: true,
-            hausdorff_tolerance_pitch: 0.75,
-            iou_tolerance: 0.7,
-            sim: SimConfig {
-                until_settled: true,
-                max_steps: 12000,
-                ..SimConfig::default()
-            },
-        }
-    }
-}
-
-/// Most candidates per generation (default 48): with [`MAX_GENERATIONS`], what bounds the
-/// search's time; its memory is a few generations' candidates.
-pub const MAX_POPULATION: usize = 10_000;
-/// Most generations of the evolutionary search (default 40).
-pub const MAX_GENERATIONS: usize = 10_000;
-/// Most screened candidates (default 8): each is a simulation.
-pub const MAX_SCREEN_CANDIDATES: usize = 64;
-/// Most correction rounds and candidates per round, of the screening and of the verification
-/// (defaults 1 or 2): each is a simulation.
-pub const MAX_ROUNDS: usize = 16;
-/// Most QP re-linearizations (default 4).
-pub const MAX_QP_ITERATIONS: usize = 100;
-
-impl DesignConfig {
-    pub fn validate(&self) -> Result<(), DesignError> {
-        let bad = |why: &str| Err(DesignError::InvalidConfig(why.into()));
-        if self.max_cells < 3 {
-            return bad("max_cells must be at least 3");
-        }
-        if self.population < 2 || self.verify_candidates < 1 || self.qp_iterations < 1 {
-            return bad(
-                "population must be at least 2, verify_candidates and qp_iterations at least 1",
-            );
-        }
-        // A chain longer than the simulator takes, or work without bounds, is refused here,
-        // before any of it is done.
-        for (name, value, limit) in [
-            ("max_cells", self.max_cells, MAX_CELLS),
-            ("population", self.population, MAX_POPULATION),
-            ("generations", self.generations, MAX_GENERATIONS),
-            (
-                "screen_candidates",
-                self.screen_candidates,
-                MAX_SCREEN_CANDIDATES,
-            ),
-            ("refine_rounds", self.refine_rounds, MAX_ROUNDS),
-            ("refine_breadth", self.refine_breadth, MAX_ROUNDS),
-            (
-                "verify_refine_rounds",
-                self.verify_refine_rounds,
-                MAX_ROUNDS,
-            ),
-            ("verify_candidates", self.verify_candidates, MAX_ROUNDS),
-            ("qp_iterations", self.qp_iterations, MAX_QP_ITERATIONS),
-        ] {
-            if value > limit {
-                return Err(DesignError::InvalidConfig(format!(
-                    "{name} must be at most {limit}, got {value}"
-                )));
-            }
-        }
-        for (name, value) in [
-            ("hausdorff_tolerance_pitch", self.hausdorff_tolerance_pitch),
-            ("qp_smoothness", self.qp_smoothness),
-            ("qp_trust", self.qp_trust),
-        ] {
-            if !(value.is_finite() && value >= 0.0) {
-                return Err(DesignError::InvalidConfig(format!(
-                    "{name} must be a non-negative number, got {value}"
-                )));
-            }
-        }
-        if !(self.iou_weight.is_finite() && self.iou_weight >= 0.0) {
-            return bad("iou_weight must be a non-negative number");
-        }
-        if !(self.screen_tolerance_deg.is_finite() && self.screen_tolerance_deg >= 0.0) {
-            return bad("screen_tolerance_deg must be a non-negative number of degrees");
-        }
-        if let ScreenChoice::Fixed(m) = &self.screening {
-            let sim = m.apply(&self.sim);
-            sim.validate()
-                .map_err(|e| DesignError::InvalidConfig(format!("screening: {e}")))?;
-        }
-        if !(0.0..=1.0).contains(&self.iou_tolerance) {
-            return bad("iou_tolerance must be in [0, 1]");
-        }
-        if !(0.0..1.0).contains(&self.scale_freedom) {
-            return bad("scale_freedom must be a fraction in [0, 1)");
-        }
-        let forces = &self.magnet_forces_n;
-        if forces.is_empty() || forces.iter().any(|f| !(f.is_finite() && *f > 0.0)) {
-            return bad("magnet_forces_n must be a non-empty list of positive numbers of N");
-        }
-        if forces
-            .iter()
-            .enumerate()
-            .any(|(i, f)| forces[..i].contains(f))
-        {
-            return bad("magnet_forces_n must not repeat a force");
-        }
-        for (name, margin) in [
-            ("force_screen_margin", self.force_screen_margin),
-            ("force_tie_margin", self.force_tie_margin),
-        ] {
-            if !(margin.is_finite() && margin >= 0.0) {
-                return Err(DesignError::InvalidConfig(format!(
-                    "{name} must be a non-negative fraction"
-                )));
-            }
-        }
-        self.sim.validate().map_err(DesignError::InvalidConfig)
-    }
-
-    /// What the search minimizes and the verified designs are ranked by: RMSD and Hausdorff
-    /// distance (pitches) and the weighted region misfit.
-    pub fn misfit(&self, rmsd_pitch: f64, hausdorff_pitch: f64, iou: f64) -> f64 {
-        rmsd_pitch + hausdorff_pitch + self.iou_weight * (1.0 - iou)
-    }
-
-    /// Whether a verified fold meets both tolerances: Hausdorff distance (pitches) at most
-    /// `hausdorff_tolerance_pitch` and IoU at least `iou_tolerance`.
-    pub fn within_tolerance(&self, hausdorff_pitch: f64, iou: f64) -> bool {
-        within_tolerances(
-            (hausdorff_pitch, iou),
-            (self.hausdorff_tolerance_pitch, self.iou_tolerance),
-        )
-    }
-
-    /// Scale factors the alignment may apply to a folded chain.
-    pub fn scale_range(&self) -> (f64, f64) {
-        (1.0 - self.scale_freedom, 1.0 + self.scale_freedom)
-    }
-
-    /// How a simulated fold is placed on the target ([`DesignConfig::placement_search`]).
-    pub fn placement(&self) -> Placement {
-        Placement {
-            scale_range: self.scale_range(),
-            goal: self.placement_search.then_some(PlacementGoal {
-                tolerances: (self.hausdorff_tolerance_pitch, self.iou_tolerance),
-                iou_weight: self.iou_weight,
-            }),
-        }
-    }
-}
-
-use std::cmp::Ordering;
-use std::ops::Range;
-use std::time::Instant;
-
-use rayon::prelude::*;
-
-use crate::characterize::FoldModel;
-use crate::shape::Target;
-
-use evolve::{Candidate, Scored, Search};
-use layout::{layout_ceilings, Layout, LayoutCeiling, Placement, PlacementGoal, LAYOUT_TRIMS};
-use screening::{choose_screening, ScreenChoice, ScreenPick};
-use verify::{shape_score, verify, CoarseRest, ShapeScore, Verified};
-
-/// Whether a fold's `(hausdorff_pitch, iou)` meets `(hausdorff_tolerance_pitch, iou_tolerance)`:
-/// Hausdorff distance at most its tolerance and IoU at least its own.
-pub(crate) fn within_tolerances(
-    (hausdorff_pitch, iou): (f64, f64),
-    (hausdorff_tolerance_pitch, iou_tolerance): (f64, f64),
-) -> bool {
-    hausdorff_pitch <= hausdorff_tolerance_pitch && iou >= iou_tolerance
 }
 
 /// Seconds spent per stage.
