@@ -4,8 +4,8 @@
 use serde::Serialize;
 
 use crate::shape::{
-    disc_coverage, hausdorff, hausdorff_farthest, similarity_align, turning_angles, DiscCoverage,
-    Target,
+    centroid, disc_coverage, hausdorff, hausdorff_farthest, similarity_align, turning_angles,
+    DiscCoverage, Target,
 };
 
 use super::DesignError;
@@ -287,10 +287,7 @@ fn best_pose(
     goal: &PlacementGoal,
     (pitch, centreline, target): (f64, &[Vec<[f64; 2]>], &Target),
 ) -> (Vec<[f64; 2]>, f64) {
-    let n = aligned.len() as f64;
-    let centre = aligned
-        .iter()
-        .fold([0.0; 2], |c, p| [c[0] + p[0] / n, c[1] + p[1] / n]);
+    let centre = centroid(aligned);
     let cost = |pose: &Pose| {
         let points = posed(aligned, centre, pose);
         let iou = disc_coverage(&points, radius * pose[3], target, false).iou;

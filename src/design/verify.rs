@@ -118,8 +118,9 @@ impl CoarseRest<'_> {
 const FRAMES: usize = 40;
 
 /// Folds `sequence` in full and scores it at `scale` target units per simulation metre, placed as
-/// `placement` says (times a factor within its scale range). A fold that goes unstable is repeated with more
-/// substeps, which the returned sequence then carries, so that simulating it reproduces this fold.
+/// `placement` says (times a factor within its scale range). A fold that goes unstable is
+/// repeated with more substeps, which the returned sequence then carries, so that simulating it
+/// reproduces this fold.
 /// A fold with a coarse start continues `coarse_rest` when that is its coarse start: the same
 /// fold, without folding the coarse start again.
 pub fn verify(

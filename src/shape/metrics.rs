@@ -17,7 +17,7 @@ fn norm2(a: [f64; 2]) -> f64 {
     a[0] * a[0] + a[1] * a[1]
 }
 
-fn centroid(points: &[[f64; 2]]) -> [f64; 2] {
+pub(crate) fn centroid(points: &[[f64; 2]]) -> [f64; 2] {
     let n = points.len() as f64;
     points
         .iter()
@@ -427,7 +427,9 @@ impl<'a> SampleGrid<'a> {
         }
     }
 
-    /// The first and last column of row `y` within `r` of `c`, if any.
+    /// The first and last column of row `y` within `r` of `c`, if any: every sample between is
+    /// within `r` too (a disc meets a row in one interval, and the test is monotone along it).
+    /// Only the columns near the disc are tried: the rest of the row is far from it.
     fn disc_run(&self, y: f64, c: [f64; 2], r: f64) -> Option<(i64, i64)> {
         let dy = y - c[1];
         if dy * dy > r * r {
@@ -444,25 +446,16 @@ impl<'a> SampleGrid<'a> {
         Some((lo, hi))
     }
 
-    /// Marks the samples of row `y` that lie within `r` of a centre (by the same test at every
-    /// sample, so the count does not depend on which columns are tried) and counts them. Only
-    /// the columns near each disc are tried: the rest of the row is far from all of them.
+    /// Marks the samples of row `y` that lie within `r` of a centre, each disc's run
+    /// ([`Self::disc_run`]), and counts them.
     fn mark_discs(&self, y: f64, centres: &[[f64; 2]], r: f64, marks: &mut [bool]) -> u64 {
         marks.fill(false);
         let mut count = 0;
-        for &c in centres {
-            let dy = y - c[1];
-            if dy * dy > r * r {
-                continue;
-            }
-            let half = (r * r - dy * dy).sqrt();
-            for i in self.columns_near(c[0] - half, c[0] + half) {
+        for (lo, hi) in centres.iter().filter_map(|&c| self.disc_run(y, c, r)) {
+            for i in lo..=hi {
                 let k = (i - self.columns.start()) as usize;
-                let p = [self.origin[0] + i as f64 * self.step, y];
-                if !marks[k] && norm2(sub(p, c)) <= r * r {
-                    marks[k] = true;
-                    count += 1;
-                }
+                count += u64::from(!marks[k]);
+                marks[k] = true;
             }
         }
         count

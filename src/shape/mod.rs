@@ -27,6 +27,7 @@ pub use entropy::{curvature_entropy, turning_angles, Entropy, MIN_BIN_WIDTH_DEG}
 pub use error::ShapeError;
 pub use graph::{CentrelineGraph, GraphEdge};
 pub use mask::{Frame, Mask, RowCounts};
+pub(crate) use metrics::centroid;
 pub use metrics::{
     disc_coverage, hausdorff, hausdorff_farthest, iou_discs, kabsch, kabsch_align, procrustes_rmsd,
     similarity_align, DiscCoverage, RigidMotion,

@@ -148,7 +148,7 @@ impl Target {
             });
         }
         let graph = CentrelineGraph::from_region(&mask, &frame);
-        Ok(Target::with_bbox(
+        Ok(Target::with_caches(
             name,
             kind,
             Region::Mask { mask, frame },
@@ -196,7 +196,7 @@ impl Target {
                 detail: "all points coincide".into(),
             });
         }
-        Ok(Target::with_bbox(
+        Ok(Target::with_caches(
             name,
             SourceKind::Polyline,
             Region::Polyline { points, closed },
@@ -204,7 +204,9 @@ impl Target {
         ))
     }
 
-    fn with_bbox(name: &str, kind: SourceKind, region: Region, graph: CentrelineGraph) -> Target {
+    /// The target of these parts, with the bounding box and row counts every IoU measurement
+    /// reads.
+    fn with_caches(name: &str, kind: SourceKind, region: Region, graph: CentrelineGraph) -> Target {
         Target {
             name: name.to_string(),
             kind,
