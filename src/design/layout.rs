@@ -8,7 +8,7 @@ use crate::shape::{
     DiscCoverage, Target,
 };
 
-use super::DesignError;
+use super::{DesignConfig, DesignError};
 use crate::characterize::FoldModel;
 
 /// The target resampled into a given number of cells, for chains of a given magnet force.
@@ -97,6 +97,62 @@ impl Layout {
             deepest_uncovered: Uncovered::of(&coverage, self.pitch, target),
         }
     }
+}
+
+/// Numbers of cells worth trying for `target`: around the count that puts one cell per stroke
+/// width along the chain path, never more than allowed.
+pub fn cell_counts(target: &Target, max_cells: usize) -> Result<Vec<usize>, DesignError> {
+    let Some(width) = target.stroke_width() else {
+        // A polyline has no width: use the cells allowed, and a few fewer.
+        return Ok((max_cells.saturating_sub(4).max(3)..=max_cells).collect());
+    };
+    let natural = target.chain_points_pitch(width)?.len();
+    // Squeezing two extra cells' worth of path into the chain keeps the pitch within ~15% of the
+    // stroke width; beyond that the cells would no longer cover the strokes.
+    if natural > max_cells + 2 {
+        return Err(DesignError::TooManyCells {
+            name: target.name().to_string(),
+            needed: natural,
+            allowed: max_cells,
+        });
+    }
+    Ok((natural.saturating_sub(2).max(3)..=(natural + 1).min(max_cells)).collect())
+}
+
+/// The layouts stage: the target resampled into every number of cells worth trying, at every
+/// path trim, for every magnet force. Force-major, so that each force's layouts are one
+/// contiguous group for its search.
+pub fn plan_layouts(target: &Target, cfg: &DesignConfig) -> Result<Vec<Layout>, DesignError> {
+    plan_layouts_of(target, cfg, &cell_counts(target, cfg.max_cells)?)
+}
+
+/// [`plan_layouts`] for the given cell counts.
+pub fn plan_layouts_of(
+    target: &Target,
+    cfg: &DesignConfig,
+    counts: &[usize],
+) -> Result<Vec<Layout>, DesignError> {
+    let trims = layout_trims(target)?;
+    cfg.magnet_forces_n
+        .iter()
+        .flat_map(|&force| {
+            counts.iter().flat_map(move |&n| {
+                trims
+                    .iter()
+                    .map(move |&trim| Layout::new(target, n, trim, force))
+            })
+        })
+        .collect()
+}
+
+/// The path trims of [`LAYOUT_TRIMS`] that place a target's cells differently: a closed path has
+/// no ends to trim.
+fn layout_trims(target: &Target) -> Result<&'static [[f64; 2]], DesignError> {
+    Ok(if target.chain_path()?.closed {
+        &LAYOUT_TRIMS[..1]
+    } else {
+        &LAYOUT_TRIMS
+    })
 }
 
 /// The ceiling of every layout ([`Layout::ceiling`]), its cells as large against their pitch as

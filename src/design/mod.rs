@@ -20,6 +20,7 @@ mod config;
 pub mod directions;
 pub mod evolve;
 pub mod fabrication;
+mod folder;
 pub mod layout;
 pub mod overlay;
 pub mod qp;
@@ -30,11 +31,9 @@ pub mod turning;
 pub mod verify;
 pub mod warnings;
 
-use std::cmp::Ordering;
 use std::ops::Range;
 use std::time::Instant;
 
-use rayon::prelude::*;
 use serde::Serialize;
 
 pub use crate::characterize::LOW_MAGNET_FORCE_N;
@@ -48,9 +47,11 @@ pub use config::{
     MAX_SCREEN_CANDIDATES,
 };
 use evolve::{Candidate, Scored, Search};
-use layout::{layout_ceilings, Layout, LayoutCeiling, Placement, LAYOUT_TRIMS};
+use folder::{Folded, Folder, Simulator};
+pub use layout::{cell_counts, plan_layouts, plan_layouts_of};
+use layout::{layout_ceilings, Layout, LayoutCeiling, Placement};
 use screening::{choose_screening, ScreenPick, ScreeningCheck};
-use verify::{shape_score, verify, CoarseRest, ShapeScore, Verified};
+use verify::{shape_score, CoarseRest, ShapeScore, Verified};
 pub use warnings::DesignWarning;
 use warnings::{best_ceiling, ceiling_warning, design_warnings};
 
@@ -135,26 +136,6 @@ pub struct DesignRun {
     pub best_layout_ceiling: LayoutCeiling,
     pub warnings: Vec<DesignWarning>,
     pub timing: Timing,
-}
-
-/// Numbers of cells worth trying for `target`: around the count that puts one cell per stroke
-/// width along the chain path, never more than allowed.
-pub fn cell_counts(target: &Target, max_cells: usize) -> Result<Vec<usize>, DesignError> {
-    let Some(width) = target.stroke_width() else {
-        // A polyline has no width: use the cells allowed, and a few fewer.
-        return Ok((max_cells.saturating_sub(4).max(3)..=max_cells).collect());
-    };
-    let natural = target.chain_points_pitch(width)?.len();
-    // Squeezing two extra cells' worth of path into the chain keeps the pitch within ~15% of the
-    // stroke width; beyond that the cells would no longer cover the strokes.
-    if natural > max_cells + 2 {
-        return Err(DesignError::TooManyCells {
-            name: target.name().to_string(),
-            needed: natural,
-            allowed: max_cells,
-        });
-    }
-    Ok((natural.saturating_sub(2).max(3)..=(natural + 1).min(max_cells)).collect())
 }
 
 /// Designs a chain for `target`, in the stages of docs/design-method.md: layouts, each seeded by
@@ -269,42 +250,6 @@ fn verification_config(cfg: &DesignConfig, screening: &ScreenPick, backend: Back
         sim.coarse_start = Some(screening.model);
     }
     sim
-}
-
-/// The layouts stage: the target resampled into every number of cells worth trying, at every
-/// path trim, for every magnet force. Force-major, so that each force's layouts are one
-/// contiguous group for its search.
-pub fn plan_layouts(target: &Target, cfg: &DesignConfig) -> Result<Vec<Layout>, DesignError> {
-    plan_layouts_of(target, cfg, &cell_counts(target, cfg.max_cells)?)
-}
-
-/// [`plan_layouts`] for the given cell counts.
-pub fn plan_layouts_of(
-    target: &Target,
-    cfg: &DesignConfig,
-    counts: &[usize],
-) -> Result<Vec<Layout>, DesignError> {
-    let trims = layout_trims(target)?;
-    cfg.magnet_forces_n
-        .iter()
-        .flat_map(|&force| {
-            counts.iter().flat_map(move |&n| {
-                trims
-                    .iter()
-                    .map(move |&trim| Layout::new(target, n, trim, force))
-            })
-        })
-        .collect()
-}
-
-/// The path trims of [`LAYOUT_TRIMS`] that place a target's cells differently: a closed path has
-/// no ends to trim.
-fn layout_trims(target: &Target) -> Result<&'static [[f64; 2]], DesignError> {
-    Ok(if target.chain_path()?.closed {
-        &LAYOUT_TRIMS[..1]
-    } else {
-        &LAYOUT_TRIMS
-    })
 }
 
 /// The layouts of every magnet force, as ranges of indices into [`plan_layouts`]'s list.
@@ -470,98 +415,6 @@ impl StageClock {
     }
 }
 
-/// A candidate to fold, its scale, and the screening fold it may continue from.
-type Pick<'a> = (Candidate, f64, Option<CoarseRest<'a>>);
-
-/// A simulator setting candidates are folded by.
-#[derive(Clone, Copy)]
-struct Simulator<'a> {
-    backend: Backend,
-    sim: &'a SimConfig,
-}
-
-/// Folds candidates of the search by simulation, collecting the failures for the warnings.
-struct Folder<'a> {
-    search: &'a Search<'a>,
-    failures: Vec<String>,
-}
-
-impl Folder<'_> {
-    /// Folds every pick (a candidate and its scale) in parallel; those that fold, best first.
-    fn fold_all(&mut self, picks: Vec<(Candidate, f64)>, simulator: Simulator) -> Vec<Folded> {
-        let picks = picks.into_iter().map(|(c, scale)| (c, scale, None));
-        self.fold_picks(picks.collect(), simulator)
-    }
-
-    /// [`Self::fold_all`], each pick with a screening fold it may continue from
-    /// ([`verify`](verify::verify)).
-    fn fold_picks(&mut self, picks: Vec<Pick>, simulator: Simulator) -> Vec<Folded> {
-        let (search, cfg) = (self.search, self.search.cfg);
-        let results: Vec<_> = picks
-            .into_par_iter()
-            .map(|(candidate, scale, coarse_rest)| {
-                let layout = &search.layouts[candidate.layout];
-                let sequence =
-                    candidate.sequence(cfg.softness, layout.magnet_force_n, simulator.sim);
-                verify(
-                    sequence,
-                    (scale, cfg.placement()),
-                    layout,
-                    search.target,
-                    simulator.backend,
-                    coarse_rest,
-                )
-                .map(|verified| Folded {
-                    candidate,
-                    scale,
-                    verified,
-                })
-            })
-            .collect();
-        let mut ok: Vec<Folded> = results
-            .into_iter()
-            .filter_map(|r| {
-                r.map_err(|e| {
-                    self.failures
-                        .push(format!("a candidate failed to fold: {e}"))
-                })
-                .ok()
-            })
-            .collect();
-        ok.sort_by(|a, b| a.rank(cfg, b));
-        ok
-    }
-
-    /// Each round corrects the `breadth` best designs so far by what their simulations folded
-    /// and folds the corrections on the same simulator, at every gain of [`CORRECTION_GAINS`]
-    /// in parallel.
-    fn refine(
-        &mut self,
-        folded: &mut Vec<Folded>,
-        simulator: Simulator,
-        (rounds, breadth): (usize, usize),
-    ) -> Result<(), DesignError> {
-        let (search, cfg) = (self.search, self.search.cfg);
-        for _ in 0..rounds {
-            let picks = folded
-                .iter()
-                .take(breadth)
-                .flat_map(|best| {
-                    let turning = &best.verified.outcome.turning_deg;
-                    CORRECTION_GAINS.iter().map(move |&gain| {
-                        let refined = search.corrected(&best.candidate, turning, gain)?;
-                        let scale = search.score(refined.clone())?.scale;
-                        Ok((refined, scale))
-                    })
-                })
-                .collect::<Result<Vec<_>, DesignError>>()?;
-            folded.extend(self.fold_all(picks, simulator));
-            folded.sort_by(|a, b| a.rank(cfg, b));
-        }
-        Ok(())
-    }
-}
-
 /// The screened designs to verify: the best `verify_candidates` of the force whose best screened
 /// design ranks best ([`FoldRank`]), except that the best design of a force within
 /// `force_tie_margin` of its misfit takes the place of its last: a near-tie between forces is
@@ -627,76 +480,4 @@ fn list_forces(forces: &[f64], separator: &str) -> String {
         .map(|f| format!("{f:?}"))
         .collect::<Vec<_>>()
         .join(separator)
-}
-
-/// Fractions of the measured model error a correction round takes out, folded side by side (two,
-/// for the two cores the corrections would otherwise leave one of idle): the full correction
-/// can overshoot where cells interact.
-const CORRECTION_GAINS: [f64; 2] = [1.0, 0.5];
-
-/// A candidate folded by a simulator.
-struct Folded {
-    candidate: Candidate,
-    scale: f64,
-    verified: Verified,
-}
-
-impl Folded {
-    fn misfit(&self, cfg: &DesignConfig) -> f64 {
-        let s = &self.verified.score;
-        cfg.misfit(s.rmsd_pitch, s.hausdorff_pitch, s.iou)
-    }
-
-    /// Its order against `other` in every ranking of folds, better first ([`FoldRank`]).
-    fn rank(&self, cfg: &DesignConfig, other: &Folded) -> Ordering {
-        FoldRank::of(self, cfg).cmp(&FoldRank::of(other, cfg))
-    }
-}
-
-/// What ranks a fold: whether it misses a tolerance, then its misfit. A fold that meets both
-/// tolerances ranks before one that does not, whatever their misfits: a design within what the
-/// user accepts beats a closer fit that is not.
-#[derive(Clone, Copy, Debug)]
-struct FoldRank {
-    misses_tolerance: bool,
-    misfit: f64,
-}
-
-impl FoldRank {
-    fn of(folded: &Folded, cfg: &DesignConfig) -> Self {
-        let s = &folded.verified.score;
-        Self {
-            misses_tolerance: !cfg.within_tolerance(s.hausdorff_pitch, s.iou),
-            misfit: folded.misfit(cfg),
-        }
-    }
-
-    fn cmp(&self, other: &Self) -> Ordering {
-        self.misses_tolerance
-            .cmp(&other.misses_tolerance)
-            .then(self.misfit.total_cmp(&other.misfit))
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn rank(misses_tolerance: bool, misfit: f64) -> FoldRank {
-        FoldRank {
-            misses_tolerance,
-            misfit,
-        }
-    }
-
-    /// A fold within both tolerances ranks before any that misses one, however much closer the
-    /// other fits; among folds alike in that, the smaller misfit first.
-    #[test]
-    fn a_fold_within_tolerance_ranks_before_a_closer_fit_that_misses() {
-        assert_eq!(rank(false, 1.6).cmp(&rank(true, 1.2)), Ordering::Less);
-        assert_eq!(rank(true, 1.2).cmp(&rank(false, 1.6)), Ordering::Greater);
-        assert_eq!(rank(false, 1.2).cmp(&rank(false, 1.6)), Ordering::Less);
-        assert_eq!(rank(true, 1.6).cmp(&rank(true, 1.2)), Ordering::Greater);
-        assert_eq!(rank(true, 1.2).cmp(&rank(true, 1.2)), Ordering::Equal);
-    }
 }
