@@ -410,7 +410,7 @@ fn check_resimulation(d: &Value, out: &Path, tmp: &Path) {
 // verification), so that a real regression fails but re-tuning noise does not; the cell count and
 // magnet force are what the search finds now, so a change of them is a change of the design.
 
-/// Measured: 8 cells with 0.5 N magnets, Hausdorff 0.50 pitch, IoU 0.79, RMSD 0.01 pitch. The
+/// Measured: 8 cells with 0.5 N magnets, Hausdorff 0.48 pitch, IoU 0.79, RMSD 0.09 pitch. The
 /// arc needs about 19 degrees of turning per cell, which no cell makes (a cell turns about 0
 /// degrees between opposite folds and 25 to 70 between like ones at 0.5 N), so the chain
 /// approximates it by a polygon.
@@ -428,8 +428,8 @@ fn arc_reaches_its_error_bound_and_resimulates() {
     );
 }
 
-/// Measured at the defaults (16 cells allowed): 8 cells with 1.5 N magnets, Hausdorff 0.54 pitch,
-/// IoU 0.78, within the letter targets (Hausdorff 0.75, IoU 0.7).
+/// Measured at the defaults (16 cells allowed): 8 cells with 0.5 N magnets, Hausdorff 0.52 pitch,
+/// IoU 0.81, within the letter targets (Hausdorff 0.75, IoU 0.7).
 #[test]
 fn letter_l_reaches_its_error_bound_and_resimulates() {
     design_and_check(
@@ -437,7 +437,7 @@ fn letter_l_reaches_its_error_bound_and_resimulates() {
         &[],
         Expected {
             cells: 8,
-            magnet_force_n: 1.5,
+            magnet_force_n: 0.5,
             max_hausdorff: 0.6,
             min_iou: 0.75,
         },

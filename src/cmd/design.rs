@@ -257,7 +257,7 @@ fn print_summary(
             })
             .collect();
         eprintln!(
-            "magnet force: best screened misfit (RMSD + Hausdorff + weighted 1 - IoU) at {}",
+            "magnet force: best screened misfit (Hausdorff + weighted 1 - IoU + weighted RMSD) at {}",
             forces.join("; ")
         );
     }

@@ -91,6 +91,12 @@ pub struct DesignConfig {
     /// it, fewer and larger cells than the strokes are wide look best, since errors are counted in
     /// pitches.
     pub iou_weight: f64,
+    /// Weight of the index-wise RMSD to the layout's points (pitches) beside the Hausdorff
+    /// distance and the region misfit, wherever folds are compared (default 0.0): the tolerances
+    /// judge a design by its Hausdorff distance and IoU alone, and an RMSD term holds the chain
+    /// to the layout's equal chords where a chain of other pitches or turns would cover the
+    /// target better (docs/experiments/2026-12-rmsd-weight.md); 1.0 gives the designs before.
+    pub rmsd_weight: f64,
     /// How much the folded chain may be drawn larger or smaller than the layout's pitch to fit
     /// the target, a fraction (default 0.15): the target has no size of its own, but a free
     /// scale would let a poor fold hide by shrinking.
@@ -136,6 +142,7 @@ impl Default for DesignConfig {
             qp_trust: 20.0,
             qp_iterations: 4,
             iou_weight: 1.0,
+            rmsd_weight: 0.0,
             scale_freedom: 0.15,
             placement_search: true,
             hausdorff_tolerance_pitch: 0.75,
@@ -204,6 +211,7 @@ impl DesignConfig {
             ("hausdorff_tolerance_pitch", self.hausdorff_tolerance_pitch),
             ("qp_smoothness", self.qp_smoothness),
             ("qp_trust", self.qp_trust),
+            ("rmsd_weight", self.rmsd_weight),
         ] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(DesignError::InvalidConfig(format!(
@@ -252,10 +260,10 @@ impl DesignConfig {
         self.sim.validate().map_err(DesignError::InvalidConfig)
     }
 
-    /// What the search minimizes and the verified designs are ranked by: RMSD and Hausdorff
-    /// distance (pitches) and the weighted region misfit.
+    /// What the search minimizes and the verified designs are ranked by: the Hausdorff distance
+    /// (pitches), the weighted region misfit and the weighted RMSD (pitches).
     pub fn misfit(&self, rmsd_pitch: f64, hausdorff_pitch: f64, iou: f64) -> f64 {
-        rmsd_pitch + hausdorff_pitch + self.iou_weight * (1.0 - iou)
+        self.rmsd_weight * rmsd_pitch + hausdorff_pitch + self.iou_weight * (1.0 - iou)
     }
 
     /// Whether a verified fold meets both tolerances: Hausdorff distance (pitches) at most
@@ -291,4 +299,25 @@ pub(crate) fn within_tolerances(
     (hausdorff_tolerance_pitch, iou_tolerance): (f64, f64),
 ) -> bool {
     hausdorff_pitch <= hausdorff_tolerance_pitch && iou >= iou_tolerance
+}
+
+#[cfg(test)]
+mod tests {
+    use super::DesignConfig;
+
+    /// By default folds are compared by what the tolerances judge: alike in Hausdorff distance and
+    /// IoU, they tie whatever their RMSD, and a closer Hausdorff distance wins over a smaller
+    /// RMSD; `rmsd_weight` 1 is the sum of all three, as before.
+    #[test]
+    fn the_default_misfit_leaves_the_rmsd_out() {
+        let cfg = DesignConfig::default();
+        assert_eq!(cfg.misfit(0.1, 0.5, 0.8), cfg.misfit(0.9, 0.5, 0.8));
+        assert!(cfg.misfit(0.9, 0.4, 0.8) < cfg.misfit(0.1, 0.5, 0.8));
+        let before = DesignConfig {
+            rmsd_weight: 1.0,
+            ..DesignConfig::default()
+        };
+        assert_eq!(before.misfit(0.9, 0.4, 0.8), 0.9 + 0.4 + (1.0 - 0.8));
+        assert!(before.misfit(0.9, 0.4, 0.8) > before.misfit(0.1, 0.5, 0.8));
+    }
 }
