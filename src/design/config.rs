@@ -35,9 +35,10 @@ pub struct DesignConfig {
     /// 31 to 82 at 1.5.
     pub magnet_forces_n: Vec<f64>,
     /// A magnet force is screened only when the fold table's best misfit at it is within this
-    /// fraction of the best force's (default 0.3): on the letters the table ranked the two forces
-    /// up to 23 % the wrong way round (L with seed 2; P with seed 0 by 15 %), and put E's 1 N
-    /// designs 34 to 38 % behind, where screening agreed.
+    /// fraction of the best force's (default 0.25): on the letters the table had ranked the two
+    /// forces up to 23 % the wrong way round with the RMSD in the misfit (L with seed 2; P with
+    /// seed 0 by 15 %); without it, 0.25 gives the same 81 corpus designs as 0.3 and spares E's
+    /// 0.5 N designs, 29 % behind (docs/experiments/2026-12-rmsd-weight.md).
     pub force_screen_margin: f64,
     /// When another force's best screened design is within this fraction of the best one's
     /// misfit (default 0.05), the verification folds it in place of the best force's last
@@ -95,7 +96,8 @@ pub struct DesignConfig {
     /// distance and the region misfit, wherever folds are compared (default 0.0): the tolerances
     /// judge a design by its Hausdorff distance and IoU alone, and an RMSD term holds the chain
     /// to the layout's equal chords where a chain of other pitches or turns would cover the
-    /// target better (docs/experiments/2026-12-rmsd-weight.md); 1.0 gives the designs before.
+    /// target better (docs/experiments/2026-12-rmsd-weight.md); 1.0, with `force_screen_margin`
+    /// 0.3, gives the designs before.
     pub rmsd_weight: f64,
     /// How much the folded chain may be drawn larger or smaller than the layout's pitch to fit
     /// the target, a fraction (default 0.15): the target has no size of its own, but a free
@@ -126,7 +128,7 @@ impl Default for DesignConfig {
             softness: SoftnessMode::Continuous,
             seed: 0,
             magnet_forces_n: TABLE_MAGNET_FORCES_N.to_vec(),
-            force_screen_margin: 0.3,
+            force_screen_margin: 0.25,
             force_tie_margin: 0.05,
             population: 48,
             generations: 40,
