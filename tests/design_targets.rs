@@ -90,6 +90,7 @@ fn design_and_check(target: &str, args: &[&str], expected: Expected) -> Value {
         iou >= min_iou,
         "{target}: verified IoU {iou:.3} < {min_iou}"
     );
+    check_membranes_cover_as_the_discs(v, target);
     assert_eq!(d["cells"].as_array().map(Vec::len), Some(cells), "{target}");
     assert_eq!(
         d["magnet_force_n"].as_f64(),
@@ -234,6 +235,24 @@ fn check_screening_against_verification(d: &Value) {
             .starts_with("screening and verification disagree")
     });
     assert_eq!(warned, disagree, "{checks:?}");
+}
+
+/// Largest difference between the IoU of the verified fold's cell discs and of its simulated
+/// membranes where it was scored: measured -0.004 to +0.015 over the corpus's 80 designs
+/// (docs/corpus.json; the discs at the cells' outer radius at rest, the membranes flattened
+/// against each other).
+const MAX_DISC_MEMBRANE_IOU_GAP: f64 = 0.02;
+
+/// The discs the design is scored by cover the target as the simulated membranes do.
+fn check_membranes_cover_as_the_discs(v: &Value, target: &str) {
+    let (discs, membranes) = (
+        num(&v["iou"], "iou"),
+        num(&v["membrane_iou"], "membrane_iou"),
+    );
+    assert!(
+        (discs - membranes).abs() <= MAX_DISC_MEMBRANE_IOU_GAP,
+        "{target}: IoU of the discs {discs:.4}, of the membranes {membranes:.4}"
+    );
 }
 
 /// The verified chain's deepest uncovered point lies outside every cell by the depth reported.

@@ -1,7 +1,7 @@
 //! Shape error metrics against hand-computed cases.
 use softfold::shape::{
-    disc_coverage, hausdorff, hausdorff_farthest, iou_discs, procrustes_rmsd, similarity_align,
-    Frame, Mask, SourceKind, Target,
+    disc_coverage, hausdorff, hausdorff_farthest, iou_discs, membrane_iou, procrustes_rmsd,
+    similarity_align, Frame, Mask, SourceKind, Target,
 };
 
 const SQUARE: [[f64; 2]; 4] = [[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]];
@@ -121,6 +121,53 @@ fn iou_of_discs_with_a_region() {
     let line = Target::from_polyline("line", vec![[0.0, 0.0], [10.0, 0.0]], false).unwrap();
     let band = iou_discs(&[[5.0, 0.0]], 1.0, &line);
     assert!((band - pi / (20.0 + pi)).abs() < 0.01, "{band}");
+}
+
+/// A closed polygon of `n` points on the circle of `radius` about `centre`, clockwise when
+/// `clockwise`.
+fn circle_polygon(centre: [f64; 2], radius: f64, n: usize, clockwise: bool) -> Vec<[f64; 2]> {
+    let sign = if clockwise { -1.0 } else { 1.0 };
+    (0..n)
+        .map(|k| {
+            let a = sign * std::f64::consts::TAU * k as f64 / n as f64;
+            [centre[0] + radius * a.cos(), centre[1] + radius * a.sin()]
+        })
+        .collect()
+}
+
+/// Membranes are counted as the regions they enclose: a fine polygon on a disc's circle covers
+/// as the disc does, whichever way round it runs; overlapping membranes count once; a square
+/// membrane on the square region covers it exactly; a polyline's band is of the radius given.
+#[test]
+fn iou_of_membranes_with_a_region() {
+    let t = square_target();
+    for clockwise in [false, true] {
+        let membrane = circle_polygon([5.0, 5.0], 3.0, 256, clockwise);
+        let iou = membrane_iou(&[membrane], 3.0, &t);
+        assert!(
+            (iou - iou_discs(&[[5.0, 5.0]], 3.0, &t)).abs() < 0.002,
+            "{iou}"
+        );
+    }
+    let pair = [[4.0, 5.0], [6.0, 5.0]];
+    let membranes: Vec<_> = pair
+        .iter()
+        .map(|&c| circle_polygon(c, 3.0, 256, false))
+        .collect();
+    let iou = membrane_iou(&membranes, 3.0, &t);
+    assert!((iou - iou_discs(&pair, 3.0, &t)).abs() < 0.002, "{iou}");
+    let square = vec![[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]];
+    assert!(membrane_iou(&[square], 1.0, &t) > 0.99);
+    assert_eq!(
+        membrane_iou(&[circle_polygon([50.0, 50.0], 3.0, 64, false)], 3.0, &t),
+        0.0
+    );
+    let line = Target::from_polyline("line", vec![[0.0, 0.0], [10.0, 0.0]], false).unwrap();
+    let band = membrane_iou(&[circle_polygon([5.0, 0.0], 1.0, 256, false)], 1.0, &line);
+    assert!(
+        (band - iou_discs(&[[5.0, 0.0]], 1.0, &line)).abs() < 0.01,
+        "{band}"
+    );
 }
 
 #[test]

@@ -4,8 +4,7 @@ use crate::render::{
     self, Picture, Primitive, BEYOND_RANGE_ORANGE, HAUSDORFF_VIOLET, PATH_GREEN, TARGET_FILL,
     UNCOVERED_BLACK,
 };
-use crate::shape::{kabsch, RigidMotion, Target};
-use crate::sim::measure::cell_centres;
+use crate::shape::Target;
 use crate::sim::{ChainModel, Vec2};
 
 use super::turning::beyond_range;
@@ -49,7 +48,7 @@ fn overlay(
         loops: target.outline(),
         fill: TARGET_FILL,
     });
-    let motion = onto_layout(run, model, positions)?;
+    let motion = run.verified.placement_motion(target)?;
     let scale = run.scale;
     render::add_chain(
         &mut picture,
@@ -103,21 +102,6 @@ fn add_uncovered_mark(picture: &mut Picture, target: &Target, run: &DesignRun) {
             stroke_width: 0.06 * run.layout.pitch,
         });
     }
-}
-
-/// The rigid motion that lays the chain at `positions`, scaled to target units, onto the layout's
-/// points by its cell centres: the overlay shows the fold as it was measured, with no scale
-/// freedom of its own.
-fn onto_layout(
-    run: &DesignRun,
-    model: &ChainModel,
-    positions: &[Vec2],
-) -> Result<RigidMotion, DesignError> {
-    let centres: Vec<[f64; 2]> = cell_centres(model, positions)
-        .iter()
-        .map(|c| [c.x * run.scale, c.y * run.scale])
-        .collect();
-    Ok(kabsch(&centres, &run.layout.points)?)
 }
 
 /// Where the verified Hausdorff distance is attained: a dot there and a circle of that radius,

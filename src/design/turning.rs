@@ -90,6 +90,39 @@ mod tests {
         );
     }
 
+    /// The parity of the connector model: a cell turns little only between opposite folds, so the
+    /// joint directions alternate along nearly straight cells, and two left turns by like folds
+    /// can have two straight cells between them but not one.
+    #[test]
+    fn like_signed_turns_need_an_even_number_of_straight_cells_between() {
+        let table = FoldModel::builtin().unwrap();
+        let force = DEFAULT_MAGNET_FORCE_N;
+        let (like_lo, _) = table.turning_range_deg(Up, Up, force).unwrap();
+        let turns_left = |a, b| table.turning_range_deg(a, b, force).unwrap().0 >= like_lo;
+        let straight = |a, b| {
+            let (lo, hi) = table.turning_range_deg(a, b, force).unwrap();
+            lo < 0.0 && hi > 0.0 && hi < like_lo
+        };
+        let directions = |bits: u32, joints: usize| -> Vec<FoldDirection> {
+            (0..joints)
+                .map(|j| if bits >> j & 1 == 1 { Up } else { Down })
+                .collect()
+        };
+        // Cells between joints (d[i], d[i + 1]): left, then `gap` straight, then left.
+        let pattern = |gap: usize| {
+            let joints = gap + 3;
+            (0..1u32 << joints).any(|bits| {
+                let d = directions(bits, joints);
+                turns_left(d[0], d[1])
+                    && (1..=gap).all(|k| straight(d[k], d[k + 1]))
+                    && turns_left(d[gap + 1], d[gap + 2])
+            })
+        };
+        assert!(!pattern(1), "left, one straight cell, left");
+        assert!(pattern(2), "left, two straight cells, left");
+        assert!(!pattern(3));
+    }
+
     #[test]
     fn a_corner_sharper_than_the_folds_is_beyond_range() {
         let table = FoldModel::builtin().unwrap();

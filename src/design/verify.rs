@@ -3,7 +3,8 @@
 //! measured.
 use serde::Serialize;
 
-use crate::shape::{curvature_entropy, turning_angles, Target};
+use crate::shape::{curvature_entropy, kabsch, membrane_iou, turning_angles, RigidMotion, Target};
+use crate::sim::measure::cell_centres;
 use crate::sim::{
     continue_fold_with_frames, fold_with_frames, with_safe_settings, Backend, ChainModel,
     FoldOutcome, SafeSettings, Sequence, Vec2,
@@ -29,7 +30,13 @@ pub struct ShapeScore {
     /// of the target's centreline farthest from every cell centre, or the cell centre farthest
     /// from the centreline.
     pub hausdorff_farthest_target: [f64; 2],
+    /// IoU of the cells' discs (their outer radius at rest) with the target region: what the
+    /// fold table's predictions and the layouts' ceilings can be scored by too.
     pub iou: f64,
+    /// IoU of a simulated fold's membranes, where it was scored, with the target region: the
+    /// check that the discs measure what the cells cover (absent for a prediction).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub membrane_iou: Option<f64>,
     /// Where the target lies farthest outside every cell; absent when the cells cover it all.
     pub deepest_uncovered: Option<Uncovered>,
     pub entropy_bits: f64,
@@ -67,6 +74,7 @@ pub fn shape_score(
         hausdorff_pitch: fit.hausdorff_pitch,
         hausdorff_farthest_target: target.to_source(fit.hausdorff_farthest),
         iou: fit.iou,
+        membrane_iou: None,
         deepest_uncovered: fit.deepest_uncovered,
         entropy_bits: entropy.bits,
         scale_factor: fit.scale_factor,
@@ -150,12 +158,66 @@ pub fn verify(
         .collect();
     let radius = model.cfg.cell_outer_radius() * scale;
     let score = shape_score(&world, radius, placement, layout, target)?;
-    Ok(Verified {
+    let mut verified = Verified {
         sequence,
         outcome,
         scale: scale * score.scale_factor,
         score,
         frames,
         safe_settings: run.safe_settings,
-    })
+    };
+    let membranes = verified.placed_membranes(&model, target)?;
+    verified.score.membrane_iou = Some(membrane_iou(
+        &membranes,
+        verified.score.cell_radius_target,
+        target,
+    ));
+    Ok(verified)
+}
+
+impl Verified {
+    /// The rigid motion that takes the fold's simulated positions, scaled by `scale`, to where
+    /// it was scored on `target` (y up): where its pictures draw it.
+    pub fn placement_motion(&self, target: &Target) -> Result<RigidMotion, DesignError> {
+        let scaled: Vec<[f64; 2]> = self
+            .outcome
+            .centers
+            .iter()
+            .map(|c| [c[0] * self.scale, c[1] * self.scale])
+            .collect();
+        let scored: Vec<[f64; 2]> = self
+            .score
+            .centers_target
+            .iter()
+            .map(|&p| target.from_source(p))
+            .collect();
+        Ok(kabsch(&scaled, &scored)?)
+    }
+
+    /// Every cell's membrane where the fold was scored (target units, y up): the outer edge of
+    /// its ring of bodies, each body pushed out from the cell's centre by its radius.
+    fn placed_membranes(
+        &self,
+        model: &ChainModel,
+        target: &Target,
+    ) -> Result<Vec<Vec<[f64; 2]>>, DesignError> {
+        let motion = self.placement_motion(target)?;
+        let positions = &self.outcome.final_positions;
+        let centres = cell_centres(model, positions);
+        Ok(centres
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                model
+                    .cell_bodies(positions, i)
+                    .iter()
+                    .map(|p| {
+                        let outward = (p - c).normalize() * model.body_radius;
+                        let edge = (p + outward) * self.scale;
+                        motion.apply([edge.x, edge.y])
+                    })
+                    .collect()
+            })
+            .collect())
+    }
 }

@@ -1,19 +1,11 @@
 //! Shape error between a folded chain (cell centres, cell radius) and a target.
-use std::ops::RangeInclusive;
-
 use super::error::ShapeError;
-use super::mask::{Frame, Mask, RowCounts};
-use super::target::{Region, Target};
 
-/// Samples per cell radius when a polyline target's region (the band a chain of that radius
-/// covers) has to be rasterized for IoU.
-const POLYLINE_IOU_SAMPLES_PER_RADIUS: f64 = 8.0;
-
-fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+pub(super) fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
     [a[0] - b[0], a[1] - b[1]]
 }
 
-fn norm2(a: [f64; 2]) -> f64 {
+pub(super) fn norm2(a: [f64; 2]) -> f64 {
     a[0] * a[0] + a[1] * a[1]
 }
 
@@ -115,7 +107,7 @@ pub fn procrustes_rmsd(a: &[[f64; 2]], b: &[[f64; 2]]) -> Result<f64, ShapeError
 }
 
 /// Distance from point p to segment a-b.
-fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+pub(super) fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     let d = sub(b, a);
     let len2 = norm2(d);
     let t = if len2 == 0.0 {
@@ -126,7 +118,9 @@ fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     norm2(sub(p, [a[0] + t * d[0], a[1] + t * d[1]])).sqrt()
 }
 
-fn segments(curves: &[Vec<[f64; 2]>]) -> impl Iterator<Item = ([f64; 2], [f64; 2])> + '_ {
+pub(super) fn segments(
+    curves: &[Vec<[f64; 2]>],
+) -> impl Iterator<Item = ([f64; 2], [f64; 2])> + '_ {
     curves.iter().flat_map(|c| {
         let single = (c.len() == 1).then(|| (c[0], c[0]));
         c.windows(2).map(|w| (w[0], w[1])).chain(single)
@@ -210,282 +204,4 @@ pub fn hausdorff_farthest(points: &[[f64; 2]], curves: &[Vec<[f64; 2]>]) -> (f64
     let forward = points.iter().map(|&p| (to_curves(p, curves), p));
     let backward = segments(curves).map(|(a, b)| segment_to_points(a, b, points));
     forward.chain(backward).fold((0.0, points[0]), farther)
-}
-
-/// Intersection over union of the union of discs (centres, common radius) with the target
-/// region, measured on a grid: the target's own pixels for a raster target; for a polyline
-/// target, whose region is the band of half-width `radius` around it, a grid of radius/8.
-pub fn iou_discs(centres: &[[f64; 2]], radius: f64, target: &Target) -> f64 {
-    disc_coverage(centres, radius, target, false).iou
-}
-
-/// How a union of discs covers a target region.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DiscCoverage {
-    /// Intersection over union of the discs with the region ([`iou_discs`]).
-    pub iou: f64,
-    /// The point of the region farthest from every disc, and how far it lies outside the
-    /// nearest disc (same units as the input); `None` when the discs cover the whole region.
-    pub deepest_uncovered: Option<([f64; 2], f64)>,
-}
-
-/// [`iou_discs`], with (when `find_uncovered`) the region's point that the discs miss by most:
-/// where a chain of these cells leaves the target most visibly uncovered. Without it the walk
-/// stops at the first disc covering a point (the search measures IoU many thousand times).
-pub fn disc_coverage(
-    centres: &[[f64; 2]],
-    radius: f64,
-    target: &Target,
-    find_uncovered: bool,
-) -> DiscCoverage {
-    let r = radius.max(0.0);
-    let grid = SampleGrid::new(centres, r, target);
-    if let (SampledRegion::Mask { frame, .. }, Some(counts), false) =
-        (&grid.region, target.row_counts(), find_uncovered)
-    {
-        return DiscCoverage {
-            iou: grid.raster_iou(centres, r, (frame, counts)),
-            deepest_uncovered: None,
-        };
-    }
-    let width = (grid.columns.end() - grid.columns.start() + 1) as usize;
-    let (mut in_discs, mut candidates) = (vec![false; width], vec![false; width]);
-    let mut near = Vec::new();
-    let (mut both, mut in_target_count, mut in_discs_count) = (0u64, 0u64, 0u64);
-    let mut deepest: Option<([f64; 2], f64)> = None;
-    for j in grid.rows.clone() {
-        let y = grid.origin[1] + j as f64 * grid.step;
-        in_discs_count += grid.mark_discs(y, centres, r, &mut in_discs);
-        grid.mark_region_candidates(y, r, &mut candidates, &mut near);
-        for (k, i) in grid.columns.clone().enumerate() {
-            if !candidates[k] {
-                continue;
-            }
-            let p = [grid.origin[0] + i as f64 * grid.step, y];
-            let in_target = grid.region.contains(p, r, &near);
-            in_target_count += u64::from(in_target);
-            both += u64::from(in_target && in_discs[k]);
-            if find_uncovered && in_target && !in_discs[k] {
-                let nearest2 = centres
-                    .iter()
-                    .map(|&c| norm2(sub(p, c)))
-                    .fold(f64::INFINITY, f64::min);
-                let depth = nearest2.sqrt() - r;
-                if deepest.is_none_or(|(_, d)| depth > d) {
-                    deepest = Some((p, depth));
-                }
-            }
-        }
-    }
-    let either = in_target_count + in_discs_count - both;
-    DiscCoverage {
-        iou: if either == 0 {
-            0.0
-        } else {
-            both as f64 / either as f64
-        },
-        deepest_uncovered: deepest,
-    }
-}
-
-/// The region of a target as [`disc_coverage`] samples it.
-enum SampledRegion<'a> {
-    Mask {
-        mask: &'a Mask,
-        frame: &'a Frame,
-    },
-    /// The band of half-width `radius` around the curve's segments.
-    Band {
-        segments: Vec<([f64; 2], [f64; 2])>,
-    },
-}
-
-impl SampledRegion<'_> {
-    /// Whether `p` is in the region; for a band, `near` lists the segments that can reach the
-    /// row of `p` ([`SampleGrid::mark_region_candidates`]).
-    fn contains(&self, p: [f64; 2], radius: f64, near: &[usize]) -> bool {
-        match self {
-            SampledRegion::Mask { mask, frame } => {
-                let (c, r) = frame.pixel_of(p);
-                mask.get_signed(c, r)
-            }
-            SampledRegion::Band { segments } => near.iter().any(|&s| {
-                let (a, b) = segments[s];
-                point_segment(p, a, b) <= radius
-            }),
-        }
-    }
-}
-
-/// The sample points of [`disc_coverage`]: raster targets at their pixels' centres, polyline
-/// targets on a grid of radius / 8 anchored at their first point; rows and columns cover the
-/// target and every disc with a sample to spare.
-struct SampleGrid<'a> {
-    origin: [f64; 2],
-    step: f64,
-    rows: RangeInclusive<i64>,
-    columns: RangeInclusive<i64>,
-    region: SampledRegion<'a>,
-}
-
-impl<'a> SampleGrid<'a> {
-    fn new(centres: &[[f64; 2]], r: f64, target: &'a Target) -> Self {
-        let (origin, step, region) = match target.region() {
-            Region::Mask { mask, frame } => (
-                frame.pixel_centre(0.0, 0.0),
-                frame.pixel_size,
-                SampledRegion::Mask { mask, frame },
-            ),
-            Region::Polyline { points, closed } => {
-                let mut curve = points.clone();
-                if *closed {
-                    curve.push(points[0]);
-                }
-                let curves = [curve];
-                (
-                    points[0],
-                    r / POLYLINE_IOU_SAMPLES_PER_RADIUS,
-                    SampledRegion::Band {
-                        segments: segments(&curves).collect(),
-                    },
-                )
-            }
-        };
-        let [[tx0, ty0], [tx1, ty1]] = target.bbox();
-        let (x0, y0, x1, y1) = centres
-            .iter()
-            .fold((tx0, ty0, tx1, ty1), |(a, b, c, d), p| {
-                (
-                    a.min(p[0] - r),
-                    b.min(p[1] - r),
-                    c.max(p[0] + r),
-                    d.max(p[1] + r),
-                )
-            });
-        let mut grid = Self {
-            origin,
-            step,
-            rows: 0..=0,
-            columns: 0..=0,
-            region,
-        };
-        grid.columns = grid.column(x0) - 1..=grid.column(x1) + 1;
-        grid.rows = grid.row(y0) - 1..=grid.row(y1) + 1;
-        grid
-    }
-
-    fn column(&self, x: f64) -> i64 {
-        ((x - self.origin[0]) / self.step).floor() as i64
-    }
-
-    fn row(&self, y: f64) -> i64 {
-        ((y - self.origin[1]) / self.step).floor() as i64
-    }
-
-    /// [`disc_coverage`]'s IoU on a raster: the samples of every row within `r` of a centre are
-    /// runs, one per disc (by the same test at every sample), whose union's target pixels the
-    /// raster's `counts` give at once; every target pixel lies inside the grid.
-    fn raster_iou(
-        &self,
-        centres: &[[f64; 2]],
-        r: f64,
-        (frame, counts): (&Frame, &RowCounts),
-    ) -> f64 {
-        let (mut both, mut in_discs) = (0u64, 0u64);
-        let mut runs = Vec::with_capacity(centres.len());
-        for j in self.rows.clone() {
-            let y = self.origin[1] + j as f64 * self.step;
-            runs.clear();
-            runs.extend(centres.iter().filter_map(|&c| self.disc_run(y, c, r)));
-            runs.sort_unstable();
-            let mut merged: Option<(i64, i64)> = None;
-            let row = frame.pixel_of([self.origin[0], y]).1;
-            let mut close = |(lo, hi): (i64, i64)| {
-                in_discs += (hi - lo + 1) as u64;
-                let pixel = |i: i64| frame.pixel_of([self.origin[0] + i as f64 * self.step, y]).0;
-                both += counts.count(row, (pixel(lo), pixel(hi)));
-            };
-            for &(lo, hi) in &runs {
-                merged = match merged {
-                    Some((a, b)) if lo <= b + 1 => Some((a, b.max(hi))),
-                    Some(run) => {
-                        close(run);
-                        Some((lo, hi))
-                    }
-                    None => Some((lo, hi)),
-                };
-            }
-            if let Some(run) = merged {
-                close(run);
-            }
-        }
-        let either = counts.total() + in_discs - both;
-        if either == 0 {
-            0.0
-        } else {
-            both as f64 / either as f64
-        }
-    }
-
-    /// The first and last column of row `y` within `r` of `c`, if any: every sample between is
-    /// within `r` too (a disc meets a row in one interval, and the test is monotone along it).
-    /// Only the columns near the disc are tried: the rest of the row is far from it.
-    fn disc_run(&self, y: f64, c: [f64; 2], r: f64) -> Option<(i64, i64)> {
-        let dy = y - c[1];
-        if dy * dy > r * r {
-            return None;
-        }
-        let half = (r * r - dy * dy).sqrt();
-        let inside = |i: &i64| {
-            let p = [self.origin[0] + *i as f64 * self.step, y];
-            norm2(sub(p, c)) <= r * r
-        };
-        let mut span = self.columns_near(c[0] - half, c[0] + half);
-        let lo = span.find(inside)?;
-        let hi = span.rev().find(inside).unwrap_or(lo);
-        Some((lo, hi))
-    }
-
-    /// Marks the samples of row `y` that lie within `r` of a centre, each disc's run
-    /// ([`Self::disc_run`]), and counts them.
-    fn mark_discs(&self, y: f64, centres: &[[f64; 2]], r: f64, marks: &mut [bool]) -> u64 {
-        marks.fill(false);
-        let mut count = 0;
-        for (lo, hi) in centres.iter().filter_map(|&c| self.disc_run(y, c, r)) {
-            for i in lo..=hi {
-                let k = (i - self.columns.start()) as usize;
-                count += u64::from(!marks[k]);
-                marks[k] = true;
-            }
-        }
-        count
-    }
-
-    /// Marks the samples of row `y` where the region may be: every sample of a raster; for a
-    /// band, the samples within `r` of a segment's box, whose segments go to `near`.
-    fn mark_region_candidates(&self, y: f64, r: f64, marks: &mut [bool], near: &mut Vec<usize>) {
-        let SampledRegion::Band { segments } = &self.region else {
-            marks.fill(true);
-            return;
-        };
-        marks.fill(false);
-        near.clear();
-        let reach = r + self.step;
-        for (s, (a, b)) in segments.iter().enumerate() {
-            if y < a[1].min(b[1]) - reach || y > a[1].max(b[1]) + reach {
-                continue;
-            }
-            near.push(s);
-            for i in self.columns_near(a[0].min(b[0]) - r, a[0].max(b[0]) + r) {
-                marks[(i - self.columns.start()) as usize] = true;
-            }
-        }
-    }
-
-    /// The grid's columns from a sample before `x0` to one after `x1`.
-    fn columns_near(&self, x0: f64, x1: f64) -> RangeInclusive<i64> {
-        let lo = (self.column(x0) - 1).max(*self.columns.start());
-        let hi = (self.column(x1) + 1).min(*self.columns.end());
-        lo..=hi
-    }
 }

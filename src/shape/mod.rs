@@ -9,6 +9,7 @@
 //! [`Target::to_source`] maps a world point back ([`Target::from_source`] the other way). JSON polylines are taken as given.
 mod builtin;
 mod complexity;
+mod coverage;
 mod entropy;
 mod error;
 mod graph;
@@ -23,14 +24,15 @@ mod target;
 
 pub use builtin::{builtin_names, builtin_svg, BUILTIN_TARGETS};
 pub use complexity::{max_entropy_curves, uniform_distinct_angles, ComplexityPoint};
+pub use coverage::{disc_coverage, iou_discs, membrane_iou, DiscCoverage};
 pub use entropy::{curvature_entropy, turning_angles, Entropy, MIN_BIN_WIDTH_DEG};
 pub use error::ShapeError;
 pub use graph::{CentrelineGraph, GraphEdge};
 pub use mask::{Frame, Mask, RowCounts};
 pub(crate) use metrics::centroid;
 pub use metrics::{
-    disc_coverage, hausdorff, hausdorff_farthest, iou_discs, kabsch, kabsch_align, procrustes_rmsd,
-    similarity_align, DiscCoverage, RigidMotion,
+    hausdorff, hausdorff_farthest, kabsch, kabsch_align, procrustes_rmsd, similarity_align,
+    RigidMotion,
 };
 pub use path::{ChainPath, Traversal};
 pub use raster::{MAX_PNG_PIXELS, MAX_SVG_DEPTH, MAX_SVG_ELEMENTS};

@@ -17,6 +17,7 @@ pub mod rapier_backend;
 pub mod safe;
 pub mod sequence;
 pub mod setting;
+mod settling;
 pub mod xpbd_backend;
 
 pub use cell::{CellType, FoldDirection, Pole, QuadrantPoles, SoftnessPreset};

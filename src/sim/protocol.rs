@@ -6,7 +6,8 @@ use super::chain::{resample_membranes, ChainModel, Vec2};
 use super::measure;
 use super::safe::SafeSettings;
 use super::sequence::{Cell, Sequence};
-use super::{Backend, ForwardSim, SimConfig, SimError, SimSetting};
+use super::settling::{SettleTracker, Window};
+use super::{Backend, ForwardSim, SimError, SimSetting};
 
 /// Kinetic energy and speed at one step, to show how the chain settles.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -42,8 +43,8 @@ pub struct FoldOutcome {
     pub settled: bool,
     /// Steps simulated, folding and measuring (with a coarse start, its steps too).
     pub steps: usize,
-    /// Steps of these taken at the coarse start's setting ([`SimConfig::coarse_start`]; 0
-    /// without one).
+    /// Steps of these taken at the coarse start's setting
+    /// ([`SimConfig::coarse_start`](super::SimConfig::coarse_start); 0 without one).
     #[serde(default)]
     pub coarse_start_steps: usize,
     /// Largest kinetic energy of the membrane bodies while folding, J.
@@ -165,10 +166,11 @@ fn frame_recorder<'a>(
 }
 
 /// Runs the protocol on `backend`: fold for `fold_steps` steps, or with `until_settled` until
-/// the chain has settled (see [`SimConfig::settle_window_steps`]) or only `measure_steps` of
-/// `max_steps` are left, then measure over `measure_steps` steps; with `until_settled`, a chain
-/// that moves again while being measured folds on. With a [`SimConfig::coarse_start`], the chain
-/// first folds to rest at that setting and [`continue_fold`] goes on from there. `observer` sees
+/// the chain has settled (see
+/// [`SimConfig::settle_window_steps`](super::SimConfig::settle_window_steps)) or only
+/// `measure_steps` of `max_steps` are left, then measure over `measure_steps` steps; with
+/// `until_settled`, a chain that moves again while being measured folds on. With a
+/// [`SimConfig::coarse_start`](super::SimConfig::coarse_start), the chain first folds to rest at that setting and [`continue_fold`] goes on from there. `observer` sees
 /// the body positions after every step (at this model's resolution in both stages).
 pub fn fold(
     model: &ChainModel,
@@ -365,53 +367,6 @@ impl Run<'_> {
     }
 }
 
-/// The settle criterion, step by step, over consecutive windows of `settle_window_steps`: a
-/// window is calm when, the chain's rigid motion taken out, every cell centre stayed slower than
-/// `settle_speed` and within `settle_distance` of where it was at the window start. A step that
-/// is not calm starts a new window there.
-struct SettleTracker {
-    /// Cell centres at the start of the current window.
-    anchor: Vec<Vec2>,
-    /// Calm steps so far in the current window.
-    calm_steps: usize,
-    /// The last complete window was calm, and so far the current one is.
-    settled: bool,
-}
-
-impl SettleTracker {
-    /// The chain starts at rest in its initial configuration.
-    fn new(model: &ChainModel) -> Self {
-        Self {
-            anchor: measure::cell_centres(model, &model.initial_positions()),
-            calm_steps: 0,
-            settled: false,
-        }
-    }
-
-    fn observe(&mut self, cfg: &SimConfig, centres: Vec<Vec2>, max_shape_speed: f64) {
-        let calm = max_shape_speed < cfg.settle_speed
-            && measure::max_shape_change(&self.anchor, &centres) <= cfg.settle_distance;
-        if !calm {
-            self.settled = false;
-            self.start_window(centres);
-            return;
-        }
-        self.calm_steps += 1;
-        if self.calm_steps == cfg.settle_window_steps {
-            // Each window is measured from its own start: a chain creeping by just under the
-            // bound per window stays settled, instead of adding up past the bound over a long
-            // calm stretch (as in the measurement window after an early stop).
-            self.settled = true;
-            self.start_window(centres);
-        }
-    }
-
-    fn start_window(&mut self, centres: Vec<Vec2>) {
-        self.anchor = centres;
-        self.calm_steps = 0;
-    }
-}
-
 /// Stops a run that has gone wrong, naming the cell: non-finite state, a body that moves more than
 /// its radius in one substep, a torn hinge, or a collapsed or burst cell.
 pub(crate) fn check_stability(
@@ -470,65 +425,4 @@ fn fastest_cell(model: &ChainModel, velocities: &[Vec2]) -> usize {
     let fastest = (0..velocities.len())
         .max_by(|&a, &b| velocities[a].norm().total_cmp(&velocities[b].norm()));
     fastest.unwrap_or(0) / model.n
-}
-
-/// Running sums of the measurements over the measurement window.
-struct Window {
-    samples: usize,
-    centres: Vec<Vec2>,
-    contact: Vec<f64>,
-    area: Vec<f64>,
-}
-
-impl Window {
-    fn new(model: &ChainModel) -> Self {
-        let cells = model.num_cells();
-        Self {
-            samples: 0,
-            centres: vec![Vec2::zeros(); cells],
-            contact: vec![0.0; cells.saturating_sub(1)],
-            area: vec![0.0; cells],
-        }
-    }
-
-    fn add(&mut self, model: &ChainModel, positions: &[Vec2]) {
-        self.samples += 1;
-        add_into(&mut self.centres, measure::cell_centres(model, positions));
-        add_into(
-            &mut self.contact,
-            measure::contact_fractions(model, positions),
-        );
-        add_into(&mut self.area, measure::area_ratios(model, positions));
-    }
-
-    fn finish(
-        self,
-        final_positions: Vec<Vec2>,
-        settled: bool,
-        steps: usize,
-        peak_kinetic_energy_j: f64,
-        settling: Vec<SettlingSample>,
-    ) -> FoldOutcome {
-        let k = self.samples.max(1) as f64;
-        let centres: Vec<Vec2> = self.centres.iter().map(|c| c / k).collect();
-        FoldOutcome {
-            centers: centres.iter().map(|c| [c.x, c.y]).collect(),
-            contact_fraction: self.contact.iter().map(|c| c / k).collect(),
-            alpha_deg: measure::alpha_deg(&centres),
-            turning_deg: measure::turning_deg(&centres),
-            area_ratio: self.area.iter().map(|a| a / k).collect(),
-            settled,
-            steps,
-            coarse_start_steps: 0,
-            peak_kinetic_energy_j,
-            settling,
-            final_positions,
-        }
-    }
-}
-
-fn add_into<T: std::ops::AddAssign + Copy>(sum: &mut [T], values: Vec<T>) {
-    for (s, v) in sum.iter_mut().zip(values) {
-        *s += v;
-    }
 }

@@ -76,7 +76,14 @@ struct Designed {
     magnet_force_n: f64,
     rmsd_pitch: f64,
     hausdorff_pitch: f64,
+    /// IoU of the cells' discs, which the tolerance judges.
     iou: f64,
+    /// IoU of the simulated membranes where the fold was scored (the check on the discs).
+    membrane_iou: Option<f64>,
+    /// The fold table's prediction of the design, placed as the search placed it: what the
+    /// search expected the chain to fold to, before any simulation.
+    predicted_hausdorff_pitch: f64,
+    predicted_iou: f64,
     /// Curvature entropy of the verified fold, bits.
     entropy_bits: f64,
     settled: bool,
@@ -173,10 +180,10 @@ pub fn run(args: CorpusArgs) -> Result<()> {
     let bar = progress::bar(files.len() as u64, "designing");
     let print = |line: String| bar.suspend(|| println!("{line}"));
     print(
-        "| target | path | cells | Hausdorff (pitch) | IoU | entropy (bits) | best layout IoU | time (s) | success |"
+        "| target | path | cells | Hausdorff (pitch) | IoU | entropy (bits) | predicted IoU | best layout IoU | time (s) | success |"
             .into(),
     );
-    print("|---|---|---|---|---|---|---|---|---|".into());
+    print("|---|---|---|---|---|---|---|---|---|---|".into());
     let mut rows = Vec::new();
     for file in &files {
         let name = target_name(file);
@@ -271,6 +278,9 @@ fn designed(run: &DesignRun, cfg: &DesignConfig) -> Designed {
         rmsd_pitch: s.rmsd_pitch,
         hausdorff_pitch: s.hausdorff_pitch,
         iou: s.iou,
+        membrane_iou: s.membrane_iou,
+        predicted_hausdorff_pitch: run.predicted.hausdorff_pitch,
+        predicted_iou: run.predicted.iou,
         entropy_bits: s.entropy_bits,
         settled: run.verified.outcome.settled,
         success: cfg.within_tolerance(s.hausdorff_pitch, s.iou),
@@ -289,12 +299,13 @@ fn table_row(row: &CorpusRow, wall_s: f64) -> String {
     let path = row.path.as_ref().map_or("-".into(), PathSummary::describe);
     match &row.outcome {
         Outcome::Designed(d) => format!(
-            "| {} | {path} | {} | {:.3} | {:.3} | {:.2} | {:.3} | {wall_s:.1} | {} |",
+            "| {} | {path} | {} | {:.3} | {:.3} | {:.2} | {:.3} | {:.3} | {wall_s:.1} | {} |",
             row.target,
             d.cells,
             d.hausdorff_pitch,
             d.iou,
             d.entropy_bits,
+            d.predicted_iou,
             d.best_layout_ceiling.iou,
             match (d.success, d.layout_can_succeed) {
                 (true, _) => "yes",
@@ -303,7 +314,7 @@ fn table_row(row: &CorpusRow, wall_s: f64) -> String {
             }
         ),
         Outcome::Refused { reason } => format!(
-            "| {} | {path} | - | - | - | - | - | {wall_s:.1} | refused: {} |",
+            "| {} | {path} | - | - | - | - | - | - | {wall_s:.1} | refused: {} |",
             row.target,
             reason.replace('|', "\\|")
         ),
