@@ -40,15 +40,13 @@ pub fn disc_coverage(
     let r = radius.max(0.0);
     let grid = SampleGrid::new(centres, r, target);
     let discs = Discs { centres, radius: r };
-    if let (SampledRegion::Mask { frame, .. }, Some(counts), false) =
-        (&grid.region, target.row_counts(), find_uncovered)
-    {
-        return DiscCoverage {
-            iou: grid.raster_iou(&discs, (frame, counts)),
-            deepest_uncovered: None,
-        };
+    if find_uncovered {
+        return grid.sampled_coverage(&discs, r, Some(&discs));
     }
-    grid.sampled_coverage(&discs, r, find_uncovered.then_some(&discs))
+    DiscCoverage {
+        iou: grid.iou(&discs, r, target),
+        deepest_uncovered: None,
+    }
 }
 
 /// Intersection over union of the union of cell membranes (closed polygons of their bodies'
@@ -58,13 +56,7 @@ pub fn membrane_iou(membranes: &[Vec<[f64; 2]>], band_radius: f64, target: &Targ
     let vertices: Vec<[f64; 2]> = membranes.iter().flatten().copied().collect();
     let r = band_radius.max(0.0);
     let grid = SampleGrid::new(&vertices, r, target);
-    let cells = Membranes(membranes);
-    match (&grid.region, target.row_counts()) {
-        (SampledRegion::Mask { frame, .. }, Some(counts)) => {
-            grid.raster_iou(&cells, (frame, counts))
-        }
-        _ => grid.sampled_coverage(&cells, r, None).iou,
-    }
+    grid.iou(&Membranes(membranes), r, target)
 }
 
 /// The cells of a chain as a coverage counts them: row by row of its sample grid.
@@ -218,6 +210,17 @@ impl<'a> SampleGrid<'a> {
 
     fn row(&self, y: f64) -> i64 {
         ((y - self.origin[1]) / self.step).floor() as i64
+    }
+
+    /// The IoU of `cells`, the region's band (of a polyline target) of half-width `r`: counted by
+    /// runs on a raster target's row counts, sample by sample otherwise.
+    fn iou(&self, cells: &impl CellRows, r: f64, target: &Target) -> f64 {
+        match (&self.region, target.row_counts()) {
+            (SampledRegion::Mask { frame, .. }, Some(counts)) => {
+                self.raster_iou(cells, (frame, counts))
+            }
+            _ => self.sampled_coverage(cells, r, None).iou,
+        }
     }
 
     /// The IoU of `cells` on a raster: the samples of every row inside a cell are runs, whose
