@@ -5,7 +5,8 @@ use std::time::Instant;
 use anyhow::{anyhow, Context, Result};
 
 use super::choice::{BackendArg, SoftnessArg};
-use super::output::{check_destinations, json_bytes, write_all};
+use super::output::{check_destinations, json_bytes, write_each};
+use super::prediction;
 use super::progress;
 use super::workers;
 use softfold::characterize::FoldModel;
@@ -51,6 +52,11 @@ pub struct Args {
     /// x U(0.9, 1.1)) and report the fraction within the error tolerance (0: none).
     #[arg(long, value_name = "K", default_value_t = 0)]
     robustness: usize,
+    /// Stop after the search and report what the fold table predicts its best design folds to
+    /// (prediction.json, prediction.svg, prediction.png), in about a second and without any
+    /// simulation; `softfold simulate prediction.json` folds it.
+    #[arg(long, conflicts_with = "robustness")]
+    predict_only: bool,
 }
 
 /// The files a design writes into its output directory.
@@ -72,6 +78,9 @@ pub fn run(args: Args) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| Path::new("out").join(safe_name(target.name())));
+    if args.predict_only {
+        return prediction::run(&target, &cfg, &dir, args.jobs, args.json, started);
+    }
     let outputs: Vec<PathBuf> = OUTPUT_FILES.iter().map(|f| dir.join(f)).collect();
     check_destinations(outputs.iter().map(PathBuf::as_path))?;
     let model = FoldModel::builtin()?;
@@ -121,12 +130,7 @@ pub fn run(args: Args) -> Result<()> {
         .into_iter()
         .chain(pictures(&run, &target)?)
         .collect::<Vec<_>>();
-    let files: Vec<(&Path, &[u8])> = outputs
-        .iter()
-        .map(PathBuf::as_path)
-        .zip(contents.iter().map(Vec::as_slice))
-        .collect();
-    write_all(&files)?;
+    write_each(&outputs, &contents)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&report)?);
     }

@@ -5,6 +5,7 @@ pub mod choice;
 pub mod design;
 pub mod entropy;
 pub mod output;
+pub mod prediction;
 pub mod progress;
 pub mod serve;
 pub mod simulate;

@@ -66,6 +66,16 @@ pub fn write_all(files: &[(&Path, &[u8])]) -> Result<()> {
     result
 }
 
+/// [`write_all`] of `contents[i]` to `paths[i]`.
+pub fn write_each(paths: &[PathBuf], contents: &[Vec<u8>]) -> Result<()> {
+    let files: Vec<(&Path, &[u8])> = paths
+        .iter()
+        .map(PathBuf::as_path)
+        .zip(contents.iter().map(Vec::as_slice))
+        .collect();
+    write_all(&files)
+}
+
 /// Writes `bytes` to `path` atomically: a crash or error mid-write leaves no file at `path`.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     write_all(&[(path, bytes)])

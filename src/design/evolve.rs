@@ -248,7 +248,7 @@ impl Search<'_> {
     }
 
     /// The fold model's turning at every cell of `candidate`, degrees (0 at the two ends).
-    fn predicted_turning(&self, candidate: &Candidate) -> Result<Vec<f64>, DesignError> {
+    pub fn predicted_turning(&self, candidate: &Candidate) -> Result<Vec<f64>, DesignError> {
         let n = candidate.log_c.len();
         let magnet_force_n = self.layouts[candidate.layout].magnet_force_n;
         let mut turning = vec![0.0; n];

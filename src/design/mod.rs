@@ -14,7 +14,7 @@
 //! 6. `verify_best`: the best screened ones simulated in full ([`verify`](mod@verify)), on from
 //!    their screening folds' rest states ([`DesignConfig::verify_from_screening`]); the best
 //!    verified one is kept.
-//! 7. `table_prediction`, the cells' turning against their folds' range ([`turning`]) and
+//! 7. `placed_prediction`, the cells' turning against their folds' range ([`turning`]) and
 //!    [`warnings`]: what the report says of it, and the ceilings of its layouts ([`layout`]).
 mod config;
 pub mod directions;
@@ -23,6 +23,7 @@ pub mod fabrication;
 mod folder;
 pub mod layout;
 pub mod overlay;
+pub mod predict;
 pub mod qp;
 pub mod report;
 pub mod robustness;
@@ -149,18 +150,8 @@ pub fn design(
     backend: Backend,
     on_generation: &(dyn Fn() + Sync),
 ) -> Result<DesignRun, DesignError> {
-    cfg.validate()?;
-    check_forces_in_table(&cfg.magnet_forces_n, model)?;
     let mut clock = StageClock::start();
-    let layouts = plan_layouts(target, cfg)?;
-    let search = Search {
-        model,
-        layouts,
-        centreline: target.centreline_polylines(),
-        target,
-        cfg,
-        rest_pitch_m: cfg.sim.rest_pitch(),
-    };
+    let search = plan_search(target, cfg, model)?;
     let plan_s = clock.lap();
     let ranked_per_force = search_per_force(&search, on_generation)?;
     let search_s = clock.lap();
@@ -191,32 +182,22 @@ pub fn design(
     let (chosen, candidates_verified, screening_checks) =
         verify_best(&mut folder, &per_force, (screen_model, verification_model))?;
     let verification_s = clock.lap();
-    let predicted = table_prediction(&search, &chosen)?;
-    let layout = search.layouts[chosen.candidate.layout].clone();
-    let turning = turning::cell_turnings(
-        search.model,
-        &chosen.verified.sequence.model()?.fold_directions(),
-        chosen.verified.sequence.magnet_force_n,
-        &layout.required_deg,
+    let (_, predicted) = placed_prediction(&search, &chosen.candidate)?;
+    let report = layout_report(
+        &search,
+        &chosen.candidate,
         &chosen.verified.outcome.turning_deg,
     )?;
-    let ceilings = layout_ceilings(
-        &search.layouts,
-        model,
-        (target, &search.centreline),
-        cfg.placement(),
-    )?;
-    let best_layout_ceiling = best_ceiling(&ceilings);
     let mut warnings = design_warnings(
         cfg,
         &chosen.verified,
         folder.failures,
         &screening_checks,
-        &turning,
+        &report.turning,
     )?;
-    warnings.extend(ceiling_warning(cfg, &ceilings, &best_layout_ceiling));
+    warnings.extend(report.ceiling_warning);
     Ok(DesignRun {
-        layout,
+        layout: search.layouts[chosen.candidate.layout].clone(),
         scale: chosen.verified.scale,
         predicted,
         verified: chosen.verified,
@@ -224,9 +205,9 @@ pub fn design(
         candidates_verified,
         screening_checks,
         forces_screened,
-        turning,
-        layout_ceiling: ceilings[chosen.candidate.layout].clone(),
-        best_layout_ceiling,
+        turning: report.turning,
+        layout_ceiling: report.layout_ceiling,
+        best_layout_ceiling: report.best_layout_ceiling,
         warnings,
         timing: Timing {
             plan_s,
@@ -234,6 +215,65 @@ pub fn design(
             screening_s,
             verification_s,
         },
+    })
+}
+
+/// The layouts stage, ready for the search: the configuration and its forces checked, the
+/// target's layouts planned.
+fn plan_search<'a>(
+    target: &'a Target,
+    cfg: &'a DesignConfig,
+    model: &'a FoldModel,
+) -> Result<Search<'a>, DesignError> {
+    cfg.validate()?;
+    check_forces_in_table(&cfg.magnet_forces_n, model)?;
+    Ok(Search {
+        model,
+        layouts: plan_layouts(target, cfg)?,
+        centreline: target.centreline_polylines(),
+        target,
+        cfg,
+        rest_pitch_m: cfg.sim.rest_pitch(),
+    })
+}
+
+/// What the report says of a chosen candidate's layout.
+struct LayoutReport {
+    /// Every interior cell's turning: asked, reachable, folded.
+    turning: Vec<turning::CellTurning>,
+    layout_ceiling: LayoutCeiling,
+    best_layout_ceiling: LayoutCeiling,
+    /// The warning that no planned layout could meet both tolerances, folded exactly.
+    ceiling_warning: Option<DesignWarning>,
+}
+
+/// The report on `chosen`'s layout, its chain folded to turn by `folded_deg` at every interior
+/// cell, and on the ceilings of every planned layout.
+fn layout_report(
+    search: &Search,
+    chosen: &Candidate,
+    folded_deg: &[f64],
+) -> Result<LayoutReport, DesignError> {
+    let layout = &search.layouts[chosen.layout];
+    let turning = turning::cell_turnings(
+        search.model,
+        &chosen.directions,
+        layout.magnet_force_n,
+        &layout.required_deg,
+        folded_deg,
+    )?;
+    let ceilings = layout_ceilings(
+        &search.layouts,
+        search.model,
+        (search.target, &search.centreline),
+        search.cfg.placement(),
+    )?;
+    let best_layout_ceiling = best_ceiling(&ceilings);
+    Ok(LayoutReport {
+        turning,
+        ceiling_warning: ceiling_warning(search.cfg, &ceilings, &best_layout_ceiling),
+        layout_ceiling: ceilings[chosen.layout].clone(),
+        best_layout_ceiling,
     })
 }
 
@@ -374,24 +414,26 @@ fn verify_best(
     Ok((chosen, hausdorff_pitch, checks))
 }
 
-/// The fold table's prediction of the chosen design, scored like its verification.
-fn table_prediction(search: &Search, chosen: &Folded) -> Result<ShapeScore, DesignError> {
-    let layout = &search.layouts[chosen.candidate.layout];
-    let prediction = search.score(chosen.candidate.clone())?;
-    let seq_model = chosen.verified.sequence.model()?;
-    let radius = seq_model.cfg.cell_outer_radius() * prediction.scale;
-    // Already aligned and scaled by the search.
+/// The fold table's prediction of `candidate`, placed on the target as verified folds are (shift
+/// and turn: the search has scaled it already), and its scale (target units per simulation m).
+fn placed_prediction(
+    search: &Search,
+    candidate: &Candidate,
+) -> Result<(f64, ShapeScore), DesignError> {
+    let prediction = search.score(candidate.clone())?;
+    let radius = search.cfg.sim.cell_outer_radius() * prediction.scale;
     let placement = Placement {
         scale_range: (1.0, 1.0),
         ..search.cfg.placement()
     };
-    shape_score(
+    let score = shape_score(
         &prediction.centres_target,
         radius,
         placement,
-        layout,
+        &search.layouts[candidate.layout],
         search.target,
-    )
+    )?;
+    Ok((prediction.scale, score))
 }
 
 /// Seconds between the ends of consecutive stages.

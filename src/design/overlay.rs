@@ -1,13 +1,15 @@
 //! The pictures of a design: the overlay of the folded chain on the target (SVG and PNG) and the
-//! animation of its fold.
+//! animation of its fold; and the picture of a prediction.
 use crate::render::{
-    self, Picture, Primitive, BEYOND_RANGE_ORANGE, HAUSDORFF_VIOLET, PATH_GREEN, TARGET_FILL,
-    UNCOVERED_BLACK,
+    self, Picture, Primitive, BEYOND_RANGE_ORANGE, CELL_FILL, HAUSDORFF_VIOLET, MEMBRANE_GREY,
+    PATH_GREEN, TARGET_FILL, UNCOVERED_BLACK,
 };
 use crate::shape::Target;
 use crate::sim::{ChainModel, Vec2};
 
-use super::turning::beyond_range;
+use super::layout::Layout;
+use super::predict::Prediction;
+use super::turning::{beyond_range, CellTurning};
 use super::verify::ShapeScore;
 use super::{DesignError, DesignRun};
 
@@ -43,11 +45,7 @@ fn overlay(
     model: &ChainModel,
     positions: &[Vec2],
 ) -> Result<Picture, DesignError> {
-    let mut picture = Picture::default();
-    picture.push(Primitive::Region {
-        loops: target.outline(),
-        fill: TARGET_FILL,
-    });
+    let mut picture = target_picture(target);
     let motion = run.verified.placement_motion(target)?;
     let scale = run.scale;
     render::add_chain(
@@ -57,57 +55,87 @@ fn overlay(
         &|p| motion.apply([p[0] * scale, p[1] * scale]),
         scale,
     );
-    picture.push(Primitive::Polyline {
-        points: run.layout.points.clone(),
-        stroke: PATH_GREEN,
-        stroke_width: 0.08 * run.layout.pitch,
+    add_layout_marks(&mut picture, &run.layout, &run.turning);
+    add_score_marks(&mut picture, target, &run.verified.score, run.layout.pitch);
+    Ok(picture)
+}
+
+/// The picture of a prediction (SVG and PNG): the target, the cells where the fold table
+/// predicts them as discs, the layout and the marks of [`pictures`].
+pub fn prediction_pictures(
+    prediction: &Prediction,
+    target: &Target,
+) -> Result<[Vec<u8>; 2], DesignError> {
+    let mut picture = target_picture(target);
+    let score = &prediction.score;
+    for &centre in &score.centers_target {
+        picture.push(Primitive::Polygon {
+            points: circle(target.from_source(centre), score.cell_radius_target),
+            fill: CELL_FILL,
+            stroke: MEMBRANE_GREY,
+            stroke_width: 0.03 * prediction.layout.pitch,
+        });
+    }
+    add_layout_marks(&mut picture, &prediction.layout, &prediction.turning);
+    add_score_marks(&mut picture, target, score, prediction.layout.pitch);
+    let bounds = picture.bounds(0.3 * prediction.layout.pitch);
+    Ok([
+        render::to_svg(&picture, bounds, OVERLAY_WIDTH_PX).into_bytes(),
+        render::encode_png(&render::rasterize(&picture, bounds, OVERLAY_WIDTH_PX))?,
+    ])
+}
+
+/// A picture of the target region alone.
+fn target_picture(target: &Target) -> Picture {
+    let mut picture = Picture::default();
+    picture.push(Primitive::Region {
+        loops: target.outline(),
+        fill: TARGET_FILL,
     });
-    for p in &run.layout.points {
+    picture
+}
+
+/// The layout's path and points, and a ring around every cell asked to turn beyond what its
+/// folds reach.
+fn add_layout_marks(picture: &mut Picture, layout: &Layout, turning: &[CellTurning]) {
+    let pitch = layout.pitch;
+    picture.push(Primitive::Polyline {
+        points: layout.points.clone(),
+        stroke: PATH_GREEN,
+        stroke_width: 0.08 * pitch,
+    });
+    for p in &layout.points {
         picture.push(Primitive::Disc {
             centre: *p,
-            radius: 0.08 * run.layout.pitch,
+            radius: 0.08 * pitch,
             fill: PATH_GREEN,
             stroke: None,
         });
     }
-    add_beyond_range_marks(&mut picture, run);
-    add_uncovered_mark(&mut picture, target, run);
-    add_hausdorff_mark(&mut picture, target, &run.verified.score, run.layout.pitch);
-    Ok(picture)
-}
-
-/// A ring around the layout's place of every cell asked to turn beyond what its folds reach.
-fn add_beyond_range_marks(picture: &mut Picture, run: &DesignRun) {
-    let pitch = run.layout.pitch;
-    for turning in beyond_range(&run.turning) {
+    for turning in beyond_range(turning) {
         picture.push(Primitive::Polyline {
-            points: circle(run.layout.points[turning.cell], 0.45 * pitch),
+            points: circle(layout.points[turning.cell], 0.45 * pitch),
             stroke: BEYOND_RANGE_ORANGE,
             stroke_width: 0.05 * pitch,
         });
     }
 }
 
-/// A cross where the target lies farthest outside every cell of the verified chain.
-fn add_uncovered_mark(picture: &mut Picture, target: &Target, run: &DesignRun) {
-    let Some(uncovered) = run.verified.score.deepest_uncovered else {
-        return;
-    };
-    let [x, y] = target.from_source(uncovered.at_source);
-    let arm = 0.25 * run.layout.pitch;
-    for (dx, dy) in [(arm, arm), (arm, -arm)] {
-        picture.push(Primitive::Polyline {
-            points: vec![[x - dx, y - dy], [x + dx, y + dy]],
-            stroke: UNCOVERED_BLACK,
-            stroke_width: 0.06 * run.layout.pitch,
-        });
+/// The marks of a fold's score: a cross where the target lies farthest outside every cell, and
+/// where the Hausdorff distance is attained a dot and a circle of that radius, which reaches the
+/// nearest cell centre (or, around a cell centre, the centreline) and has nothing nearer inside.
+fn add_score_marks(picture: &mut Picture, target: &Target, score: &ShapeScore, pitch: f64) {
+    if let Some(uncovered) = score.deepest_uncovered {
+        let [x, y] = target.from_source(uncovered.at_source);
+        let arm = 0.25 * pitch;
+        for (dx, dy) in [(arm, arm), (arm, -arm)] {
+            picture.push(Primitive::Polyline {
+                points: vec![[x - dx, y - dy], [x + dx, y + dy]],
+                stroke: UNCOVERED_BLACK,
+                stroke_width: 0.06 * pitch,
+            });
+        }
     }
-}
-
-/// Where the verified Hausdorff distance is attained: a dot there and a circle of that radius,
-/// which reaches the nearest cell centre (or, around a cell centre, the centreline) and has
-/// nothing nearer inside.
-fn add_hausdorff_mark(picture: &mut Picture, target: &Target, score: &ShapeScore, pitch: f64) {
     let centre = target.from_source(score.hausdorff_farthest_target);
     picture.push(Primitive::Polyline {
         points: circle(centre, score.hausdorff_pitch * pitch),

@@ -5,10 +5,11 @@ use serde::Serialize;
 use crate::shape::Target;
 #[cfg(doc)]
 use crate::sim::Sequence;
-use crate::sim::{Backend, CellSpec, FoldDirection, SafeSettings, SimConfig, SimSetting};
+use crate::sim::{Backend, Cell, CellSpec, FoldDirection, SafeSettings, SimConfig, SimSetting};
 
 use super::fabrication::{fabricate, CellFabrication};
-use super::layout::LayoutCeiling;
+use super::layout::{Layout, LayoutCeiling};
+use super::predict::{Prediction, PredictionTiming};
 use super::robustness::Robustness;
 use super::screening::{ScreenPick, ScreeningCheck};
 use super::turning::CellTurning;
@@ -75,6 +76,29 @@ struct TargetReport {
     hardware_m_per_target: f64,
 }
 
+impl TargetReport {
+    /// `target` as a chain of `scale` target units per simulation metre laid on `layout`, cells
+    /// sized by `sim`.
+    fn new(target: &Target, scale: f64, layout: &Layout, sim: &SimConfig) -> Self {
+        let cell_diameter_m = 2.0 * sim.cell_outer_radius();
+        Self {
+            name: target.name().to_string(),
+            scale_target_per_m: scale,
+            pitch_target: layout.pitch,
+            path_trim_pitches: layout.trim_pitches,
+            hardware_m_per_target: sim.hardware_cell_diameter_m / (cell_diameter_m * scale),
+        }
+    }
+}
+
+/// How to build every cell of a chain.
+fn fabrication(cells: &[Cell]) -> Vec<CellFabrication> {
+    cells
+        .iter()
+        .map(|c| fabricate(c.cell_type, c.softness_m_per_n))
+        .collect()
+}
+
 #[derive(Serialize)]
 struct Verification<'a> {
     #[serde(flatten)]
@@ -118,12 +142,7 @@ impl<'a> DesignReport<'a> {
     ) -> Result<Self, DesignError> {
         let seq = &run.verified.sequence;
         let model = seq.model()?;
-        let fabrication = model
-            .cells
-            .iter()
-            .map(|c| fabricate(c.cell_type, c.softness_m_per_n))
-            .collect();
-        let cell_diameter_m = 2.0 * model.cfg.cell_outer_radius();
+        let fabrication = fabrication(&model.cells);
         Ok(DesignReport {
             softfold_design: DESIGN_FORMAT_VERSION,
             softfold_version: env!("CARGO_PKG_VERSION"),
@@ -133,14 +152,7 @@ impl<'a> DesignReport<'a> {
             sim: &seq.sim,
             parameters: cfg,
             backend,
-            target: TargetReport {
-                name: target.name().to_string(),
-                scale_target_per_m: run.scale,
-                pitch_target: run.layout.pitch,
-                path_trim_pitches: run.layout.trim_pitches,
-                hardware_m_per_target: model.cfg.hardware_cell_diameter_m
-                    / (cell_diameter_m * run.scale),
-            },
+            target: TargetReport::new(target, run.scale, &run.layout, &model.cfg),
             directions: model.fold_directions(),
             required_turning_deg: &run.layout.required_deg,
             turning: &run.turning,
@@ -165,6 +177,102 @@ impl<'a> DesignReport<'a> {
             timing: TimingReport {
                 stages: &run.timing,
                 robustness_s,
+                total_s,
+            },
+        })
+    }
+}
+
+/// Version of the prediction.json layout, its `softfold_prediction` field.
+pub const PREDICTION_FORMAT_VERSION: u32 = 1;
+
+/// `prediction.json`: the fold table's best design of a target, not simulated, in the `SEQ.json`
+/// schema (so `softfold simulate prediction.json` folds it) plus what it was predicted to fold to.
+#[derive(Serialize)]
+pub struct PredictionReport<'a> {
+    /// Marks the file as a prediction ([`PREDICTION_FORMAT_VERSION`]): nothing in it has been
+    /// simulated.
+    softfold_prediction: u32,
+    softfold_version: &'static str,
+    seed: u64,
+    cells: &'a [CellSpec],
+    magnet_force_n: f64,
+    sim: &'a SimConfig,
+    parameters: &'a DesignConfig,
+    target: TargetReport,
+    directions: Vec<FoldDirection>,
+    required_turning_deg: &'a [f64],
+    /// Every interior cell's turning: asked by the layout, reachable by its two joints' folds at
+    /// `magnet_force_n`, and predicted by the fold table, deg.
+    turning: Vec<PredictedTurning>,
+    layout_ceiling: &'a LayoutCeiling,
+    best_layout_ceiling: &'a LayoutCeiling,
+    /// The fold table's prediction, placed on the target as a verified fold is.
+    predicted: &'a ShapeScore,
+    /// Whether `predicted` meets both tolerances of `parameters`.
+    within_tolerances: bool,
+    fabrication: Vec<CellFabrication>,
+    warnings: &'a [String],
+    timing: PredictionTimingReport<'a>,
+}
+
+/// One interior cell's turning in a prediction, deg.
+#[derive(Serialize)]
+struct PredictedTurning {
+    cell: usize,
+    required_deg: f64,
+    reachable_deg: [f64; 2],
+    predicted_deg: f64,
+}
+
+#[derive(Serialize)]
+struct PredictionTimingReport<'a> {
+    #[serde(flatten)]
+    stages: &'a PredictionTiming,
+    total_s: f64,
+}
+
+impl<'a> PredictionReport<'a> {
+    /// The report of `prediction` for `target` with `cfg`, the seconds the whole run took, and
+    /// its warnings as the caller words them.
+    pub fn new(
+        prediction: &'a Prediction,
+        target: &Target,
+        cfg: &'a DesignConfig,
+        total_s: f64,
+        warnings: &'a [String],
+    ) -> Result<Self, DesignError> {
+        let seq = &prediction.sequence;
+        let model = seq.model()?;
+        Ok(PredictionReport {
+            softfold_prediction: PREDICTION_FORMAT_VERSION,
+            softfold_version: env!("CARGO_PKG_VERSION"),
+            seed: cfg.seed,
+            cells: &seq.cells,
+            magnet_force_n: seq.magnet_force_n,
+            sim: &seq.sim,
+            parameters: cfg,
+            target: TargetReport::new(target, prediction.scale, &prediction.layout, &model.cfg),
+            directions: model.fold_directions(),
+            required_turning_deg: &prediction.layout.required_deg,
+            turning: prediction
+                .turning
+                .iter()
+                .map(|t| PredictedTurning {
+                    cell: t.cell,
+                    required_deg: t.required_deg,
+                    reachable_deg: t.reachable_deg,
+                    predicted_deg: t.folded_deg,
+                })
+                .collect(),
+            layout_ceiling: &prediction.layout_ceiling,
+            best_layout_ceiling: &prediction.best_layout_ceiling,
+            predicted: &prediction.score,
+            within_tolerances: prediction.within_tolerances,
+            fabrication: fabrication(&model.cells),
+            warnings,
+            timing: PredictionTimingReport {
+                stages: &prediction.timing,
                 total_s,
             },
         })

@@ -20,8 +20,10 @@ pub struct CellTurning {
     /// Smallest and largest turning the cell's two joints reach at the design's magnet force,
     /// over every softness of the fold table, deg.
     pub reachable_deg: [f64; 2],
-    /// Turning of the verification fold, deg.
-    pub verified_deg: f64,
+    /// Turning of the fold it was measured on, deg: the verification's in a design (design.json's
+    /// `verified_deg`), the fold table's in a prediction.
+    #[serde(rename = "verified_deg")]
+    pub folded_deg: f64,
 }
 
 impl CellTurning {
@@ -35,26 +37,26 @@ impl CellTurning {
 }
 
 /// The interior cells' turning of a chain whose joints fold `directions`, laid out to turn by
-/// `required_deg` at every cell (0 at both ends) and verified to turn by `verified_deg` at every
+/// `required_deg` at every cell (0 at both ends) and folded to turn by `folded_deg` at every
 /// interior cell.
 pub fn cell_turnings(
     table: &FoldModel,
     directions: &[FoldDirection],
     magnet_force_n: f64,
     required_deg: &[f64],
-    verified_deg: &[f64],
+    folded_deg: &[f64],
 ) -> Result<Vec<CellTurning>, TableError> {
     directions
         .windows(2)
-        .zip(verified_deg)
+        .zip(folded_deg)
         .enumerate()
-        .map(|(k, (joints, &verified_deg))| {
+        .map(|(k, (joints, &folded_deg))| {
             let (lo, hi) = table.turning_range_deg(joints[0], joints[1], magnet_force_n)?;
             Ok(CellTurning {
                 cell: k + 1,
                 required_deg: required_deg[k + 1],
                 reachable_deg: [lo, hi],
-                verified_deg,
+                folded_deg,
             })
         })
         .collect()

@@ -7,7 +7,7 @@ use crate::sim::{Cell, SoftnessPreset};
 use super::layout::{most_covering, LayoutCeiling};
 use super::screening::{screening_disagreement, ScreeningCheck};
 use super::turning::{self, CellTurning};
-use super::verify::Verified;
+use super::verify::{ShapeScore, Verified};
 use super::{DesignConfig, DesignError};
 
 /// Something a design's report warns of.
@@ -122,38 +122,54 @@ pub(super) fn design_warnings(
             verified.outcome.steps
         )));
     }
-    let score = &verified.score;
-    if !cfg.within_tolerance(score.hausdorff_pitch, score.iou) {
-        let text = if score.hausdorff_pitch > cfg.hausdorff_tolerance_pitch {
-            let [x, y] = score.hausdorff_farthest_target;
-            format!(
-                "the design fits the target only poorly: Hausdorff {:.3} pitches (tolerance {:.2}), farthest at ({x:.1}, {y:.1}) in the target's units; IoU {:.3}",
-                score.hausdorff_pitch, cfg.hausdorff_tolerance_pitch, score.iou
-            )
-        } else {
-            let least = score.deepest_uncovered.map_or(String::new(), |u| {
-                let [x, y] = u.at_source;
-                format!(
-                    ", least at ({x:.1}, {y:.1}) in the target's units, {:.2} pitches outside every cell",
-                    u.depth_pitch
-                )
-            });
-            format!(
-                "the design covers the target region only partly: IoU {:.3} (tolerance {:.2}){least}",
-                score.iou, cfg.iou_tolerance
-            )
-        };
-        warnings.push(DesignWarning::Note(text));
-    }
+    warnings.extend(tolerance_warning(cfg, &verified.score));
     warnings.extend(screening_disagreement(checks));
-    let beyond = turning::beyond_range(turning);
-    if !beyond.is_empty() {
-        warnings.push(DesignWarning::BeyondFoldRange {
-            cells: beyond,
-            magnet_force_n: verified.sequence.magnet_force_n,
-        });
-    }
+    warnings.extend(beyond_range_warning(
+        turning,
+        verified.sequence.magnet_force_n,
+    ));
     Ok(warnings)
+}
+
+/// The warning naming the cells asked to turn beyond what their folds reach at
+/// `magnet_force_n` (N), if any.
+pub(super) fn beyond_range_warning(
+    turning: &[CellTurning],
+    magnet_force_n: f64,
+) -> Option<DesignWarning> {
+    let beyond = turning::beyond_range(turning);
+    (!beyond.is_empty()).then_some(DesignWarning::BeyondFoldRange {
+        cells: beyond,
+        magnet_force_n,
+    })
+}
+
+/// The warning that `score` misses a tolerance: the Hausdorff distance, where it is largest, or
+/// the IoU, where the target lies farthest outside every cell; `None` within both.
+pub(super) fn tolerance_warning(cfg: &DesignConfig, score: &ShapeScore) -> Option<DesignWarning> {
+    if cfg.within_tolerance(score.hausdorff_pitch, score.iou) {
+        return None;
+    }
+    let text = if score.hausdorff_pitch > cfg.hausdorff_tolerance_pitch {
+        let [x, y] = score.hausdorff_farthest_target;
+        format!(
+            "the design fits the target only poorly: Hausdorff {:.3} pitches (tolerance {:.2}), farthest at ({x:.1}, {y:.1}) in the target's units; IoU {:.3}",
+            score.hausdorff_pitch, cfg.hausdorff_tolerance_pitch, score.iou
+        )
+    } else {
+        let least = score.deepest_uncovered.map_or(String::new(), |u| {
+            let [x, y] = u.at_source;
+            format!(
+                ", least at ({x:.1}, {y:.1}) in the target's units, {:.2} pitches outside every cell",
+                u.depth_pitch
+            )
+        });
+        format!(
+            "the design covers the target region only partly: IoU {:.3} (tolerance {:.2}){least}",
+            score.iou, cfg.iou_tolerance
+        )
+    };
+    Some(DesignWarning::Note(text))
 }
 
 /// The ceiling covering the target most (the first of equals).
@@ -185,7 +201,7 @@ pub(super) fn ceiling_warning(
 }
 
 /// The cells softer than the hardware's softest preset, if any.
-fn softer_than_hardware(cells: &[Cell]) -> Option<DesignWarning> {
+pub(super) fn softer_than_hardware(cells: &[Cell]) -> Option<DesignWarning> {
     let softest = SoftnessPreset::MaxSoft.paper_softness_m_per_n();
     let soft: Vec<usize> = cells
         .iter()

@@ -172,14 +172,18 @@ impl CellSpec {
 
 impl Sequence {
     /// Parses `SEQ.json` text, or a `design.json` ([`DesignReport`], marked by its
-    /// `softfold_design` field), whose sequence and simulation parameters it takes; the message of an error names the problem.
+    /// `softfold_design` field) or `prediction.json` (marked by `softfold_prediction`), whose
+    /// sequence and simulation parameters it takes; the message of an error names the problem.
     /// A key given twice in one object is an error.
     pub fn from_json(text: &str) -> Result<Self, SimError> {
         let invalid = |e: serde_json::Error| SimError::InvalidSequence(e.to_string());
         crate::input::check_unique_keys(text).map_err(invalid)?;
         let value: serde_json::Value = serde_json::from_str(text).map_err(invalid)?;
         match value.as_object() {
-            Some(design) if design.contains_key("softfold_design") => {
+            Some(design)
+                if design.contains_key("softfold_design")
+                    || design.contains_key("softfold_prediction") =>
+            {
                 let part = |key: &str| design.get(key).cloned().map(|v| (key.to_string(), v));
                 let keys = ["cells", "magnet_force_n", "sim", "initial_joint_angles_deg"];
                 let sequence: serde_json::Map<_, _> = keys.into_iter().filter_map(part).collect();

@@ -13,6 +13,7 @@ use crate::cmd::{progress, workers};
 use softfold::benchmark::corpus::{corpus_files, target_name, CORPUS_DIR};
 use softfold::characterize::FoldModel;
 use softfold::design::layout::LayoutCeiling;
+use softfold::design::predict::{predict, Prediction};
 use softfold::design::{design, DesignConfig, DesignRun, DesignWarning};
 use softfold::shape::{ChainPath, Target};
 use softfold::sim::Backend;
@@ -37,6 +38,10 @@ pub struct CorpusArgs {
     /// Directory of the corpus PNGs.
     #[arg(long, default_value = CORPUS_DIR)]
     corpus: PathBuf,
+    /// Predict every target by the fold table as `softfold design --predict-only` does, without
+    /// simulating: the whole corpus in about a minute; every row is then the prediction.
+    #[arg(long)]
+    predict_only: bool,
 }
 
 /// The chain path a design folds along: whether it closes on itself, and where it doubles back.
@@ -100,11 +105,34 @@ struct Designed {
     warnings: Vec<String>,
 }
 
+/// The fold table's prediction of a target's best design (`--predict-only`), placed as verified
+/// folds are; nothing simulated.
+#[derive(Serialize)]
+struct Predicted {
+    cells: usize,
+    /// Force between two connectors in contact, N.
+    magnet_force_n: f64,
+    rmsd_pitch: f64,
+    hausdorff_pitch: f64,
+    /// IoU of the cells' discs.
+    iou: f64,
+    /// Curvature entropy of the predicted chain, bits.
+    entropy_bits: f64,
+    /// Predicted within both tolerances of the parameters.
+    success: bool,
+    layout_ceiling: LayoutCeiling,
+    best_layout_ceiling: LayoutCeiling,
+    layout_can_succeed: bool,
+    /// The prediction's warnings, as `softfold design --predict-only` prints them.
+    warnings: Vec<String>,
+}
+
 /// What became of a target.
 #[derive(Serialize)]
 #[serde(tag = "outcome", rename_all = "lowercase")]
 enum Outcome {
     Designed(Box<Designed>),
+    Predicted(Box<Predicted>),
     /// The target did not load or the design refused it: the error, as `softfold design`
     /// prints it.
     Refused {
@@ -122,13 +150,24 @@ struct CorpusRow {
 }
 
 impl CorpusRow {
+    /// Whether the target was designed (or predicted), and if so whether within both
+    /// tolerances and whether some planned layout, folded exactly, was.
+    fn verdict(&self) -> Option<(bool, bool)> {
+        match &self.outcome {
+            Outcome::Designed(d) => Some((d.success, d.layout_can_succeed)),
+            Outcome::Predicted(p) => Some((p.success, p.layout_can_succeed)),
+            Outcome::Refused { .. } => None,
+        }
+    }
+
     fn success(&self) -> bool {
-        matches!(&self.outcome, Outcome::Designed(d) if d.success)
+        self.verdict().is_some_and(|(success, _)| success)
     }
 
     /// A designed target that missed although one of its layouts could have met both tolerances.
     fn fold_missed(&self) -> bool {
-        matches!(&self.outcome, Outcome::Designed(d) if !d.success && d.layout_can_succeed)
+        self.verdict()
+            .is_some_and(|(success, layout_can)| !success && layout_can)
     }
 }
 
@@ -140,7 +179,11 @@ struct CorpusReport<'a> {
     seed: u64,
     corpus: &'a Path,
     only: Option<&'a str>,
-    backend: Backend,
+    /// Absent when every row is predicted by the fold table (`--predict-only`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    backend: Option<Backend>,
+    /// Every row is the fold table's prediction, nothing simulated.
+    predict_only: bool,
     parameters: &'a DesignConfig,
     targets: usize,
     designed: usize,
@@ -177,36 +220,57 @@ pub fn run(args: CorpusArgs) -> Result<()> {
     let backend = Backend::Fast;
     let pool = workers::pool(args.jobs)?;
 
-    let bar = progress::bar(files.len() as u64, "designing");
-    let print = |line: String| bar.suspend(|| println!("{line}"));
-    print(
-        "| target | path | cells | Hausdorff (pitch) | IoU | entropy (bits) | predicted IoU | best layout IoU | time (s) | success |"
-            .into(),
+    let bar = progress::bar(
+        files.len() as u64,
+        if args.predict_only {
+            "predicting"
+        } else {
+            "designing"
+        },
     );
-    print("|---|---|---|---|---|---|---|---|---|---|".into());
+    let print = |line: String| bar.suspend(|| println!("{line}"));
+    print(if args.predict_only {
+        "| target | path | cells | predicted Hausdorff (pitch) | predicted IoU | entropy (bits) | best layout IoU | time (s) | predicted success |"
+    } else {
+        "| target | path | cells | Hausdorff (pitch) | IoU | entropy (bits) | predicted IoU | best layout IoU | time (s) | success |"
+    }.into());
+    print(
+        if args.predict_only {
+            "|---|---|---|---|---|---|---|---|---|"
+        } else {
+            "|---|---|---|---|---|---|---|---|---|---|"
+        }
+        .into(),
+    );
     let mut rows = Vec::new();
     for file in &files {
         let name = target_name(file);
         bar.set_message(name.clone());
         let started = Instant::now();
-        let row = design_row(name, file, &cfg, model, backend, &pool);
-        print(table_row(&row, started.elapsed().as_secs_f64()));
+        let row = design_row(name, file, (&cfg, args.predict_only), model, backend, &pool);
+        print(table_row(
+            &row,
+            started.elapsed().as_secs_f64(),
+            args.predict_only,
+        ));
         rows.push(row);
         bar.inc(1);
     }
     bar.finish_and_clear();
 
-    let designed = rows
-        .iter()
-        .filter(|r| matches!(r.outcome, Outcome::Designed(_)))
-        .count();
+    let designed = rows.iter().filter(|r| r.verdict().is_some()).count();
     let succeeded = rows.iter().filter(|r| r.success()).count();
     let fold_missed = rows.iter().filter(|r| r.fold_missed()).count();
     let success_rate = succeeded as f64 / rows.len() as f64;
     println!(
-        "\nSuccess (Hausdorff <= {} pitch and IoU >= {}): {succeeded} of {} targets ({:.0} %); \
+        "\n{} (Hausdorff <= {} pitch and IoU >= {}): {succeeded} of {} targets ({:.0} %); \
          {designed} designed, {} refused. Of the {} designed misses, {fold_missed} had a layout \
          that folded exactly would meet both; the other {} had none.",
+        if args.predict_only {
+            "Predicted success, by the fold table alone"
+        } else {
+            "Success"
+        },
         cfg.hausdorff_tolerance_pitch,
         cfg.iou_tolerance,
         rows.len(),
@@ -221,7 +285,8 @@ pub fn run(args: CorpusArgs) -> Result<()> {
             seed: cfg.seed,
             corpus: &args.corpus,
             only: args.only.as_deref(),
-            backend,
+            backend: (!args.predict_only).then_some(backend),
+            predict_only: args.predict_only,
             parameters: &cfg,
             targets: rows.len(),
             designed,
@@ -236,12 +301,13 @@ pub fn run(args: CorpusArgs) -> Result<()> {
     Ok(())
 }
 
-/// Loads and designs one target as `softfold design FILE` does; a target that does not load or
-/// that the design refuses is a row with the reason.
+/// Loads and designs one target as `softfold design FILE` does (or predicts it, as `softfold
+/// design FILE --predict-only` does, when `predict_only`); a target that does not load or that
+/// the design refuses is a row with the reason.
 fn design_row(
     name: String,
     file: &Path,
-    cfg: &DesignConfig,
+    (cfg, predict_only): (&DesignConfig, bool),
     model: &FoldModel,
     backend: Backend,
     pool: &rayon::ThreadPool,
@@ -256,10 +322,14 @@ fn design_row(
             Err(e) => (None, refused(e.into())),
             Ok(chain_path) => {
                 let path = Some(PathSummary::new(&chain_path));
-                match pool.install(|| design(&target, cfg, model, backend, &|| {})) {
-                    Ok(run) => (path, Outcome::Designed(Box::new(designed(&run, cfg)))),
-                    Err(e) => (path, refused(with_flags(e))),
-                }
+                let outcome = if predict_only {
+                    pool.install(|| predict(&target, cfg, model, &|| {}))
+                        .map(|p| Outcome::Predicted(Box::new(predicted(&p))))
+                } else {
+                    pool.install(|| design(&target, cfg, model, backend, &|| {}))
+                        .map(|run| Outcome::Designed(Box::new(designed(&run, cfg))))
+                };
+                (path, outcome.unwrap_or_else(|e| refused(with_flags(e))))
             }
         },
     };
@@ -286,16 +356,48 @@ fn designed(run: &DesignRun, cfg: &DesignConfig) -> Designed {
         success: cfg.within_tolerance(s.hausdorff_pitch, s.iou),
         layout_ceiling: run.layout_ceiling.clone(),
         best_layout_ceiling: run.best_layout_ceiling.clone(),
-        layout_can_succeed: !run
-            .warnings
-            .iter()
-            .any(|w| matches!(w, DesignWarning::LayoutCeiling { .. })),
+        layout_can_succeed: layout_can_succeed(&run.warnings),
         warnings: run.warnings.iter().map(with_remedy).collect(),
     }
 }
 
-/// A row of the markdown table; `wall_s` is the seconds the target took.
-fn table_row(row: &CorpusRow, wall_s: f64) -> String {
+fn predicted(prediction: &Prediction) -> Predicted {
+    let s = &prediction.score;
+    Predicted {
+        cells: prediction.sequence.cells.len(),
+        magnet_force_n: prediction.sequence.magnet_force_n,
+        rmsd_pitch: s.rmsd_pitch,
+        hausdorff_pitch: s.hausdorff_pitch,
+        iou: s.iou,
+        entropy_bits: s.entropy_bits,
+        success: prediction.within_tolerances,
+        layout_ceiling: prediction.layout_ceiling.clone(),
+        best_layout_ceiling: prediction.best_layout_ceiling.clone(),
+        layout_can_succeed: layout_can_succeed(&prediction.warnings),
+        warnings: prediction.warnings.iter().map(with_remedy).collect(),
+    }
+}
+
+/// Whether some planned layout, folded exactly, meets both tolerances: the design warns when
+/// none does.
+fn layout_can_succeed(warnings: &[DesignWarning]) -> bool {
+    !warnings
+        .iter()
+        .any(|w| matches!(w, DesignWarning::LayoutCeiling { .. }))
+}
+
+/// "yes", "no (fold)" or "no (layout)", for the table.
+fn verdict_word(success: bool, layout_can_succeed: bool) -> &'static str {
+    match (success, layout_can_succeed) {
+        (true, _) => "yes",
+        (false, true) => "no (fold)",
+        (false, false) => "no (layout)",
+    }
+}
+
+/// A row of the markdown table (of predictions when `predict_only`); `wall_s` is the seconds the
+/// target took.
+fn table_row(row: &CorpusRow, wall_s: f64, predict_only: bool) -> String {
     let path = row.path.as_ref().map_or("-".into(), PathSummary::describe);
     match &row.outcome {
         Outcome::Designed(d) => format!(
@@ -307,15 +409,27 @@ fn table_row(row: &CorpusRow, wall_s: f64) -> String {
             d.entropy_bits,
             d.predicted_iou,
             d.best_layout_ceiling.iou,
-            match (d.success, d.layout_can_succeed) {
-                (true, _) => "yes",
-                (false, true) => "no (fold)",
-                (false, false) => "no (layout)",
-            }
+            verdict_word(d.success, d.layout_can_succeed)
+        ),
+        Outcome::Predicted(p) => format!(
+            "| {} | {path} | {} | {:.3} | {:.3} | {:.2} | {:.3} | {wall_s:.1} | {} |",
+            row.target,
+            p.cells,
+            p.hausdorff_pitch,
+            p.iou,
+            p.entropy_bits,
+            p.best_layout_ceiling.iou,
+            verdict_word(p.success, p.layout_can_succeed)
         ),
         Outcome::Refused { reason } => format!(
-            "| {} | {path} | - | - | - | - | - | - | {wall_s:.1} | refused: {} |",
+            "| {} | {path} | {} {wall_s:.1} | refused: {} |",
             row.target,
+            // A prediction's table has no column for the verified IoU.
+            if predict_only {
+                "- | - | - | - | - |"
+            } else {
+                "- | - | - | - | - | - |"
+            },
             reason.replace('|', "\\|")
         ),
     }

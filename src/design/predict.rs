@@ -1,0 +1,110 @@
+//! The fold table's verdict on a target, without simulating: the layouts and the search of
+//! [`design`](super::design), then the best candidate of each of the `screen_candidates` best
+//! layouts of every magnet force placed on the target as verified folds are, and the best of
+//! them (within both tolerances first, then by misfit) reported with its turning and its
+//! layouts' ceilings. It takes about a second where a design takes 10 to 45; on the corpus its
+//! verdict agrees with the full design's verification on 76 of 80 targets (docs/corpus.md).
+use crate::characterize::FoldModel;
+use crate::shape::Target;
+use crate::sim::Sequence;
+
+use super::evolve::Candidate;
+use super::layout::{Layout, LayoutCeiling};
+use super::turning::CellTurning;
+use super::verify::ShapeScore;
+use super::warnings::{beyond_range_warning, softer_than_hardware, tolerance_warning};
+use super::{
+    best_per_layout, layout_report, placed_prediction, plan_search, search_per_force, DesignConfig,
+    DesignError, DesignWarning, StageClock,
+};
+
+/// What the fold table expects a target's best design to fold to.
+#[derive(Clone, Debug)]
+pub struct Prediction {
+    /// The predicted design's layout.
+    pub layout: Layout,
+    /// The predicted design, in the `SEQ.json` schema: `softfold simulate` folds it.
+    pub sequence: Sequence,
+    /// Target units per simulation metre.
+    pub scale: f64,
+    /// The fold table's prediction, placed on the target as verified folds are.
+    pub score: ShapeScore,
+    /// Whether it meets both tolerances of the configuration.
+    pub within_tolerances: bool,
+    /// Every interior cell's turning: asked by the layout, reachable by its folds, predicted
+    /// (`folded_deg`).
+    pub turning: Vec<CellTurning>,
+    /// The predicted design's layout folded exactly onto it.
+    pub layout_ceiling: LayoutCeiling,
+    /// The planned layout covering the target most, folded exactly.
+    pub best_layout_ceiling: LayoutCeiling,
+    pub warnings: Vec<DesignWarning>,
+    pub timing: PredictionTiming,
+}
+
+/// Seconds spent per stage of a prediction.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct PredictionTiming {
+    pub plan_s: f64,
+    pub search_s: f64,
+    /// Placing the best candidates on the target and the report.
+    pub placement_s: f64,
+}
+
+/// Predicts the best design of `target` by the fold table alone ([module docs](self)).
+/// `on_generation` ticks once per search generation.
+pub fn predict(
+    target: &Target,
+    cfg: &DesignConfig,
+    model: &FoldModel,
+    on_generation: &(dyn Fn() + Sync),
+) -> Result<Prediction, DesignError> {
+    let mut clock = StageClock::start();
+    let search = plan_search(target, cfg, model)?;
+    let plan_s = clock.lap();
+    let ranked_per_force = search_per_force(&search, on_generation)?;
+    let search_s = clock.lap();
+    let mut best: Option<(bool, f64, Candidate, f64, ShapeScore)> = None;
+    for ranked in &ranked_per_force {
+        for (candidate, _) in best_per_layout(ranked, cfg.screen_candidates) {
+            let (scale, score) = placed_prediction(&search, &candidate)?;
+            let misses = !cfg.within_tolerance(score.hausdorff_pitch, score.iou);
+            let misfit = cfg.misfit(score.rmsd_pitch, score.hausdorff_pitch, score.iou);
+            // Within both tolerances first, then the smaller misfit; the first of equals.
+            let better = best
+                .as_ref()
+                .is_none_or(|(m, f, ..)| (misses, misfit) < (*m, *f));
+            if better {
+                best = Some((misses, misfit, candidate, scale, score));
+            }
+        }
+    }
+    let (misses, _, candidate, scale, score) =
+        best.expect("every force's search ranks at least its seeds");
+    let layout = search.layouts[candidate.layout].clone();
+    let sequence = candidate.sequence(cfg.softness, layout.magnet_force_n, &cfg.sim);
+    let turning_deg = search.predicted_turning(&candidate)?;
+    let report = layout_report(&search, &candidate, &turning_deg[1..turning_deg.len() - 1])?;
+    let warnings = softer_than_hardware(&sequence.resolve()?)
+        .into_iter()
+        .chain(tolerance_warning(cfg, &score))
+        .chain(beyond_range_warning(&report.turning, layout.magnet_force_n))
+        .chain(report.ceiling_warning)
+        .collect();
+    Ok(Prediction {
+        layout,
+        sequence,
+        scale,
+        score,
+        within_tolerances: !misses,
+        turning: report.turning,
+        layout_ceiling: report.layout_ceiling,
+        best_layout_ceiling: report.best_layout_ceiling,
+        warnings,
+        timing: PredictionTiming {
+            plan_s,
+            search_s,
+            placement_s: clock.lap(),
+        },
+    })
+}
