@@ -54,7 +54,7 @@ pub struct Args {
     robustness: usize,
     /// Stop after the search and report what the fold table predicts its best design folds to
     /// (prediction.json, prediction.svg, prediction.png), in about a second and without any
-    /// simulation; `softfold simulate prediction.json` folds it.
+    /// simulation (so --backend does not apply); `softfold simulate prediction.json` folds it.
     #[arg(long, conflicts_with = "robustness")]
     predict_only: bool,
 }

@@ -69,7 +69,7 @@ fn print_summary(prediction: &Prediction, cfg: &DesignConfig, dir: &Path, total_
         p.entropy_bits
     );
     eprintln!(
-        "verdict: {} both tolerances (Hausdorff <= {} pitch, IoU >= {}); on the corpus this verdict agreed with the full design's on 76 of 80 targets",
+        "verdict: {} both tolerances (Hausdorff <= {} pitch, IoU >= {}), by the fold table alone (how often it agrees with the verification: docs/design-method.md)",
         if prediction.within_tolerances {
             "meets"
         } else {
@@ -80,7 +80,7 @@ fn print_summary(prediction: &Prediction, cfg: &DesignConfig, dir: &Path, total_
     );
     let t = &prediction.timing;
     eprintln!(
-        "time: {total_s:.1} s (search {:.1} s, placement {:.1} s); written to {}; `softfold design` without --predict-only verifies it",
+        "time: {total_s:.1} s (search {:.1} s, placement {:.1} s); written to {}; `softfold design` without --predict-only designs and verifies it",
         t.search_s,
         t.placement_s,
         dir.display()
