@@ -131,6 +131,9 @@ fn bench_corpus_designs_a_target_whatever_the_jobs() {
     let report: Value = serde_json::from_slice(&bytes[0]).unwrap();
     assert_eq!(report["softfold_version"], env!("CARGO_PKG_VERSION"));
     assert_eq!(report["seed"], 0);
+    // Designed, not predicted: the report of a designed corpus as before predictions existed.
+    assert_eq!(report["backend"], "fast");
+    assert!(report.get("predict_only").is_none(), "{report}");
     let params = &report["parameters"];
     assert_eq!(
         serde_json::from_value::<DesignConfig>(params.clone()).unwrap(),

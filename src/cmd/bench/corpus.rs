@@ -182,7 +182,9 @@ struct CorpusReport<'a> {
     /// Absent when every row is predicted by the fold table (`--predict-only`).
     #[serde(skip_serializing_if = "Option::is_none")]
     backend: Option<Backend>,
-    /// Every row is the fold table's prediction, nothing simulated.
+    /// Every row is the fold table's prediction, nothing simulated; absent when false, so that a
+    /// designed corpus's report is what it was before predictions existed.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
     predict_only: bool,
     parameters: &'a DesignConfig,
     targets: usize,
