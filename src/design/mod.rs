@@ -16,6 +16,9 @@
 //!    verified one is kept.
 //! 7. `placed_prediction`, the cells' turning against their folds' range ([`turning`]) and
 //!    [`warnings`]: what the report says of it, and the ceilings of its layouts ([`layout`]).
+//!
+//! [`predict::predict`] runs stages 1 to 4 alone and reports the fold table's best design,
+//! placed as in stage 7, without simulating.
 mod config;
 pub mod directions;
 pub mod evolve;
