@@ -84,7 +84,11 @@ pub fn predict(
     let layout = search.layouts[candidate.layout].clone();
     let sequence = candidate.sequence(cfg.softness, layout.magnet_force_n, &cfg.sim);
     let turning_deg = search.predicted_turning(&candidate)?;
-    let report = layout_report(&search, &candidate, &turning_deg[1..turning_deg.len() - 1])?;
+    // The interior cells' (none in a chain of fewer than three).
+    let interior = turning_deg
+        .get(1..turning_deg.len().saturating_sub(1))
+        .unwrap_or_default();
+    let report = layout_report(&search, &candidate, interior)?;
     let warnings = softer_than_hardware(&sequence.resolve()?)
         .into_iter()
         .chain(tolerance_warning(cfg, &score))
