@@ -44,18 +44,18 @@ pub use crate::characterize::LOW_MAGNET_FORCE_N;
 use crate::characterize::{FoldModel, TableError};
 use crate::render::RenderError;
 use crate::shape::{ShapeError, Target};
-use crate::sim::{Backend, SimConfig, SimError, SimSetting};
+use crate::sim::{Backend, SimError};
 pub(crate) use config::within_tolerances;
 pub use config::{
     DesignConfig, SoftnessMode, MAX_GENERATIONS, MAX_POPULATION, MAX_QP_ITERATIONS, MAX_ROUNDS,
     MAX_SCREEN_CANDIDATES,
 };
 use evolve::{Candidate, Scored, Search};
-use folder::{Folded, Folder, Simulator};
+use folder::{screen_and_correct, verification_config, verify_best, Folder, Simulator};
 pub use layout::{cell_counts, plan_layouts, plan_layouts_of};
 use layout::{layout_ceilings, Layout, LayoutCeiling, Placement};
 use screening::{choose_screening, ScreenPick, ScreeningCheck};
-use verify::{shape_score, CoarseRest, ShapeScore, Verified};
+use verify::{shape_score, ShapeScore, Verified};
 pub use warnings::DesignWarning;
 use warnings::{best_ceiling, ceiling_warning, design_warnings};
 
@@ -153,11 +153,13 @@ pub fn design(
     backend: Backend,
     on_generation: &(dyn Fn() + Sync),
 ) -> Result<DesignRun, DesignError> {
-    let mut clock = StageClock::start();
-    let search = plan_search(target, cfg, model)?;
-    let plan_s = clock.lap();
-    let ranked_per_force = search_per_force(&search, on_generation)?;
-    let search_s = clock.lap();
+    let Searched {
+        search,
+        ranked_per_force,
+        mut clock,
+        plan_s,
+        search_s,
+    } = searched(target, cfg, model, on_generation)?;
     let screening = choose_screening(
         cfg.screening,
         cfg.screen_tolerance_deg,
@@ -221,22 +223,45 @@ pub fn design(
     })
 }
 
-/// The layouts stage, ready for the search: the configuration and its forces checked, the
-/// target's layouts planned.
-fn plan_search<'a>(
+/// The layouts and search stages' result, shared by [`design`] and [`predict::predict`].
+struct Searched<'a> {
+    search: Search<'a>,
+    /// Every magnet force's candidates, best first.
+    ranked_per_force: Vec<Vec<Scored>>,
+    /// Running on from the search's end, for the stages after it.
+    clock: StageClock,
+    plan_s: f64,
+    search_s: f64,
+}
+
+/// The layouts and search stages: the configuration and its forces checked, the target's
+/// layouts planned and searched once per magnet force.
+fn searched<'a>(
     target: &'a Target,
     cfg: &'a DesignConfig,
     model: &'a FoldModel,
-) -> Result<Search<'a>, DesignError> {
+    on_generation: &(dyn Fn() + Sync),
+) -> Result<Searched<'a>, DesignError> {
+    let mut clock = StageClock::start();
     cfg.validate()?;
     check_forces_in_table(&cfg.magnet_forces_n, model)?;
-    Ok(Search {
+    let search = Search {
         model,
         layouts: plan_layouts(target, cfg)?,
         centreline: target.centreline_polylines(),
         target,
         cfg,
         rest_pitch_m: cfg.sim.rest_pitch(),
+    };
+    let plan_s = clock.lap();
+    let ranked_per_force = search_per_force(&search, on_generation)?;
+    let search_s = clock.lap();
+    Ok(Searched {
+        search,
+        ranked_per_force,
+        clock,
+        plan_s,
+        search_s,
     })
 }
 
@@ -280,21 +305,6 @@ fn layout_report(
     })
 }
 
-/// The verification's simulation parameters: the design's, started from the screening setting's
-/// rest state when [`DesignConfig::verify_from_screening`] asks for it and it applies.
-fn verification_config(cfg: &DesignConfig, screening: &ScreenPick, backend: Backend) -> SimConfig {
-    let mut sim = cfg.sim.clone();
-    let applies = cfg.verify_from_screening
-        && backend == Backend::Fast
-        && sim.until_settled
-        && sim.coarse_start.is_none()
-        && screening.model != SimSetting::of(backend, &sim);
-    if applies {
-        sim.coarse_start = Some(screening.model);
-    }
-    sim
-}
-
 /// The layouts of every magnet force, as ranges of indices into [`plan_layouts`]'s list.
 fn force_groups(search: &Search) -> impl Iterator<Item = Range<usize>> {
     let per_force = search.layouts.len() / search.cfg.magnet_forces_n.len();
@@ -311,110 +321,6 @@ fn search_per_force(
     force_groups(search)
         .map(|group| search.run(group, on_generation))
         .collect()
-}
-
-/// The screening and correction stage: each force's best candidates folded on the screening
-/// setting and corrected by what they folded; returns every force's screened designs, best
-/// first, and a summary of each.
-///
-/// Each force is screened on its own, and only the force of the best screened design is verified
-/// (near-ties: see [`verification_picks`]): the fold table misjudges chains of one force against
-/// another's (it ranked P better at 1 N, whose folds then missed the targets by more). A force
-/// the table puts far behind is not screened at all.
-fn screen_and_correct(
-    folder: &mut Folder,
-    ranked_per_force: &[Vec<Scored>],
-    screen_model: Simulator,
-) -> Result<(Vec<Vec<Folded>>, Vec<ForceScreened>), DesignError> {
-    let cfg = folder.search.cfg;
-    let table_misfits: Vec<f64> = ranked_per_force.iter().map(|r| r[0].misfit).collect();
-    let table_best = table_misfits.iter().copied().fold(f64::INFINITY, f64::min);
-    let mut per_force = Vec::new();
-    let mut forces_screened = Vec::new();
-    for ((ranked, &table_misfit), &magnet_force_n) in ranked_per_force
-        .iter()
-        .zip(&table_misfits)
-        .zip(&cfg.magnet_forces_n)
-    {
-        let worth_screening = table_misfit <= table_best * (1.0 + cfg.force_screen_margin);
-        let folded = if worth_screening {
-            let picks = best_per_layout(ranked, cfg.screen_candidates);
-            let mut folded = folder.fold_all(picks, screen_model);
-            folder.refine(
-                &mut folded,
-                screen_model,
-                (cfg.refine_rounds, cfg.refine_breadth),
-            )?;
-            folded.dedup_by(|a, b| a.candidate == b.candidate);
-            folded
-        } else {
-            Vec::new()
-        };
-        let best = folded.first();
-        forces_screened.push(ForceScreened {
-            magnet_force_n,
-            table_misfit,
-            screened: worth_screening,
-            cells: best.map(|f| f.candidate.log_c.len()),
-            misfit: best.map(|f| f.misfit(cfg)),
-            hausdorff_pitch: best.map(|f| f.verified.score.hausdorff_pitch),
-            iou: best.map(|f| f.verified.score.iou),
-        });
-        per_force.push(folded);
-    }
-    Ok((per_force, forces_screened))
-}
-
-/// The verification stage: the screened designs of [`verification_picks`] folded in full and
-/// corrected; returns the best of all, the Hausdorff distance (pitches) of every design
-/// verified, best first, and each screened pick's Hausdorff distance screened and verified.
-fn verify_best(
-    folder: &mut Folder,
-    per_force: &[Vec<Folded>],
-    (screen_model, verification_model): (Simulator, Simulator),
-) -> Result<(Folded, Vec<f64>, Vec<ScreeningCheck>), DesignError> {
-    let cfg = folder.search.cfg;
-    let screened = verification_picks(per_force, cfg);
-    let picks = screened
-        .iter()
-        .map(|f| {
-            let coarse_rest = CoarseRest {
-                backend: screen_model.backend,
-                screened: &f.verified,
-            };
-            (f.candidate.clone(), f.scale, Some(coarse_rest))
-        })
-        .collect();
-    let mut verified = folder.fold_picks(picks, verification_model);
-    let checks = screened
-        .iter()
-        .filter_map(|s| {
-            let v = verified.iter().find(|v| v.candidate == s.candidate)?;
-            Some(ScreeningCheck {
-                screened_hausdorff_pitch: s.verified.score.hausdorff_pitch,
-                verified_hausdorff_pitch: v.verified.score.hausdorff_pitch,
-            })
-        })
-        .collect();
-    folder.refine(
-        &mut verified,
-        verification_model,
-        (cfg.verify_refine_rounds, 1),
-    )?;
-    let hausdorff_pitch = verified
-        .iter()
-        .map(|f| f.verified.score.hausdorff_pitch)
-        .collect();
-    let chosen = verified.into_iter().next().ok_or_else(|| {
-        DesignError::Qp(
-            folder
-                .failures
-                .first()
-                .cloned()
-                .unwrap_or_else(|| "no candidate to verify".into()),
-        )
-    })?;
-    Ok((chosen, hausdorff_pitch, checks))
 }
 
 /// The fold table's prediction of `candidate`, placed on the target as verified folds are (shift
@@ -458,35 +364,6 @@ impl StageClock {
         self.last = now;
         seconds
     }
-}
-
-/// The screened designs to verify: the best `verify_candidates` of the force whose best screened
-/// design ranks best ([`FoldRank`]), except that the best design of a force within
-/// `force_tie_margin` of its misfit takes the place of its last: a near-tie between forces is
-/// left to the verification.
-fn verification_picks<'a>(per_force: &'a [Vec<Folded>], cfg: &DesignConfig) -> Vec<&'a Folded> {
-    // The first on ties.
-    let Some((winner, best)) = per_force
-        .iter()
-        .enumerate()
-        .filter_map(|(g, l)| Some((g, l.first()?)))
-        .reduce(|a, b| if b.1.rank(cfg, a.1).is_lt() { b } else { a })
-        .map(|(g, f)| (g, f.misfit(cfg)))
-    else {
-        return Vec::new();
-    };
-    let mut picks: Vec<&Folded> = per_force[winner]
-        .iter()
-        .take(cfg.verify_candidates)
-        .collect();
-    let rivals = per_force.iter().enumerate().filter_map(|(g, l)| {
-        let rival = l.first()?;
-        (g != winner && rival.misfit(cfg) <= best * (1.0 + cfg.force_tie_margin)).then_some(rival)
-    });
-    for (slot, rival) in (1..picks.len()).rev().zip(rivals) {
-        picks[slot] = rival;
-    }
-    picks
 }
 
 /// The best candidate of each of the first `count` layouts in `ranked` (best first), with its

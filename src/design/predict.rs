@@ -14,8 +14,8 @@ use super::turning::CellTurning;
 use super::verify::ShapeScore;
 use super::warnings::{beyond_range_warning, softer_than_hardware, tolerance_warning};
 use super::{
-    best_per_layout, layout_report, placed_prediction, plan_search, search_per_force, DesignConfig,
-    DesignError, DesignWarning, StageClock,
+    best_per_layout, layout_report, placed_prediction, searched, DesignConfig, DesignError,
+    DesignWarning, Searched,
 };
 
 /// What the fold table expects a target's best design to fold to.
@@ -59,11 +59,13 @@ pub fn predict(
     model: &FoldModel,
     on_generation: &(dyn Fn() + Sync),
 ) -> Result<Prediction, DesignError> {
-    let mut clock = StageClock::start();
-    let search = plan_search(target, cfg, model)?;
-    let plan_s = clock.lap();
-    let ranked_per_force = search_per_force(&search, on_generation)?;
-    let search_s = clock.lap();
+    let Searched {
+        search,
+        ranked_per_force,
+        mut clock,
+        plan_s,
+        search_s,
+    } = searched(target, cfg, model, on_generation)?;
     let mut best: Option<(bool, f64, Candidate, f64, ShapeScore)> = None;
     for ranked in &ranked_per_force {
         for (candidate, _) in best_per_layout(ranked, cfg.screen_candidates) {

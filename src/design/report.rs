@@ -3,9 +3,9 @@
 use serde::Serialize;
 
 use crate::shape::Target;
-#[cfg(doc)]
-use crate::sim::Sequence;
-use crate::sim::{Backend, Cell, CellSpec, FoldDirection, SafeSettings, SimConfig, SimSetting};
+use crate::sim::{
+    Backend, Cell, CellSpec, FoldDirection, SafeSettings, Sequence, SimConfig, SimSetting,
+};
 
 use super::fabrication::{fabricate, CellFabrication};
 use super::layout::{Layout, LayoutCeiling};
@@ -26,12 +26,8 @@ pub struct DesignReport<'a> {
     /// Marks the file as a design ([`DESIGN_FORMAT_VERSION`]), so that [`Sequence::from_json`]
     /// takes its sequence.
     softfold_design: u32,
-    softfold_version: &'static str,
-    seed: u64,
-    cells: &'a [CellSpec],
-    magnet_force_n: f64,
-    sim: &'a SimConfig,
-    parameters: &'a DesignConfig,
+    #[serde(flatten)]
+    record: SequenceRecord<'a>,
     backend: Backend,
     target: TargetReport,
     directions: Vec<FoldDirection>,
@@ -61,6 +57,31 @@ pub struct DesignReport<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
     robustness: Option<&'a Robustness>,
     timing: TimingReport<'a>,
+}
+
+/// What a design.json and a prediction.json begin with: the softfold and seed that made the
+/// sequence, the sequence in the `SEQ.json` schema, and every design parameter.
+#[derive(Serialize)]
+struct SequenceRecord<'a> {
+    softfold_version: &'static str,
+    seed: u64,
+    cells: &'a [CellSpec],
+    magnet_force_n: f64,
+    sim: &'a SimConfig,
+    parameters: &'a DesignConfig,
+}
+
+impl<'a> SequenceRecord<'a> {
+    fn new(sequence: &'a Sequence, cfg: &'a DesignConfig) -> Self {
+        Self {
+            softfold_version: env!("CARGO_PKG_VERSION"),
+            seed: cfg.seed,
+            cells: &sequence.cells,
+            magnet_force_n: sequence.magnet_force_n,
+            sim: &sequence.sim,
+            parameters: cfg,
+        }
+    }
 }
 
 #[derive(Serialize)]
@@ -145,12 +166,7 @@ impl<'a> DesignReport<'a> {
         let fabrication = fabrication(&model.cells);
         Ok(DesignReport {
             softfold_design: DESIGN_FORMAT_VERSION,
-            softfold_version: env!("CARGO_PKG_VERSION"),
-            seed: cfg.seed,
-            cells: &seq.cells,
-            magnet_force_n: seq.magnet_force_n,
-            sim: &seq.sim,
-            parameters: cfg,
+            record: SequenceRecord::new(seq, cfg),
             backend,
             target: TargetReport::new(target, run.scale, &run.layout, &model.cfg),
             directions: model.fold_directions(),
@@ -193,12 +209,8 @@ pub struct PredictionReport<'a> {
     /// Marks the file as a prediction ([`PREDICTION_FORMAT_VERSION`]): nothing in it has been
     /// simulated.
     softfold_prediction: u32,
-    softfold_version: &'static str,
-    seed: u64,
-    cells: &'a [CellSpec],
-    magnet_force_n: f64,
-    sim: &'a SimConfig,
-    parameters: &'a DesignConfig,
+    #[serde(flatten)]
+    record: SequenceRecord<'a>,
     target: TargetReport,
     directions: Vec<FoldDirection>,
     required_turning_deg: &'a [f64],
@@ -246,12 +258,7 @@ impl<'a> PredictionReport<'a> {
         let model = seq.model()?;
         Ok(PredictionReport {
             softfold_prediction: PREDICTION_FORMAT_VERSION,
-            softfold_version: env!("CARGO_PKG_VERSION"),
-            seed: cfg.seed,
-            cells: &seq.cells,
-            magnet_force_n: seq.magnet_force_n,
-            sim: &seq.sim,
-            parameters: cfg,
+            record: SequenceRecord::new(seq, cfg),
             target: TargetReport::new(target, prediction.scale, &prediction.layout, &model.cfg),
             directions: model.fold_directions(),
             required_turning_deg: &prediction.layout.required_deg,
