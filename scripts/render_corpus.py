@@ -5,6 +5,7 @@ Run from the repository root:
 
     python3 scripts/render_corpus.py            # writes targets/corpus/*.png
     python3 scripts/render_corpus.py --out DIR  # somewhere else
+    python3 scripts/render_corpus.py --held-out --out DIR  # a third face, not in the corpus
 
 Needs Python 3 and Pillow, and two fonts at the usual Debian paths (packages fonts-dejavu-core
 and fonts-liberation): DejaVu Sans Bold and Liberation Serif Bold. The output is deterministic:
@@ -22,6 +23,12 @@ What it draws, black on white, thresholded at 50 % grey like tests/data/dejavu-s
 * shape-NAME.png: filled silhouettes (a heart, a five-pointed star, a crescent).
 * hand-N.png: hand-drawn-like strokes, smooth random curves of constant width (a random walk of
   the heading, seeded per stroke, drawn with round ends), 6.5 to 12.5 stroke widths long.
+
+With --held-out it draws instead glyphs the design was never tuned on, to check that the
+corpus's success rate is a property of the method and not of its pictures
+(docs/experiments/2026-12-held-out-face.md): mono-X.png, the same characters of DejaVu Sans Mono
+Bold at 240 pt (package fonts-dejavu-core), and lower-x.png, the lowercase letters of the sans
+face.
 """
 import argparse
 import math
@@ -36,6 +43,11 @@ FONTS = {
     "serif": ("/usr/share/fonts/truetype/liberation/LiberationSerif-Bold.ttf", 240, 10),
 }
 CHARACTERS = "ABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789"
+HELD_OUT = {
+    # prefix: (font, characters)
+    "mono": (("/usr/share/fonts/truetype/dejavu/DejaVuSansMono-Bold.ttf", 240, 0), CHARACTERS),
+    "lower": (FONTS["sans"], "abcdefghijklmnopqrstuvwxyz"),
+}
 # White border around every shape, px: the loader takes the border's colour as the background.
 MARGIN_PX = 24
 # Hand-drawn strokes: width and length (px) and the seed of each stroke's random walk.
@@ -133,21 +145,40 @@ def hand_stroke(seed, length_px):
     return threshold(img)
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=Path("targets/corpus"))
-    out = parser.parse_args().out
-    out.mkdir(parents=True, exist_ok=True)
+def glyphs(sets):
+    """Every character of every set, named PREFIX-CHARACTER; `sets` maps a prefix to a face
+    (font file, size, outline) and its characters."""
     images = {}
-    for prefix, (path, size, outline_px) in FONTS.items():
+    for prefix, ((path, size, outline_px), characters) in sets.items():
         font = ImageFont.truetype(path, size)
-        for character in CHARACTERS:
+        for character in characters:
             images[f"{prefix}-{character}"] = glyph(font, character, outline_px)
+    return images
+
+
+def corpus():
+    """The corpus of docs/corpus.md: two faces, silhouettes and hand-drawn-like strokes."""
+    images = glyphs({prefix: (face, CHARACTERS) for prefix, face in FONTS.items()})
     images["shape-heart"] = heart()
     images["shape-star"] = star()
     images["shape-crescent"] = crescent()
     for seed, length in HAND_STROKES:
         images[f"hand-{seed}"] = hand_stroke(seed, length)
+    return images
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=Path("targets/corpus"))
+    parser.add_argument(
+        "--held-out", action="store_true", help="draw the held-out face instead of the corpus"
+    )
+    args = parser.parse_args()
+    if args.held_out and args.out == Path("targets/corpus"):
+        parser.error("--held-out needs an --out other than the corpus's targets/corpus")
+    out = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    images = glyphs(HELD_OUT) if args.held_out else corpus()
     for name, img in images.items():
         img.save(out / f"{name}.png", optimize=True)
     print(f"wrote {len(images)} PNGs to {out}")
