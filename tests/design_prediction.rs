@@ -6,6 +6,7 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 use serde_json::Value;
+use softfold::design::predict::{UNSURE_HAUSDORFF_MARGIN_PITCH, UNSURE_IOU_MARGIN};
 use softfold::design::DesignConfig;
 use softfold::sim::{fold, measure, Backend, Sequence, SimConfig, Vec2};
 
@@ -31,6 +32,14 @@ fn predict(target: &str, out: &Path, extra: &[&str]) -> Value {
     assert!(run.status.success(), "{stderr}");
     assert!(stderr.contains("not simulated"), "{stderr}");
     serde_json::from_slice(&std::fs::read(out.join("prediction.json")).unwrap()).unwrap()
+}
+
+/// Whether a prediction of `(hausdorff_pitch, iou)` lies as near the default tolerances as
+/// `near_tolerance` says a prediction must to be unsure.
+fn near_a_tolerance(hausdorff_pitch: f64, iou: f64) -> bool {
+    let cfg = DesignConfig::default();
+    (iou - cfg.iou_tolerance).abs() <= UNSURE_IOU_MARGIN
+        || (hausdorff_pitch - cfg.hausdorff_tolerance_pitch).abs() <= UNSURE_HAUSDORFF_MARGIN_PITCH
 }
 
 fn num(v: &Value, what: &str) -> f64 {
@@ -63,6 +72,11 @@ fn the_l_is_predicted_to_fold_and_folds_as_predicted() {
         h <= num(params, "hausdorff_tolerance_pitch") && iou >= num(params, "iou_tolerance");
     assert_eq!(report["within_tolerances"], within, "{predicted}");
     assert!(within, "the L is predicted to miss: {h} pitch, IoU {iou}");
+    assert_eq!(
+        report["near_tolerance"],
+        near_a_tolerance(h, iou),
+        "{predicted}"
+    );
 
     let turning = report["turning"].as_array().unwrap();
     let cells = report["cells"].as_array().unwrap().len();
@@ -153,6 +167,27 @@ fn a_target_no_layout_can_fold_is_predicted_to_miss_with_the_reason() {
     assert!(!dir.path().join("r").exists());
 }
 
+/// A prediction within 0.05 IoU of its tolerance (the sans Z, predicted at IoU 0.709 and verified
+/// at 0.672 in docs/corpus.json) says that its verdict is unsure, in prediction.json and on
+/// stderr; the L, far within both tolerances, does not.
+#[test]
+fn a_prediction_near_a_tolerance_says_its_verdict_is_unsure() {
+    let dir = tempfile::tempdir().unwrap();
+    for (target, near) in [("targets/corpus/sans-Z.png", true), ("L", false)] {
+        let out = dir.path().join(if near { "z" } else { "l" });
+        let run = softfold(&["design", target, "--predict-only"], &out);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert!(run.status.success(), "{stderr}");
+        let report: Value =
+            serde_json::from_slice(&std::fs::read(out.join("prediction.json")).unwrap()).unwrap();
+        let predicted = &report["predicted"];
+        let (h, iou) = (num(predicted, "hausdorff_pitch"), num(predicted, "iou"));
+        assert_eq!(near_a_tolerance(h, iou), near, "{target}: {predicted}");
+        assert_eq!(report["near_tolerance"], near, "{target}");
+        assert_eq!(stderr.contains("least sure"), near, "{target}: {stderr}");
+    }
+}
+
 /// `bench corpus --predict-only` on one target: a predicted row, marked as such, no backend.
 #[test]
 fn bench_corpus_predicts_without_simulating() {
@@ -179,4 +214,8 @@ fn bench_corpus_predicts_without_simulating() {
     let success = num(row, "hausdorff_pitch") <= 0.75 && num(row, "iou") >= 0.7;
     assert_eq!(row["success"], success, "{row}");
     assert_eq!(report["succeeded"], u64::from(success));
+    let near = near_a_tolerance(num(row, "hausdorff_pitch"), num(row, "iou"));
+    assert_eq!(row["near_tolerance"], near, "{row}");
+    let unsure = format!("{} of the 1 predictions lie within", u64::from(near));
+    assert!(stdout.contains(&unsure), "{stdout}");
 }

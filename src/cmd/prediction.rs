@@ -10,7 +10,9 @@ use super::output::{check_destinations, json_bytes, write_each};
 use super::{progress, workers};
 use softfold::characterize::FoldModel;
 use softfold::design::overlay::prediction_pictures;
-use softfold::design::predict::{predict, Prediction};
+use softfold::design::predict::{
+    predict, Prediction, UNSURE_HAUSDORFF_MARGIN_PITCH, UNSURE_IOU_MARGIN,
+};
 use softfold::design::report::PredictionReport;
 use softfold::design::DesignConfig;
 use softfold::shape::Target;
@@ -69,14 +71,21 @@ fn print_summary(prediction: &Prediction, cfg: &DesignConfig, dir: &Path, total_
         p.entropy_bits
     );
     eprintln!(
-        "verdict: {} both tolerances (Hausdorff <= {} pitch, IoU >= {}), by the fold table alone (how often it agrees with the verification: docs/design-method.md)",
+        "verdict: {} both tolerances (Hausdorff <= {} pitch, IoU >= {}), by the fold table alone{} (how often it agrees with the verification: docs/design-method.md)",
         if prediction.within_tolerances {
             "meets"
         } else {
             "misses"
         },
         cfg.hausdorff_tolerance_pitch,
-        cfg.iou_tolerance
+        cfg.iou_tolerance,
+        if prediction.near_tolerance {
+            format!(
+                ", and near a tolerance (within {UNSURE_IOU_MARGIN} IoU or {UNSURE_HAUSDORFF_MARGIN_PITCH} pitch), where it is least sure"
+            )
+        } else {
+            String::new()
+        }
     );
     let t = &prediction.timing;
     eprintln!(

@@ -3,7 +3,8 @@
 //! layouts of every magnet force placed on the target as verified folds are, and the best of
 //! them (within both tolerances first, then by misfit) reported with its turning and its
 //! layouts' ceilings. It takes about a second where a design takes 10 to 45; on the corpus its
-//! verdict agrees with the full design's verification on 76 of 80 targets (docs/corpus.md).
+//! verdict agrees with the full design's verification on 76 of 80 targets (docs/corpus.md), and
+//! it says when it lies so near a tolerance that the verdict is unsure ([`near_tolerance`]).
 use crate::characterize::FoldModel;
 use crate::shape::Target;
 use crate::sim::Sequence;
@@ -18,6 +19,23 @@ use super::{
     DesignWarning, Searched,
 };
 
+/// How far (IoU) a prediction may lie from the IoU tolerance, either side, for its verdict to
+/// count as unsure. Over the corpus and two held-out sets (138 designed targets,
+/// docs/experiments/2026-12-held-out-face.md) the verdict disagreed with the verification on 8 of
+/// the 54 predictions this near a tolerance and on 2 of the 84 farther away.
+pub const UNSURE_IOU_MARGIN: f64 = 0.05;
+/// The same for the Hausdorff tolerance, pitches (the verified Hausdorff distance lies 0.02 +-
+/// 0.05 pitch from the predicted one).
+pub const UNSURE_HAUSDORFF_MARGIN_PITCH: f64 = 0.1;
+
+/// Whether a prediction's `(hausdorff_pitch, iou)` lies within the unsure margins
+/// ([`UNSURE_IOU_MARGIN`], [`UNSURE_HAUSDORFF_MARGIN_PITCH`]) of `cfg`'s tolerances, where the fold
+/// table's verdict is least sure.
+pub fn near_tolerance(cfg: &DesignConfig, (hausdorff_pitch, iou): (f64, f64)) -> bool {
+    (iou - cfg.iou_tolerance).abs() <= UNSURE_IOU_MARGIN
+        || (hausdorff_pitch - cfg.hausdorff_tolerance_pitch).abs() <= UNSURE_HAUSDORFF_MARGIN_PITCH
+}
+
 /// What the fold table expects a target's best design to fold to.
 #[derive(Clone, Debug)]
 pub struct Prediction {
@@ -31,6 +49,8 @@ pub struct Prediction {
     pub score: ShapeScore,
     /// Whether it meets both tolerances of the configuration.
     pub within_tolerances: bool,
+    /// Whether it lies so near a tolerance that the verdict is unsure ([`near_tolerance`]).
+    pub near_tolerance: bool,
     /// Every interior cell's turning: asked by the layout, reachable by its folds, predicted
     /// (`folded_deg`).
     pub turning: Vec<CellTurning>,
@@ -97,12 +117,14 @@ pub fn predict(
         .chain(beyond_range_warning(&report.turning, layout.magnet_force_n))
         .chain(report.ceiling_warning)
         .collect();
+    let near_tolerance = near_tolerance(cfg, (score.hausdorff_pitch, score.iou));
     Ok(Prediction {
         layout,
         sequence,
         scale,
         score,
         within_tolerances: !misses,
+        near_tolerance,
         turning: report.turning,
         layout_ceiling: report.layout_ceiling,
         best_layout_ceiling: report.best_layout_ceiling,

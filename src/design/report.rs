@@ -223,6 +223,9 @@ pub struct PredictionReport<'a> {
     predicted: &'a ShapeScore,
     /// Whether `predicted` meets both tolerances of `parameters`.
     within_tolerances: bool,
+    /// Whether `predicted` lies within 0.05 IoU or 0.1 pitch of a tolerance, where the fold
+    /// table's verdict disagreed with the verification about one time in seven.
+    near_tolerance: bool,
     fabrication: Vec<CellFabrication>,
     warnings: &'a [String],
     timing: PredictionTimingReport<'a>,
@@ -276,6 +279,7 @@ impl<'a> PredictionReport<'a> {
             best_layout_ceiling: &prediction.best_layout_ceiling,
             predicted: &prediction.score,
             within_tolerances: prediction.within_tolerances,
+            near_tolerance: prediction.near_tolerance,
             fabrication: fabrication(&model.cells),
             warnings,
             timing: PredictionTimingReport {

@@ -13,7 +13,9 @@ use crate::cmd::{progress, workers};
 use softfold::benchmark::corpus::{corpus_files, target_name, CORPUS_DIR};
 use softfold::characterize::FoldModel;
 use softfold::design::layout::LayoutCeiling;
-use softfold::design::predict::{predict, Prediction};
+use softfold::design::predict::{
+    predict, Prediction, UNSURE_HAUSDORFF_MARGIN_PITCH, UNSURE_IOU_MARGIN,
+};
 use softfold::design::{design, DesignConfig, DesignRun, DesignWarning};
 use softfold::shape::{ChainPath, Target};
 use softfold::sim::Backend;
@@ -120,6 +122,9 @@ struct Predicted {
     entropy_bits: f64,
     /// Predicted within both tolerances of the parameters.
     success: bool,
+    /// The prediction lies so near a tolerance that its verdict is unsure
+    /// ([`softfold::design::predict::near_tolerance`]).
+    near_tolerance: bool,
     layout_ceiling: LayoutCeiling,
     best_layout_ceiling: LayoutCeiling,
     layout_can_succeed: bool,
@@ -168,6 +173,11 @@ impl CorpusRow {
     fn fold_missed(&self) -> bool {
         self.verdict()
             .is_some_and(|(success, layout_can)| !success && layout_can)
+    }
+
+    /// A prediction so near a tolerance that its verdict is unsure.
+    fn predicted_near_tolerance(&self) -> bool {
+        matches!(&self.outcome, Outcome::Predicted(p) if p.near_tolerance)
     }
 }
 
@@ -281,6 +291,12 @@ pub fn run(args: CorpusArgs) -> Result<()> {
         designed - succeeded,
         designed - succeeded - fold_missed
     );
+    if args.predict_only {
+        println!(
+            "{} of the {designed} predictions lie within {UNSURE_IOU_MARGIN} IoU or {UNSURE_HAUSDORFF_MARGIN_PITCH} pitch of a tolerance, where the verdict is least sure (docs/design-method.md).",
+            rows.iter().filter(|r| r.predicted_near_tolerance()).count()
+        );
+    }
     if let Some(out) = &args.out {
         let report = CorpusReport {
             softfold_version: env!("CARGO_PKG_VERSION"),
@@ -373,6 +389,7 @@ fn predicted(prediction: &Prediction) -> Predicted {
         iou: s.iou,
         entropy_bits: s.entropy_bits,
         success: prediction.within_tolerances,
+        near_tolerance: prediction.near_tolerance,
         layout_ceiling: prediction.layout_ceiling.clone(),
         best_layout_ceiling: prediction.best_layout_ceiling.clone(),
         layout_can_succeed: layout_can_succeed(&prediction.warnings),
