@@ -5,6 +5,9 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 
+mod common;
+
+use common::num;
 use serde_json::Value;
 use softfold::benchmark::corpus::{corpus_files, target_name, CORPUS_DIR};
 use softfold::design::{cell_counts, DesignConfig};
@@ -27,12 +30,6 @@ fn bench(args: &[&str]) -> Output {
         .args(args)
         .output()
         .unwrap()
-}
-
-fn num(v: &Value, what: &str) -> f64 {
-    v[what]
-        .as_f64()
-        .unwrap_or_else(|| panic!("{what} should be a number in {v}"))
 }
 
 #[test]

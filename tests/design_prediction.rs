@@ -5,6 +5,9 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
+mod common;
+
+use common::num;
 use serde_json::Value;
 use softfold::design::predict::{UNSURE_HAUSDORFF_MARGIN_PITCH, UNSURE_IOU_MARGIN};
 use softfold::design::DesignConfig;
@@ -25,13 +28,19 @@ fn softfold(args: &[&str], out: &Path) -> Output {
 }
 
 fn predict(target: &str, out: &Path, extra: &[&str]) -> Value {
+    predict_with_summary(target, out, extra).0
+}
+
+/// prediction.json of `softfold design TARGET --predict-only EXTRA`, and the summary it printed.
+fn predict_with_summary(target: &str, out: &Path, extra: &[&str]) -> (Value, String) {
     let mut args = vec!["design", target, "--predict-only"];
     args.extend(extra);
     let run = softfold(&args, out);
-    let stderr = String::from_utf8_lossy(&run.stderr);
+    let stderr = String::from_utf8_lossy(&run.stderr).into_owned();
     assert!(run.status.success(), "{stderr}");
     assert!(stderr.contains("not simulated"), "{stderr}");
-    serde_json::from_slice(&std::fs::read(out.join("prediction.json")).unwrap()).unwrap()
+    let report = std::fs::read(out.join("prediction.json")).unwrap();
+    (serde_json::from_slice(&report).unwrap(), stderr)
 }
 
 /// Whether a prediction of `(hausdorff_pitch, iou)` lies as near the default tolerances as
@@ -40,12 +49,6 @@ fn near_a_tolerance(hausdorff_pitch: f64, iou: f64) -> bool {
     let cfg = DesignConfig::default();
     (iou - cfg.iou_tolerance).abs() <= UNSURE_IOU_MARGIN
         || (hausdorff_pitch - cfg.hausdorff_tolerance_pitch).abs() <= UNSURE_HAUSDORFF_MARGIN_PITCH
-}
-
-fn num(v: &Value, what: &str) -> f64 {
-    v[what]
-        .as_f64()
-        .unwrap_or_else(|| panic!("{what} should be a number in {v}"))
 }
 
 /// The L: a prediction within both tolerances, written beside (not over) a design's files, that
@@ -175,11 +178,7 @@ fn a_prediction_near_a_tolerance_says_its_verdict_is_unsure() {
     let dir = tempfile::tempdir().unwrap();
     for (target, near) in [("targets/corpus/sans-Z.png", true), ("L", false)] {
         let out = dir.path().join(if near { "z" } else { "l" });
-        let run = softfold(&["design", target, "--predict-only"], &out);
-        let stderr = String::from_utf8_lossy(&run.stderr);
-        assert!(run.status.success(), "{stderr}");
-        let report: Value =
-            serde_json::from_slice(&std::fs::read(out.join("prediction.json")).unwrap()).unwrap();
+        let (report, stderr) = predict_with_summary(target, &out, &[]);
         let predicted = &report["predicted"];
         let (h, iou) = (num(predicted, "hausdorff_pitch"), num(predicted, "iou"));
         assert_eq!(near_a_tolerance(h, iou), near, "{target}: {predicted}");

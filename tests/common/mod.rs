@@ -141,3 +141,10 @@ pub fn entries(dir: &Path) -> Vec<String> {
     names.sort();
     names
 }
+
+/// `v[what]` as a number; panics naming the field and `v` when it is not one.
+pub fn num(v: &serde_json::Value, what: &str) -> f64 {
+    v[what]
+        .as_f64()
+        .unwrap_or_else(|| panic!("{what} should be a number in {v}"))
+}
