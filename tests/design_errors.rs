@@ -143,14 +143,24 @@ fn poorly_designable_target_gives_a_design_with_a_warning() {
         (h > tolerance, "poorly", format!("Hausdorff {h:.3}")),
         (iou < iou_tolerance, "only partly", format!("IoU {iou:.3}")),
     ];
-    for (_, kind, value) in missed.iter().filter(|(missed, ..)| *missed) {
+    for (_, words, value) in missed.iter().filter(|(missed, ..)| *missed) {
         let warning = stderr
             .lines()
-            .find(|l| l.starts_with("warning: ") && l.contains(kind))
-            .unwrap_or_else(|| panic!("no warning {kind:?} in {stderr:?}"));
+            .find(|l| l.starts_with("warning: ") && l.contains(words))
+            .unwrap_or_else(|| panic!("no warning {words:?} in {stderr:?}"));
         assert!(warning.contains(value), "{warning:?} should name {value}");
-        assert!(warnings.iter().any(|w| w.as_str().unwrap().contains(kind)));
     }
+    // design.json's warning of the tolerance it missed first, with the number it missed by.
+    let (kind, field, value) = if h > tolerance {
+        ("hausdorff_beyond_tolerance", "hausdorff_pitch", h)
+    } else {
+        ("iou_below_tolerance", "iou", iou)
+    };
+    let warning = warnings
+        .iter()
+        .find(|w| w["kind"] == kind)
+        .unwrap_or_else(|| panic!("no {kind} in {warnings:?}"));
+    assert_eq!(warning[field].as_f64(), Some(value), "{warning}");
     // Not even the best layout, folded exactly, meets the tolerances (measured: IoU 0.67 and
     // Hausdorff 0.74 pitch at 7 cells, the stem walked out and back), and a warning says so.
     let best = &d["best_layout_ceiling"];
@@ -160,11 +170,17 @@ fn poorly_designable_target_gives_a_design_with_a_warning() {
         "{best}"
     );
     assert!(
-        warnings.iter().any(|w| {
-            let w = w.as_str().unwrap();
-            w.starts_with("no layout of") && w.contains(&format!("IoU {best_iou:.3}"))
-        }),
+        warnings
+            .iter()
+            .any(|w| w["kind"] == "layout_ceiling" && w["best"]["iou"].as_f64() == Some(best_iou)),
         "{warnings:?}"
+    );
+    assert!(
+        stderr
+            .lines()
+            .any(|l| l.starts_with("warning: no layout of")
+                && l.contains(&format!("IoU {best_iou:.3}"))),
+        "{stderr}"
     );
     assert!(out.join("overlay.png").exists() && out.join("fold.gif").exists());
 }

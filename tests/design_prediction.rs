@@ -147,18 +147,12 @@ fn a_target_no_layout_can_fold_is_predicted_to_miss_with_the_reason() {
     let dir = tempfile::tempdir().unwrap();
     let report = predict("targets/corpus/serif-H.png", dir.path(), &[]);
     assert_eq!(report["within_tolerances"], false);
-    let warnings: Vec<&str> = report["warnings"]
-        .as_array()
-        .unwrap()
+    let warnings = report["warnings"].as_array().unwrap();
+    let ceiling = warnings
         .iter()
-        .map(|w| w.as_str().unwrap())
-        .collect();
-    assert!(
-        warnings
-            .iter()
-            .any(|w| w.contains("no layout of") && w.contains("even if folded exactly")),
-        "{warnings:?}"
-    );
+        .find(|w| w["kind"] == "layout_ceiling")
+        .unwrap_or_else(|| panic!("{warnings:?}"));
+    assert_eq!(ceiling["best"], report["best_layout_ceiling"], "{ceiling}");
 
     let refused = softfold(
         &["design", "L", "--predict-only", "--robustness", "2"],

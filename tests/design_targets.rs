@@ -213,7 +213,7 @@ fn check_turning(d: &Value, directions: &[FoldDirection], required: &[Value]) {
         .as_array()
         .unwrap()
         .iter()
-        .any(|w| w.as_str().unwrap().starts_with("turning beyond"));
+        .any(|w| w["kind"] == "beyond_fold_range");
     assert_eq!(warned, beyond, "{:?}", d["warnings"]);
 }
 
@@ -229,11 +229,11 @@ fn check_screening_against_verification(d: &Value) {
             - num(&c["screened_hausdorff_pitch"], "screened")
             > SCREENING_DISAGREEMENT_PITCH
     });
-    let warned = d["warnings"].as_array().unwrap().iter().any(|w| {
-        w.as_str()
-            .unwrap()
-            .starts_with("screening and verification disagree")
-    });
+    let warned = d["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|w| w["kind"] == "screening_disagreement");
     assert_eq!(warned, disagree, "{checks:?}");
 }
 
@@ -288,7 +288,7 @@ fn check_layout_ceiling(d: &Value, cfg: &DesignConfig, cells: usize) {
         .as_array()
         .unwrap()
         .iter()
-        .any(|w| w.as_str().unwrap().starts_with("no layout of"));
+        .any(|w| w["kind"] == "layout_ceiling");
     assert!(!(warned && best_meets), "{best}");
 }
 

@@ -178,6 +178,14 @@ fn a_small_design_streams_its_progress_and_result() {
         design["fabrication"].as_array().unwrap().len(),
         design["cells"].as_array().unwrap().len()
     );
+    // design.json's warnings are objects of a kind; the page gets each one worded.
+    let (objects, words) = (
+        design["warnings"].as_array().unwrap(),
+        result["warnings"].as_array().unwrap(),
+    );
+    assert_eq!(objects.len(), words.len(), "{objects:?} / {words:?}");
+    assert!(objects.iter().all(|w| w["kind"].is_string()), "{objects:?}");
+    assert!(words.iter().all(|w| w.is_string()), "{words:?}");
     assert!(result["overlay_svg"].as_str().unwrap().starts_with("<svg"));
     assert!(result["frames_svg"].as_array().unwrap().len() > 2);
     eprintln!("design of arc: {:.1} s", started.elapsed().as_secs_f64());

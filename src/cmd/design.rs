@@ -116,16 +116,7 @@ pub fn run(args: Args) -> Result<()> {
     let total_s = started.elapsed().as_secs_f64();
 
     let times = (robustness_s, total_s);
-    let warnings: Vec<String> = run.warnings.iter().map(with_remedy).collect();
-    let report = DesignReport::new(
-        &run,
-        &target,
-        &cfg,
-        backend,
-        robust.as_ref(),
-        times,
-        &warnings,
-    )?;
+    let report = DesignReport::new(&run, &target, &cfg, backend, robust.as_ref(), times)?;
     let contents = [json_bytes(&report)?]
         .into_iter()
         .chain(pictures(&run, &target)?)
@@ -135,9 +126,7 @@ pub fn run(args: Args) -> Result<()> {
         println!("{}", serde_json::to_string_pretty(&report)?);
     }
     print_summary(&run, robust.as_ref(), &dir, times);
-    for w in &warnings {
-        eprintln!("warning: {w}");
-    }
+    print_warnings(&run.warnings);
     Ok(())
 }
 
@@ -152,15 +141,20 @@ pub(crate) fn with_flags(e: DesignError) -> anyhow::Error {
     }
 }
 
-/// A design warning in this command's words: with the flag that avoids it.
+/// A design warning in this command's words: with the flag that avoids it, if one does.
 pub(crate) fn with_remedy(w: &DesignWarning) -> String {
     match w {
         DesignWarning::SofterThanHardware { .. } => {
             format!("{w} (--softness presets avoids this)")
         }
-        DesignWarning::BeyondFoldRange { .. }
-        | DesignWarning::LayoutCeiling { .. }
-        | DesignWarning::Note(_) => w.to_string(),
+        _ => w.to_string(),
+    }
+}
+
+/// Prints `warnings` on stderr, one line each, in this command's words.
+pub(crate) fn print_warnings(warnings: &[DesignWarning]) {
+    for w in warnings {
+        eprintln!("warning: {}", with_remedy(w));
     }
 }
 

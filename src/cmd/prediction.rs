@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use anyhow::Result;
 
-use super::design::{with_flags, with_remedy};
+use super::design::{print_warnings, with_flags};
 use super::output::{check_destinations, json_bytes, write_each};
 use super::{progress, workers};
 use softfold::characterize::FoldModel;
@@ -42,8 +42,7 @@ pub fn run(
     bar.finish_and_clear();
     let prediction = prediction.map_err(with_flags)?;
     let total_s = started.elapsed().as_secs_f64();
-    let warnings: Vec<String> = prediction.warnings.iter().map(with_remedy).collect();
-    let report = PredictionReport::new(&prediction, target, cfg, total_s, &warnings)?;
+    let report = PredictionReport::new(&prediction, target, cfg, total_s)?;
     let contents = [json_bytes(&report)?]
         .into_iter()
         .chain(prediction_pictures(&prediction, target)?)
@@ -53,9 +52,7 @@ pub fn run(
         println!("{}", serde_json::to_string_pretty(&report)?);
     }
     print_summary(&prediction, cfg, dir, total_s);
-    for w in &warnings {
-        eprintln!("warning: {w}");
-    }
+    print_warnings(&prediction.warnings);
     Ok(())
 }
 

@@ -23,6 +23,7 @@ pub(super) struct Simulator<'a> {
 /// Folds candidates of the search by simulation, collecting the failures for the warnings.
 pub(super) struct Folder<'a> {
     pub(super) search: &'a Search<'a>,
+    /// The diagnosis of every fold that failed.
     pub(super) failures: Vec<String>,
 }
 
@@ -64,13 +65,7 @@ impl Folder<'_> {
             .collect();
         let mut ok: Vec<Folded> = results
             .into_iter()
-            .filter_map(|r| {
-                r.map_err(|e| {
-                    self.failures
-                        .push(format!("a candidate failed to fold: {e}"))
-                })
-                .ok()
-            })
+            .filter_map(|r| r.map_err(|e| self.failures.push(e.to_string())).ok())
             .collect();
         ok.sort_by(|a, b| a.rank(cfg, b));
         ok
@@ -217,15 +212,15 @@ pub(super) fn verify_best(
         .iter()
         .map(|f| f.verified.score.hausdorff_pitch)
         .collect();
-    let chosen = verified.into_iter().next().ok_or_else(|| {
-        DesignError::Qp(
-            folder
-                .failures
-                .first()
-                .cloned()
-                .unwrap_or_else(|| "no candidate to verify".into()),
-        )
-    })?;
+    let chosen = verified
+        .into_iter()
+        .next()
+        .ok_or_else(|| match folder.failures.first() {
+            Some(first) => DesignError::NothingFolded {
+                first_failure: first.clone(),
+            },
+            None => DesignError::NothingToVerify,
+        })?;
     Ok((chosen, hausdorff_pitch, checks))
 }
 

@@ -70,8 +70,15 @@ pub enum DesignError {
     Sim(#[from] SimError),
     #[error(transparent)]
     Render(#[from] RenderError),
+    /// The softness QP could not be set up or solved.
     #[error("{0}")]
     Qp(String),
+    /// Every candidate the screening or the verification folded failed.
+    #[error("every candidate failed to fold; the first: {first_failure}")]
+    NothingFolded { first_failure: String },
+    /// The screening left no candidate to verify.
+    #[error("no candidate to verify")]
+    NothingToVerify,
     #[error("target {name} needs about {needed} cells at its stroke width, more than the {allowed} allowed")]
     TooManyCells {
         name: String,

@@ -14,7 +14,7 @@ use super::robustness::Robustness;
 use super::screening::{ScreenPick, ScreeningCheck};
 use super::turning::CellTurning;
 use super::verify::{ShapeScore, ENTROPY_BIN_DEG};
-use super::{DesignConfig, DesignError, DesignRun, ForceScreened, Timing};
+use super::{DesignConfig, DesignError, DesignRun, DesignWarning, ForceScreened, Timing};
 
 /// Version of the design.json layout, its `softfold_design` field.
 pub const DESIGN_FORMAT_VERSION: u32 = 1;
@@ -52,7 +52,8 @@ pub struct DesignReport<'a> {
     /// The full simulation of this sequence from the straight chain.
     verification: Verification<'a>,
     fabrication: Vec<CellFabrication>,
-    warnings: &'a [String],
+    /// What the report warns of, each an object of its `kind` (docs/formats.md).
+    warnings: &'a [DesignWarning],
     /// The design re-simulated under perturbations; absent when no copies were made.
     #[serde(skip_serializing_if = "Option::is_none")]
     robustness: Option<&'a Robustness>,
@@ -150,8 +151,7 @@ struct TimingReport<'a> {
 
 impl<'a> DesignReport<'a> {
     /// The report of `run`, designed for `target` with `cfg` and verified on `backend`, with its
-    /// robustness if measured, the seconds that and the whole run took, and `run`'s warnings as
-    /// the caller words them.
+    /// robustness if measured, and the seconds that and the whole run took.
     pub fn new(
         run: &'a DesignRun,
         target: &Target,
@@ -159,7 +159,6 @@ impl<'a> DesignReport<'a> {
         backend: Backend,
         robustness: Option<&'a Robustness>,
         (robustness_s, total_s): (f64, f64),
-        warnings: &'a [String],
     ) -> Result<Self, DesignError> {
         let seq = &run.verified.sequence;
         let model = seq.model()?;
@@ -188,7 +187,7 @@ impl<'a> DesignReport<'a> {
                 screened_candidates: &run.screening_checks,
             },
             fabrication,
-            warnings,
+            warnings: &run.warnings,
             robustness,
             timing: TimingReport {
                 stages: &run.timing,
@@ -227,7 +226,8 @@ pub struct PredictionReport<'a> {
     /// table's verdict disagreed with the verification about one time in seven.
     near_tolerance: bool,
     fabrication: Vec<CellFabrication>,
-    warnings: &'a [String],
+    /// What the report warns of, each an object of its `kind` (docs/formats.md).
+    warnings: &'a [DesignWarning],
     timing: PredictionTimingReport<'a>,
 }
 
@@ -248,14 +248,12 @@ struct PredictionTimingReport<'a> {
 }
 
 impl<'a> PredictionReport<'a> {
-    /// The report of `prediction` for `target` with `cfg`, the seconds the whole run took, and
-    /// its warnings as the caller words them.
+    /// The report of `prediction` for `target` with `cfg`, and the seconds the whole run took.
     pub fn new(
         prediction: &'a Prediction,
         target: &Target,
         cfg: &'a DesignConfig,
         total_s: f64,
-        warnings: &'a [String],
     ) -> Result<Self, DesignError> {
         let seq = &prediction.sequence;
         let model = seq.model()?;
@@ -281,7 +279,7 @@ impl<'a> PredictionReport<'a> {
             within_tolerances: prediction.within_tolerances,
             near_tolerance: prediction.near_tolerance,
             fabrication: fabrication(&model.cells),
-            warnings,
+            warnings: &prediction.warnings,
             timing: PredictionTimingReport {
                 stages: &prediction.timing,
                 total_s,

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::benchmark::accuracy::AccuracyReport;
 use crate::sim::{Backend, SimConfig, SimSetting};
 
-use super::{list_forces, DesignError, DesignWarning};
+use super::{list_forces, DesignError};
 
 /// How the screening setting is chosen: `"auto"`, or `{"fixed": {"backend": "fast",
 /// "membrane_bodies": 64, "substeps": 2}}`.
@@ -167,61 +167,4 @@ pub const SCREENING_DISAGREEMENT_PITCH: f64 = 0.5;
 pub struct ScreeningCheck {
     pub screened_hausdorff_pitch: f64,
     pub verified_hausdorff_pitch: f64,
-}
-
-/// The warning that screening misjudged candidates, naming them, if it did.
-pub(super) fn screening_disagreement(checks: &[ScreeningCheck]) -> Option<DesignWarning> {
-    let worse: Vec<String> = checks
-        .iter()
-        .enumerate()
-        .filter(|(_, c)| {
-            c.verified_hausdorff_pitch - c.screened_hausdorff_pitch > SCREENING_DISAGREEMENT_PITCH
-        })
-        .map(|(k, c)| {
-            format!(
-                "screened candidate {} fits within {:.2} pitches screened, {:.2} verified",
-                k + 1,
-                c.screened_hausdorff_pitch,
-                c.verified_hausdorff_pitch
-            )
-        })
-        .collect();
-    (!worse.is_empty()).then(|| {
-        DesignWarning::Note(format!(
-            "screening and verification disagree ({}): the design is the best of the {} candidates verified",
-            worse.join("; "),
-            checks.len()
-        ))
-    })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn check(screened: f64, verified: f64) -> ScreeningCheck {
-        ScreeningCheck {
-            screened_hausdorff_pitch: screened,
-            verified_hausdorff_pitch: verified,
-        }
-    }
-
-    #[test]
-    fn a_candidate_that_verifies_far_worse_than_it_screened_is_reported() {
-        assert_eq!(
-            screening_disagreement(&[check(0.6, 0.7), check(0.8, 0.5)]),
-            None
-        );
-        let warning = screening_disagreement(&[check(0.6, 0.7), check(0.9, 2.9)])
-            .expect("a disagreement")
-            .to_string();
-        assert!(
-            warning.contains("candidate 2 fits within 0.90 pitches screened, 2.90 verified"),
-            "{warning}"
-        );
-        assert!(
-            warning.contains("best of the 2 candidates verified"),
-            "{warning}"
-        );
-    }
 }

@@ -1,50 +1,172 @@
-//! What a design's report warns of: each warning built from the run's results, worded for the
-//! report (`softfold design` adds the flag that avoids one, see `cmd::design::with_remedy`).
+//! What a design's report warns of: each warning an object of what was found, its numbers and
+//! where, built from the run's results. design.json and prediction.json write the objects (their
+//! `kind` names the warning, docs/formats.md); [`Display`](fmt::Display) words them, and each
+//! front end adds its own remedy (`softfold design` a flag, the page a control).
 use std::fmt;
+
+use serde::Serialize;
 
 use crate::sim::{Cell, SoftnessPreset};
 
-use super::layout::{most_covering, LayoutCeiling};
-use super::screening::{screening_disagreement, ScreeningCheck};
+use super::layout::{most_covering, LayoutCeiling, Uncovered};
+use super::screening::{ScreeningCheck, SCREENING_DISAGREEMENT_PITCH};
 use super::turning::{self, CellTurning};
 use super::verify::{ShapeScore, Verified};
 use super::{DesignConfig, DesignError};
 
-/// Something a design's report warns of.
-#[derive(Clone, Debug, PartialEq)]
+/// Something a design's report warns of, written as an object whose `kind` is the variant's name
+/// in snake case.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
 pub enum DesignWarning {
-    /// Cells (by index) softer than the hardware's softest preset: fabrication builds them as
-    /// max_soft, which folds less than designed.
-    SofterThanHardware { cells: Vec<usize> },
+    /// A candidate of the screening or the verification failed to fold (`error`, the
+    /// simulator's diagnosis); the design is the best of those that folded.
+    CandidateFailed { error: String },
+    /// Cells (by index) softer than the hardware's softest preset (`softest_m_per_n`, m/N):
+    /// fabrication builds them as max_soft, which folds less than designed.
+    SofterThanHardware {
+        cells: Vec<usize>,
+        softest_m_per_n: f64,
+    },
+    /// The verification fold went unstable on the design's settings (`reason`) and was repeated
+    /// with `substeps` substeps, now the design's `sim.substeps`.
+    VerificationUnstable { reason: String, substeps: usize },
+    /// The verification fold had not settled after `steps` steps.
+    NotSettled { steps: usize },
+    /// The verified (or predicted) fold is farther from the target than the Hausdorff tolerance,
+    /// pitches; `farthest_at` is where, in the target's units.
+    HausdorffBeyondTolerance {
+        hausdorff_pitch: f64,
+        hausdorff_tolerance_pitch: f64,
+        farthest_at: [f64; 2],
+        iou: f64,
+    },
+    /// The fold's cells cover the target region less than the IoU tolerance; `deepest_uncovered`
+    /// is where the target lies farthest outside every cell.
+    IouBelowTolerance {
+        iou: f64,
+        iou_tolerance: f64,
+        deepest_uncovered: Option<Uncovered>,
+    },
+    /// Screened candidates (`misjudged`) verified more than [`SCREENING_DISAGREEMENT_PITCH`]
+    /// worse than they screened; the design is the best of the `verified` candidates.
+    ScreeningDisagreement {
+        misjudged: Vec<MisjudgedCandidate>,
+        verified: usize,
+    },
     /// Cells asked to turn more than [`turning::BEYOND_RANGE_WARNING_DEG`] beyond what their
     /// folds reach at the design's magnet force (N): the target cannot be folded there.
     BeyondFoldRange {
-        cells: Vec<CellTurning>,
+        cells: Vec<TurningBeyondRange>,
         magnet_force_n: f64,
     },
-    /// No layout of the cell counts tried meets the tolerances even folded exactly onto it:
-    /// `best` is the one covering the target most.
+    /// No layout of `cell_counts` (fewest, most) cells meets the tolerances even folded exactly
+    /// onto it: `best` is the one covering the target most.
     LayoutCeiling {
         best: LayoutCeiling,
-        cells: (usize, usize),
+        cell_counts: [usize; 2],
         hausdorff_tolerance_pitch: f64,
         iou_tolerance: f64,
     },
-    /// Any other warning, as its text.
-    Note(String),
+}
+
+/// A screened candidate that verified far worse than it screened.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct MisjudgedCandidate {
+    /// Its place among the screened candidates verified, from 1 (the best screened).
+    pub candidate: usize,
+    pub screened_hausdorff_pitch: f64,
+    pub verified_hausdorff_pitch: f64,
+}
+
+/// A cell asked to turn beyond what its two joints' folds reach, deg.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TurningBeyondRange {
+    pub cell: usize,
+    pub required_deg: f64,
+    pub reachable_deg: [f64; 2],
 }
 
 impl fmt::Display for DesignWarning {
     fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
         match self {
-            DesignWarning::SofterThanHardware { cells } => {
+            DesignWarning::CandidateFailed { error } => {
+                write!(f, "a candidate failed to fold: {error}")
+            }
+            DesignWarning::SofterThanHardware {
+                cells,
+                softest_m_per_n,
+            } => {
                 let cells: Vec<String> = cells.iter().map(usize::to_string).collect();
                 write!(
                     f,
-                    "softer than the hardware's softest preset (max_soft, {} m/N) at cell(s) {}: \
-                     built as max_soft they fold less than simulated",
-                    SoftnessPreset::MaxSoft.paper_softness_m_per_n(),
+                    "softer than the hardware's softest preset (max_soft, {softest_m_per_n} m/N) \
+                     at cell(s) {}: built as max_soft they fold less than simulated",
                     cells.join(", ")
+                )
+            }
+            DesignWarning::VerificationUnstable { reason, substeps } => write!(
+                f,
+                "the verification fold was {reason}; verified with {substeps} substeps instead \
+                 (sim.substeps)"
+            ),
+            DesignWarning::NotSettled { steps } => {
+                write!(
+                    f,
+                    "the verification fold had not settled after {steps} steps"
+                )
+            }
+            DesignWarning::HausdorffBeyondTolerance {
+                hausdorff_pitch,
+                hausdorff_tolerance_pitch,
+                farthest_at: [x, y],
+                iou,
+            } => write!(
+                f,
+                "the design fits the target only poorly: Hausdorff {hausdorff_pitch:.3} pitches \
+                 (tolerance {hausdorff_tolerance_pitch:.2}), farthest at ({x:.1}, {y:.1}) in the \
+                 target's units; IoU {iou:.3}"
+            ),
+            DesignWarning::IouBelowTolerance {
+                iou,
+                iou_tolerance,
+                deepest_uncovered,
+            } => {
+                write!(
+                    f,
+                    "the design covers the target region only partly: IoU {iou:.3} (tolerance \
+                     {iou_tolerance:.2})"
+                )?;
+                if let Some(u) = deepest_uncovered {
+                    let [x, y] = u.at_source;
+                    write!(
+                        f,
+                        ", least at ({x:.1}, {y:.1}) in the target's units, {:.2} pitches \
+                         outside every cell",
+                        u.depth_pitch
+                    )?;
+                }
+                Ok(())
+            }
+            DesignWarning::ScreeningDisagreement {
+                misjudged,
+                verified,
+            } => {
+                let misjudged: Vec<String> = misjudged
+                    .iter()
+                    .map(|m| {
+                        format!(
+                            "screened candidate {} fits within {:.2} pitches screened, {:.2} \
+                             verified",
+                            m.candidate, m.screened_hausdorff_pitch, m.verified_hausdorff_pitch
+                        )
+                    })
+                    .collect();
+                write!(
+                    f,
+                    "screening and verification disagree ({}): the design is the best of the \
+                     {verified} candidates verified",
+                    misjudged.join("; ")
                 )
             }
             DesignWarning::BeyondFoldRange {
@@ -70,15 +192,16 @@ impl fmt::Display for DesignWarning {
             }
             DesignWarning::LayoutCeiling {
                 best,
-                cells: (fewest, most),
+                cell_counts: [fewest, most],
                 hausdorff_tolerance_pitch,
                 iou_tolerance,
             } => {
                 write!(
                     f,
-                    "no layout of {fewest} to {most} cells meets the tolerances even if folded exactly: \
-                     the best ({} cells) reaches IoU {:.3} (tolerance {iou_tolerance:.2}) and \
-                     Hausdorff {:.3} pitches (tolerance {hausdorff_tolerance_pitch:.2})",
+                    "no layout of {fewest} to {most} cells meets the tolerances even if folded \
+                     exactly: the best ({} cells) reaches IoU {:.3} (tolerance \
+                     {iou_tolerance:.2}) and Hausdorff {:.3} pitches (tolerance \
+                     {hausdorff_tolerance_pitch:.2})",
                     best.cells, best.iou, best.hausdorff_pitch
                 )?;
                 if let Some(u) = best.deepest_uncovered {
@@ -92,15 +215,14 @@ impl fmt::Display for DesignWarning {
                 }
                 Ok(())
             }
-            DesignWarning::Note(text) => f.write_str(text),
         }
     }
 }
 
-/// What the report must warn of: the candidates that failed to fold (`failures`), cells softer
-/// than the hardware, a verification fold that needed safer settings or did not settle, a fit
-/// outside the tolerances, screened candidates that verified far worse (`checks`), and cells
-/// asked to turn beyond their folds' range (`turning`).
+/// What the report must warn of: the candidates that failed to fold (`failures`, each the
+/// simulator's diagnosis), cells softer than the hardware, a verification fold that needed
+/// safer settings or did not settle, a fit outside the tolerances, screened candidates that
+/// verified far worse (`checks`), and cells asked to turn beyond their folds' range (`turning`).
 pub(super) fn design_warnings(
     cfg: &DesignConfig,
     verified: &Verified,
@@ -108,19 +230,21 @@ pub(super) fn design_warnings(
     checks: &[ScreeningCheck],
     turning: &[CellTurning],
 ) -> Result<Vec<DesignWarning>, DesignError> {
-    let mut warnings: Vec<DesignWarning> = failures.into_iter().map(DesignWarning::Note).collect();
+    let mut warnings: Vec<DesignWarning> = failures
+        .into_iter()
+        .map(|error| DesignWarning::CandidateFailed { error })
+        .collect();
     warnings.extend(softer_than_hardware(&verified.sequence.model()?.cells));
     if let Some(safe) = &verified.safe_settings {
-        warnings.push(DesignWarning::Note(format!(
-            "the verification fold was {}; verified with {} substeps instead (sim.substeps)",
-            safe.reason, safe.substeps
-        )));
+        warnings.push(DesignWarning::VerificationUnstable {
+            reason: safe.reason.clone(),
+            substeps: safe.substeps,
+        });
     }
     if !verified.outcome.settled {
-        warnings.push(DesignWarning::Note(format!(
-            "the verification fold had not settled after {} steps",
-            verified.outcome.steps
-        )));
+        warnings.push(DesignWarning::NotSettled {
+            steps: verified.outcome.steps,
+        });
     }
     warnings.extend(tolerance_warning(cfg, &verified.score));
     warnings.extend(screening_disagreement(checks));
@@ -137,7 +261,14 @@ pub(super) fn beyond_range_warning(
     turning: &[CellTurning],
     magnet_force_n: f64,
 ) -> Option<DesignWarning> {
-    let beyond = turning::beyond_range(turning);
+    let beyond: Vec<TurningBeyondRange> = turning::beyond_range(turning)
+        .into_iter()
+        .map(|t| TurningBeyondRange {
+            cell: t.cell,
+            required_deg: t.required_deg,
+            reachable_deg: t.reachable_deg,
+        })
+        .collect();
     (!beyond.is_empty()).then_some(DesignWarning::BeyondFoldRange {
         cells: beyond,
         magnet_force_n,
@@ -148,28 +279,41 @@ pub(super) fn beyond_range_warning(
 /// the IoU, where the target lies farthest outside every cell; `None` within both.
 pub(super) fn tolerance_warning(cfg: &DesignConfig, score: &ShapeScore) -> Option<DesignWarning> {
     if cfg.within_tolerance(score.hausdorff_pitch, score.iou) {
-        return None;
-    }
-    let text = if score.hausdorff_pitch > cfg.hausdorff_tolerance_pitch {
-        let [x, y] = score.hausdorff_farthest_target;
-        format!(
-            "the design fits the target only poorly: Hausdorff {:.3} pitches (tolerance {:.2}), farthest at ({x:.1}, {y:.1}) in the target's units; IoU {:.3}",
-            score.hausdorff_pitch, cfg.hausdorff_tolerance_pitch, score.iou
-        )
+        None
+    } else if score.hausdorff_pitch > cfg.hausdorff_tolerance_pitch {
+        Some(DesignWarning::HausdorffBeyondTolerance {
+            hausdorff_pitch: score.hausdorff_pitch,
+            hausdorff_tolerance_pitch: cfg.hausdorff_tolerance_pitch,
+            farthest_at: score.hausdorff_farthest_target,
+            iou: score.iou,
+        })
     } else {
-        let least = score.deepest_uncovered.map_or(String::new(), |u| {
-            let [x, y] = u.at_source;
-            format!(
-                ", least at ({x:.1}, {y:.1}) in the target's units, {:.2} pitches outside every cell",
-                u.depth_pitch
-            )
-        });
-        format!(
-            "the design covers the target region only partly: IoU {:.3} (tolerance {:.2}){least}",
-            score.iou, cfg.iou_tolerance
-        )
-    };
-    Some(DesignWarning::Note(text))
+        Some(DesignWarning::IouBelowTolerance {
+            iou: score.iou,
+            iou_tolerance: cfg.iou_tolerance,
+            deepest_uncovered: score.deepest_uncovered,
+        })
+    }
+}
+
+/// The warning that screening misjudged candidates, naming them, if it did.
+pub(super) fn screening_disagreement(checks: &[ScreeningCheck]) -> Option<DesignWarning> {
+    let misjudged: Vec<MisjudgedCandidate> = checks
+        .iter()
+        .enumerate()
+        .filter(|(_, c)| {
+            c.verified_hausdorff_pitch - c.screened_hausdorff_pitch > SCREENING_DISAGREEMENT_PITCH
+        })
+        .map(|(k, c)| MisjudgedCandidate {
+            candidate: k + 1,
+            screened_hausdorff_pitch: c.screened_hausdorff_pitch,
+            verified_hausdorff_pitch: c.verified_hausdorff_pitch,
+        })
+        .collect();
+    (!misjudged.is_empty()).then_some(DesignWarning::ScreeningDisagreement {
+        misjudged,
+        verified: checks.len(),
+    })
 }
 
 /// The ceiling covering the target most (the first of equals).
@@ -194,7 +338,7 @@ pub(super) fn ceiling_warning(
     let counts = ceilings.iter().map(|c| c.cells);
     Some(DesignWarning::LayoutCeiling {
         best: best.clone(),
-        cells: (counts.clone().min()?, counts.max()?),
+        cell_counts: [counts.clone().min()?, counts.max()?],
         hausdorff_tolerance_pitch: cfg.hausdorff_tolerance_pitch,
         iou_tolerance: cfg.iou_tolerance,
     })
@@ -209,5 +353,60 @@ pub(super) fn softer_than_hardware(cells: &[Cell]) -> Option<DesignWarning> {
         .filter(|(_, c)| c.softness_m_per_n > softest * (1.0 + 1e-9))
         .map(|(i, _)| i)
         .collect();
-    (!soft.is_empty()).then_some(DesignWarning::SofterThanHardware { cells: soft })
+    (!soft.is_empty()).then_some(DesignWarning::SofterThanHardware {
+        cells: soft,
+        softest_m_per_n: softest,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn check(screened: f64, verified: f64) -> ScreeningCheck {
+        ScreeningCheck {
+            screened_hausdorff_pitch: screened,
+            verified_hausdorff_pitch: verified,
+        }
+    }
+
+    #[test]
+    fn a_candidate_that_verifies_far_worse_than_it_screened_is_reported() {
+        assert_eq!(
+            screening_disagreement(&[check(0.6, 0.7), check(0.8, 0.5)]),
+            None
+        );
+        let warning =
+            screening_disagreement(&[check(0.6, 0.7), check(0.9, 2.9)]).expect("a disagreement");
+        assert_eq!(
+            warning,
+            DesignWarning::ScreeningDisagreement {
+                misjudged: vec![MisjudgedCandidate {
+                    candidate: 2,
+                    screened_hausdorff_pitch: 0.9,
+                    verified_hausdorff_pitch: 2.9,
+                }],
+                verified: 2,
+            }
+        );
+        let words = warning.to_string();
+        assert!(
+            words.contains("candidate 2 fits within 0.90 pitches screened, 2.90 verified"),
+            "{words}"
+        );
+        assert!(
+            words.contains("best of the 2 candidates verified"),
+            "{words}"
+        );
+    }
+
+    /// The object names its kind and carries its numbers, as design.json writes it.
+    #[test]
+    fn a_warning_is_written_as_an_object_of_its_kind() {
+        let warning = DesignWarning::NotSettled { steps: 4000 };
+        assert_eq!(
+            serde_json::to_value(&warning).unwrap(),
+            serde_json::json!({"kind": "not_settled", "steps": 4000})
+        );
+    }
 }

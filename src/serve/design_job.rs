@@ -1,5 +1,5 @@
 //! A design run for the page: the library's design, its progress as events, and the result the
-//! page shows (design.json, SEQ.json, the overlay and the fold's frames).
+//! page shows (design.json, its warnings in words, SEQ.json, the overlay and the fold's frames).
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
@@ -11,7 +11,7 @@ use softfold::sim::Backend;
 use super::error::ApiError;
 use super::job::{run_cancellable, CancelFlag};
 use super::pictures::frame_svgs;
-use super::report::design_json;
+use super::report::{design_json, warning_lines};
 use super::target_input::{NamedTarget, TargetInput};
 use softfold::design::overlay::overlay_svg;
 
@@ -123,6 +123,7 @@ impl DesignJob {
         let model = run.verified.sequence.model().map_err(|e| internal(&e))?;
         Ok(serde_json::json!({
             "design": report,
+            "warnings": warning_lines(&run.warnings),
             "sequence": run.verified.sequence,
             "overlay_svg": overlay_svg(run, &target.target).map_err(|e| internal(&e))?,
             "frames_svg": frame_svgs(&model, &fold_frames(run)),

@@ -1,12 +1,11 @@
-//! design.json for the page: the library's report, with the warnings worded as `softfold
-//! design` words them, so that the file downloaded from the page is the file the CLI writes.
+//! design.json for the page, the library's report as `softfold design` writes it, and the
+//! warnings in the page's words.
 use softfold::design::report::DesignReport;
-use softfold::design::{DesignConfig, DesignRun};
+use softfold::design::{DesignConfig, DesignRun, DesignWarning};
 use softfold::shape::Target;
 use softfold::sim::Backend;
 
 use super::error::ApiError;
-use crate::cmd::design::with_remedy;
 
 /// design.json of `run` as JSON, named `name` (the target as the user knows it), with no
 /// robustness copies (the page asks for none).
@@ -19,10 +18,22 @@ pub fn design_json(
     total_s: f64,
 ) -> Result<serde_json::Value, ApiError> {
     let internal = |e: String| ApiError::Internal(format!("cannot build design.json: {e}"));
-    let warnings: Vec<String> = run.warnings.iter().map(with_remedy).collect();
-    let report = DesignReport::new(run, target, cfg, backend, None, (0.0, total_s), &warnings)
+    let report = DesignReport::new(run, target, cfg, backend, None, (0.0, total_s))
         .map_err(|e| internal(e.to_string()))?;
     let mut value = serde_json::to_value(&report).map_err(|e| internal(e.to_string()))?;
     value["target"]["name"] = name.into();
     Ok(value)
+}
+
+/// `warnings` in the page's words: with the parameter that avoids one, if one does.
+pub fn warning_lines(warnings: &[DesignWarning]) -> Vec<String> {
+    warnings
+        .iter()
+        .map(|w| match w {
+            DesignWarning::SofterThanHardware { .. } => {
+                format!("{w} (Softness: five presets avoids this)")
+            }
+            _ => w.to_string(),
+        })
+        .collect()
 }

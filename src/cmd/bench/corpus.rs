@@ -7,7 +7,7 @@ use std::time::Instant;
 use anyhow::{ensure, Result};
 use serde::Serialize;
 
-use crate::cmd::design::{with_flags, with_remedy};
+use crate::cmd::design::with_flags;
 use crate::cmd::output::{check_destination, write_json};
 use crate::cmd::{progress, workers};
 use softfold::benchmark::corpus::{corpus_files, target_name, CORPUS_DIR};
@@ -103,8 +103,8 @@ struct Designed {
     /// Whether some planned layout, folded exactly, would meet both tolerances: when not, the
     /// target cannot be designed within them by any fold of the layouts tried.
     layout_can_succeed: bool,
-    /// The design's warnings, as `softfold design` prints them.
-    warnings: Vec<String>,
+    /// The design's warnings, as design.json writes them.
+    warnings: Vec<DesignWarning>,
 }
 
 /// The fold table's prediction of a target's best design (`--predict-only`), placed as verified
@@ -128,8 +128,8 @@ struct Predicted {
     layout_ceiling: LayoutCeiling,
     best_layout_ceiling: LayoutCeiling,
     layout_can_succeed: bool,
-    /// The prediction's warnings, as `softfold design --predict-only` prints them.
-    warnings: Vec<String>,
+    /// The prediction's warnings, as prediction.json writes them.
+    warnings: Vec<DesignWarning>,
 }
 
 /// What became of a target.
@@ -375,7 +375,7 @@ fn designed(run: &DesignRun, cfg: &DesignConfig) -> Designed {
         layout_ceiling: run.layout_ceiling.clone(),
         best_layout_ceiling: run.best_layout_ceiling.clone(),
         layout_can_succeed: layout_can_succeed(&run.warnings),
-        warnings: run.warnings.iter().map(with_remedy).collect(),
+        warnings: run.warnings.clone(),
     }
 }
 
@@ -393,7 +393,7 @@ fn predicted(prediction: &Prediction) -> Predicted {
         layout_ceiling: prediction.layout_ceiling.clone(),
         best_layout_ceiling: prediction.best_layout_ceiling.clone(),
         layout_can_succeed: layout_can_succeed(&prediction.warnings),
-        warnings: prediction.warnings.iter().map(with_remedy).collect(),
+        warnings: prediction.warnings.clone(),
     }
 }
 

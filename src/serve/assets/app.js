@@ -218,7 +218,7 @@ function showDesign(result) {
 
   const warnings = $('warnings');
   warnings.innerHTML = '';
-  for (const w of d.warnings) warnings.appendChild(document.createElement('li')).textContent = `warning: ${w}`;
+  for (const w of result.warnings) warnings.appendChild(document.createElement('li')).textContent = `warning: ${w}`;
 
   const cells = $('cells-table').tBodies[0];
   cells.innerHTML = '';
