@@ -156,14 +156,24 @@ fn a_small_design_streams_its_progress_and_result() {
     let answer = server.post_json("/api/designs", &request);
     assert_eq!(answer.status, 200, "{}", answer.body);
     let events = answer.events();
-    let searched = events
-        .iter()
-        .filter(|(name, data)| name == "progress" && data["stage"] == "search")
-        .count();
-    assert_eq!(searched, 3, "a progress event per generation");
-    assert!(events
-        .iter()
-        .any(|(_, data)| data["stage"] == "screening_and_verification"));
+    let stage = |stage: &str| {
+        events
+            .iter()
+            .filter(|(name, data)| name == "progress" && data["stage"] == stage)
+            .map(|(_, data)| data)
+            .collect::<Vec<_>>()
+    };
+    let generations: Vec<_> = stage("search").iter().map(|p| &p["done"]).collect();
+    assert_eq!(
+        generations.last().unwrap().as_u64(),
+        Some(3),
+        "{generations:?}"
+    );
+    for name in ["screening", "verification"] {
+        let last = *stage(name).last().expect(name);
+        assert_eq!(last["done"], last["total"], "{last}");
+        assert!(last["steps"].as_u64().unwrap() > 0, "{last}");
+    }
     let (name, result) = events.last().unwrap();
     assert_eq!(name, "result", "{result}");
     let design = &result["design"];

@@ -253,6 +253,7 @@ fn verification_of_an_unstable_sequence_records_safe_settings() {
         &target,
         Backend::Rapier,
         None,
+        &mut |_| std::ops::ControlFlow::Continue(()),
     )
     .expect("more substeps make the chain stable");
     let safe = verified

@@ -13,7 +13,9 @@ use softfold::characterize::FoldModel;
 use softfold::design::overlay::pictures;
 use softfold::design::report::DesignReport;
 use softfold::design::robustness::{robustness, Robustness, RobustnessConfig};
-use softfold::design::{design, DesignConfig, DesignError, DesignRun, DesignWarning, SoftnessMode};
+use softfold::design::{
+    design, CancelFlag, DesignConfig, DesignError, DesignRun, DesignWarning, Reporter, SoftnessMode,
+};
 use softfold::shape::Target;
 use softfold::sim::Backend;
 
@@ -86,11 +88,9 @@ pub fn run(args: Args) -> Result<()> {
     let model = FoldModel::builtin()?;
     let backend = Backend::from(args.backend);
     let pool = workers::pool(args.jobs)?;
-    let bar = progress::bar(
-        (cfg.generations * cfg.magnet_forces_n.len()) as u64,
-        "searching",
-    );
-    let run = pool.install(|| design(&target, &cfg, model, backend, &|| bar.inc(1)));
+    let bar = progress::design_bar();
+    let reporter = Reporter::new(|p| progress::show_design(&bar, p), CancelFlag::default());
+    let run = pool.install(|| design(&target, &cfg, model, backend, &reporter));
     bar.finish_and_clear();
     let run = run.map_err(with_flags)?;
     let robust_started = Instant::now();

@@ -14,7 +14,7 @@ use softfold::design::predict::{
     predict, Prediction, UNSURE_HAUSDORFF_MARGIN_PITCH, UNSURE_IOU_MARGIN,
 };
 use softfold::design::report::PredictionReport;
-use softfold::design::DesignConfig;
+use softfold::design::{CancelFlag, DesignConfig, Reporter};
 use softfold::shape::Target;
 
 /// The files a prediction writes into its output directory: beside a design's, not over them.
@@ -34,11 +34,9 @@ pub fn run(
     check_destinations(outputs.iter().map(PathBuf::as_path))?;
     let model = FoldModel::builtin()?;
     let pool = workers::pool(jobs)?;
-    let bar = progress::bar(
-        (cfg.generations * cfg.magnet_forces_n.len()) as u64,
-        "searching",
-    );
-    let prediction = pool.install(|| predict(target, cfg, model, &|| bar.inc(1)));
+    let bar = progress::design_bar();
+    let reporter = Reporter::new(|p| progress::show_design(&bar, p), CancelFlag::default());
+    let prediction = pool.install(|| predict(target, cfg, model, &reporter));
     bar.finish_and_clear();
     let prediction = prediction.map_err(with_flags)?;
     let total_s = started.elapsed().as_secs_f64();

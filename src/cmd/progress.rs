@@ -1,5 +1,6 @@
 //! Progress bars on stderr for long work (hidden when stderr is not a terminal).
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use softfold::design::{Progress, Stage};
 
 /// A bar of `total` units labelled `label`.
 pub fn bar(total: u64, label: &str) -> ProgressBar {
@@ -9,4 +10,51 @@ pub fn bar(total: u64, label: &str) -> ProgressBar {
     bar.set_style(style.progress_chars("=> "));
     bar.set_message(label.to_string());
     bar
+}
+
+/// A bar following a design's [`Progress`]: the search's generations, then the simulation steps
+/// of screening and verification, with the counts the library reports.
+pub fn design_bar() -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(Some(1), ProgressDrawTarget::stderr());
+    let style = ProgressStyle::with_template("{prefix:>12} [{bar:30}] {msg}")
+        .unwrap_or_else(|_| ProgressStyle::default_bar());
+    bar.set_style(style.progress_chars("=> "));
+    bar
+}
+
+/// Shows `progress` on a [`design_bar`].
+pub fn show_design(bar: &ProgressBar, progress: &Progress) {
+    let (position, length) = match progress.stage {
+        Stage::Search => (progress.done, progress.total),
+        Stage::Screening | Stage::Verification => (progress.steps, progress.expected_steps),
+    };
+    bar.set_prefix(progress.stage.name());
+    bar.set_length(length.max(1) as u64);
+    bar.set_position(position as u64);
+    bar.set_message(describe(progress));
+}
+
+/// The counts of `p` in words, as the page words them.
+pub fn describe(p: &Progress) -> String {
+    let force = p
+        .magnet_force_n
+        .map_or(String::new(), |f| format!(" at {f:?} N"));
+    let counts = match p.stage {
+        Stage::Search if p.forces > 1 => format!(
+            "generation {} of {} ({} at each of {} magnet forces){force}",
+            p.done,
+            p.total,
+            p.total / p.forces,
+            p.forces
+        ),
+        Stage::Search => format!("generation {} of {}{force}", p.done, p.total),
+        Stage::Screening | Stage::Verification => format!(
+            "{} of {} folds done{force}, {} of about {} steps",
+            p.done, p.total, p.steps, p.expected_steps
+        ),
+    };
+    let left = p
+        .remaining_s
+        .map_or(String::new(), |s| format!(", about {s:.0} s left"));
+    format!("{counts}; {:.0} s{left}", p.elapsed_s)
 }

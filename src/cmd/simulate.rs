@@ -1,4 +1,5 @@
 //! `softfold simulate`: fold one cell sequence from the straight chain, measure it, draw it.
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -80,7 +81,8 @@ fn fold_with_progress(
         .is_some()
         .then(|| (planned / ANIMATION_FRAMES).max(1));
     let folded = fold_with_frames(model, args.backend.into(), frame_every, &mut |step| {
-        bar.set_position(step as u64)
+        bar.set_position(step as u64);
+        ControlFlow::Continue(())
     });
     bar.finish_and_clear();
     folded

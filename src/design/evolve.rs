@@ -17,7 +17,7 @@ use super::directions::choose_directions;
 use super::fabrication::nearest_preset;
 use super::layout::{fit_to_layout, Layout, Placement};
 use super::qp::{assign_softness, QpWeights, SoftnessProblem};
-use super::{DesignConfig, DesignError, SoftnessMode};
+use super::{DesignConfig, DesignError, Reporter, SoftnessMode};
 
 /// One point of the search space.
 #[derive(Clone, Debug, PartialEq)]
@@ -317,11 +317,12 @@ impl Search<'_> {
     }
 
     /// Runs the search over the layouts of `group` (one magnet force's) and returns the best
-    /// distinct candidates, best first.
+    /// distinct candidates, best first; `progress` is told of every generation, and stops the
+    /// search once cancelled.
     pub fn run(
         &self,
         group: Range<usize>,
-        on_generation: &(dyn Fn() + Sync),
+        progress: &Reporter,
     ) -> Result<Vec<Scored>, DesignError> {
         let mut rng = ChaCha8Rng::seed_from_u64(self.cfg.seed);
         let mut population: Vec<Candidate> = group
@@ -343,7 +344,7 @@ impl Search<'_> {
             }
             scored.extend(self.score_all(children)?);
             sort_and_dedup(&mut scored);
-            on_generation();
+            progress.generation_done()?;
         }
         Ok(scored)
     }

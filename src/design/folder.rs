@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use super::evolve::{Candidate, Scored, Search};
 use super::screening::{ScreenPick, ScreeningCheck};
 use super::verify::{verify, CoarseRest, Verified};
-use super::{best_per_layout, DesignConfig, DesignError, ForceScreened};
+use super::{best_per_layout, DesignConfig, DesignError, ForceScreened, Reporter, Stage};
 use crate::sim::{Backend, SimConfig, SimSetting};
 
 /// A candidate to fold, its scale, and the screening fold it may continue from.
@@ -20,11 +20,13 @@ pub(super) struct Simulator<'a> {
     pub(super) sim: &'a SimConfig,
 }
 
-/// Folds candidates of the search by simulation, collecting the failures for the warnings.
+/// Folds candidates of the search by simulation, collecting the failures for the warnings and
+/// telling `progress` of every fold.
 pub(super) struct Folder<'a> {
     pub(super) search: &'a Search<'a>,
     /// The diagnosis of every fold that failed.
     pub(super) failures: Vec<String>,
+    pub(super) progress: &'a Reporter<'a>,
 }
 
 impl Folder<'_> {
@@ -33,55 +35,69 @@ impl Folder<'_> {
         &mut self,
         picks: Vec<(Candidate, f64)>,
         simulator: Simulator,
-    ) -> Vec<Folded> {
+    ) -> Result<Vec<Folded>, DesignError> {
         let picks = picks.into_iter().map(|(c, scale)| (c, scale, None));
         self.fold_picks(picks.collect(), simulator)
     }
 
     /// [`Self::fold_all`], each pick with a screening fold it may continue from
-    /// ([`verify`](verify::verify)).
-    pub(super) fn fold_picks(&mut self, picks: Vec<Pick>, simulator: Simulator) -> Vec<Folded> {
-        let (search, cfg) = (self.search, self.search.cfg);
+    /// ([`verify`](verify::verify)); [`DesignError::Cancelled`] once the design is cancelled.
+    pub(super) fn fold_picks(
+        &mut self,
+        picks: Vec<Pick>,
+        simulator: Simulator,
+    ) -> Result<Vec<Folded>, DesignError> {
+        let (search, cfg, progress) = (self.search, self.search.cfg, self.progress);
         let results: Vec<_> = picks
             .into_par_iter()
             .map(|(candidate, scale, coarse_rest)| {
                 let layout = &search.layouts[candidate.layout];
                 let sequence =
                     candidate.sequence(cfg.softness, layout.magnet_force_n, simulator.sim);
-                verify(
+                let mut watch = progress.watch();
+                let result = verify(
                     sequence,
                     (scale, cfg.placement()),
                     layout,
                     search.target,
                     simulator.backend,
                     coarse_rest,
-                )
-                .map(|verified| Folded {
+                    &mut |_| watch.step(),
+                );
+                watch.finish();
+                result.map(|verified| Folded {
                     candidate,
                     scale,
                     verified,
                 })
             })
             .collect();
+        // The folds it stopped are failures of no candidate's.
+        progress.check()?;
         let mut ok: Vec<Folded> = results
             .into_iter()
             .filter_map(|r| r.map_err(|e| self.failures.push(e.to_string())).ok())
             .collect();
         ok.sort_by(|a, b| a.rank(cfg, b));
-        ok
+        Ok(ok)
     }
 
     /// Each round corrects the `breadth` best designs so far by what their simulations folded
     /// and folds the corrections on the same simulator, at every gain of [`CORRECTION_GAINS`]
-    /// in parallel.
+    /// in parallel. `attempted` folds made `folded` (some may have failed): the rounds are
+    /// planned as [`planned_folds`] plans them, and the progress is told of what is not folded.
     pub(super) fn refine(
         &mut self,
         folded: &mut Vec<Folded>,
+        attempted: usize,
         simulator: Simulator,
         (rounds, breadth): (usize, usize),
     ) -> Result<(), DesignError> {
         let (search, cfg) = (self.search, self.search.cfg);
+        let mut attempted = attempted;
         for _ in 0..rounds {
+            let planned = breadth.min(attempted) * CORRECTION_GAINS.len();
+            attempted += planned;
             let picks = folded
                 .iter()
                 .take(breadth)
@@ -94,11 +110,20 @@ impl Folder<'_> {
                     })
                 })
                 .collect::<Result<Vec<_>, DesignError>>()?;
-            folded.extend(self.fold_all(picks, simulator));
+            self.progress.drop_planned(planned - picks.len());
+            folded.extend(self.fold_all(picks, simulator)?);
             folded.sort_by(|a, b| a.rank(cfg, b));
         }
         Ok(())
     }
+}
+
+/// Folds of a stage that folds `first` picks and corrects them for `rounds` rounds of `breadth`
+/// candidates each ([`Folder::refine`]), if none fails.
+fn planned_folds(first: usize, rounds: usize, breadth: usize) -> usize {
+    (0..rounds).fold(first, |folds, _| {
+        folds + breadth.min(folds) * CORRECTION_GAINS.len()
+    })
 }
 
 /// The verification's simulation parameters: the design's, started from the screening setting's
@@ -136,22 +161,37 @@ pub(super) fn screen_and_correct(
     let cfg = folder.search.cfg;
     let table_misfits: Vec<f64> = ranked_per_force.iter().map(|r| r[0].misfit).collect();
     let table_best = table_misfits.iter().copied().fold(f64::INFINITY, f64::min);
-    let mut per_force = Vec::new();
-    let mut forces_screened = Vec::new();
-    for ((ranked, &table_misfit), &magnet_force_n) in ranked_per_force
+    // Each force's picks, if it is worth screening.
+    let picks_per_force: Vec<Option<Vec<(Candidate, f64)>>> = ranked_per_force
         .iter()
         .zip(&table_misfits)
+        .map(|(ranked, &table_misfit)| {
+            (table_misfit <= table_best * (1.0 + cfg.force_screen_margin))
+                .then(|| best_per_layout(ranked, cfg.screen_candidates))
+        })
+        .collect();
+    let rounds = (cfg.refine_rounds, cfg.refine_breadth);
+    let planned = picks_per_force
+        .iter()
+        .flatten()
+        .map(|picks| planned_folds(picks.len(), rounds.0, rounds.1))
+        .sum();
+    let forces = cfg.magnet_forces_n.len();
+    (folder.progress).begin(Stage::Screening, planned, forces, screen_model.sim);
+    let mut per_force = Vec::new();
+    let mut forces_screened = Vec::new();
+    for (index, ((picks, &table_misfit), &magnet_force_n)) in picks_per_force
+        .into_iter()
+        .zip(&table_misfits)
         .zip(&cfg.magnet_forces_n)
+        .enumerate()
     {
-        let worth_screening = table_misfit <= table_best * (1.0 + cfg.force_screen_margin);
-        let folded = if worth_screening {
-            let picks = best_per_layout(ranked, cfg.screen_candidates);
-            let mut folded = folder.fold_all(picks, screen_model);
-            folder.refine(
-                &mut folded,
-                screen_model,
-                (cfg.refine_rounds, cfg.refine_breadth),
-            )?;
+        let worth_screening = picks.is_some();
+        let folded = if let Some(picks) = picks {
+            folder.progress.at_force(index, magnet_force_n);
+            let attempted = picks.len();
+            let mut folded = folder.fold_all(picks, screen_model)?;
+            folder.refine(&mut folded, attempted, screen_model, rounds)?;
             folded.dedup_by(|a, b| a.candidate == b.candidate);
             folded
         } else {
@@ -182,6 +222,9 @@ pub(super) fn verify_best(
 ) -> Result<(Folded, Vec<f64>, Vec<ScreeningCheck>), DesignError> {
     let cfg = folder.search.cfg;
     let screened = verification_picks(per_force, cfg);
+    let planned = planned_folds(screened.len(), cfg.verify_refine_rounds, 1);
+    let forces = cfg.magnet_forces_n.len();
+    (folder.progress).begin(Stage::Verification, planned, forces, verification_model.sim);
     let picks = screened
         .iter()
         .map(|f| {
@@ -192,7 +235,8 @@ pub(super) fn verify_best(
             (f.candidate.clone(), f.scale, Some(coarse_rest))
         })
         .collect();
-    let mut verified = folder.fold_picks(picks, verification_model);
+    let attempted = screened.len();
+    let mut verified = folder.fold_picks(picks, verification_model)?;
     let checks = screened
         .iter()
         .filter_map(|s| {
@@ -205,6 +249,7 @@ pub(super) fn verify_best(
         .collect();
     folder.refine(
         &mut verified,
+        attempted,
         verification_model,
         (cfg.verify_refine_rounds, 1),
     )?;
@@ -311,6 +356,16 @@ mod tests {
             misses_tolerance,
             misfit,
         }
+    }
+
+    /// Each correction round folds the best `breadth` so far at both gains.
+    #[test]
+    fn the_planned_folds_count_every_correction_round() {
+        assert_eq!(planned_folds(3, 0, 2), 3);
+        assert_eq!(planned_folds(3, 2, 2), 3 + 4 + 4);
+        assert_eq!(planned_folds(1, 2, 2), 1 + 2 + 4);
+        assert_eq!(planned_folds(2, 1, 1), 2 + 2);
+        assert_eq!(planned_folds(0, 3, 2), 0);
     }
 
     /// A fold within both tolerances ranks before any that misses one, however much closer the

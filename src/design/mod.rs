@@ -27,6 +27,7 @@ mod folder;
 pub mod layout;
 pub mod overlay;
 pub mod predict;
+pub mod progress;
 pub mod qp;
 pub mod report;
 pub mod robustness;
@@ -54,6 +55,7 @@ use evolve::{Candidate, Scored, Search};
 use folder::{screen_and_correct, verification_config, verify_best, Folder, Simulator};
 pub use layout::{cell_counts, plan_layouts, plan_layouts_of};
 use layout::{layout_ceilings, Layout, LayoutCeiling, Placement};
+pub use progress::{CancelFlag, Progress, Reporter, Stage};
 use screening::{choose_screening, ScreenPick, ScreeningCheck};
 use verify::{shape_score, ShapeScore, Verified};
 pub use warnings::DesignWarning;
@@ -89,6 +91,9 @@ pub enum DesignError {
     InvalidConfig(String),
     #[error("invalid design parameters: at most {allowed} perturbed copies, got {copies}")]
     TooManyCopies { copies: usize, allowed: usize },
+    /// The caller's [`CancelFlag`] was set.
+    #[error("the design was cancelled")]
+    Cancelled,
 }
 
 /// Seconds spent per stage.
@@ -151,14 +156,15 @@ pub struct DesignRun {
 
 /// Designs a chain for `target`, in the stages of docs/design-method.md: layouts, each seeded by
 /// fold directions and QP softness and searched on the fold table, screening and correction,
-/// verification by full simulation, and the report of the chosen design. `on_generation` ticks
-/// once per search generation.
+/// verification by full simulation, and the report of the chosen design. `progress` is told of
+/// every search generation and, fold by fold, of screening and verification; once its flag is
+/// set, the design stops with [`DesignError::Cancelled`].
 pub fn design(
     target: &Target,
     cfg: &DesignConfig,
     model: &FoldModel,
     backend: Backend,
-    on_generation: &(dyn Fn() + Sync),
+    progress: &Reporter,
 ) -> Result<DesignRun, DesignError> {
     let Searched {
         search,
@@ -166,7 +172,7 @@ pub fn design(
         mut clock,
         plan_s,
         search_s,
-    } = searched(target, cfg, model, on_generation)?;
+    } = searched(target, cfg, model, progress)?;
     let screening = choose_screening(
         cfg.screening,
         cfg.screen_tolerance_deg,
@@ -177,6 +183,7 @@ pub fn design(
     let mut folder = Folder {
         search: &search,
         failures: Vec::new(),
+        progress,
     };
     let screen_sim = screening.model.apply(&cfg.sim);
     let screen_model = Simulator {
@@ -194,6 +201,7 @@ pub fn design(
     let (chosen, candidates_verified, screening_checks) =
         verify_best(&mut folder, &per_force, (screen_model, verification_model))?;
     let verification_s = clock.lap();
+    progress.check()?;
     let (_, predicted) = placed_prediction(&search, &chosen.candidate)?;
     let report = layout_report(
         &search,
@@ -247,11 +255,13 @@ fn searched<'a>(
     target: &'a Target,
     cfg: &'a DesignConfig,
     model: &'a FoldModel,
-    on_generation: &(dyn Fn() + Sync),
+    progress: &Reporter,
 ) -> Result<Searched<'a>, DesignError> {
     let mut clock = StageClock::start();
     cfg.validate()?;
     check_forces_in_table(&cfg.magnet_forces_n, model)?;
+    let forces = cfg.magnet_forces_n.len();
+    progress.begin(Stage::Search, cfg.generations * forces, forces, &cfg.sim);
     let search = Search {
         model,
         layouts: plan_layouts(target, cfg)?,
@@ -261,7 +271,7 @@ fn searched<'a>(
         rest_pitch_m: cfg.sim.rest_pitch(),
     };
     let plan_s = clock.lap();
-    let ranked_per_force = search_per_force(&search, on_generation)?;
+    let ranked_per_force = search_per_force(&search, progress)?;
     let search_s = clock.lap();
     Ok(Searched {
         search,
@@ -321,12 +331,14 @@ fn force_groups(search: &Search) -> impl Iterator<Item = Range<usize>> {
 /// The directions, QP and search stages: every layout seeded by its fold directions
 /// ([`Search::directions`]) and QP softness ([`Search::seed_softness`]), then the evolutionary
 /// search, once per magnet force; each force's candidates best first.
-fn search_per_force(
-    search: &Search,
-    on_generation: &(dyn Fn() + Sync),
-) -> Result<Vec<Vec<Scored>>, DesignError> {
+fn search_per_force(search: &Search, progress: &Reporter) -> Result<Vec<Vec<Scored>>, DesignError> {
     force_groups(search)
-        .map(|group| search.run(group, on_generation))
+        .zip(&search.cfg.magnet_forces_n)
+        .enumerate()
+        .map(|(index, (group, &force_n))| {
+            progress.at_force(index, force_n);
+            search.run(group, progress)
+        })
         .collect()
 }
 

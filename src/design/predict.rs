@@ -16,7 +16,7 @@ use super::verify::ShapeScore;
 use super::warnings::{beyond_range_warning, softer_than_hardware, tolerance_warning};
 use super::{
     best_per_layout, layout_report, placed_prediction, searched, DesignConfig, DesignError,
-    DesignWarning, Searched,
+    DesignWarning, Reporter, Searched,
 };
 
 /// How far (IoU) a prediction may lie from the IoU tolerance, either side, for its verdict to
@@ -72,12 +72,12 @@ pub struct PredictionTiming {
 }
 
 /// Predicts the best design of `target` by the fold table alone ([module docs](self)).
-/// `on_generation` ticks once per search generation.
+/// `progress` is told of every search generation, and stops the search once cancelled.
 pub fn predict(
     target: &Target,
     cfg: &DesignConfig,
     model: &FoldModel,
-    on_generation: &(dyn Fn() + Sync),
+    progress: &Reporter,
 ) -> Result<Prediction, DesignError> {
     let Searched {
         search,
@@ -85,7 +85,7 @@ pub fn predict(
         mut clock,
         plan_s,
         search_s,
-    } = searched(target, cfg, model, on_generation)?;
+    } = searched(target, cfg, model, progress)?;
     let mut best: Option<(bool, f64, Candidate, f64, ShapeScore)> = None;
     for ranked in &ranked_per_force {
         for (candidate, _) in best_per_layout(ranked, cfg.screen_candidates) {

@@ -11,6 +11,8 @@
 //! so it does not repeat the search's draws) before any copy is simulated; the copies are then
 //! folded in parallel and collected in order, so the result does not depend on the number of
 //! threads.
+use std::ops::ControlFlow;
+
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -280,7 +282,15 @@ pub fn robustness(
                 scale_range: (1.0, 1.0),
                 ..placement
             };
-            let result = verify(copy, (scale, placement), layout, target, backend, None);
+            let result = verify(
+                copy,
+                (scale, placement),
+                layout,
+                target,
+                backend,
+                None,
+                &mut |_| ControlFlow::Continue(()),
+            );
             on_copy();
             match result {
                 Ok(v) => PerturbedCopy {

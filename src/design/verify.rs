@@ -1,6 +1,8 @@
 //! Verification: a candidate as a cell sequence, folded by full simulation from the straight
 //! chain (through its coarse start's rest state, if it has one), aligned to the target and
 //! measured.
+use std::ops::ControlFlow;
+
 use serde::Serialize;
 
 use crate::shape::{curvature_entropy, kabsch, membrane_iou, turning_angles, RigidMotion, Target};
@@ -130,7 +132,8 @@ const FRAMES: usize = 40;
 /// repeated with more substeps, which the returned sequence then carries, so that simulating it
 /// reproduces this fold.
 /// A fold with a coarse start continues `coarse_rest` when that is its coarse start: the same
-/// fold, without folding the coarse start again.
+/// fold, without folding the coarse start again. `on_step` sees every step simulated, and stops
+/// the fold with [`SimError::Cancelled`](crate::sim::SimError::Cancelled) when it breaks.
 pub fn verify(
     mut sequence: Sequence,
     (scale, placement): (f64, Placement),
@@ -138,15 +141,16 @@ pub fn verify(
     target: &Target,
     backend: Backend,
     coarse_rest: Option<CoarseRest>,
+    on_step: &mut dyn FnMut(usize) -> ControlFlow<()>,
 ) -> Result<Verified, DesignError> {
     let run = with_safe_settings(sequence.model()?, |model| {
         let every = Some(((model.cfg.max_steps.max(model.cfg.fold_steps)) / FRAMES).max(1));
         match coarse_rest.filter(|c| c.is_coarse_start_of(&sequence, model)) {
             Some(c) => {
                 let coarse = (&c.screened.outcome, c.screened.frames.as_slice());
-                continue_fold_with_frames(model, backend, coarse, every, &mut |_| {})
+                continue_fold_with_frames(model, backend, coarse, every, on_step)
             }
-            None => fold_with_frames(model, backend, every, &mut |_| {}),
+            None => fold_with_frames(model, backend, every, on_step),
         }
     })?;
     let (model, (outcome, frames)) = (run.model, run.result);

@@ -10,13 +10,13 @@ use axum::response::{IntoResponse, Response};
 use axum::Json;
 use futures_util::stream::{self, Stream};
 use serde::de::DeserializeOwned;
-use softfold::design::DesignConfig;
+use softfold::design::{CancelFlag, DesignConfig};
 use softfold::shape::BUILTIN_TARGETS;
 use tokio::sync::mpsc;
 
 use super::design_job::{DesignEvent, DesignJob, DesignRequest};
 use super::error::ApiError;
-use super::job::{CancelFlag, CancelOnDrop, Slot};
+use super::job::{CancelOnDrop, Slot};
 use super::simulate_job::FoldJob;
 use super::AppState;
 
@@ -60,7 +60,7 @@ pub async fn start_design(
         };
         DesignJob::run(job, &state.pool, &flag, &send);
     });
-    let events = event_stream(receiver, cancel.on_drop());
+    let events = event_stream(receiver, CancelOnDrop(cancel));
     Ok(Sse::new(events)
         .keep_alive(KeepAlive::default())
         .into_response())
@@ -96,15 +96,14 @@ pub async fn simulate(
     let job = FoldJob::parse(&value.to_string())?;
     let slot = Slot::acquire(&state.busy)?;
     let cancel = CancelFlag::default();
-    // Dropped with this handler's future when the client disconnects, which stops the fold.
-    let _cancel_on_drop = cancel.on_drop();
+    // Dropped with this handler's future when the client disconnects, which stops the fold (and
+    // then nobody is waiting for its answer).
+    let _cancel_on_drop = CancelOnDrop(cancel.clone());
     let result = blocking(move || {
         let _slot = slot;
-        super::job::run_cancellable(|| job.run(&cancel))
+        job.run(&cancel)
     })
     .await?;
-    // Only a dropped handler cancels, and then nobody is waiting for this answer.
-    let result = result.ok_or_else(|| ApiError::Internal("the fold was cancelled".into()))?;
     result.map(Json)
 }
 

@@ -1,15 +1,15 @@
 //! A design run for the page: the library's design, its progress as events, and the result the
 //! page shows (design.json, its warnings in words, SEQ.json, the overlay and the fold's frames).
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
-use serde::{Deserialize, Serialize};
+use serde::Deserialize;
 use softfold::characterize::FoldModel;
-use softfold::design::{cell_counts, design, DesignConfig, DesignRun};
+use softfold::design::{
+    cell_counts, design, CancelFlag, DesignConfig, DesignRun, Progress, Reporter,
+};
 use softfold::sim::Backend;
 
 use super::error::ApiError;
-use super::job::{run_cancellable, CancelFlag};
 use super::pictures::frame_svgs;
 use super::report::{design_json, warning_lines};
 use super::target_input::{NamedTarget, TargetInput};
@@ -47,16 +47,6 @@ impl DesignRequest {
     }
 }
 
-/// What the page is told while a design runs.
-#[derive(Serialize)]
-#[serde(tag = "stage", rename_all = "snake_case")]
-pub enum Progress {
-    /// The evolutionary search on the fold table: generations done of all (every magnet force's).
-    Search { done: usize, total: usize },
-    /// The search is done; screening and verification follow, which report no progress.
-    ScreeningAndVerification,
-}
-
 pub enum DesignEvent {
     Progress(Progress),
     Result(Box<serde_json::Value>),
@@ -65,7 +55,7 @@ pub enum DesignEvent {
 
 impl DesignJob {
     /// Runs the design, telling `send` its progress and then its result or error; returns early,
-    /// sending nothing more, once `cancel` is set (see [`super::job`]).
+    /// sending nothing more, once `cancel` is set.
     pub fn run(
         self,
         pool: &rayon::ThreadPool,
@@ -73,31 +63,14 @@ impl DesignJob {
         send: &(dyn Fn(DesignEvent) + Sync),
     ) {
         let started = Instant::now();
-        let total = self.cfg.generations * self.cfg.magnet_forces_n.len();
-        let done = AtomicUsize::new(0);
-        let on_generation = || {
-            cancel.check();
-            let done = done.fetch_add(1, Ordering::Relaxed) + 1;
-            send(DesignEvent::Progress(Progress::Search { done, total }));
-            if done == total {
-                send(DesignEvent::Progress(Progress::ScreeningAndVerification));
-            }
-        };
-        let Some(outcome) = run_cancellable(|| {
-            let model = FoldModel::builtin().map_err(|e| ApiError::Internal(e.to_string()))?;
-            pool.install(|| {
-                design(
-                    &self.target.target,
-                    &self.cfg,
-                    model,
-                    BACKEND,
-                    &on_generation,
-                )
-            })
-            .map_err(|e| ApiError::Unprocessable(self.target.message(e)))
-        }) else {
-            return;
-        };
+        let reporter = Reporter::new(|p| send(DesignEvent::Progress(p.clone())), cancel.clone());
+        let outcome = FoldModel::builtin()
+            .map_err(|e| ApiError::Internal(e.to_string()))
+            .and_then(|model| {
+                pool.install(|| design(&self.target.target, &self.cfg, model, BACKEND, &reporter))
+                    .map_err(|e| ApiError::Unprocessable(self.target.message(e)))
+            });
+        // A cancelled design ends with its own error, or with a result nobody waits for.
         if cancel.is_cancelled() {
             return;
         }

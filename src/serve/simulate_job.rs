@@ -1,16 +1,16 @@
 //! A fold of a sequence for the page: the measurements of `softfold simulate --out`, its picture
 //! and the fold's frames.
+use std::ops::ControlFlow;
 use std::time::Instant;
 
 use serde::Serialize;
+use softfold::design::CancelFlag;
 use softfold::render;
 use softfold::sim::{
-    fold, with_safe_settings, Backend, ChainModel, FoldOutcome, FoldReport, Sequence, SimError,
-    Vec2,
+    with_safe_settings, Backend, ChainModel, FoldOutcome, FoldReport, Sequence, SimError, Vec2,
 };
 
 use super::error::ApiError;
-use super::job::CancelFlag;
 use super::pictures::frame_svgs;
 
 /// The CLI's default integrator.
@@ -45,8 +45,8 @@ impl FoldJob {
         Ok(FoldJob { sequence, model })
     }
 
-    /// Folds the chain (with more substeps if it goes unstable, as the CLI), unwinding out at
-    /// the next step once `cancel` is set.
+    /// Folds the chain (with more substeps if it goes unstable, as the CLI), stopping at the
+    /// next step once `cancel` is set.
     pub fn run(self, cancel: &CancelFlag) -> Result<serde_json::Value, ApiError> {
         let started = Instant::now();
         let run = with_safe_settings(self.model, |model| fold_with_frames(model, cancel))
@@ -82,13 +82,13 @@ fn fold_with_frames(
         cfg.fold_steps + cfg.measure_steps
     };
     let frame_every = (planned / FRAMES).max(1);
-    let mut frames = vec![model.initial_positions()];
-    let outcome = fold(model, BACKEND, &mut |step, positions| {
-        cancel.check();
-        if step % frame_every == 0 {
-            frames.push(positions.to_vec());
-        }
-    })?;
+    let (outcome, mut frames) =
+        softfold::sim::fold_with_frames(model, BACKEND, Some(frame_every), &mut |_| match cancel
+            .is_cancelled()
+        {
+            true => ControlFlow::Break(()),
+            false => ControlFlow::Continue(()),
+        })?;
     // Frames are kept every few steps: the last one may be short of the end.
     frames.push(outcome.final_positions.clone());
     Ok((outcome, frames))

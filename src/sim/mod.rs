@@ -46,6 +46,9 @@ pub enum SimError {
         cell: usize,
         reason: String,
     },
+    /// The fold's observer asked it to stop (a cancelled design or fold).
+    #[error("the fold was cancelled at step {step}")]
+    Cancelled { step: usize },
 }
 
 /// A time integrator of a [`ChainModel`].

@@ -1,5 +1,7 @@
 //! The paper's simulation protocol (Supp. 1.3): release the straight chain, fold for a number of
 //! steps, then average the measurements over a window; with stability checks at every step.
+use std::ops::ControlFlow;
+
 use serde::{Deserialize, Serialize};
 
 use super::chain::{resample_membranes, ChainModel, Vec2};
@@ -108,15 +110,15 @@ const AREA_RATIO_BAND: (f64, f64) = (0.5, 1.5);
 
 /// Runs [`fold`], keeping the body positions at the start and after every `frame_every`-th step
 /// for an animation (only the start when `frame_every` is `None`); `on_step` sees every step's
-/// number.
+/// number, and stops the fold with [`SimError::Cancelled`] when it breaks.
 pub fn fold_with_frames(
     model: &ChainModel,
     backend: Backend,
     frame_every: Option<usize>,
-    on_step: &mut dyn FnMut(usize),
+    on_step: &mut dyn FnMut(usize) -> ControlFlow<()>,
 ) -> Result<(FoldOutcome, Vec<Vec<Vec2>>), SimError> {
     let mut frames = vec![model.initial_positions()];
-    let outcome = fold(
+    let outcome = fold_observed(
         model,
         backend,
         &mut frame_recorder(&mut frames, frame_every, on_step),
@@ -126,13 +128,14 @@ pub fn fold_with_frames(
 
 /// Runs [`continue_fold`] from `coarse` and the frames [`fold_with_frames`] kept of it, every
 /// `frame_every`-th step: the frames are those `fold_with_frames` keeps of a fold with `coarse`'s
-/// setting as its coarse start, membranes resampled to `model`'s resolution.
+/// setting as its coarse start, membranes resampled to `model`'s resolution. `on_step` as in
+/// [`fold_with_frames`].
 pub fn continue_fold_with_frames(
     model: &ChainModel,
     backend: Backend,
     (coarse, coarse_frames): (&FoldOutcome, &[Vec<Vec2>]),
     frame_every: Option<usize>,
-    on_step: &mut dyn FnMut(usize),
+    on_step: &mut dyn FnMut(usize) -> ControlFlow<()>,
 ) -> Result<(FoldOutcome, Vec<Vec<Vec2>>), SimError> {
     let coarse_n = bodies_per_cell(coarse, model);
     let mut frames = vec![model.initial_positions()];
@@ -142,7 +145,7 @@ pub fn continue_fold_with_frames(
             .skip(1)
             .map(|f| resample_membranes(f, coarse_n, model.n)),
     );
-    let outcome = continue_fold(
+    let outcome = continue_observed(
         model,
         backend,
         coarse,
@@ -155,13 +158,13 @@ pub fn continue_fold_with_frames(
 fn frame_recorder<'a>(
     frames: &'a mut Vec<Vec<Vec2>>,
     frame_every: Option<usize>,
-    on_step: &'a mut dyn FnMut(usize),
-) -> impl FnMut(usize, &[Vec2]) + 'a {
+    on_step: &'a mut dyn FnMut(usize) -> ControlFlow<()>,
+) -> impl FnMut(usize, &[Vec2]) -> ControlFlow<()> + 'a {
     move |step, positions| {
-        on_step(step);
         if frame_every.is_some_and(|every| step % every == 0) {
             frames.push(positions.to_vec());
         }
+        on_step(step)
     }
 }
 
@@ -176,6 +179,18 @@ pub fn fold(
     model: &ChainModel,
     backend: Backend,
     observer: &mut dyn FnMut(usize, &[Vec2]),
+) -> Result<FoldOutcome, SimError> {
+    fold_observed(model, backend, &mut |step, positions| {
+        observer(step, positions);
+        ControlFlow::Continue(())
+    })
+}
+
+/// [`fold`], stopped with [`SimError::Cancelled`] at the first step `observer` breaks at.
+fn fold_observed(
+    model: &ChainModel,
+    backend: Backend,
+    observer: &mut dyn FnMut(usize, &[Vec2]) -> ControlFlow<()>,
 ) -> Result<FoldOutcome, SimError> {
     let Some(coarse) = model.cfg.coarse_start else {
         return fold_stage(model, backend, Stage::default(), observer);
@@ -193,7 +208,7 @@ pub fn fold(
         },
     )
     .map_err(|e| in_coarse_start(e, &coarse))?;
-    continue_fold(model, backend, &first, observer)
+    continue_observed(model, backend, &first, observer)
 }
 
 /// Continues `coarse`, a fold to rest of the same chain at another setting, on `model` and
@@ -206,6 +221,19 @@ pub fn continue_fold(
     backend: Backend,
     coarse: &FoldOutcome,
     observer: &mut dyn FnMut(usize, &[Vec2]),
+) -> Result<FoldOutcome, SimError> {
+    continue_observed(model, backend, coarse, &mut |step, positions| {
+        observer(step, positions);
+        ControlFlow::Continue(())
+    })
+}
+
+/// [`continue_fold`], stopped with [`SimError::Cancelled`] at the first step `observer` breaks at.
+fn continue_observed(
+    model: &ChainModel,
+    backend: Backend,
+    coarse: &FoldOutcome,
+    observer: &mut dyn FnMut(usize, &[Vec2]) -> ControlFlow<()>,
 ) -> Result<FoldOutcome, SimError> {
     let start = resample_membranes(
         &coarse.final_positions,
@@ -255,7 +283,7 @@ fn fold_stage(
     model: &ChainModel,
     backend: Backend,
     stage: Stage,
-    observer: &mut dyn FnMut(usize, &[Vec2]),
+    observer: &mut dyn FnMut(usize, &[Vec2]) -> ControlFlow<()>,
 ) -> Result<FoldOutcome, SimError> {
     let cfg = &model.cfg;
     let mut run = Run {
@@ -311,7 +339,7 @@ struct Run<'a> {
     step: usize,
     settling: Vec<SettlingSample>,
     settle: SettleTracker,
-    observer: &'a mut dyn FnMut(usize, &[Vec2]),
+    observer: &'a mut dyn FnMut(usize, &[Vec2]) -> ControlFlow<()>,
 }
 
 impl Run<'_> {
@@ -320,7 +348,8 @@ impl Run<'_> {
         self.first_step + self.step
     }
 
-    /// One step: integrate, check stability, record; returns the kinetic energy, J.
+    /// One step: integrate, check stability, record, and stop if the observer says so; returns
+    /// the kinetic energy, J.
     fn advance(&mut self) -> Result<f64, SimError> {
         self.step += 1;
         let step = self.fold_step();
@@ -344,8 +373,10 @@ impl Run<'_> {
                 max_cell_speed: cell_speed,
             });
         }
-        (self.observer)(step, positions);
-        Ok(ke)
+        match (self.observer)(step, positions) {
+            ControlFlow::Continue(()) => Ok(ke),
+            ControlFlow::Break(()) => Err(SimError::Cancelled { step }),
+        }
     }
 
     /// `measure_steps` steps of measurement; energy growing above its peak while folding,

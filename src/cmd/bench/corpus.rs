@@ -16,7 +16,7 @@ use softfold::design::layout::LayoutCeiling;
 use softfold::design::predict::{
     predict, Prediction, UNSURE_HAUSDORFF_MARGIN_PITCH, UNSURE_IOU_MARGIN,
 };
-use softfold::design::{design, DesignConfig, DesignRun, DesignWarning};
+use softfold::design::{design, DesignConfig, DesignRun, DesignWarning, Reporter};
 use softfold::shape::{ChainPath, Target};
 use softfold::sim::Backend;
 
@@ -341,10 +341,10 @@ fn design_row(
             Ok(chain_path) => {
                 let path = Some(PathSummary::new(&chain_path));
                 let outcome = if predict_only {
-                    pool.install(|| predict(&target, cfg, model, &|| {}))
+                    pool.install(|| predict(&target, cfg, model, &Reporter::silent()))
                         .map(|p| Outcome::Predicted(Box::new(predicted(&p))))
                 } else {
-                    pool.install(|| design(&target, cfg, model, backend, &|| {}))
+                    pool.install(|| design(&target, cfg, model, backend, &Reporter::silent()))
                         .map(|run| Outcome::Designed(Box::new(designed(&run, cfg))))
                 };
                 (path, outcome.unwrap_or_else(|e| refused(with_flags(e))))

@@ -150,13 +150,20 @@ async function readEvents(response, onEvent) {
   }
 }
 
+// A progress event of the design (docs/serve.md): the search's generations, then the folds and
+// simulation steps of screening and verification.
 function showProgress(p) {
+  const bar = $('progress-bar');
+  const at = p.magnet_force_n ? ` at ${p.magnet_force_n} N` : '';
+  const left = p.remaining_s == null ? '' : `, about ${Math.ceil(p.remaining_s)} s left`;
+  const time = `${Math.floor(p.elapsed_s)} s${left}`;
   if (p.stage === 'search') {
-    $('progress-bar').value = p.done / p.total;
-    $('stage').textContent = `search: generation ${p.done} of ${p.total}`;
+    bar.value = p.done / Math.max(p.total, 1);
+    const each = p.forces > 1 ? ` (${p.total / p.forces} at each of ${p.forces} magnet forces)` : '';
+    $('stage').textContent = `search${at}: generation ${p.done} of ${p.total}${each}; ${time}`;
   } else {
-    $('progress-bar').removeAttribute('value');
-    $('stage').textContent = 'screening and verification (full simulation)…';
+    bar.value = p.steps / Math.max(p.expected_steps, 1);
+    $('stage').textContent = `${p.stage}${at}: ${p.done} of ${p.total} folds done, ${p.steps} of about ${p.expected_steps} simulation steps; ${time}`;
   }
 }
 
