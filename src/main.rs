@@ -4,6 +4,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 mod cmd;
+#[cfg(feature = "serve")]
 mod serve;
 
 /// Inverse design of self-folding chains of soft robotic cells.
@@ -30,6 +31,7 @@ enum Command {
     /// design corpus.
     Bench(cmd::bench::Args),
     /// Design and fold in the browser: a local web page (default http://127.0.0.1:8080/).
+    #[cfg(feature = "serve")]
     Serve(cmd::serve::Args),
 }
 
@@ -42,6 +44,7 @@ fn main() -> ExitCode {
         Command::Entropy(args) => cmd::entropy::run(args),
         Command::Characterize(args) => cmd::characterize::run(args),
         Command::Bench(args) => cmd::bench::run(args),
+        #[cfg(feature = "serve")]
         Command::Serve(args) => cmd::serve::run(args),
     };
     match result {

@@ -7,6 +7,7 @@ pub mod entropy;
 pub mod output;
 pub mod prediction;
 pub mod progress;
+#[cfg(feature = "serve")]
 pub mod serve;
 pub mod simulate;
 pub mod targets;
