@@ -1,5 +1,9 @@
-//! The design's screening setting, chosen from the speed and error measured by `bench accuracy`.
-use softfold::design::screening::{choose_screening, measured_models, ScreenChoice, ScreenPick};
+//! The design's screening setting, chosen by the error measured by `bench accuracy` and the cost
+//! model (membrane bodies x substeps x steps per fold).
+use softfold::benchmark::accuracy::AccuracyReport;
+use softfold::design::screening::{
+    choose_screening, MeasuredModel, MeasuredSettings, ScreenChoice, ScreenPick,
+};
 use softfold::design::DesignConfig;
 use softfold::sim::{Backend, SimConfig, SimSetting};
 
@@ -26,35 +30,52 @@ fn auto(tolerance_deg: f64) -> ScreenPick {
     auto_at(tolerance_deg, &design_forces())
 }
 
+fn measured_models(forces: &[f64]) -> Vec<MeasuredModel> {
+    MeasuredSettings::builtin().unwrap().models(forces)
+}
+
 #[test]
 fn the_measurements_are_of_the_design_verification_setting() {
     // A change of the simulator's defaults that is not measured again leaves the design without
     // measured settings: the pick would carry no error.
+    let measured = MeasuredSettings::builtin().unwrap();
+    assert_eq!(
+        measured.verification,
+        SimSetting::of(Backend::Fast, &verification_sim())
+    );
     let pick = auto(DesignConfig::default().screen_tolerance_deg);
-    assert!(pick.alpha_error_vs_verification_deg.is_some(), "{pick:?}");
-    assert!(pick.wall_s_per_fold.is_some());
+    let model = measured_models(&design_forces())
+        .into_iter()
+        .find(|m| m.model == pick.model)
+        .unwrap_or_else(|| panic!("{pick:?} was not measured"));
+    assert_eq!(
+        pick.alpha_error_vs_verification_deg,
+        Some(model.alpha_error_vs_verification_deg)
+    );
+    assert_eq!(pick.cost_per_fold, Some(model.cost_per_fold));
+    assert!(model.alpha_error_vs_verification_deg > 0.0, "{model:?}");
 }
 
 #[test]
 fn auto_picks_the_cheapest_setting_within_the_tolerance() {
-    let (models, _, _) = measured_models(&design_forces()).unwrap();
+    let models = measured_models(&design_forces());
     assert!(models.len() >= 8, "only {} settings measured", models.len());
     for tolerance in [1.0, 2.5, 3.5, 5.0, 10.0] {
         let pick = auto(tolerance);
         let error = pick.alpha_error_vs_verification_deg.unwrap();
-        let wall = pick.wall_s_per_fold.unwrap();
+        let cost = pick.cost_per_fold.unwrap();
         assert!(error <= tolerance, "{tolerance}: {pick:?}");
         let cheaper = models
             .iter()
-            .find(|m| m.alpha_error_vs_verification_deg <= tolerance && m.wall_s_per_fold < wall);
+            .find(|m| m.alpha_error_vs_verification_deg <= tolerance && m.cost_per_fold < cost);
         assert!(cheaper.is_none(), "{tolerance}: {cheaper:?} beats {pick:?}");
     }
     // A looser tolerance never costs more.
-    let walls: Vec<f64> = [1.0, 3.5, 10.0]
+    let costs: Vec<f64> = [1.0, 3.5, 10.0]
         .iter()
-        .map(|&t| auto(t).wall_s_per_fold.unwrap())
+        .map(|&t| auto(t).cost_per_fold.unwrap())
         .collect();
-    assert!(walls.windows(2).all(|w| w[1] <= w[0]), "{walls:?}");
+    assert!(costs.windows(2).all(|w| w[1] <= w[0]), "{costs:?}");
 }
 
 #[test]
@@ -117,11 +138,8 @@ fn an_unmeasured_verification_screens_on_its_own_setting() {
 fn every_design_force_is_measured_and_a_setting_counts_at_its_worst() {
     let forces = design_forces();
     assert!(forces.len() >= 2, "{forces:?}");
-    let (both, _, _) = measured_models(&forces).unwrap();
-    let alone: Vec<_> = forces
-        .iter()
-        .map(|f| measured_models(&[*f]).unwrap().0)
-        .collect();
+    let both = measured_models(&forces);
+    let alone: Vec<_> = forces.iter().map(|f| measured_models(&[*f])).collect();
     assert!(
         both.len() >= 8,
         "only {} settings measured at {forces:?}",
@@ -145,7 +163,7 @@ fn every_design_force_is_measured_and_a_setting_counts_at_its_worst() {
     }
     // The forces differ in what they measure: one setting's errors are not copies.
     assert!(both.iter().any(|m| {
-        let at = |models: &Vec<softfold::design::screening::MeasuredModel>| {
+        let at = |models: &Vec<MeasuredModel>| {
             models
                 .iter()
                 .find(|a| a.model == m.model)
@@ -213,4 +231,17 @@ fn the_screening_parameters_read_from_json() {
         ..DesignConfig::default()
     };
     assert!(negative.validate().is_err());
+}
+
+/// The committed measurements are a report of `softfold bench accuracy` as it writes them today,
+/// which the screening reads in part.
+#[test]
+fn the_committed_measurements_read_as_bench_accuracy_writes_them() {
+    let text = std::fs::read_to_string("data/accuracy.json").unwrap();
+    let report: AccuracyReport = serde_json::from_str(&text).unwrap();
+    let measured = MeasuredSettings::builtin().unwrap();
+    assert_eq!(report.verification, measured.verification);
+    let settings = report.rows.iter().filter(|r| r.setting.is_some()).count();
+    assert!(measured_models(&report.magnet_forces_n).len() <= settings);
+    assert!(measured_models(&report.magnet_forces_n).len() >= 8);
 }

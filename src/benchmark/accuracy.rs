@@ -1,8 +1,8 @@
 //! Speed against error of every simulator setting and of the fold table, on the mixed chains of
 //! [`accuracy_chains`] at the fold table's magnet forces. Errors are measured against a
 //! converged reference and against the design's verification setting (what a screening setting
-//! must match). The report (`data/accuracy.json`, embedded) is read back by the design's choice
-//! of screening setting, so its schema lives here, for the writer and the reader alike.
+//! must match). The design's choice of screening setting reads the errors and steps of the report
+//! committed as `data/accuracy.json` (`design::screening::MeasuredSettings`), not its times.
 use std::time::Instant;
 
 use rayon::prelude::*;
@@ -152,14 +152,6 @@ pub struct AccuracyReport {
     pub surrogate_evaluations: usize,
     pub total_wall_s: f64,
     pub rows: Vec<AccuracyRow>,
-}
-
-impl AccuracyReport {
-    /// The report committed as `data/accuracy.json` and embedded in the binary.
-    pub fn builtin() -> Result<Self, AccuracyError> {
-        serde_json::from_str(include_str!("../../data/accuracy.json"))
-            .map_err(|e| AccuracyError::Invalid(format!("data/accuracy.json: {e}")))
-    }
 }
 
 /// Folds every chain at every force with every setting (in parallel, the slowest first; `tick`

@@ -89,6 +89,9 @@ pub enum DesignError {
     },
     #[error("invalid design parameters: {0}")]
     InvalidConfig(String),
+    /// Data built into softfold (`data/`) does not read: the build is broken, not the input.
+    #[error("corrupt built-in data: {0}")]
+    BuiltinData(String),
     #[error("invalid design parameters: at most {allowed} perturbed copies, got {copies}")]
     TooManyCopies { copies: usize, allowed: usize },
     /// The caller's [`CancelFlag`] was set.
