@@ -149,3 +149,115 @@ impl<'de> Visitor<'de> for UniqueKeysVisitor {
         Ok(UniqueKeys)
     }
 }
+
+/// Most characters of an input's text (a key, a value, a name) that a message quotes.
+pub const MAX_QUOTED_CHARS: usize = 80;
+
+/// `text` as a message may quote it: control characters escaped, so that the message stays on
+/// one line, and cut after `max_chars` characters, saying how long it was (a 30 MB key is not
+/// worth echoing).
+pub fn quoted(text: &str, max_chars: usize) -> String {
+    let mut out = String::new();
+    let mut chars = text.chars();
+    for c in chars.by_ref().take(max_chars) {
+        if c.is_control() {
+            out.extend(c.escape_default());
+        } else {
+            out.push(c);
+        }
+    }
+    if chars.next().is_some() {
+        out.push_str(&format!("... ({} bytes in all)", text.len()));
+    }
+    out
+}
+
+/// A message about untrusted input, made fit to print: one line (control characters escaped),
+/// and every span quoted in backticks or double quotes (serde's way of naming a key or value)
+/// cut to [`MAX_QUOTED_CHARS`].
+pub fn one_line(message: &str) -> String {
+    let mut out = String::new();
+    let mut rest = message;
+    while let Some(open) = rest.find(['`', '"']) {
+        let quote = rest.as_bytes()[open] as char;
+        out.push_str(&quoted(&rest[..=open], usize::MAX));
+        rest = &rest[open + 1..];
+        let Some(close) = rest.find(quote) else {
+            break;
+        };
+        out.push_str(&quoted(&rest[..close], MAX_QUOTED_CHARS));
+        out.push(quote);
+        rest = &rest[close + 1..];
+    }
+    out.push_str(&quoted(rest, usize::MAX));
+    out
+}
+
+/// A struct (or any value with a map form) that must be written as a JSON object, for
+/// `#[serde(deserialize_with)]`: serde's derive also reads a struct from an array of its fields
+/// in order, so that `"sim": []` would silently mean every default.
+pub fn object<'de, D, T>(d: D) -> Result<T, D::Error>
+where
+    D: Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    struct Object<T>(std::marker::PhantomData<T>);
+    impl<'de, T: Deserialize<'de>> Visitor<'de> for Object<T> {
+        type Value = T;
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            f.write_str("a JSON object")
+        }
+        fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<T, A::Error> {
+            T::deserialize(de::value::MapAccessDeserializer::new(map))
+        }
+    }
+    d.deserialize_map(Object(std::marker::PhantomData))
+}
+
+/// `text` as a `T` written as one JSON object ([`object`]), with no key twice.
+pub fn from_json_object<T: serde::de::DeserializeOwned>(text: &str) -> serde_json::Result<T> {
+    check_unique_keys(text)?;
+    let mut de = serde_json::Deserializer::from_str(text);
+    let value = object(&mut de)?;
+    de.end()?;
+    Ok(value)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn messages_quote_briefly_and_on_one_line() {
+        let key = "k".repeat(1000);
+        let line = one_line(&format!(
+            "unknown field `{key}`, expected `cells` at line 1"
+        ));
+        assert_eq!(
+            line,
+            format!(
+                "unknown field `{}... (1000 bytes in all)`, expected `cells` at line 1",
+                "k".repeat(MAX_QUOTED_CHARS)
+            )
+        );
+        assert_eq!(one_line("a\nb \"c\td\""), "a\\nb \"c\\td\"");
+        // An unclosed quote keeps the rest as it is, escaped.
+        assert_eq!(one_line("x `y\nz"), "x `y\\nz");
+    }
+
+    #[derive(Debug, Default, Deserialize, PartialEq)]
+    #[serde(default, deny_unknown_fields)]
+    struct Settings {
+        n: u32,
+    }
+
+    #[test]
+    fn a_struct_is_read_from_an_object_only() {
+        assert_eq!(from_json_object::<Settings>(r#"{"n": 3}"#).unwrap().n, 3);
+        for text in ["[]", "[3]", "3", r#"{"n": 1} {}"#] {
+            assert!(from_json_object::<Settings>(text).is_err(), "{text}");
+        }
+        let error = from_json_object::<Settings>(r#"{"n": 1, "n": 2}"#).unwrap_err();
+        assert!(error.to_string().contains("duplicate key `n`"), "{error}");
+    }
+}

@@ -1,4 +1,6 @@
 //! The `softfold` command line: parses arguments and dispatches to one module per subcommand.
+// Standard output goes through `cmd::stdout::outln!`, which ends quietly on a closed pipe.
+#![warn(clippy::print_stdout)]
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -36,8 +38,9 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    cmd::crash::report_panics_in_one_line();
     let cli = Cli::parse();
-    let result = match cli.command {
+    let result = cmd::crash::exit_code_2_on_panic(|| match cli.command {
         Command::Design(args) => cmd::design::run(args),
         Command::Simulate(args) => cmd::simulate::run(args),
         Command::Targets(args) => cmd::targets::run(args),
@@ -46,13 +49,17 @@ fn main() -> ExitCode {
         Command::Bench(args) => cmd::bench::run(args),
         #[cfg(feature = "serve")]
         Command::Serve(args) => cmd::serve::run(args),
-    };
+    });
+    cmd::stdout::flush();
     match result {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(err) => {
-            // One line, naming the problem: the whole context chain joined by ": ".
-            eprintln!("error: {err:#}");
+        Some(Ok(())) => ExitCode::SUCCESS,
+        Some(Err(err)) => {
+            // One line, naming the problem: the whole context chain joined by ": ", with what
+            // it quotes of the input cut short.
+            eprintln!("error: {}", softfold::input::one_line(&format!("{err:#}")));
             ExitCode::from(2)
         }
+        // The panic hook has said what happened.
+        None => ExitCode::from(2),
     }
 }

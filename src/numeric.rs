@@ -39,3 +39,33 @@ fn on_log_log_line(a: (f64, f64), b: (f64, f64), lx: f64) -> f64 {
     let t = if la == lb { 0.0 } else { (lx - la) / (lb - la) };
     (a.1.ln() + t * (b.1.ln() - a.1.ln())).exp()
 }
+
+/// `x` with `decimals` digits after the point, as `{:.decimals$}` prints it, for magnitudes from
+/// 10^-decimals to 1e6; in exponent notation beyond them, so that a number from an input at the
+/// ends of f64 (1e300, 1e-100) prints in a few characters, not as hundreds of digits or as 0.00.
+pub fn fixed(x: f64, decimals: usize) -> String {
+    let plain = x == 0.0 || !x.is_finite() || {
+        let size = x.abs();
+        size < 1e6 && size >= 10f64.powi(-(decimals as i32))
+    };
+    if plain {
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.decimals$e}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn fixed_switches_to_exponents_beyond_plain_magnitudes() {
+        assert_eq!(fixed(12.345, 2), "12.35");
+        assert_eq!(fixed(0.0, 3), "0.000");
+        assert_eq!(fixed(1e300, 2), "1.00e300");
+        assert_eq!(fixed(-3e-100, 2), "-3.00e-100");
+        assert_eq!(fixed(0.004, 2), "4.00e-3");
+        assert_eq!(fixed(999_999.0, 0), "999999");
+    }
+}

@@ -39,8 +39,9 @@ const SVG: &str = r##"<?xml version="1.0"?>
 const POLYLINE: &str =
     r#"{"points": [[0, 30], [0, 20], [0, 10], [0, 0], [10, 0], [20, 0]], "closed": false}"#;
 
-/// Tokens spliced in by mutations: numbers at the ends of their ranges, other types, markup.
-const TOKENS: [&str; 22] = [
+/// Tokens spliced in by mutations: numbers at the ends of their ranges, other types, markup
+/// (an SVG filter that would run for minutes, images naming a device and embedded data).
+const TOKENS: [&str; 26] = [
     "0",
     "-1",
     "1e308",
@@ -63,6 +64,10 @@ const TOKENS: [&str; 22] = [
     "\u{0}",
     "\"max_soft\"",
     "\"closed\": true, ",
+    r#"<filter id="f"><feTurbulence numOctaves="1000000"/></filter>"#,
+    r#" filter="url(#f)" "#,
+    r#"<image href="/dev/zero" width="9" height="9"/>"#,
+    r#"<image href="data:image/png;base64,iVBORw0KGgo=" width="9" height="9"/>"#,
 ];
 
 fn png() -> Vec<u8> {
@@ -135,9 +140,9 @@ fn mutate(rng: &mut ChaCha8Rng, base: &[u8], text: bool) -> Vec<u8> {
     bytes
 }
 
-/// Numbers a mutation puts in place of one: over every limit, at the ends of f64, zero,
-/// negative, and a few valid ones.
-const NUMBERS: [&str; 11] = [
+/// Numbers a mutation puts in place of one: over every limit, at the ends of f64 and of a
+/// polyline's extents (where its geometry once overflowed), zero, negative, and a few valid ones.
+const NUMBERS: [&str; 14] = [
     "0",
     "-1",
     "0.5",
@@ -149,6 +154,9 @@ const NUMBERS: [&str; 11] = [
     "4294967296",
     "1000000000",
     "18446744073709551616",
+    "1e-95",
+    "3e79",
+    "3e85",
 ];
 
 /// Replaces the first number at or after `at` with one of [`NUMBERS`], so that the edit keeps

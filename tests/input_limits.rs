@@ -6,7 +6,9 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use common::{refused, softfold_bounded, softfold_limited};
-use softfold::shape::{MAX_CHAIN_POINTS, MAX_PNG_PIXELS, MAX_SVG_DEPTH, MAX_SVG_ELEMENTS};
+use softfold::shape::{
+    MAX_CHAIN_POINTS, MAX_PNG_PIXELS, MAX_POLYLINE_POINTS, MAX_SVG_DEPTH, MAX_SVG_ELEMENTS,
+};
 
 const TWO_CELLS: &str =
     r#"{"cells": [{"type": "A", "softness": "mid"}, {"type": "B", "softness": "mid"}]"#;
@@ -259,6 +261,22 @@ fn simulation_sizes_are_bounded() {
             r#"{"interaction_radius": 1e9}"#,
             "interaction_radius must be at most the cell diameter",
         ),
+        (
+            r#"{"constraint_passes": 1000000000}"#,
+            "constraint_passes must be at most 256, got 1000000000",
+        ),
+        (
+            r#"{"membrane_bodies": 400, "substeps": 64, "pgs_iterations": 256}"#,
+            "one step would take 13107200 body iterations (2 cells x 400 membrane_bodies x 64 substeps x 256 iterations), more than the 3276800",
+        ),
+        (
+            r#"{"dt": 1e-300}"#,
+            "dt must be at least 1e-5 s (a fold of at least 1 s must fit well within the 1000000 steps a run may take), got 1e-300",
+        ),
+        (
+            r#"{"contact_tolerance_body_radii": 1e300}"#,
+            "contact_tolerance_body_radii must be at most 1.0, got 1e300",
+        ),
     ] {
         refused(["simulate", s(&sequence(d, sim))], message);
     }
@@ -280,6 +298,17 @@ fn simulation_sizes_are_bounded() {
     refused(
         ["simulate", s(&strong)],
         "magnet_force_n must be a non-negative number of N, at most 100, got 1e300",
+    );
+    // A pressure constant below the softest calibrated cell's would be a softness beyond the
+    // calibrated range, which a softness is refused for.
+    let limp = write(
+        d,
+        "limp.json",
+        br#"{"cells": [{"type": "A", "pressure_constant": 1e-300}]}"#,
+    );
+    refused(
+        ["simulate", s(&limp)],
+        "pressure_constant must be at least 2.0 N (the softest calibrated cell, softness 0.794066 m/N), got 1e-300",
     );
     let cells = vec![r#"{"type": "A", "softness": "mid"}"#; softfold::sim::MAX_CELLS + 1];
     let long = write(
@@ -337,4 +366,251 @@ fn a_protocol_too_short_to_measure_is_a_parameter_error() {
         "{}",
         String::from_utf8_lossy(&output.stderr)
     );
+}
+
+#[test]
+fn design_work_is_bounded() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let out = d.join("out");
+    let forces: Vec<String> = (1..=17).map(|f| format!("{}", f as f64 / 10.0)).collect();
+    for (config, message) in [
+        (
+            format!(r#"{{"magnet_forces_n": [{}]}}"#, forces.join(", ")),
+            "magnet_forces_n must have at most 16 forces, got 17".to_string(),
+        ),
+        (
+            r#"{"max_cells": 64, "sim": {"membrane_bodies": 400, "substeps": 8}}"#.into(),
+            "sim: one step would take".into(),
+        ),
+    ] {
+        let config = write(d, "config.json", config.as_bytes());
+        refused(
+            ["design", "L", "--config", s(&config), "--out", s(&out)],
+            &message,
+        );
+    }
+    assert!(!out.exists(), "nothing written");
+}
+
+/// A polyline's point count sets the design's work (its region is measured segment by segment):
+/// one point over the limit is refused before any of it.
+#[test]
+fn a_polyline_target_has_at_most_its_points() {
+    let dir = tempfile::tempdir().unwrap();
+    let points: Vec<[f64; 2]> = (0..=MAX_POLYLINE_POINTS)
+        .map(|i| [i as f64, (i as f64 * 0.1).sin()])
+        .collect();
+    let path = write(
+        dir.path(),
+        "many.json",
+        serde_json::json!({ "points": points })
+            .to_string()
+            .as_bytes(),
+    );
+    let out = dir.path().join("out");
+    refused(
+        ["design", s(&path), "--predict-only", "--out", s(&out)],
+        &format!("1001 points, more than the {MAX_POLYLINE_POINTS} a target may have"),
+    );
+    assert!(!out.exists());
+}
+
+/// The same L at the ends of the documented extent range and at 1: the same design, predicted,
+/// to rounding (the chord walk's discriminant, a fourth power of lengths, once overflowed at 3e77 and
+/// underflowed at 1e-77, which hung or panicked).
+#[test]
+fn a_polyline_designs_alike_at_every_extent() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let predict = |extent: f64| {
+        let points = [[0.0, extent], [0.0, 0.0], [0.7 * extent, 0.0]];
+        let name = format!("l{extent:e}.json");
+        let path = write(
+            d,
+            &name,
+            serde_json::json!({ "points": points })
+                .to_string()
+                .as_bytes(),
+        );
+        let out = d.join(format!("out{extent:e}"));
+        let output = softfold_bounded(["design", s(&path), "--predict-only", "--out", s(&out)]);
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert_eq!(output.status.code(), Some(0), "extent {extent:e}: {stderr}");
+        let text = std::fs::read_to_string(out.join("prediction.json")).unwrap();
+        serde_json::from_str::<serde_json::Value>(&text).unwrap()
+    };
+    let unit = predict(1.0);
+    let (smallest, largest) = softfold::shape::POLYLINE_EXTENT_RANGE;
+    for extent in [smallest, largest] {
+        let p = predict(extent);
+        let close = |a: &serde_json::Value, b: &serde_json::Value, what: &str| {
+            let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
+            assert!(
+                (a - b).abs() <= 1e-9 * b.abs(),
+                "extent {extent:e}: {what} {a} vs {b}"
+            );
+        };
+        let (cells, unit_cells) = (p["cells"].as_array().unwrap(), &unit["cells"]);
+        assert_eq!(cells.len(), unit_cells.as_array().unwrap().len());
+        for (i, cell) in cells.iter().enumerate() {
+            assert_eq!(cell["type"], unit_cells[i]["type"], "extent {extent:e}");
+            close(&cell["softness"], &unit_cells[i]["softness"], "softness");
+        }
+        for score in ["iou", "hausdorff_pitch", "rmsd_pitch"] {
+            close(&p["predicted"][score], &unit["predicted"][score], score);
+        }
+    }
+}
+
+/// An SVG scaled to 1e30 is a target like any other, and says its sizes in a few characters.
+#[test]
+fn a_huge_svg_is_measured_and_printed_in_its_scale() {
+    let dir = tempfile::tempdir().unwrap();
+    let svg = write(
+        dir.path(),
+        "huge.svg",
+        br##"<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 60 60"><g transform="scale(1e30)"><path d="M10 0 V40 H40" fill="none" stroke="#000" stroke-width="10"/></g></svg>"##,
+    );
+    let output = softfold_bounded(["targets", s(&svg), "--cells", "8"]);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert_eq!(
+        output.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    assert!(stdout.contains("e31 long"), "{stdout}");
+    assert!(!has_long_number(&stdout), "{stdout}");
+}
+
+/// Whether `text` has a run of more than 20 digits (a number printed in full).
+fn has_long_number(text: &str) -> bool {
+    text.split(|c: char| !c.is_ascii_digit())
+        .any(|run| run.len() > 20)
+}
+
+/// SVG filters cost without bound and `<image>` reads whatever it names (a device, a FIFO, a
+/// drawing past the input limit): both are refused by name, at once.
+#[test]
+fn svg_filters_and_images_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let fifo = d.join("fifo.png");
+    assert!(std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap()
+        .success());
+    let svg = |extra: &str| {
+        format!(
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="100" height="100">{extra}<rect width="100" height="40"/></svg>"#
+        )
+    };
+    let image = |href: &str| svg(&format!(r#"<image href="{href}" width="10" height="10"/>"#));
+    for (name, text, message) in [
+        (
+            "turbulence.svg",
+            svg(
+                r#"<filter id="f"><feTurbulence baseFrequency="0.05" numOctaves="1000000"/></filter><rect width="9" height="9" filter="url(#f)"/>"#,
+            ),
+            "the SVG applies a filter effect",
+        ),
+        (
+            "zero.svg",
+            image("/dev/zero"),
+            r#"draws an image ("/dev/zero")"#,
+        ),
+        ("fifo.svg", image(fifo.to_str().unwrap()), r#"fifo.png")"#),
+        (
+            "embedded.svg",
+            image("data:image/png;base64,iVBORw0KGgo="),
+            "an embedded image/png image",
+        ),
+    ] {
+        let started = std::time::Instant::now();
+        refused(["targets", s(&write(d, name, text.as_bytes()))], message);
+        assert!(started.elapsed().as_secs() < 10, "{name}");
+    }
+}
+
+/// Parameters are objects: serde would read `[]` as a struct of every default.
+#[test]
+fn configurations_must_be_objects() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    refused(
+        ["simulate", s(&sequence(d, "[]"))],
+        "invalid type: sequence, expected a JSON object",
+    );
+    let config = write(d, "config.json", b"[]");
+    refused(
+        [
+            "design",
+            "L",
+            "--config",
+            s(&config),
+            "--out",
+            s(&d.join("out")),
+        ],
+        "not a design configuration: invalid type: sequence, expected a JSON object",
+    );
+    let nested = write(d, "nested.json", br#"{"sim": []}"#);
+    refused(
+        [
+            "design",
+            "L",
+            "--config",
+            s(&nested),
+            "--out",
+            s(&d.join("out")),
+        ],
+        "expected a JSON object",
+    );
+}
+
+/// A design.json or prediction.json read as a sequence: a misspelt field is an error, not the
+/// default.
+#[test]
+fn a_report_with_an_unknown_field_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for marker in ["softfold_design", "softfold_prediction"] {
+        let report = write(
+            d,
+            "report.json",
+            format!(r#"{{"{marker}": 1, "cells": [{{"type": "A", "softness": "mid"}}], "magnet_forse_n": 2.5}}"#)
+                .as_bytes(),
+        );
+        refused(
+            ["simulate", s(&report)],
+            "unknown field `magnet_forse_n` in a",
+        );
+    }
+}
+
+/// What a message quotes of the input is short: a 30 MB key, a 1e300.
+#[test]
+fn messages_quote_the_input_briefly() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let key = "k".repeat(30 << 20);
+    let big = write(
+        d,
+        "key.json",
+        format!(r#"{{"cells": [], "{key}": 1}}"#).as_bytes(),
+    );
+    let line = refused(["simulate", s(&big)], "bytes in all)");
+    assert!(line.len() < 400, "{} characters", line.len());
+    let newline = write(
+        d,
+        "newline.json",
+        format!(r#"{TWO_CELLS}, "sim": {{"a\nb": 1}}}}"#).as_bytes(),
+    );
+    refused(["simulate", s(&newline)], r"unknown field `a\nb`");
+    let line = refused(
+        ["simulate", s(&sequence(d, r#"{"cell_radius": -1e300}"#))],
+        "cell_radius must be a positive number, got -1e300",
+    );
+    assert!(!has_long_number(&line), "{line}");
 }

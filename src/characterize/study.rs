@@ -38,10 +38,10 @@ pub struct Study {
 pub struct Candidate {
     pub name: String,
     /// Simulation parameters (unset fields take the defaults; every fold runs until settled).
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::input::object")]
     pub sim: SimConfig,
     /// The calibration window its presets are calibrated in.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::input::object")]
     pub window: Window,
 }
 

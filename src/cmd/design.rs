@@ -9,6 +9,7 @@ use super::output::{check_destinations, json_bytes, write_each};
 use super::prediction;
 use super::progress;
 use super::workers;
+use crate::cmd::stdout::outln;
 use softfold::characterize::FoldModel;
 use softfold::design::overlay::pictures;
 use softfold::design::report::DesignReport;
@@ -80,11 +81,22 @@ pub fn run(args: Args) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| Path::new("out").join(safe_name(target.name())));
+    let inputs: Vec<&Path> = [Path::new(&args.target)]
+        .into_iter()
+        .chain(args.config.as_deref())
+        .collect();
     if args.predict_only {
-        return prediction::run(&target, &cfg, &dir, args.jobs, args.json, started);
+        return prediction::run(
+            &target,
+            &cfg,
+            (&dir, &inputs),
+            args.jobs,
+            args.json,
+            started,
+        );
     }
     let outputs: Vec<PathBuf> = OUTPUT_FILES.iter().map(|f| dir.join(f)).collect();
-    check_destinations(outputs.iter().map(PathBuf::as_path))?;
+    check_destinations(outputs.iter().map(PathBuf::as_path), &inputs)?;
     let model = FoldModel::builtin()?;
     let backend = Backend::from(args.backend);
     let pool = workers::pool(args.jobs)?;
@@ -123,7 +135,7 @@ pub fn run(args: Args) -> Result<()> {
         .collect::<Vec<_>>();
     write_each(&outputs, &contents)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
     }
     print_summary(&run, robust.as_ref(), &dir, times);
     print_warnings(&run.warnings);
@@ -164,8 +176,7 @@ fn read_config(path: Option<&Path>) -> Result<DesignConfig> {
     };
     let name = path.display();
     let text = softfold::input::read_text(path)?;
-    softfold::input::check_unique_keys(&text)
-        .and_then(|()| serde_json::from_str(&text))
+    softfold::input::from_json_object(&text)
         .with_context(|| format!("{name}: not a design configuration"))
 }
 

@@ -12,7 +12,8 @@ use softfold::shape::{
     MIN_BIN_WIDTH_DEG,
 };
 
-use super::output::write_figure;
+use super::output::{check_figure, write_figure};
+use crate::cmd::stdout::outln;
 
 /// Bin widths, degrees, at which the entropy is always also reported, to show its dependence.
 const COMPARED_BIN_WIDTHS_DEG: [f64; 3] = [2.0, 5.0, 10.0];
@@ -139,7 +140,7 @@ pub fn run(args: Args) -> Result<()> {
             .collect(),
     };
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print_report(&report, h.samples);
     }
@@ -151,33 +152,35 @@ fn entropy_deg(angles: &[f64], bin_deg: f64) -> Entropy {
 }
 
 fn print_report(r: &Report, samples: usize) {
-    println!(
+    outln!(
         "{}: {} with {} cell centres{}, {samples} turning angles",
         r.file,
         r.source,
         r.cells,
         if r.closed { " (closed)" } else { "" }
     );
-    println!(
+    outln!(
         "bins       {} deg wide, centred on multiples of {} deg (0 deg is mid-bin)",
-        r.bin_width_deg, r.bin_width_deg
+        r.bin_width_deg,
+        r.bin_width_deg
     );
-    println!(
+    outln!(
         "entropy    {:.4} bits ({:.4} nats)",
-        r.entropy_bits, r.entropy_nats
+        r.entropy_bits,
+        r.entropy_nats
     );
     let rows: Vec<String> = r
         .by_bin_width
         .iter()
         .map(|b| format!("{} deg: {:.4} bits", b.bin_width_deg, b.entropy_bits))
         .collect();
-    println!("by width   {}", rows.join(", "));
+    outln!("by width   {}", rows.join(", "));
     let angles: Vec<String> = r
         .turning_angles_deg
         .iter()
         .map(|a| format!("{a:.1}"))
         .collect();
-    println!("turns deg  [{}]", angles.join(", "));
+    outln!("turns deg  [{}]", angles.join(", "));
 }
 
 /// Reads cell centres from a simulation result, a design or a polyline, told apart by their
@@ -231,6 +234,9 @@ fn figure6(args: &Args) -> Result<()> {
             args.max_parts
         );
     }
+    if let Some(png) = &args.png {
+        check_figure(png)?;
+    }
     let curves = max_entropy_curves(args.max_parts);
     let stars = args
         .designs
@@ -254,19 +260,24 @@ fn figure6(args: &Args) -> Result<()> {
         write_figure(png, &draw_figure6(&figure))?;
     }
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&figure)?);
+        outln!("{}", serde_json::to_string_pretty(&figure)?);
     } else {
-        println!("parts  non-uniform bits  uniform bits  uniform distinct angles");
+        outln!("parts  non-uniform bits  uniform bits  uniform distinct angles");
         for p in &figure.curves {
-            println!(
+            outln!(
                 "{:>5}  {:>16.4}  {:>12.4}  {:>23}",
-                p.parts, p.non_uniform_bits, p.uniform_bits, p.uniform_distinct
+                p.parts,
+                p.non_uniform_bits,
+                p.uniform_bits,
+                p.uniform_distinct
             );
         }
         for s in &figure.stars {
-            println!(
+            outln!(
                 "star   {} : {} parts, {:.4} bits",
-                s.file, s.parts, s.entropy_bits
+                s.file,
+                s.parts,
+                s.entropy_bits
             );
         }
     }

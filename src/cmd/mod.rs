@@ -2,6 +2,7 @@
 pub mod bench;
 pub mod characterize;
 pub mod choice;
+pub mod crash;
 pub mod design;
 pub mod entropy;
 pub mod output;
@@ -10,5 +11,6 @@ pub mod progress;
 #[cfg(feature = "serve")]
 pub mod serve;
 pub mod simulate;
+pub mod stdout;
 pub mod targets;
 pub mod workers;

@@ -8,6 +8,7 @@ use anyhow::Result;
 use super::design::{print_warnings, with_flags};
 use super::output::{check_destinations, json_bytes, write_each};
 use super::{progress, workers};
+use crate::cmd::stdout::outln;
 use softfold::characterize::FoldModel;
 use softfold::design::overlay::prediction_pictures;
 use softfold::design::predict::{
@@ -20,18 +21,18 @@ use softfold::shape::Target;
 /// The files a prediction writes into its output directory: beside a design's, not over them.
 const OUTPUT_FILES: [&str; 3] = ["prediction.json", "prediction.svg", "prediction.png"];
 
-/// Predicts `target`'s design with `cfg` on `jobs` threads and writes it into `dir`; `json` also
-/// prints prediction.json on stdout.
+/// Predicts `target`'s design with `cfg` on `jobs` threads and writes it into `dir`, over none
+/// of `inputs`; `json` also prints prediction.json on stdout.
 pub fn run(
     target: &Target,
     cfg: &DesignConfig,
-    dir: &Path,
+    (dir, inputs): (&Path, &[&Path]),
     jobs: Option<usize>,
     json: bool,
     started: Instant,
 ) -> Result<()> {
     let outputs: Vec<PathBuf> = OUTPUT_FILES.iter().map(|f| dir.join(f)).collect();
-    check_destinations(outputs.iter().map(PathBuf::as_path))?;
+    check_destinations(outputs.iter().map(PathBuf::as_path), inputs)?;
     let model = FoldModel::builtin()?;
     let pool = workers::pool(jobs)?;
     let bar = progress::design_bar();
@@ -47,7 +48,7 @@ pub fn run(
         .collect::<Vec<_>>();
     write_each(&outputs, &contents)?;
     if json {
-        println!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", serde_json::to_string_pretty(&report)?);
     }
     print_summary(&prediction, cfg, dir, total_s);
     print_warnings(&prediction.warnings);

@@ -95,7 +95,10 @@ const PICTURE_WIDTH_PX: u32 = 1000;
 
 pub fn run(args: Args) -> Result<()> {
     let sequence = read_sequence(&args)?;
-    check_destinations(output_paths(&args).into_iter().map(|(path, _)| path))?;
+    check_destinations(
+        output_paths(&args).into_iter().map(|(path, _)| path),
+        &[&args.seq],
+    )?;
     let started = Instant::now();
     // Stiff cells can go unstable at the given substeps: the library repeats the fold with more.
     let run = with_safe_settings(sequence.model()?, |model| fold_with_progress(model, &args))?;

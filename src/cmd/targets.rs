@@ -8,6 +8,7 @@ use serde::Serialize;
 use softfold::characterize::FoldModel;
 use softfold::design::layout::{best_ceiling_per_count, layout_ceilings, LayoutCeiling};
 use softfold::design::{cell_counts, plan_layouts_of, DesignConfig};
+use softfold::numeric::fixed;
 use softfold::render::plot::Canvas;
 use softfold::shape::{
     turning_angles, CentrelineGraph, ChainPath, SourceKind, Target, BUILTIN_TARGETS,
@@ -15,6 +16,7 @@ use softfold::shape::{
 use softfold::sim::MAX_CELLS;
 
 use super::output::{check_destinations, json_bytes, write_all};
+use crate::cmd::stdout::outln;
 
 /// Longer side of the preview PNG, pixels.
 const PREVIEW_SIDE_PX: f64 = 480.0;
@@ -112,7 +114,10 @@ pub fn run(args: Args) -> Result<()> {
         return list(args.json);
     };
     let target = Target::load(spec)?;
-    check_destinations(args.out.iter().chain(&args.png).map(PathBuf::as_path))?;
+    check_destinations(
+        args.out.iter().chain(&args.png).map(PathBuf::as_path),
+        &[Path::new(spec)],
+    )?;
     let path = target.chain_path()?;
     let cells = resample(&target, &path, &args)?;
     let layout_ceilings = args
@@ -147,7 +152,7 @@ pub fn run(args: Args) -> Result<()> {
         .collect();
     write_all(&files)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&description)?);
+        outln!("{}", serde_json::to_string_pretty(&description)?);
     } else {
         print_summary(&description);
     }
@@ -160,10 +165,10 @@ fn list(json: bool) -> Result<()> {
         .map(|&(name, description, _)| Listing { name, description })
         .collect();
     if json {
-        println!("{}", serde_json::to_string_pretty(&listing)?);
+        outln!("{}", serde_json::to_string_pretty(&listing)?);
     } else {
         for l in &listing {
-            println!("{:<8} {}", l.name, l.description);
+            outln!("{:<8} {}", l.name, l.description);
         }
     }
     Ok(())
@@ -174,7 +179,7 @@ fn resample(target: &Target, path: &ChainPath, args: &Args) -> Result<Cells> {
         (Some(n), _) => target.chain_points_n(n)?,
         (None, Some(pitch)) => {
             if !(pitch > 0.0 && pitch.is_finite()) {
-                bail!("--pitch must be a positive number, got {pitch}");
+                bail!("--pitch must be a positive number, got {pitch:?}");
             }
             (target.chain_points_pitch(pitch)?, pitch)
         }
@@ -231,21 +236,23 @@ fn ceilings(target: &Target, most: usize) -> Result<Ceilings> {
 
 fn print_ceilings(c: &Ceilings) {
     if let Some(counts) = &c.design_cell_counts {
-        println!("design tries {counts:?} cells");
+        outln!("design tries {counts:?} cells");
     }
     if let Some(reason) = &c.design_refusal {
-        println!("design refuses: {reason}");
+        outln!("design refuses: {reason}");
     }
-    println!("folded exactly (layout ceilings, best path trim and magnet force per count):");
+    outln!("folded exactly (layout ceilings, best path trim and magnet force per count):");
     for count in &c.by_count {
         let l = &count.ceiling;
         let uncovered = l.deepest_uncovered.map_or(String::new(), |u| {
             format!(
-                ", farthest uncovered ({:.1}, {:.1}) {:.2} pitch out",
-                u.at_source[0], u.at_source[1], u.depth_pitch
+                ", farthest uncovered ({}, {}) {:.2} pitch out",
+                fixed(u.at_source[0], 1),
+                fixed(u.at_source[1], 1),
+                u.depth_pitch
             )
         });
-        println!(
+        outln!(
             "  {:>2} cells  IoU {:.3}  Hausdorff {:.3} pitch  {}{uncovered}",
             l.cells,
             l.iou,
@@ -261,20 +268,20 @@ fn print_ceilings(c: &Ceilings) {
 
 fn print_summary(d: &Description) {
     let g = d.centreline;
-    println!("target      {} ({:?})", d.name, d.kind);
-    println!(
-        "size        {:.2} x {:.2}",
-        d.bbox[1][0] - d.bbox[0][0],
-        d.bbox[1][1] - d.bbox[0][1]
+    outln!("target      {} ({:?})", d.name, d.kind);
+    outln!(
+        "size        {} x {}",
+        fixed(d.bbox[1][0] - d.bbox[0][0], 2),
+        fixed(d.bbox[1][1] - d.bbox[0][1], 2)
     );
     if let Some(w) = d.stroke_width {
-        println!("stroke      {w:.2} wide");
+        outln!("stroke      {} wide", fixed(w, 2));
     }
-    println!(
-        "centreline  {} nodes, {} strokes, {:.2} long",
+    outln!(
+        "centreline  {} nodes, {} strokes, {} long",
         g.nodes.len(),
         g.edges.len(),
-        g.total_length()
+        fixed(g.total_length(), 2)
     );
     let retraced: Vec<String> = d
         .chain_path
@@ -282,10 +289,10 @@ fn print_summary(d: &Description) {
         .iter()
         .map(|r| format!("{}..{}", r.start, r.end))
         .collect();
-    println!(
-        "chain path  {} points, {:.2} long, {}, doubles back at points [{}], hairpins at {:?}",
+    outln!(
+        "chain path  {} points, {} long, {}, doubles back at points [{}], hairpins at {:?}",
         d.chain_path.points.len(),
-        d.chain_path_length,
+        fixed(d.chain_path_length, 2),
         if d.chain_path.closed {
             "closed"
         } else {
@@ -300,11 +307,12 @@ fn print_summary(d: &Description) {
         .iter()
         .map(|a| format!("{a:.0}"))
         .collect();
-    println!(
-        "cells       {} at pitch {:.3}",
-        d.cells.count, d.cells.pitch
+    outln!(
+        "cells       {} at pitch {}",
+        d.cells.count,
+        fixed(d.cells.pitch, 3)
     );
-    println!("turns (deg) [{}]", angles.join(", "));
+    outln!("turns (deg) [{}]", angles.join(", "));
     if let Some(c) = &d.layout_ceilings {
         print_ceilings(c);
     }

@@ -118,6 +118,7 @@ pub struct DesignConfig {
     pub iou_tolerance: f64,
     /// Simulation parameters of the full-simulation verification (default: the simulator's, run
     /// until settled).
+    #[serde(deserialize_with = "crate::input::object")]
     pub sim: SimConfig,
 }
 
@@ -170,6 +171,8 @@ pub const MAX_SCREEN_CANDIDATES: usize = 64;
 pub const MAX_ROUNDS: usize = 16;
 /// Most QP re-linearizations (default 4).
 pub const MAX_QP_ITERATIONS: usize = 100;
+/// Most magnet forces a design searches at, each a search of its own: 16.
+pub const MAX_MAGNET_FORCES: usize = 16;
 
 impl DesignConfig {
     pub fn validate(&self) -> Result<(), DesignError> {
@@ -217,7 +220,7 @@ impl DesignConfig {
         ] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(DesignError::InvalidConfig(format!(
-                    "{name} must be a non-negative number, got {value}"
+                    "{name} must be a non-negative number, got {value:?}"
                 )));
             }
         }
@@ -259,7 +262,16 @@ impl DesignConfig {
                 )));
             }
         }
-        self.sim.validate().map_err(DesignError::InvalidConfig)
+        if forces.len() > MAX_MAGNET_FORCES {
+            return Err(DesignError::InvalidConfig(format!(
+                "magnet_forces_n must have at most {MAX_MAGNET_FORCES} forces, got {}",
+                forces.len()
+            )));
+        }
+        self.sim.validate().map_err(DesignError::InvalidConfig)?;
+        self.sim
+            .validate_step_work(self.max_cells)
+            .map_err(|e| DesignError::InvalidConfig(format!("sim: {e}")))
     }
 
     /// What the search minimizes and the verified designs are ranked by: the Hausdorff distance

@@ -19,8 +19,61 @@ use super::{DesignConfig, DesignError, DesignRun, DesignWarning, ForceScreened, 
 /// Version of the design.json layout, its `softfold_design` field.
 pub const DESIGN_FORMAT_VERSION: u32 = 1;
 
+/// Every top-level field of a `design.json` ([`DesignReport`] with its flattened record), and the
+/// sequence's `initial_joint_angles_deg`: [`Sequence::from_json`] refuses any other, so a field
+/// added to the report must be added here.
+pub const DESIGN_FIELDS: &[&str] = &[
+    "softfold_design",
+    "softfold_version",
+    "seed",
+    "cells",
+    "magnet_force_n",
+    "sim",
+    "initial_joint_angles_deg",
+    "parameters",
+    "backend",
+    "target",
+    "directions",
+    "required_turning_deg",
+    "turning",
+    "layout_ceiling",
+    "best_layout_ceiling",
+    "predicted",
+    "screening",
+    "magnet_forces_screened",
+    "verification",
+    "fabrication",
+    "warnings",
+    "robustness",
+    "timing",
+];
+
+/// Every top-level field of a `prediction.json` ([`PredictionReport`]), as [`DESIGN_FIELDS`].
+pub const PREDICTION_FIELDS: &[&str] = &[
+    "softfold_prediction",
+    "softfold_version",
+    "seed",
+    "cells",
+    "magnet_force_n",
+    "sim",
+    "initial_joint_angles_deg",
+    "parameters",
+    "target",
+    "directions",
+    "required_turning_deg",
+    "turning",
+    "layout_ceiling",
+    "best_layout_ceiling",
+    "predicted",
+    "within_tolerances",
+    "near_tolerance",
+    "fabrication",
+    "warnings",
+    "timing",
+];
+
 /// `design.json`: the sequence in the `SEQ.json` schema (cells, magnet_force_n, sim) plus
-/// everything needed to judge and rebuild it.
+/// everything needed to judge and rebuild it; its fields are [`DESIGN_FIELDS`].
 #[derive(Serialize)]
 pub struct DesignReport<'a> {
     /// Marks the file as a design ([`DESIGN_FORMAT_VERSION`]), so that [`Sequence::from_json`]
@@ -202,7 +255,8 @@ impl<'a> DesignReport<'a> {
 pub const PREDICTION_FORMAT_VERSION: u32 = 1;
 
 /// `prediction.json`: the fold table's best design of a target, not simulated, in the `SEQ.json`
-/// schema (so `softfold simulate prediction.json` folds it) plus what it was predicted to fold to.
+/// schema (so `softfold simulate prediction.json` folds it) plus what it was predicted to fold
+/// to; its fields are [`PREDICTION_FIELDS`].
 #[derive(Serialize)]
 pub struct PredictionReport<'a> {
     /// Marks the file as a prediction ([`PREDICTION_FORMAT_VERSION`]): nothing in it has been

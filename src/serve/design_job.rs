@@ -24,7 +24,7 @@ const BACKEND: Backend = Backend::Fast;
 #[serde(deny_unknown_fields)]
 pub struct DesignRequest {
     pub target: TargetInput,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "softfold::input::object")]
     pub parameters: DesignConfig,
 }
 

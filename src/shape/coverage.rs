@@ -4,7 +4,7 @@
 use std::ops::RangeInclusive;
 
 use super::mask::{Frame, Mask, RowCounts};
-use super::metrics::{norm2, point_segment, segments, sub};
+use super::metrics::{norm2, point_segment, segments, sub, Capsule};
 use super::target::{Region, Target};
 
 /// Samples per cell radius when a polyline target's region (the band a chain of that radius
@@ -126,25 +126,55 @@ enum SampledRegion<'a> {
     },
     /// The band of half-width `radius` around the curve's segments.
     Band {
-        segments: Vec<([f64; 2], [f64; 2])>,
+        segments: Vec<Capsule>,
     },
 }
 
-impl SampledRegion<'_> {
-    /// Whether `p` is in the region; for a band, `near` lists the segments that can reach the
-    /// row of `p` ([`SampleGrid::mark_region_candidates`]).
-    fn contains(&self, p: [f64; 2], radius: f64, near: &[usize]) -> bool {
-        match self {
-            SampledRegion::Mask { mask, frame } => {
-                let (c, r) = frame.pixel_of(p);
-                mask.get_signed(c, r)
-            }
-            SampledRegion::Band { segments } => near.iter().any(|&s| {
-                let (a, b) = segments[s];
-                point_segment(p, a, b) <= radius
-            }),
+/// The segments of a band that can reach each row, rows taken in increasing `y`: those whose
+/// y range, widened by `reach`, holds the row (an active list over segments sorted by their
+/// lowest point, so that a row costs its own segments, not all of them).
+struct BandRows {
+    reach: f64,
+    /// Segment indices by increasing lowest y.
+    by_low: Vec<usize>,
+    next: usize,
+    active: Vec<usize>,
+}
+
+impl BandRows {
+    fn new(region: &SampledRegion, reach: f64) -> BandRows {
+        let mut by_low: Vec<usize> = Vec::new();
+        if let SampledRegion::Band { segments } = region {
+            by_low = (0..segments.len()).collect();
+            by_low.sort_by(|&s, &t| low(&segments[s]).total_cmp(&low(&segments[t])));
+        }
+        BandRows {
+            reach,
+            by_low,
+            next: 0,
+            active: Vec::new(),
         }
     }
+
+    /// The segments that can reach row `y`.
+    fn at(&mut self, y: f64, segments: &[Capsule]) -> &[usize] {
+        while let Some(&s) = self.by_low.get(self.next) {
+            if low(&segments[s]) - self.reach > y {
+                break;
+            }
+            self.active.push(s);
+            self.next += 1;
+        }
+        let reach = self.reach;
+        self.active
+            .retain(|&s| segments[s].a[1].max(segments[s].b[1]) + reach >= y);
+        &self.active
+    }
+}
+
+/// A segment's lowest y.
+fn low(segment: &Capsule) -> f64 {
+    segment.a[1].min(segment.b[1])
 }
 
 /// The sample points of [`disc_coverage`]: raster targets at their pixels' centres, polyline
@@ -176,7 +206,7 @@ impl<'a> SampleGrid<'a> {
                     points[0],
                     r / POLYLINE_IOU_SAMPLES_PER_RADIUS,
                     SampledRegion::Band {
-                        segments: segments(&curves).collect(),
+                        segments: segments(&curves).map(|(a, b)| Capsule::new(a, b)).collect(),
                     },
                 )
             }
@@ -321,23 +351,23 @@ impl<'a> SampleGrid<'a> {
         deepest_of: Option<&Discs>,
     ) -> DiscCoverage {
         let width = (self.columns.end() - self.columns.start() + 1) as usize;
-        let (mut in_cells, mut candidates) = (vec![false; width], vec![false; width]);
-        let (mut near, mut runs) = (Vec::new(), Vec::new());
+        let (mut in_cells, mut in_region) = (vec![false; width], vec![false; width]);
+        let mut runs = Vec::new();
+        let mut band = BandRows::new(&self.region, r + self.step);
         let (mut both, mut in_target_count, mut in_cells_count) = (0u64, 0u64, 0u64);
         let mut deepest: Option<([f64; 2], f64)> = None;
         for j in self.rows.clone() {
             let y = self.origin[1] + j as f64 * self.step;
             in_cells_count += self.mark_cells(y, cells, &mut runs, &mut in_cells);
-            self.mark_region_candidates(y, r, &mut candidates, &mut near);
+            self.mark_region(y, r, &mut band, &mut in_region);
             for (k, i) in self.columns.clone().enumerate() {
-                if !candidates[k] {
+                if !in_region[k] {
                     continue;
                 }
                 let p = [self.origin[0] + i as f64 * self.step, y];
-                let in_target = self.region.contains(p, r, &near);
-                in_target_count += u64::from(in_target);
-                both += u64::from(in_target && in_cells[k]);
-                if let Some(discs) = deepest_of.filter(|_| in_target && !in_cells[k]) {
+                in_target_count += 1;
+                both += u64::from(in_cells[k]);
+                if let Some(discs) = deepest_of.filter(|_| !in_cells[k]) {
                     let depth = discs.distance_outside(p);
                     if deepest.is_none_or(|(_, d)| depth > d) {
                         deepest = Some((p, depth));
@@ -356,23 +386,49 @@ impl<'a> SampleGrid<'a> {
         }
     }
 
-    /// Marks the samples of row `y` where the region may be: every sample of a raster; for a
-    /// band, the samples within `r` of a segment's box, whose segments go to `near`.
-    fn mark_region_candidates(&self, y: f64, r: f64, marks: &mut [bool], near: &mut Vec<usize>) {
-        let SampledRegion::Band { segments } = &self.region else {
-            marks.fill(true);
-            return;
+    /// Marks the samples of row `y` (rows taken in increasing `y`) that lie in the region: a
+    /// raster's pixels; for a band of half-width `r`, the samples within `r` of a segment.
+    /// Each segment is tried only on the samples around its own span of the row.
+    fn mark_region(&self, y: f64, r: f64, band: &mut BandRows, marks: &mut [bool]) {
+        let segments = match &self.region {
+            SampledRegion::Mask { mask, frame } => {
+                for (k, i) in self.columns.clone().enumerate() {
+                    let (c, row) = frame.pixel_of([self.origin[0] + i as f64 * self.step, y]);
+                    marks[k] = mask.get_signed(c, row);
+                }
+                return;
+            }
+            SampledRegion::Band { segments } => segments,
         };
         marks.fill(false);
-        near.clear();
-        let reach = r + self.step;
-        for (s, (a, b)) in segments.iter().enumerate() {
-            if y < a[1].min(b[1]) - reach || y > a[1].max(b[1]) + reach {
+        for &s in band.at(y, segments) {
+            let capsule = &segments[s];
+            let (a, b) = (capsule.a, capsule.b);
+            // The spans are computed, the distance test is what counts: samples well inside
+            // the capsule shrunk by more than the test's rounding are in, samples near the
+            // capsule's edge are tested.
+            let magnitude = [a[0], a[1], b[0], b[1], y]
+                .iter()
+                .fold(0.0f64, |m, v| m.max(v.abs()));
+            let rounding = 1e-6 * r + 1e-12 * magnitude;
+            let Some(outer) = capsule.row_span(y, r + rounding) else {
                 continue;
-            }
-            near.push(s);
-            for i in self.columns_near(a[0].min(b[0]) - r, a[0].max(b[0]) + r) {
-                marks[(i - self.columns.start()) as usize] = true;
+            };
+            let mut sure = None;
+            for i in self.columns_near(outer.0 - self.step, outer.1 + self.step) {
+                let k = (i - self.columns.start()) as usize;
+                if marks[k] {
+                    continue;
+                }
+                let (lo, hi) = *sure.get_or_insert_with(|| {
+                    capsule
+                        .row_span(y, r - rounding)
+                        .map_or((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi)| {
+                            (lo + self.step, hi - self.step)
+                        })
+                });
+                let x = self.origin[0] + i as f64 * self.step;
+                marks[k] = (lo..=hi).contains(&x) || point_segment([x, y], a, b) <= r;
             }
         }
     }

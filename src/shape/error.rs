@@ -32,6 +32,9 @@ pub enum ShapeError {
         odd: usize,
         max: usize,
     },
+    /// Something the target cannot use by design (an SVG's images and filter effects).
+    #[error("{name}: {detail}")]
+    Unsupported { name: String, detail: String },
     /// An input beyond one of the documented size limits (pixels, SVG nesting, cells).
     #[error("{name}: {detail}")]
     OverLimit { name: String, detail: String },

@@ -118,6 +118,70 @@ pub(super) fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     norm2(sub(p, [a[0] + t * d[0], a[1] + t * d[1]])).sqrt()
 }
 
+/// A segment with its direction and length, for the rows of its capsule (the points within a
+/// distance of it) again and again.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Capsule {
+    pub a: [f64; 2],
+    pub b: [f64; 2],
+    /// Unit vector from a to b (zero when they coincide).
+    u: [f64; 2],
+    length: f64,
+}
+
+impl Capsule {
+    pub fn new(a: [f64; 2], b: [f64; 2]) -> Capsule {
+        let d = sub(b, a);
+        let length = d[0].hypot(d[1]);
+        let u = if length > 0.0 {
+            [d[0] / length, d[1] / length]
+        } else {
+            [0.0, 0.0]
+        };
+        Capsule { a, b, u, length }
+    }
+
+    /// The x interval of the row at height `y` within `r` of the segment (the capsule, convex,
+    /// meets a row in one interval: the union of the end discs' and the side strip's pieces),
+    /// or `None` when the row passes beyond it.
+    pub fn row_span(&self, y: f64, r: f64) -> Option<(f64, f64)> {
+        let disc = |c: [f64; 2]| {
+            let dy = y - c[1];
+            (dy.abs() <= r).then(|| {
+                let half = (r * r - dy * dy).max(0.0).sqrt();
+                (c[0] - half, c[0] + half)
+            })
+        };
+        let strip = (self.length > 0.0).then(|| {
+            let (u, dy) = (self.u, y - self.a[1]);
+            // |(x - ax) n.x + dy n.y| <= r for the normal n = (-u.y, u.x), and
+            // 0 <= (x - ax) u.x + dy u.y <= length, as x ranges.
+            let across = linear_range(-u[1], dy * u[0], (-r, r));
+            let along = linear_range(u[0], dy * u[1], (0.0, self.length));
+            let (lo, hi) = (across.0.max(along.0), across.1.min(along.1));
+            (lo <= hi).then_some((self.a[0] + lo, self.a[0] + hi))
+        });
+        [disc(self.a), disc(self.b), strip.flatten()]
+            .into_iter()
+            .flatten()
+            .reduce(|(lo, hi), (l, h)| (lo.min(l), hi.max(h)))
+    }
+}
+
+/// The values of t for which `slope * t + offset` lies in `[lo, hi]`: an interval, all of the
+/// line or none of it.
+fn linear_range(slope: f64, offset: f64, (lo, hi): (f64, f64)) -> (f64, f64) {
+    if slope == 0.0 {
+        return if (lo..=hi).contains(&offset) {
+            (f64::NEG_INFINITY, f64::INFINITY)
+        } else {
+            (f64::INFINITY, f64::NEG_INFINITY)
+        };
+    }
+    let (t0, t1) = ((lo - offset) / slope, (hi - offset) / slope);
+    (t0.min(t1), t0.max(t1))
+}
+
 pub(super) fn segments(
     curves: &[Vec<[f64; 2]>],
 ) -> impl Iterator<Item = ([f64; 2], [f64; 2])> + '_ {
@@ -204,4 +268,45 @@ pub fn hausdorff_farthest(points: &[[f64; 2]], curves: &[Vec<[f64; 2]>]) -> (f64
     let forward = points.iter().map(|&p| (to_curves(p, curves), p));
     let backward = segments(curves).map(|(a, b)| segment_to_points(a, b, points));
     forward.chain(backward).fold((0.0, points[0]), farther)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A capsule's row span holds every point of the row within its radius of the segment, and
+    /// reaches no farther than rounding: checked densely along rows through segments of every
+    /// direction, points included.
+    #[test]
+    fn a_capsule_row_span_is_its_points_within_reach() {
+        let r = 0.7;
+        let segments = [
+            ([0.0, 0.0], [3.0, 0.0]),
+            ([0.0, 0.0], [0.0, 2.0]),
+            ([1.0, -1.0], [2.5, 1.7]),
+            ([2.0, 1.0], [-1.0, 0.5]),
+            ([0.5, 0.5], [0.5, 0.5]),
+        ];
+        for (a, b) in segments {
+            let capsule = Capsule::new(a, b);
+            for j in -40..=60 {
+                let y = j as f64 * 0.05;
+                let span = capsule.row_span(y, r);
+                for i in -200..=300 {
+                    let x = i as f64 * 0.02;
+                    let d = point_segment([x, y], a, b);
+                    match span {
+                        Some((lo, hi)) if d <= r - 1e-9 => {
+                            assert!(lo <= x && x <= hi, "{a:?}-{b:?} at ({x}, {y})")
+                        }
+                        Some((lo, hi)) if d > r + 1e-9 => {
+                            assert!(x < lo || x > hi, "{a:?}-{b:?} at ({x}, {y})")
+                        }
+                        None => assert!(d > r - 1e-9, "{a:?}-{b:?} at ({x}, {y})"),
+                        _ => {}
+                    }
+                }
+            }
+        }
+    }
 }

@@ -38,5 +38,6 @@ pub use path::{ChainPath, Traversal};
 pub use raster::{MAX_PNG_PIXELS, MAX_SVG_DEPTH, MAX_SVG_ELEMENTS};
 pub use resample::{path_length, resample_chord, resample_n, trim_ends};
 pub use target::{
-    PolylineFile, Region, SourceKind, Target, MAX_CHAIN_POINTS, POLYLINE_EXTENT_RANGE,
+    PolylineFile, Region, SourceKind, Target, MAX_CHAIN_POINTS, MAX_POLYLINE_POINTS,
+    POLYLINE_EXTENT_RANGE,
 };

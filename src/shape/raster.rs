@@ -6,7 +6,7 @@ use resvg::{tiny_skia, usvg};
 
 use super::error::ShapeError;
 use super::mask::{Frame, Mask};
-use crate::input::{read_to_limit, utf8_text, InputError};
+use crate::input::{quoted, read_to_limit, utf8_text, InputError};
 
 /// Longer side, in pixels, at which SVG drawings are rasterized: fine enough that a letter
 /// stroke one cell wide is ~40 px across, coarse enough that thinning stays fast.
@@ -125,8 +125,7 @@ pub(crate) fn svg_region(name: &str, bytes: &[u8]) -> Result<(Mask, Frame), Shap
         name: name.to_string(),
         detail,
     })?;
-    let tree =
-        usvg::Tree::from_str(text, &usvg::Options::default()).map_err(|e| bad(e.to_string()))?;
+    let tree = parse_svg(name, text)?;
     let no_geometry = || ShapeError::NoGeometry {
         name: name.to_string(),
     };
@@ -173,6 +172,61 @@ pub(crate) fn svg_region(name: &str, bytes: &[u8]) -> Result<(Mask, Frame), Shap
         pixel_size: 1.0 / scale,
     };
     Ok((mask, frame))
+}
+
+/// Most characters of an image reference quoted in a message.
+const MAX_QUOTED_HREF_CHARS: usize = 80;
+
+/// The SVG's tree, refused when it draws an image or applies a filter effect. An image is not
+/// part of a target's shapes, and reading one would read whatever file (a device, a FIFO, a
+/// large drawing) or embedded picture it names; a filter's cost (e.g. `feTurbulence` with a
+/// million octaves) is unbounded. Both are refused by name rather than ignored, since the
+/// shape drawn without them is not the shape the file shows.
+fn parse_svg(name: &str, text: &str) -> Result<usvg::Tree, ShapeError> {
+    let images: std::sync::Arc<std::sync::Mutex<Vec<String>>> = Default::default();
+    let (by_data, by_string) = (images.clone(), images.clone());
+    let options = usvg::Options {
+        image_href_resolver: usvg::ImageHrefResolver {
+            resolve_data: Box::new(move |mime, _, _| {
+                record(&by_data, format!("an embedded {mime} image"));
+                None
+            }),
+            resolve_string: Box::new(move |href, _| {
+                record(
+                    &by_string,
+                    format!("\"{}\"", quoted(href, MAX_QUOTED_HREF_CHARS)),
+                );
+                None
+            }),
+        },
+        ..usvg::Options::default()
+    };
+    let unsupported = |detail: String| ShapeError::Unsupported {
+        name: name.to_string(),
+        detail,
+    };
+    let tree = usvg::Tree::from_str(text, &options).map_err(|e| ShapeError::BadFormat {
+        name: name.to_string(),
+        format: "SVG",
+        detail: e.to_string(),
+    })?;
+    if let Some(image) = images.lock().map_or(None, |i| i.first().cloned()) {
+        return Err(unsupported(format!(
+            "the SVG draws an image ({image}), and a target is drawn from the SVG's own shapes only: remove the <image> or trace it as paths"
+        )));
+    }
+    if !tree.filters().is_empty() {
+        return Err(unsupported(
+            "the SVG applies a filter effect (<filter>), whose cost has no bound: remove the filter (a target needs only the shapes' fill and stroke)".into(),
+        ));
+    }
+    Ok(tree)
+}
+
+fn record(images: &std::sync::Mutex<Vec<String>>, what: String) {
+    if let Ok(mut images) = images.lock() {
+        images.push(what);
+    }
 }
 
 /// The SVG's text bytes, decompressed (to at most [`crate::input::MAX_INPUT_BYTES`]) when gzip-compressed

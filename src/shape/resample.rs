@@ -96,8 +96,15 @@ fn chord_walk(walk: &[[f64; 2]], pitch: f64, max_points: usize) -> Vec<[f64; 2]>
 /// Smallest parameter u in [t_min, 1] where segment a-b is at distance `radius` from `centre`,
 /// strictly after t_min so that the walk always moves on.
 fn circle_cut(a: [f64; 2], b: [f64; 2], centre: [f64; 2], radius: f64, t_min: f64) -> Option<f64> {
-    let d = [b[0] - a[0], b[1] - a[1]];
-    let f = [a[0] - centre[0], a[1] - centre[1]];
+    let (d, f) = (
+        [b[0] - a[0], b[1] - a[1]],
+        [a[0] - centre[0], a[1] - centre[1]],
+    );
+    // The discriminant is a fourth power of lengths, which overflows beyond 1e77 and underflows
+    // below 1e-77: lengths are taken in a power-of-two unit near the longest, which changes no
+    // bit of the result where nothing overflows (u is a ratio of lengths).
+    let unit = power_of_two_near([d[0], d[1], f[0], f[1], radius]);
+    let (d, f, radius) = (d.map(|v| v * unit), f.map(|v| v * unit), radius * unit);
     let qa = d[0] * d[0] + d[1] * d[1];
     if qa == 0.0 {
         return None;
@@ -112,6 +119,19 @@ fn circle_cut(a: [f64; 2], b: [f64; 2], centre: [f64; 2], radius: f64, t_min: f6
     [(-qb - sq) / (2.0 * qa), (-qb + sq) / (2.0 * qa)]
         .into_iter()
         .find(|&u| u > t_min && u <= 1.0)
+}
+
+/// 2^-k for the 2^k nearest the largest magnitude of `lengths` (1 when they are all zero or one
+/// is not finite): a factor that brings them near 1 exactly, without rounding.
+fn power_of_two_near(lengths: [f64; 5]) -> f64 {
+    let largest = lengths.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    if !(largest.is_finite() && largest > 0.0) {
+        return 1.0;
+    }
+    // Within f64's normal exponents, so that 2^-k is itself a normal number.
+    let k = largest.log2().round().clamp(-1000.0, 1000.0) as i64;
+    // The bits of 2^-k: exponent field 1023 - k, no mantissa.
+    f64::from_bits(((1023 - k) as u64) << 52)
 }
 
 /// Points one chord `pitch` apart along the path, starting at its first point. For a closed
@@ -168,4 +188,37 @@ pub fn resample_n(
         out.push(*walk.last().expect("non-empty walk"));
     }
     Ok((out, lo))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const L: [[f64; 2]; 3] = [[0.0, 3.0], [0.0, 0.0], [2.0, 0.0]];
+
+    fn scaled(points: &[[f64; 2]], factor: f64) -> Vec<[f64; 2]> {
+        points
+            .iter()
+            .map(|p| [p[0] * factor, p[1] * factor])
+            .collect()
+    }
+
+    /// Scaling by a power of two changes no bit of the chord walk; any other scale, down to
+    /// 1e-100 and up to 1e100 (where the discriminant's fourth powers would under- or overflow),
+    /// changes it only by rounding.
+    #[test]
+    fn the_chord_walk_does_not_depend_on_the_scale() {
+        let (unit, pitch) = resample_n(&L, false, 7).unwrap();
+        let (doubled, doubled_pitch) = resample_n(&scaled(&L, 1024.0), false, 7).unwrap();
+        assert_eq!(doubled, scaled(&unit, 1024.0));
+        assert_eq!(doubled_pitch, pitch * 1024.0);
+        for factor in [1e-100, 1e-80, 1e80, 1e100] {
+            let (points, p) = resample_n(&scaled(&L, factor), false, 7).unwrap();
+            assert!((p / factor - pitch).abs() < 1e-12 * pitch, "{factor:e}");
+            for (a, b) in points.iter().zip(&unit) {
+                let d = dist([a[0] / factor, a[1] / factor], *b);
+                assert!(d < 1e-12, "{factor:e}: {a:?} against {b:?}");
+            }
+        }
+    }
 }

@@ -11,6 +11,7 @@ use super::outline::trace_outline;
 use super::path::{plan, ChainPath};
 use super::raster::{png_region, svg_region};
 use super::resample::{resample_chord, resample_n, trim_ends};
+use crate::numeric::fixed;
 
 /// Fewest region pixels from which a centreline can be extracted.
 const MIN_REGION_PIXELS: usize = 4;
@@ -22,6 +23,10 @@ pub const MAX_CHAIN_POINTS: usize = 4096;
 /// the geometry (squared distances, areas) neither overflows nor underflows, so that the results
 /// do not depend on the coordinates' scale; outside it the polyline is refused.
 pub const POLYLINE_EXTENT_RANGE: (f64, f64) = (1e-100, 1e100);
+/// Most points a polyline target may have: the design measures its region (the band a chain
+/// covers along it) segment by segment, thousands of times, so its time grows with them (a
+/// second or two of `design --predict-only` per 300 points on 2 cores).
+pub const MAX_POLYLINE_POINTS: usize = 1000;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -174,6 +179,15 @@ impl Target {
                 points.len()
             )));
         }
+        if points.len() > MAX_POLYLINE_POINTS {
+            return Err(ShapeError::OverLimit {
+                name: name.to_string(),
+                detail: format!(
+                    "the polyline has {} points, more than the {MAX_POLYLINE_POINTS} a target may have: resample it more coarsely",
+                    points.len()
+                ),
+            });
+        }
         if points.iter().flatten().any(|v| !v.is_finite()) {
             return Err(bad("coordinates must be finite numbers".into()));
         }
@@ -324,13 +338,16 @@ impl Target {
         let most = length / pitch + 1.0;
         if most > MAX_CHAIN_POINTS as f64 {
             return Err(self.over_limit(format!(
-                "pitch {pitch} would give up to {most:.0} cells along the {length:.3} long chain path, more than {MAX_CHAIN_POINTS}"
+                "pitch {pitch:?} would give up to {} cells along the {} long chain path, more than {MAX_CHAIN_POINTS}",
+                fixed(most, 0),
+                fixed(length, 3)
             )));
         }
         let points = resample_chord(&path.points, path.closed, pitch);
         if points.len() < 2 {
             return Err(self.too_small(format!(
-                "centreline {length:.3} long, shorter than the pitch {pitch}"
+                "centreline {} long, shorter than the pitch {pitch:?}",
+                fixed(length, 3)
             )));
         }
         Ok(points)
@@ -386,7 +403,9 @@ impl Target {
         };
         if pitch < frame_pixel {
             return Err(self.too_small(format!(
-                "{cells} cells would be {pitch:.3} apart, less than one pixel ({frame_pixel:.3})"
+                "{cells} cells would be {} apart, less than one pixel ({})",
+                fixed(pitch, 3),
+                fixed(frame_pixel, 3)
             )));
         }
         Ok((result.expect("two refinement rounds"), pitch))

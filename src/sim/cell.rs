@@ -152,7 +152,7 @@ pub fn pressure_constant_for_softness(softness_m_per_n: f64) -> Result<f64, SimE
     let (s_lo, s_hi) = calibrated_softness_range();
     let outside = || {
         SimError::InvalidSequence(format!(
-            "softness {softness_m_per_n} m/N is outside the calibrated range [{s_lo}, {s_hi}] m/N"
+            "softness {softness_m_per_n:?} m/N is outside the calibrated range [{s_lo}, {s_hi}] m/N"
         ))
     };
     if !(softness_m_per_n >= s_lo && softness_m_per_n <= s_hi) {
@@ -166,6 +166,11 @@ pub fn pressure_constant_for_softness(softness_m_per_n: f64) -> Result<f64, SimE
 /// an accepted value.
 pub fn calibrated_softness_range() -> (f64, f64) {
     (CALIBRATION[CALIBRATION.len() - 1].1, CALIBRATION[0].1)
+}
+
+/// The pressure constants the calibration covers, N (softest, stiffest).
+pub fn calibrated_pressure_constant_range() -> (f64, f64) {
+    (CALIBRATION[0].0, CALIBRATION[CALIBRATION.len() - 1].0)
 }
 
 /// Softness (m/N) of a cell with pressure constant `c` (N), interpolated log-log in the

@@ -53,6 +53,8 @@ impl ChainModel {
                 "the sequence has no cells".into(),
             ));
         }
+        cfg.validate_step_work(cells.len())
+            .map_err(SimError::InvalidConfig)?;
         let n = cfg.membrane_bodies;
         let body_radius = cfg.body_radius();
         let charges: Vec<f64> = cells

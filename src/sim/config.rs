@@ -3,6 +3,22 @@ use serde::{Deserialize, Serialize};
 
 use super::SimSetting;
 
+/// Smallest time step, s: 1/100,000, a fold of a simulated second in a tenth of the steps a run
+/// may have (600 times finer than the default).
+pub const MIN_DT_S: f64 = 1e-5;
+/// Widest contact tolerance, body radii (twice the default): a gap of at most one body radius
+/// between membrane surfaces counts as touching, wider ones count membrane that only faces its
+/// neighbour (1e300 counted the whole membrane, a contact fraction of 3.97). Within it the
+/// contact fraction stays near 1 at most: very soft cells under strong magnets touch over a
+/// little more than the quarter circumference it is measured against (1.02 measured at the
+/// default tolerance, 32 bodies, C = 5 N, 100 N magnets; docs/input-limits.md).
+pub const MAX_CONTACT_TOLERANCE_BODY_RADII: f64 = 1.0;
+/// Most work one step may take: membrane bodies in the chain times substeps times the solver's
+/// iterations per substep (the larger of `constraint_passes` and `solver_iterations` x
+/// `pgs_iterations`), 16 times the default 16-cell chain's. A step at the limit takes about
+/// 0.1 s on the reference backend, so that a run stops within a step of being cancelled.
+pub const MAX_STEP_WORK: usize = 16 * 16 * 100 * 4 * 32;
+
 /// Membrane resolution the paper's constants refer to (Supp. 1.1: "a hundred rigid bodies").
 pub const REFERENCE_MEMBRANE_BODIES: usize = 100;
 
@@ -21,7 +37,8 @@ pub struct SimConfig {
     /// Areal density of a membrane body, kg/m^2 (default 5.0): heavy enough that the stiffest
     /// preset stays stable at the default time step, light enough to fold in 2000 steps.
     pub body_density: f64,
-    /// Time step of one simulation step, s (default 1/60, the Box2D step of the paper's simulator).
+    /// Time step of one simulation step, s (default 1/60, the Box2D step of the paper's simulator;
+    /// at least [`MIN_DT_S`]).
     pub dt: f64,
     /// Substeps per step; pressure and connector forces are recomputed at every substep
     /// (default 4). Holding forces constant over a step makes stiff cells blow up.
@@ -33,8 +50,8 @@ pub struct SimConfig {
     /// ring stretched by 2 % (as with 2 iterations) changes shape at constant area, whatever its
     /// pressure constant. 32 iterations keep the stretch near 0.5 %.
     pub pgs_iterations: usize,
-    /// Constraint passes per substep of the fast backend (default 4): each solves every hinge and
-    /// pivot at once and then pushes touching bodies apart.
+    /// Constraint passes per substep of the fast backend (default 4, at most 256): each solves
+    /// every hinge and pivot at once and then pushes touching bodies apart.
     pub constraint_passes: usize,
     /// Steps run to let the chain fold before measuring (default 2000, the paper's protocol);
     /// not used with `until_settled`.
@@ -68,7 +85,7 @@ pub struct SimConfig {
     /// come to rest instead of swinging on frictionless pivots.
     pub pivot_damping_rate: f64,
     /// Gap between membrane body surfaces below which two cells count as in contact, in body
-    /// radii (default 0.5).
+    /// radii (default 0.5, at most [`MAX_CONTACT_TOLERANCE_BODY_RADII`]).
     pub contact_tolerance_body_radii: f64,
     /// A chain has settled when, over a window of this many steps, the chain's rigid motion
     /// taken out, no cell centre moved faster than `settle_speed` or farther than
@@ -161,7 +178,8 @@ impl SimConfig {
         /// Most substeps per step: four times what the automatic retry of an unstable fold
         /// goes to.
         const MAX_SUBSTEPS: usize = 64;
-        /// Most solver and PGS iterations per substep: eight times the default PGS iterations.
+        /// Most solver and PGS iterations, and constraint passes, per substep: eight times the
+        /// default PGS iterations.
         const MAX_ITERATIONS: usize = 256;
         /// Most steps of one run, folding and measuring (at most `max_steps` with
         /// `until_settled`): 500 times the paper's protocol, 4.6 simulated hours.
@@ -194,8 +212,20 @@ impl SimConfig {
         ];
         for (name, value) in positive {
             if !(value.is_finite() && value > 0.0) {
-                return Err(format!("{name} must be a positive number, got {value}"));
+                return Err(format!("{name} must be a positive number, got {value:?}"));
             }
+        }
+        if self.dt < MIN_DT_S {
+            return Err(format!(
+                "dt must be at least {MIN_DT_S:e} s (a fold of at least {MIN_FOLD_S} s must fit well within the {MAX_RUN_STEPS} steps a run may take), got {:?}",
+                self.dt
+            ));
+        }
+        if self.contact_tolerance_body_radii > MAX_CONTACT_TOLERANCE_BODY_RADII {
+            return Err(format!(
+                "contact_tolerance_body_radii must be at most {MAX_CONTACT_TOLERANCE_BODY_RADII:?}, got {:?}: a wider gap counts membrane that does not touch as contact",
+                self.contact_tolerance_body_radii
+            ));
         }
         for (name, value) in [
             ("drag_rate", self.drag_rate),
@@ -203,7 +233,9 @@ impl SimConfig {
             ("pivot_damping_rate", self.pivot_damping_rate),
         ] {
             if !(value.is_finite() && value >= 0.0) {
-                return Err(format!("{name} must be a non-negative number, got {value}"));
+                return Err(format!(
+                    "{name} must be a non-negative number, got {value:?}"
+                ));
             }
         }
         for (name, value) in [
@@ -222,6 +254,7 @@ impl SimConfig {
             ("substeps", self.substeps, MAX_SUBSTEPS),
             ("solver_iterations", self.solver_iterations, MAX_ITERATIONS),
             ("pgs_iterations", self.pgs_iterations, MAX_ITERATIONS),
+            ("constraint_passes", self.constraint_passes, MAX_ITERATIONS),
             ("max_steps", self.max_steps, MAX_RUN_STEPS),
             (
                 "settle_window_steps",
@@ -245,13 +278,13 @@ impl SimConfig {
         }
         if !self.until_settled && self.fold_steps < min_fold_steps {
             return Err(format!(
-                "fold_steps must be at least {min_fold_steps} ({MIN_FOLD_S} s at dt = {} s), got {}: a shorter fold ends while the chain is still gathering speed, too early to measure",
+                "fold_steps must be at least {min_fold_steps} ({MIN_FOLD_S} s at dt = {:?} s), got {}: a shorter fold ends while the chain is still gathering speed, too early to measure",
                 self.dt, self.fold_steps
             ));
         }
         if self.interaction_radius > 2.0 * self.cell_radius {
             return Err(format!(
-                "interaction_radius must be at most the cell diameter ({} m), got {}",
+                "interaction_radius must be at most the cell diameter ({:?} m), got {:?}",
                 2.0 * self.cell_radius,
                 self.interaction_radius
             ));
@@ -264,6 +297,33 @@ impl SimConfig {
             ));
         }
         self.validate_coarse_start()
+    }
+
+    /// The work of one step of a chain of `cells` cells ([`MAX_STEP_WORK`]).
+    pub fn step_work(&self, cells: usize) -> usize {
+        let iterations = self
+            .constraint_passes
+            .max(self.solver_iterations.saturating_mul(self.pgs_iterations));
+        cells
+            .saturating_mul(self.membrane_bodies)
+            .saturating_mul(self.substeps)
+            .saturating_mul(iterations)
+    }
+
+    /// Checks that a chain of `cells` cells can be stepped at this configuration within
+    /// [`MAX_STEP_WORK`]; the message names the factors.
+    pub fn validate_step_work(&self, cells: usize) -> Result<(), String> {
+        let work = self.step_work(cells);
+        if work > MAX_STEP_WORK {
+            return Err(format!(
+                "one step would take {work} body iterations ({cells} cells x {} membrane_bodies x {} substeps x {} iterations), more than the {MAX_STEP_WORK} a step may take: use fewer cells, bodies, substeps or iterations",
+                self.membrane_bodies,
+                self.substeps,
+                self.constraint_passes
+                    .max(self.solver_iterations.saturating_mul(self.pgs_iterations))
+            ));
+        }
+        Ok(())
     }
 
     /// The coarse start must be a setting of its own that this configuration can run.

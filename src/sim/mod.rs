@@ -22,7 +22,7 @@ pub mod xpbd_backend;
 
 pub use cell::{CellType, FoldDirection, Pole, QuadrantPoles, SoftnessPreset};
 pub use chain::{ChainModel, Vec2};
-pub use config::SimConfig;
+pub use config::{SimConfig, MAX_CONTACT_TOLERANCE_BODY_RADII, MAX_STEP_WORK, MIN_DT_S};
 pub use protocol::{
     continue_fold, continue_fold_with_frames, fold, fold_with_frames, FoldOutcome, FoldReport,
     SettlingSample,

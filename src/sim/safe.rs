@@ -28,7 +28,8 @@ pub struct SafeRun<T> {
 }
 
 /// Runs `attempt` on `model`; while it fails with [`SimError::Unstable`] and doubling the
-/// substeps stays within [`MAX_SUBSTEPS`], runs it again on the model with twice the substeps.
+/// substeps stays within [`MAX_SUBSTEPS`] (and a step's work within
+/// [`super::config::MAX_STEP_WORK`]), runs it again on the model with twice the substeps.
 /// Whatever an attempt collects (frames, progress) lives in its closure call, so a failed
 /// attempt leaves nothing behind. When every attempt fails, the last error is returned, naming
 /// the earlier failures too.
@@ -51,7 +52,9 @@ pub fn with_safe_settings<T>(
                     safe_settings,
                 });
             }
-            Err(SimError::Unstable { step, cell, reason }) if substeps * 2 <= MAX_SUBSTEPS => {
+            Err(SimError::Unstable { step, cell, reason })
+                if substeps * 2 <= MAX_SUBSTEPS && within_step_work(&model, substeps * 2) =>
+            {
                 failures.push(format!(
                     "unstable with {substeps} substeps (step {step}, cell {cell}: {reason})"
                 ));
@@ -70,6 +73,15 @@ pub fn with_safe_settings<T>(
             Err(e) => return Err(e),
         }
     }
+}
+
+/// Whether `model` can be stepped with `substeps` substeps within the work a step may take.
+fn within_step_work(model: &ChainModel, substeps: usize) -> bool {
+    let cfg = super::SimConfig {
+        substeps,
+        ..model.cfg.clone()
+    };
+    cfg.validate_step_work(model.num_cells()).is_ok()
 }
 
 /// `model` with `substeps` substeps per step, and its coarse start (if any) with as many more,

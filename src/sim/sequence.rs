@@ -5,12 +5,14 @@ use serde::de::{self, Deserializer, Visitor};
 use serde::{Deserialize, Serialize, Serializer};
 
 use super::cell::{
-    pressure_constant_for_softness, softness_for_pressure_constant, CellType, SoftnessPreset,
+    calibrated_pressure_constant_range, calibrated_softness_range, pressure_constant_for_softness,
+    softness_for_pressure_constant, CellType, SoftnessPreset,
 };
 use super::config::SimConfig;
 use super::SimError;
 #[cfg(doc)]
 use crate::design::report::DesignReport;
+use crate::design::report::{DESIGN_FIELDS, PREDICTION_FIELDS};
 
 /// Softness of a cell: one of the paper's presets by name, or a value in m/N.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -91,7 +93,7 @@ pub struct Sequence {
     #[serde(default = "default_magnet_force_n")]
     pub magnet_force_n: f64,
     /// Overrides of the simulation parameters.
-    #[serde(default)]
+    #[serde(default, deserialize_with = "crate::input::object")]
     pub sim: SimConfig,
     /// Initial bend of every joint, degrees (positive = left; at most 10 in size): the chain is
     /// released from the straight chain with each joint turned so. Empty (the default): straight.
@@ -144,7 +146,7 @@ impl CellSpec {
                 let v = s.metres_per_newton();
                 if !(v.is_finite() && v > 0.0) {
                     return Err(bad(format!(
-                        "softness must be a positive number of m/N, got {v}"
+                        "softness must be a positive number of m/N, got {v:?}"
                     )));
                 }
                 let c = pressure_constant_for_softness(v).map_err(|e| match e {
@@ -154,9 +156,16 @@ impl CellSpec {
                 (c, v)
             }
             (None, Some(c)) => {
+                let least = calibrated_pressure_constant_range().0;
                 if !(c.is_finite() && c > 0.0 && c <= MAX_PRESSURE_CONSTANT_N) {
                     return Err(bad(format!(
                         "pressure_constant must be a positive number of N, at most {MAX_PRESSURE_CONSTANT_N:e}, got {c:?}"
+                    )));
+                }
+                if c < least {
+                    return Err(bad(format!(
+                        "pressure_constant must be at least {least:?} N (the softest calibrated cell, softness {:?} m/N), got {c:?}: a softer cell is outside the calibrated softness range",
+                        calibrated_softness_range().1
                     )));
                 }
                 (c, softness_for_pressure_constant(c))
@@ -179,18 +188,33 @@ impl Sequence {
         let invalid = |e: serde_json::Error| SimError::InvalidSequence(e.to_string());
         crate::input::check_unique_keys(text).map_err(invalid)?;
         let value: serde_json::Value = serde_json::from_str(text).map_err(invalid)?;
-        match value.as_object() {
-            Some(design)
-                if design.contains_key("softfold_design")
-                    || design.contains_key("softfold_prediction") =>
-            {
-                let part = |key: &str| design.get(key).cloned().map(|v| (key.to_string(), v));
-                let keys = ["cells", "magnet_force_n", "sim", "initial_joint_angles_deg"];
-                let sequence: serde_json::Map<_, _> = keys.into_iter().filter_map(part).collect();
-                serde_json::from_value(serde_json::Value::Object(sequence)).map_err(invalid)
-            }
-            _ => serde_json::from_value(value).map_err(invalid),
+        let Some(object) = value.as_object() else {
+            return Err(SimError::InvalidSequence(
+                "a sequence is a JSON object ({\"cells\": [...], ...})".into(),
+            ));
+        };
+        let report = [
+            ("softfold_design", "design.json", DESIGN_FIELDS),
+            ("softfold_prediction", "prediction.json", PREDICTION_FIELDS),
+        ]
+        .into_iter()
+        .find(|(marker, _, _)| object.contains_key(*marker));
+        let Some((_, format, fields)) = report else {
+            return serde_json::from_value(value).map_err(invalid);
+        };
+        // A report's other fields are not read, but a misspelt one (`magnet_forse_n`) would
+        // silently take the default instead: every key must be one the report has.
+        if let Some(unknown) = object.keys().find(|k| !fields.contains(&k.as_str())) {
+            return Err(SimError::InvalidSequence(format!(
+                "unknown field `{}` in a {format} (its fields: {})",
+                crate::input::quoted(unknown, crate::input::MAX_QUOTED_CHARS),
+                fields.join(", ")
+            )));
         }
+        let part = |key: &str| object.get(key).cloned().map(|v| (key.to_string(), v));
+        let keys = ["cells", "magnet_force_n", "sim", "initial_joint_angles_deg"];
+        let sequence: serde_json::Map<_, _> = keys.into_iter().filter_map(part).collect();
+        serde_json::from_value(serde_json::Value::Object(sequence)).map_err(invalid)
     }
 
     /// Checks the sequence and resolves every cell.

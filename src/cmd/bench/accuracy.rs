@@ -5,8 +5,9 @@ use std::path::PathBuf;
 use anyhow::Result;
 
 use super::opt;
-use crate::cmd::output::{write_figure, write_json};
+use crate::cmd::output::{check_outputs, write_figure, write_json};
 use crate::cmd::progress;
+use crate::cmd::stdout::outln;
 use softfold::benchmark::accuracy::{self, AccuracyRow};
 use softfold::characterize::FoldModel;
 use softfold::render::figure::{ramp, Plot};
@@ -27,6 +28,7 @@ pub struct AccuracyArgs {
 }
 
 pub fn run(args: AccuracyArgs) -> Result<()> {
+    check_outputs([args.out.as_path()], [args.png.as_path()])?;
     let table = FoldModel::builtin()?;
     let forces = if args.forces.is_empty() {
         table.table().magnet_forces_n.clone()
@@ -34,7 +36,7 @@ pub fn run(args: AccuracyArgs) -> Result<()> {
         args.forces.clone()
     };
     if let Some(f) = forces.iter().find(|f| !(f.is_finite() && **f > 0.0)) {
-        anyhow::bail!("--forces: {f} is not a positive number of N");
+        anyhow::bail!("--forces: {f:?} is not a positive number of N");
     }
     let folds = accuracy::settings().len() * forces.len() * 3;
     let bar = progress::bar(folds as u64, "accuracy");
@@ -74,8 +76,8 @@ fn print_accuracy(rows: &[AccuracyRow]) {
         .iter()
         .map(|f| format!(" vs verification at {f} N (deg) |"))
         .collect();
-    println!("| setting | s per fold | steps | settled | mean \\|d alpha\\| (deg) | max \\|d contact\\| | RMSD (pitches) | mean \\|d alpha\\|{at_forces}");
-    println!(
+    outln!("| setting | s per fold | steps | settled | mean \\|d alpha\\| (deg) | max \\|d contact\\| | RMSD (pitches) | mean \\|d alpha\\|{at_forces}");
+    outln!(
         "|---|---|---|---|---|---|---|{}",
         "---|".repeat(forces.len() + 1)
     );
@@ -98,7 +100,7 @@ fn print_accuracy(rows: &[AccuracyRow]) {
             .iter()
             .map(|f| format!(" {} |", opt(f.mean_abs_d_alpha_vs_verification_deg, 2)))
             .collect();
-        println!(
+        outln!(
             "| {} | {wall} | {} | {settled} | {} | {} | {} | {} |{at_forces}",
             r.variant,
             opt(r.mean_steps, 0),

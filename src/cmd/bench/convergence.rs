@@ -5,8 +5,9 @@ use std::path::PathBuf;
 use anyhow::Result;
 
 use super::opt;
-use crate::cmd::output::write_json;
+use crate::cmd::output::{check_outputs, write_json};
 use crate::cmd::progress;
+use crate::cmd::stdout::outln;
 use softfold::benchmark::convergence::{self, ConvergenceReport};
 use softfold::benchmark::convergence_chains;
 use softfold::sim::SimConfig;
@@ -22,6 +23,7 @@ pub struct ConvergenceArgs {
 }
 
 pub fn run(args: ConvergenceArgs) -> Result<()> {
+    check_outputs([args.out.as_path()], [])?;
     let chains: Vec<_> = convergence_chains()
         .into_iter()
         .filter(|c| {
@@ -45,12 +47,12 @@ pub fn run(args: ConvergenceArgs) -> Result<()> {
 }
 
 fn print_report(report: &ConvergenceReport) {
-    println!(
+    outln!(
         "Each rung halves the step; converged = every further refinement moves alpha < {} deg and contact < {}.\n",
         report.converged_alpha_deg, report.converged_contact
     );
-    println!("| chain | setting | steps | s per fold | max \\|d alpha\\| to next (deg) | max \\|d contact\\| to next | residual (N) | settled |");
-    println!("|---|---|---|---|---|---|---|---|");
+    outln!("| chain | setting | steps | s per fold | max \\|d alpha\\| to next (deg) | max \\|d contact\\| to next | residual (N) | settled |");
+    outln!("|---|---|---|---|---|---|---|---|");
     for summary in &report.summaries {
         let ladder = report
             .ladders
@@ -70,14 +72,14 @@ fn print_report(report: &ConvergenceReport) {
                 ""
             };
             if let Some(diagnosis) = &fold.unstable {
-                println!(
+                outln!(
                     "| {} | {} | unstable: {diagnosis} | | | | | |",
                     summary.chain,
                     setting.label()
                 );
                 continue;
             }
-            println!(
+            outln!(
                 "| {} | {}{mark} | {} | {:.2} | {} | {} | {} | {} |",
                 summary.chain,
                 setting.label(),
@@ -90,10 +92,10 @@ fn print_report(report: &ConvergenceReport) {
             );
         }
     }
-    println!("\n| chain | fast | rapier | mean \\|d alpha\\| (deg) | max \\|d alpha\\| (deg) | max \\|d contact\\| | fast from rapier's state moves (deg, contact) | rapier from fast's state moves |");
-    println!("|---|---|---|---|---|---|---|---|");
+    outln!("\n| chain | fast | rapier | mean \\|d alpha\\| (deg) | max \\|d alpha\\| (deg) | max \\|d contact\\| | fast from rapier's state moves (deg, contact) | rapier from fast's state moves |");
+    outln!("|---|---|---|---|---|---|---|---|");
     for a in &report.agreement {
-        println!(
+        outln!(
             "| {} | {} | {} | {:.2} | {:.2} | {:.3} | {} | {} |",
             a.chain,
             a.fast.label(),
@@ -107,7 +109,7 @@ fn print_report(report: &ConvergenceReport) {
     }
     for a in &report.agreement {
         for diagnosis in &a.swap_diagnoses {
-            println!("\n{}: the swap went unstable at {diagnosis}", a.chain);
+            outln!("\n{}: the swap went unstable at {diagnosis}", a.chain);
         }
     }
 }

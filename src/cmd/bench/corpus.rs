@@ -9,6 +9,7 @@ use serde::Serialize;
 
 use crate::cmd::design::with_flags;
 use crate::cmd::output::{check_destination, write_json};
+use crate::cmd::stdout::outln;
 use crate::cmd::{progress, workers};
 use softfold::benchmark::corpus::{corpus_files, target_name, CORPUS_DIR};
 use softfold::characterize::FoldModel;
@@ -226,7 +227,7 @@ pub fn run(args: CorpusArgs) -> Result<()> {
     };
     cfg.validate().map_err(with_flags)?;
     if let Some(out) = &args.out {
-        check_destination(out)?;
+        check_destination(out, &[])?;
     }
     let model = FoldModel::builtin()?;
     let backend = Backend::Fast;
@@ -240,7 +241,7 @@ pub fn run(args: CorpusArgs) -> Result<()> {
             "designing"
         },
     );
-    let print = |line: String| bar.suspend(|| println!("{line}"));
+    let print = |line: String| bar.suspend(|| outln!("{line}"));
     print(if args.predict_only {
         "| target | path | cells | predicted Hausdorff (pitch) | predicted IoU | entropy (bits) | best layout IoU | time (s) | predicted success |"
     } else {
@@ -274,7 +275,7 @@ pub fn run(args: CorpusArgs) -> Result<()> {
     let succeeded = rows.iter().filter(|r| r.success()).count();
     let fold_missed = rows.iter().filter(|r| r.fold_missed()).count();
     let success_rate = succeeded as f64 / rows.len() as f64;
-    println!(
+    outln!(
         "\n{} (Hausdorff <= {} pitch and IoU >= {}): {succeeded} of {} targets ({:.0} %); \
          {designed} designed, {} refused. Of the {} designed misses, {fold_missed} had a layout \
          that folded exactly would meet both; the other {} had none.",
@@ -292,7 +293,7 @@ pub fn run(args: CorpusArgs) -> Result<()> {
         designed - succeeded - fold_missed
     );
     if args.predict_only {
-        println!(
+        outln!(
             "{} of the {designed} predictions lie within {UNSURE_IOU_MARGIN} IoU or {UNSURE_HAUSDORFF_MARGIN_PITCH} pitch of a tolerance, where the verdict is least sure (docs/design-method.md).",
             rows.iter().filter(|r| r.predicted_near_tolerance()).count()
         );

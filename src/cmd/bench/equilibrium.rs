@@ -8,7 +8,7 @@ use std::time::Instant;
 use anyhow::Result;
 use serde::Serialize;
 
-use crate::cmd::output::{check_destination, write_figure, write_json};
+use crate::cmd::output::{check_destinations, check_figure, write_figure, write_json};
 use softfold::benchmark::accuracy::{verification, REFERENCE};
 use softfold::benchmark::convergence::{max_abs_diff, mean_abs_diff};
 use softfold::benchmark::{mixed_chain, self_folding_chain, BenchChain};
@@ -99,8 +99,9 @@ fn settings() -> Vec<(SimSetting, Option<SimSetting>)> {
 }
 
 pub fn run(args: EquilibriumArgs) -> Result<()> {
-    for path in args.out.iter().chain(&args.png) {
-        check_destination(path)?;
+    check_destinations(args.out.iter().map(PathBuf::as_path), &[])?;
+    if let Some(png) = &args.png {
+        check_figure(png)?;
     }
     let sim = SimConfig {
         until_settled: true,

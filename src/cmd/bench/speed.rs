@@ -7,7 +7,7 @@ use anyhow::{Context, Result};
 use serde::Serialize;
 
 use crate::cmd::choice::BackendArg;
-use crate::cmd::output::write_json;
+use crate::cmd::output::{check_outputs, write_json};
 use softfold::characterize::FoldModel;
 use softfold::sim::{fold, Backend, ChainModel, FoldOutcome, SimConfig, DEFAULT_MAGNET_FORCE_N};
 
@@ -84,6 +84,7 @@ pub fn run(args: SpeedArgs) -> Result<()> {
         args.steps >= 2 && args.repeats >= 1,
         "--steps must be at least 2 and --repeats at least 1"
     );
+    check_outputs(args.out.as_deref(), [])?;
     let mut rows = Vec::new();
     eprintln!(
         "{:>6} {:>10} {:>7} {:>12} {:>10}",

@@ -7,7 +7,7 @@ use anyhow::Result;
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::cmd::output::write_json;
+use crate::cmd::output::{check_outputs, write_json};
 use softfold::sim::measure::{interpenetrations, widest_hinge_gap};
 use softfold::sim::{
     fold, with_safe_settings, Backend, CellSpec, CellType, ChainModel, FoldOutcome, SafeSettings,
@@ -261,6 +261,7 @@ fn stability_note(r: &StabilityRow) -> String {
 }
 
 pub fn run(args: StabilityArgs) -> Result<()> {
+    check_outputs([args.out.as_path()], [])?;
     let started = Instant::now();
     let cases = hard_cases()?;
     let jobs: Vec<(usize, Backend)> = (0..cases.len())

@@ -6,7 +6,7 @@ use anyhow::Result;
 use serde::Serialize;
 
 use super::min_max;
-use crate::cmd::output::{write_figure, write_json};
+use crate::cmd::output::{check_outputs, write_figure, write_json};
 use crate::cmd::progress;
 use softfold::characterize::calibration::{self, DeflectionCurve, PresetCalibration};
 use softfold::render::figure::{ramp, Plot};
@@ -24,6 +24,7 @@ struct DeflectionReport {
 }
 
 pub(super) fn deflection(out: &Option<PathBuf>, png: &Option<PathBuf>) -> Result<()> {
+    check_outputs(out.as_deref(), png.as_deref())?;
     let window = calibration::Window::default();
     let constants = calibration::sweep_pressure_constants();
     let bar = progress::bar(constants.len() as u64, "deflection");

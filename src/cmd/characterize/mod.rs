@@ -7,7 +7,7 @@ use std::time::Instant;
 use anyhow::{Context, Result};
 
 use super::choice::BackendArg;
-use super::output::write_json;
+use super::output::{check_destinations, check_outputs, write_json};
 use super::progress;
 use super::workers;
 use softfold::characterize::generate::{generate_table, TableGrid};
@@ -20,6 +20,7 @@ mod deflection;
 mod pair;
 mod triple;
 
+use crate::cmd::stdout::outln;
 use deflection::deflection;
 use pair::pair;
 use triple::triple;
@@ -120,21 +121,23 @@ pub fn run(args: Args) -> Result<()> {
 
 fn study(args: &StudyArgs) -> Result<()> {
     use softfold::characterize::study::{self, paper, Study};
-    let text = std::fs::read_to_string(&args.file)
-        .with_context(|| format!("cannot read {}", args.file.display()))?;
-    let plan: Study = serde_json::from_str(&text)
+    let text = softfold::input::read_text(&args.file)?;
+    let plan: Study = softfold::input::from_json_object(&text)
         .with_context(|| format!("{} is not a study", args.file.display()))?;
     check_forces(&plan.forces_n)?;
     anyhow::ensure!(!plan.candidates.is_empty(), "the study has no candidates");
+    if let Some(out) = &args.out {
+        check_destinations([out.as_path()], &[args.file.as_path()])?;
+    }
     let bar = progress::bar(
         (plan.candidates.len() * plan.forces_n.len() * 4) as u64,
         "study",
     );
     let results = study::run(&plan, &|| bar.inc(1))?;
     bar.finish_and_clear();
-    println!("| candidate | C max_soft, max_stiff (N) | widest alpha range at (N) | alpha 3 x max_soft (deg) | alpha 3 x max_stiff (deg) | contact 2 x max_soft | contact 2 x max_stiff |");
-    println!("|---|---|---|---|---|---|---|");
-    println!(
+    outln!("| candidate | C max_soft, max_stiff (N) | widest alpha range at (N) | alpha 3 x max_soft (deg) | alpha 3 x max_stiff (deg) | contact 2 x max_soft | contact 2 x max_stiff |");
+    outln!("|---|---|---|---|---|---|---|");
+    outln!(
         "| paper | | {} | {} | {} | {} | {} |",
         paper::WIDEST_RANGE_FORCE_N,
         paper::ALPHA_MAX_SOFT_DEG,
@@ -144,7 +147,7 @@ fn study(args: &StudyArgs) -> Result<()> {
     );
     for r in &results {
         let w = r.at_widest();
-        println!(
+        outln!(
             "| {} | {:.1}, {:.0} | {} | {:.1} | {:.1} | {:.2} | {:.2} |",
             r.candidate.name,
             r.max_soft_pressure_constant,
@@ -165,6 +168,17 @@ fn study(args: &StudyArgs) -> Result<()> {
 fn all(args: &AllArgs, backend: Backend) -> Result<()> {
     let started = Instant::now();
     let file = |name: &str| Some(args.dir.join(name));
+    let path = |name: &str| args.dir.join(name);
+    check_outputs(
+        ["deflection.json", "pair.json", "triple.json"]
+            .map(path)
+            .iter()
+            .map(PathBuf::as_path),
+        ["s1.png", "fig4.png", "s3.png"]
+            .map(path)
+            .iter()
+            .map(PathBuf::as_path),
+    )?;
     deflection(&file("deflection.json"), &file("s1.png"))?;
     let grid = GridArgs {
         forces: vec![0.5, 1.0, 1.5, 2.0, 2.5, 3.0],
@@ -209,13 +223,14 @@ fn softness_levels(levels: usize) -> Result<Vec<f64>> {
 fn check_forces(forces: &[f64]) -> Result<()> {
     anyhow::ensure!(!forces.is_empty(), "give at least one magnet force");
     if let Some(f) = forces.iter().find(|f| !(f.is_finite() && **f > 0.0)) {
-        anyhow::bail!("magnet forces must be positive numbers of N, got {f}");
+        anyhow::bail!("magnet forces must be positive numbers of N, got {f:?}");
     }
     Ok(())
 }
 
 fn table(args: &TableArgs, backend: Backend) -> Result<()> {
     check_forces(&args.forces)?;
+    check_outputs([args.out.as_path()], [])?;
     anyhow::ensure!(args.levels >= 2, "--levels must be at least 2");
     let mut forces = args.forces.clone();
     forces.sort_by(f64::total_cmp);

@@ -5,7 +5,7 @@ use anyhow::Result;
 use serde::Serialize;
 
 use super::{check_forces, min_max, softness_levels, GridArgs};
-use crate::cmd::output::{write_figure, write_json};
+use crate::cmd::output::{check_outputs, write_figure, write_json};
 use crate::cmd::progress;
 use softfold::characterize::sweep::{chain, fold_all};
 use softfold::render::figure::{ramp, Plot};
@@ -28,6 +28,7 @@ struct TripleReport {
 }
 
 pub(super) fn triple(args: &GridArgs, backend: Backend) -> Result<()> {
+    check_outputs(args.out.as_deref(), args.png.as_deref())?;
     check_forces(&args.forces)?;
     let levels = softness_levels(args.levels)?;
     let cfg = SimConfig::default();
