@@ -6,6 +6,7 @@ use std::fmt;
 
 use serde::Serialize;
 
+use crate::numeric::fixed;
 use crate::sim::{Cell, SoftnessPreset};
 
 use super::layout::{most_covering, LayoutCeiling, Uncovered};
@@ -124,8 +125,9 @@ impl fmt::Display for DesignWarning {
             } => write!(
                 f,
                 "the design fits the target only poorly: Hausdorff {hausdorff_pitch:.3} pitches \
-                 (tolerance {hausdorff_tolerance_pitch:.2}), farthest at ({x:.1}, {y:.1}) in the \
-                 target's units; IoU {iou:.3}"
+                 (tolerance {hausdorff_tolerance_pitch:.2}), farthest at {} in the target's \
+                 units; IoU {iou:.3}",
+                place(*x, *y)
             ),
             DesignWarning::IouBelowTolerance {
                 iou,
@@ -141,8 +143,9 @@ impl fmt::Display for DesignWarning {
                     let [x, y] = u.at_source;
                     write!(
                         f,
-                        ", least at ({x:.1}, {y:.1}) in the target's units, {:.2} pitches \
-                         outside every cell",
+                        ", least at {} in the target's units, {:.2} pitches outside every \
+                         cell",
+                        place(x, y),
                         u.depth_pitch
                     )?;
                 }
@@ -209,7 +212,8 @@ impl fmt::Display for DesignWarning {
                     write!(
                         f,
                         "; its cells, one size along the whole chain, miss the target most at \
-                         ({x:.1}, {y:.1}) in the target's units, {:.2} pitches outside every cell",
+                         {} in the target's units, {:.2} pitches outside every cell",
+                        place(x, y),
                         u.depth_pitch
                     )?;
                 }
@@ -357,6 +361,12 @@ pub(super) fn softer_than_hardware(cells: &[Cell]) -> Option<DesignWarning> {
         cells: soft,
         softest_m_per_n: softest,
     })
+}
+
+/// A point in a target's units, as a message gives it: one decimal, in exponent notation where
+/// the target's scale is far from a picture's (a polyline 1e100 across).
+fn place(x: f64, y: f64) -> String {
+    format!("({}, {})", fixed(x, 1), fixed(y, 1))
 }
 
 #[cfg(test)]
