@@ -32,6 +32,14 @@ fn s(path: &Path) -> &str {
     path.to_str().unwrap()
 }
 
+/// Asserts that `design L --config CONFIG --out OUT` is refused saying `message`.
+fn refused_config(config: &Path, out: &Path, message: &str) {
+    refused(
+        ["design", "L", "--config", s(config), "--out", s(out)],
+        message,
+    );
+}
+
 /// A PNG chunk with its CRC.
 fn chunk(kind: &[u8; 4], data: &[u8]) -> Vec<u8> {
     let mut bytes = (data.len() as u32).to_be_bytes().to_vec();
@@ -216,10 +224,7 @@ fn design_sizes_are_bounded() {
         ),
     ] {
         let config = write(dir.path(), "config.json", config.as_bytes());
-        refused(
-            ["design", "L", "--config", s(&config), "--out", s(&out)],
-            message,
-        );
+        refused_config(&config, &out, message);
     }
     refused(
         ["design", "L", "--robustness", "100000", "--out", s(&out)],
@@ -385,10 +390,7 @@ fn design_work_is_bounded() {
         ),
     ] {
         let config = write(d, "config.json", config.as_bytes());
-        refused(
-            ["design", "L", "--config", s(&config), "--out", s(&out)],
-            &message,
-        );
+        refused_config(&config, &out, &message);
     }
     assert!(!out.exists(), "nothing written");
 }
@@ -544,29 +546,14 @@ fn configurations_must_be_objects() {
         "invalid type: sequence, expected a JSON object",
     );
     let config = write(d, "config.json", b"[]");
-    refused(
-        [
-            "design",
-            "L",
-            "--config",
-            s(&config),
-            "--out",
-            s(&d.join("out")),
-        ],
+    let out = d.join("out");
+    refused_config(
+        &config,
+        &out,
         "not a design configuration: invalid type: sequence, expected a JSON object",
     );
     let nested = write(d, "nested.json", br#"{"sim": []}"#);
-    refused(
-        [
-            "design",
-            "L",
-            "--config",
-            s(&nested),
-            "--out",
-            s(&d.join("out")),
-        ],
-        "expected a JSON object",
-    );
+    refused_config(&nested, &out, "expected a JSON object");
 }
 
 /// A design.json or prediction.json read as a sequence: a misspelt field is an error, not the
