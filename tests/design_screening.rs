@@ -1,7 +1,7 @@
 //! The design's screening setting, chosen by the error measured by `bench accuracy` and the cost
 //! model (membrane bodies x substeps x steps per fold).
 use softfold::benchmark::accuracy::AccuracyReport;
-use softfold::design::screening::{
+use softfold::design::screen_setting::{
     choose_screening, MeasuredModel, MeasuredSettings, ScreenChoice, ScreenPick,
 };
 use softfold::design::DesignConfig;

@@ -2,7 +2,7 @@
 //! [`accuracy_chains`] at the fold table's magnet forces. Errors are measured against a
 //! converged reference and against the design's verification setting (what a screening setting
 //! must match). The design's choice of screening setting reads the errors and steps of the report
-//! committed as `data/accuracy.json` (`design::screening::MeasuredSettings`), not its times.
+//! committed as `data/accuracy.json` (`design::screen_setting::MeasuredSettings`), not its times.
 use std::time::Instant;
 
 use rayon::prelude::*;

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::layout::{Placement, PlacementGoal};
-use super::screening::ScreenChoice;
+use super::screen_setting::ScreenChoice;
 use super::DesignError;
 use crate::characterize::TABLE_MAGNET_FORCES_N;
 use crate::sim::{SimConfig, MAX_CELLS};
@@ -313,6 +313,15 @@ pub(crate) fn within_tolerances(
     (hausdorff_tolerance_pitch, iou_tolerance): (f64, f64),
 ) -> bool {
     hausdorff_pitch <= hausdorff_tolerance_pitch && iou >= iou_tolerance
+}
+
+/// Magnet forces for a message, `separator` between them: "1.0, 2.5".
+pub(super) fn list_forces(forces: &[f64], separator: &str) -> String {
+    forces
+        .iter()
+        .map(|f| format!("{f:?}"))
+        .collect::<Vec<_>>()
+        .join(separator)
 }
 
 #[cfg(test)]

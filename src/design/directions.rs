@@ -70,3 +70,57 @@ pub fn choose_directions(
     }
     Ok(dirs)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::DEFAULT_MAGNET_FORCE_N;
+    use FoldDirection::{Down, Up};
+
+    fn directions(required_deg: &[f64]) -> Vec<FoldDirection> {
+        let model = FoldModel::builtin().unwrap();
+        choose_directions(model, required_deg, DEFAULT_MAGNET_FORCE_N).unwrap()
+    }
+
+    /// Like folds turn a cell (up left, down right), opposite folds hardly: a chain asked to turn
+    /// left at every cell folds up at every joint, one asked to stay straight alternates.
+    #[test]
+    fn turns_fold_alike_and_straight_cells_alternate() {
+        assert_eq!(directions(&[0.0, 60.0, 60.0, 60.0, 0.0]), [Up; 4]);
+        assert_eq!(directions(&[0.0, -60.0, -60.0, -60.0, 0.0]), [Down; 4]);
+        let straight = directions(&[0.0; 6]);
+        assert!(straight.windows(2).all(|w| w[0] != w[1]), "{straight:?}");
+    }
+
+    /// The programme's pattern costs no more than any other pattern of the chain's joints
+    /// (every one of the 2^5 tried), summed as it sums them.
+    #[test]
+    fn the_chosen_pattern_is_the_cheapest_of_all() {
+        let model = FoldModel::builtin().unwrap();
+        let force = DEFAULT_MAGNET_FORCE_N;
+        let required = [0.0, 70.0, 5.0, -40.0, -80.0, 0.0];
+        let cost = |dirs: &[FoldDirection]| -> f64 {
+            dirs.windows(2)
+                .enumerate()
+                .map(|(k, w)| cell_cost(model, w[0], w[1], required[k + 1], force).unwrap())
+                .sum()
+        };
+        let chosen = choose_directions(model, &required, force).unwrap();
+        assert_eq!(chosen.len(), required.len() - 1);
+        let best = (0..1u32 << chosen.len())
+            .map(|bits| {
+                let dirs: Vec<FoldDirection> = (0..chosen.len())
+                    .map(|j| if bits >> j & 1 == 1 { Up } else { Down })
+                    .collect();
+                cost(&dirs)
+            })
+            .fold(f64::INFINITY, f64::min);
+        assert!(cost(&chosen) <= best + 1e-9, "{} > {best}", cost(&chosen));
+    }
+
+    #[test]
+    fn a_chain_of_one_cell_has_no_joints() {
+        assert!(directions(&[0.0]).is_empty());
+        assert_eq!(directions(&[0.0, 0.0]).len(), 1);
+    }
+}

@@ -335,8 +335,10 @@ impl Search<'_> {
         }
         let mut scored = self.score_all(population)?;
         for _ in 0..self.cfg.generations {
-            let elites = (self.cfg.population / 2).max(1);
-            scored.truncate(elites);
+            // The best half are kept; fewer when the dedup left fewer distinct candidates (in
+            // presets mode a small population's mutations often coincide).
+            scored.truncate((self.cfg.population / 2).max(1));
+            let elites = scored.len();
             let mut children = Vec::with_capacity(self.cfg.population - elites);
             while elites + children.len() < self.cfg.population {
                 let parent = &scored[rng.random_range(0..elites)].candidate;
@@ -363,4 +365,63 @@ impl Search<'_> {
 fn sort_and_dedup(scored: &mut Vec<Scored>) {
     scored.sort_by(|a, b| a.misfit.total_cmp(&b.misfit));
     scored.dedup_by(|a, b| a.candidate == b.candidate);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::design::{plan_layouts, Reporter};
+
+    /// The best misfit of `search` after each of `generations` generations: every run is the
+    /// same random stream, so a run of g + 1 generations continues the run of g.
+    fn best_per_generation(target: &Target, cfg: &DesignConfig, generations: usize) -> Vec<f64> {
+        let model = FoldModel::builtin().unwrap();
+        (0..=generations)
+            .map(|g| {
+                let cfg = DesignConfig {
+                    generations: g,
+                    ..cfg.clone()
+                };
+                let search = Search {
+                    model,
+                    layouts: plan_layouts(target, &cfg).unwrap(),
+                    centreline: target.centreline_polylines(),
+                    target,
+                    cfg: &cfg,
+                    rest_pitch_m: cfg.sim.rest_pitch(),
+                };
+                let group = 0..search.layouts.len() / cfg.magnet_forces_n.len();
+                let ranked = search.run(group, &Reporter::silent()).unwrap();
+                assert!(ranked.windows(2).all(|w| w[0].misfit <= w[1].misfit));
+                assert!(ranked
+                    .iter()
+                    .enumerate()
+                    .all(|(i, a)| ranked[..i].iter().all(|b| b.candidate != a.candidate)));
+                ranked[0].misfit
+            })
+            .collect()
+    }
+
+    /// Elitism: the best half of every generation survives into the next, so the best misfit
+    /// never gets worse. In presets mode the mutations of the arc's four layouts coincide so
+    /// often that fewer distinct candidates than half a population of 12 are left to keep
+    /// (measured: 5 after 8 generations): they are all kept.
+    #[test]
+    fn the_best_candidate_survives_every_generation() {
+        let target = Target::load("arc").unwrap();
+        for (softness, population) in [(SoftnessMode::Presets, 12), (SoftnessMode::Continuous, 6)] {
+            let cfg = DesignConfig {
+                softness,
+                population,
+                magnet_forces_n: vec![1.5],
+                max_cells: 8,
+                ..DesignConfig::default()
+            };
+            let best = best_per_generation(&target, &cfg, 6);
+            assert!(
+                best.windows(2).all(|w| w[1] <= w[0]),
+                "{softness:?}: {best:?}"
+            );
+        }
+    }
 }

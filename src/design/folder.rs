@@ -1,14 +1,13 @@
-//! The screening and verification stages: folding the search's candidates by simulation,
-//! correcting them by what they folded, and ranking the folds.
+//! What the screening and verification stages fold with: the search's candidates folded by
+//! simulation in parallel, corrected by what they folded, and the folds ranked.
 use std::cmp::Ordering;
 
 use rayon::prelude::*;
 
-use super::evolve::{Candidate, Scored, Search};
-use super::screening::{ScreenPick, ScreeningCheck};
-use super::verify::{verify, CoarseRest, Verified};
-use super::{best_per_layout, DesignConfig, DesignError, ForceScreened, Reporter, Stage};
-use crate::sim::{Backend, SimConfig, SimSetting};
+use super::evolve::{Candidate, Search};
+use super::verify::{verify, CoarseRest, ShapeScore, SimulatedFold};
+use super::{DesignConfig, DesignError, Reporter};
+use crate::sim::{Backend, SimConfig};
 
 /// A candidate to fold, its scale, and the screening fold it may continue from.
 pub(super) type Pick<'a> = (Candidate, f64, Option<CoarseRest<'a>>);
@@ -120,182 +119,10 @@ impl Folder<'_> {
 
 /// Folds of a stage that folds `first` picks and corrects them for `rounds` rounds of `breadth`
 /// candidates each ([`Folder::refine`]), if none fails.
-fn planned_folds(first: usize, rounds: usize, breadth: usize) -> usize {
+pub(super) fn planned_folds(first: usize, rounds: usize, breadth: usize) -> usize {
     (0..rounds).fold(first, |folds, _| {
         folds + breadth.min(folds) * CORRECTION_GAINS.len()
     })
-}
-
-/// The verification's simulation parameters: the design's, started from the screening setting's
-/// rest state when [`DesignConfig::verify_from_screening`] asks for it and it applies.
-pub(super) fn verification_config(
-    cfg: &DesignConfig,
-    screening: &ScreenPick,
-    backend: Backend,
-) -> SimConfig {
-    let mut sim = cfg.sim.clone();
-    let applies = cfg.verify_from_screening
-        && backend == Backend::Fast
-        && sim.until_settled
-        && sim.coarse_start.is_none()
-        && screening.model != SimSetting::of(backend, &sim);
-    if applies {
-        sim.coarse_start = Some(screening.model);
-    }
-    sim
-}
-
-/// The screening and correction stage: each force's best candidates folded on the screening
-/// setting and corrected by what they folded; returns every force's screened designs, best
-/// first, and a summary of each.
-///
-/// Each force is screened on its own, and only the force of the best screened design is verified
-/// (near-ties: see [`verification_picks`]): the fold table misjudges chains of one force against
-/// another's (it ranked P better at 1 N, whose folds then missed the targets by more). A force
-/// the table puts far behind is not screened at all.
-pub(super) fn screen_and_correct(
-    folder: &mut Folder,
-    ranked_per_force: &[Vec<Scored>],
-    screen_model: Simulator,
-) -> Result<(Vec<Vec<Folded>>, Vec<ForceScreened>), DesignError> {
-    let cfg = folder.search.cfg;
-    let table_misfits: Vec<f64> = ranked_per_force.iter().map(|r| r[0].misfit).collect();
-    let table_best = table_misfits.iter().copied().fold(f64::INFINITY, f64::min);
-    // Each force's picks, if it is worth screening.
-    let picks_per_force: Vec<Option<Vec<(Candidate, f64)>>> = ranked_per_force
-        .iter()
-        .zip(&table_misfits)
-        .map(|(ranked, &table_misfit)| {
-            (table_misfit <= table_best * (1.0 + cfg.force_screen_margin))
-                .then(|| best_per_layout(ranked, cfg.screen_candidates))
-        })
-        .collect();
-    let rounds = (cfg.refine_rounds, cfg.refine_breadth);
-    let planned = picks_per_force
-        .iter()
-        .flatten()
-        .map(|picks| planned_folds(picks.len(), rounds.0, rounds.1))
-        .sum();
-    let forces = cfg.magnet_forces_n.len();
-    (folder.progress).begin(Stage::Screening, planned, forces, screen_model.sim);
-    let mut per_force = Vec::new();
-    let mut forces_screened = Vec::new();
-    for (index, ((picks, &table_misfit), &magnet_force_n)) in picks_per_force
-        .into_iter()
-        .zip(&table_misfits)
-        .zip(&cfg.magnet_forces_n)
-        .enumerate()
-    {
-        let worth_screening = picks.is_some();
-        let folded = if let Some(picks) = picks {
-            folder.progress.at_force(index, magnet_force_n);
-            let attempted = picks.len();
-            let mut folded = folder.fold_all(picks, screen_model)?;
-            folder.refine(&mut folded, attempted, screen_model, rounds)?;
-            folded.dedup_by(|a, b| a.candidate == b.candidate);
-            folded
-        } else {
-            Vec::new()
-        };
-        let best = folded.first();
-        forces_screened.push(ForceScreened {
-            magnet_force_n,
-            table_misfit,
-            screened: worth_screening,
-            cells: best.map(|f| f.candidate.log_c.len()),
-            misfit: best.map(|f| f.misfit(cfg)),
-            hausdorff_pitch: best.map(|f| f.verified.score.hausdorff_pitch),
-            iou: best.map(|f| f.verified.score.iou),
-        });
-        per_force.push(folded);
-    }
-    Ok((per_force, forces_screened))
-}
-
-/// The verification stage: the screened designs of [`verification_picks`] folded in full and
-/// corrected; returns the best of all, the Hausdorff distance (pitches) of every design
-/// verified, best first, and each screened pick's Hausdorff distance screened and verified.
-pub(super) fn verify_best(
-    folder: &mut Folder,
-    per_force: &[Vec<Folded>],
-    (screen_model, verification_model): (Simulator, Simulator),
-) -> Result<(Folded, Vec<f64>, Vec<ScreeningCheck>), DesignError> {
-    let cfg = folder.search.cfg;
-    let screened = verification_picks(per_force, cfg);
-    let planned = planned_folds(screened.len(), cfg.verify_refine_rounds, 1);
-    let forces = cfg.magnet_forces_n.len();
-    (folder.progress).begin(Stage::Verification, planned, forces, verification_model.sim);
-    let picks = screened
-        .iter()
-        .map(|f| {
-            let coarse_rest = CoarseRest {
-                backend: screen_model.backend,
-                screened: &f.verified,
-            };
-            (f.candidate.clone(), f.scale, Some(coarse_rest))
-        })
-        .collect();
-    let attempted = screened.len();
-    let mut verified = folder.fold_picks(picks, verification_model)?;
-    let checks = screened
-        .iter()
-        .filter_map(|s| {
-            let v = verified.iter().find(|v| v.candidate == s.candidate)?;
-            Some(ScreeningCheck {
-                screened_hausdorff_pitch: s.verified.score.hausdorff_pitch,
-                verified_hausdorff_pitch: v.verified.score.hausdorff_pitch,
-            })
-        })
-        .collect();
-    folder.refine(
-        &mut verified,
-        attempted,
-        verification_model,
-        (cfg.verify_refine_rounds, 1),
-    )?;
-    let hausdorff_pitch = verified
-        .iter()
-        .map(|f| f.verified.score.hausdorff_pitch)
-        .collect();
-    let chosen = verified
-        .into_iter()
-        .next()
-        .ok_or_else(|| match folder.failures.first() {
-            Some(first) => DesignError::NothingFolded {
-                first_failure: first.clone(),
-            },
-            None => DesignError::NothingToVerify,
-        })?;
-    Ok((chosen, hausdorff_pitch, checks))
-}
-
-/// The screened designs to verify: the best `verify_candidates` of the force whose best screened
-/// design ranks best ([`FoldRank`]), except that the best design of a force within
-/// `force_tie_margin` of its misfit takes the place of its last: a near-tie between forces is
-/// left to the verification.
-fn verification_picks<'a>(per_force: &'a [Vec<Folded>], cfg: &DesignConfig) -> Vec<&'a Folded> {
-    // The first on ties.
-    let Some((winner, best)) = per_force
-        .iter()
-        .enumerate()
-        .filter_map(|(g, l)| Some((g, l.first()?)))
-        .reduce(|a, b| if b.1.rank(cfg, a.1).is_lt() { b } else { a })
-        .map(|(g, f)| (g, f.misfit(cfg)))
-    else {
-        return Vec::new();
-    };
-    let mut picks: Vec<&Folded> = per_force[winner]
-        .iter()
-        .take(cfg.verify_candidates)
-        .collect();
-    let rivals = per_force.iter().enumerate().filter_map(|(g, l)| {
-        let rival = l.first()?;
-        (g != winner && rival.misfit(cfg) <= best * (1.0 + cfg.force_tie_margin)).then_some(rival)
-    });
-    for (slot, rival) in (1..picks.len()).rev().zip(rivals) {
-        picks[slot] = rival;
-    }
-    picks
 }
 
 /// Fractions of the measured model error a correction round takes out, folded side by side (two,
@@ -307,40 +134,45 @@ const CORRECTION_GAINS: [f64; 2] = [1.0, 0.5];
 pub(super) struct Folded {
     pub(super) candidate: Candidate,
     pub(super) scale: f64,
-    pub(super) verified: Verified,
+    pub(super) verified: SimulatedFold,
 }
 
 impl Folded {
     pub(super) fn misfit(&self, cfg: &DesignConfig) -> f64 {
-        let s = &self.verified.score;
-        cfg.misfit(s.rmsd_pitch, s.hausdorff_pitch, s.iou)
+        self.fold_rank(cfg).misfit
+    }
+
+    /// What ranks it among folds.
+    pub(super) fn fold_rank(&self, cfg: &DesignConfig) -> FoldRank {
+        FoldRank::of(cfg, &self.verified.score)
     }
 
     /// Its order against `other` in every ranking of folds, better first ([`FoldRank`]).
     pub(super) fn rank(&self, cfg: &DesignConfig, other: &Folded) -> Ordering {
-        FoldRank::of(self, cfg).cmp(&FoldRank::of(other, cfg))
+        self.fold_rank(cfg).cmp(&other.fold_rank(cfg))
     }
 }
 
-/// What ranks a fold: whether it misses a tolerance, then its misfit. A fold that meets both
-/// tolerances ranks before one that does not, whatever their misfits: a design within what the
-/// user accepts beats a closer fit that is not.
-#[derive(Clone, Copy, Debug)]
-struct FoldRank {
-    misses_tolerance: bool,
-    misfit: f64,
+/// What ranks a fold, simulated or predicted by the fold table: whether it misses a tolerance,
+/// then its misfit. A fold that meets both tolerances ranks before one that does not, whatever
+/// their misfits: a design within what the user accepts beats a closer fit that is not.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct FoldRank {
+    pub(super) misses_tolerance: bool,
+    /// [`DesignConfig::misfit`].
+    pub(super) misfit: f64,
 }
 
 impl FoldRank {
-    fn of(folded: &Folded, cfg: &DesignConfig) -> Self {
-        let s = &folded.verified.score;
+    /// The rank of a fold scored `score` by `cfg`.
+    pub(super) fn of(cfg: &DesignConfig, score: &ShapeScore) -> Self {
         Self {
-            misses_tolerance: !cfg.within_tolerance(s.hausdorff_pitch, s.iou),
-            misfit: folded.misfit(cfg),
+            misses_tolerance: !cfg.within_tolerance(score.hausdorff_pitch, score.iou),
+            misfit: cfg.misfit(score.rmsd_pitch, score.hausdorff_pitch, score.iou),
         }
     }
 
-    fn cmp(&self, other: &Self) -> Ordering {
+    pub(super) fn cmp(&self, other: &Self) -> Ordering {
         self.misses_tolerance
             .cmp(&other.misses_tolerance)
             .then(self.misfit.total_cmp(&other.misfit))

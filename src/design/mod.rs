@@ -9,16 +9,17 @@
 //! 3. [`Search::seed_softness`](evolve::Search::seed_softness): their softness by QP ([`qp`]).
 //! 4. [`Search::run`](evolve::Search::run): the evolutionary search ([`evolve`]) refines
 //!    directions, softness and the number of cells, scored by the table's forward model.
-//! 5. `screen_and_correct`: the best candidates folded on a cheap simulator setting
-//!    ([`screening`]) and corrected by what they folded.
-//! 6. `verify_best`: the best screened ones simulated in full ([`verify`](mod@verify)), on from
-//!    their screening folds' rest states ([`DesignConfig::verify_from_screening`]); the best
-//!    verified one is kept.
-//! 7. `placed_prediction`, the cells' turning against their folds' range ([`turning`]) and
-//!    [`warnings`]: what the report says of it, and the ceilings of its layouts ([`layout`]).
+//! 5. [`screening`]: the best candidates folded on a cheap simulator setting
+//!    ([`screen_setting`]) and corrected by what they folded.
+//! 6. `verification`: the best screened ones simulated in full, on from their screening folds'
+//!    rest states ([`DesignConfig::verify_from_screening`]); the best verified one is kept.
+//!    Both stages fold through `folder`, each fold by [`verify`](verify::verify).
+//! 7. `searched::layout_report`, the cells' turning against their folds' range ([`turning`])
+//!    and [`warnings`]: what the report says of it, and the ceilings of its layouts
+//!    ([`layout`]).
 //!
-//! [`predict::predict`] runs stages 1 to 4 alone and reports the fold table's best design,
-//! placed as in stage 7, without simulating.
+//! Stages 1 to 4 are `searched`, shared with [`predict::predict`], which reports the fold
+//! table's best design, placed as in stage 7, without simulating.
 mod config;
 pub mod directions;
 pub mod evolve;
@@ -31,13 +32,13 @@ pub mod progress;
 pub mod qp;
 pub mod report;
 pub mod robustness;
+pub mod screen_setting;
 pub mod screening;
+mod searched;
 pub mod turning;
+mod verification;
 pub mod verify;
 pub mod warnings;
-
-use std::ops::Range;
-use std::time::Instant;
 
 use serde::Serialize;
 
@@ -51,15 +52,17 @@ pub use config::{
     DesignConfig, SoftnessMode, MAX_GENERATIONS, MAX_POPULATION, MAX_QP_ITERATIONS, MAX_ROUNDS,
     MAX_SCREEN_CANDIDATES,
 };
-use evolve::{Candidate, Scored, Search};
-use folder::{screen_and_correct, verification_config, verify_best, Folder, Simulator};
+use folder::{Folder, Simulator};
 pub use layout::{cell_counts, plan_layouts, plan_layouts_of};
-use layout::{layout_ceilings, Layout, LayoutCeiling, Placement};
+use layout::{Layout, LayoutCeiling};
 pub use progress::{CancelFlag, Progress, Reporter, Stage};
-use screening::{choose_screening, ScreenPick, ScreeningCheck};
-use verify::{shape_score, ShapeScore, Verified};
+use screen_setting::{choose_screening, ScreenPick};
+use screening::{screen_and_correct, ScreeningCheck};
+use searched::{layout_report, placed_prediction, searched, Searched};
+use verification::{verification_config, verify_best};
+use verify::{ShapeScore, SimulatedFold};
+use warnings::design_warnings;
 pub use warnings::DesignWarning;
-use warnings::{best_ceiling, ceiling_warning, design_warnings};
 
 /// Errors of the design search; one line each.
 #[derive(Debug, thiserror::Error)]
@@ -136,7 +139,7 @@ pub struct DesignRun {
     pub scale: f64,
     /// The fold table's prediction of the chosen design.
     pub predicted: ShapeScore,
-    pub verified: Verified,
+    pub verified: SimulatedFold,
     /// The simulator setting of the screening folds.
     pub screening: ScreenPick,
     /// Candidates verified, with their verified Hausdorff distance (pitches).
@@ -239,189 +242,4 @@ pub fn design(
             verification_s,
         },
     })
-}
-
-/// The layouts and search stages' result, shared by [`design`] and [`predict::predict`].
-struct Searched<'a> {
-    search: Search<'a>,
-    /// Every magnet force's candidates, best first.
-    ranked_per_force: Vec<Vec<Scored>>,
-    /// Running on from the search's end, for the stages after it.
-    clock: StageClock,
-    plan_s: f64,
-    search_s: f64,
-}
-
-/// The layouts and search stages: the configuration and its forces checked, the target's
-/// layouts planned and searched once per magnet force.
-fn searched<'a>(
-    target: &'a Target,
-    cfg: &'a DesignConfig,
-    model: &'a FoldModel,
-    progress: &Reporter,
-) -> Result<Searched<'a>, DesignError> {
-    let mut clock = StageClock::start();
-    cfg.validate()?;
-    check_forces_in_table(&cfg.magnet_forces_n, model)?;
-    let forces = cfg.magnet_forces_n.len();
-    progress.begin(Stage::Search, cfg.generations * forces, forces, &cfg.sim);
-    let search = Search {
-        model,
-        layouts: plan_layouts(target, cfg)?,
-        centreline: target.centreline_polylines(),
-        target,
-        cfg,
-        rest_pitch_m: cfg.sim.rest_pitch(),
-    };
-    let plan_s = clock.lap();
-    let ranked_per_force = search_per_force(&search, progress)?;
-    let search_s = clock.lap();
-    Ok(Searched {
-        search,
-        ranked_per_force,
-        clock,
-        plan_s,
-        search_s,
-    })
-}
-
-/// What the report says of a chosen candidate's layout.
-struct LayoutReport {
-    /// Every interior cell's turning: asked, reachable, folded.
-    turning: Vec<turning::CellTurning>,
-    layout_ceiling: LayoutCeiling,
-    best_layout_ceiling: LayoutCeiling,
-    /// The warning that no planned layout could meet both tolerances, folded exactly.
-    ceiling_warning: Option<DesignWarning>,
-}
-
-/// The report on `chosen`'s layout, its chain folded to turn by `folded_deg` at every interior
-/// cell, and on the ceilings of every planned layout.
-fn layout_report(
-    search: &Search,
-    chosen: &Candidate,
-    folded_deg: &[f64],
-) -> Result<LayoutReport, DesignError> {
-    let layout = &search.layouts[chosen.layout];
-    let turning = turning::cell_turnings(
-        search.model,
-        &chosen.directions,
-        layout.magnet_force_n,
-        &layout.required_deg,
-        folded_deg,
-    )?;
-    let ceilings = layout_ceilings(
-        &search.layouts,
-        search.model,
-        (search.target, &search.centreline),
-        search.cfg.placement(),
-    )?;
-    let best_layout_ceiling = best_ceiling(&ceilings);
-    Ok(LayoutReport {
-        turning,
-        ceiling_warning: ceiling_warning(search.cfg, &ceilings, &best_layout_ceiling),
-        layout_ceiling: ceilings[chosen.layout].clone(),
-        best_layout_ceiling,
-    })
-}
-
-/// The layouts of every magnet force, as ranges of indices into [`plan_layouts`]'s list.
-fn force_groups(search: &Search) -> impl Iterator<Item = Range<usize>> {
-    let per_force = search.layouts.len() / search.cfg.magnet_forces_n.len();
-    (0..search.cfg.magnet_forces_n.len()).map(move |g| g * per_force..(g + 1) * per_force)
-}
-
-/// The directions, QP and search stages: every layout seeded by its fold directions
-/// ([`Search::directions`]) and QP softness ([`Search::seed_softness`]), then the evolutionary
-/// search, once per magnet force; each force's candidates best first.
-fn search_per_force(search: &Search, progress: &Reporter) -> Result<Vec<Vec<Scored>>, DesignError> {
-    force_groups(search)
-        .zip(&search.cfg.magnet_forces_n)
-        .enumerate()
-        .map(|(index, (group, &force_n))| {
-            progress.at_force(index, force_n);
-            search.run(group, progress)
-        })
-        .collect()
-}
-
-/// The fold table's prediction of `candidate`, placed on the target as verified folds are (shift
-/// and turn: the search has scaled it already), and its scale (target units per simulation m).
-fn placed_prediction(
-    search: &Search,
-    candidate: &Candidate,
-) -> Result<(f64, ShapeScore), DesignError> {
-    let prediction = search.score(candidate.clone())?;
-    let radius = search.cfg.sim.cell_outer_radius() * prediction.scale;
-    let placement = Placement {
-        scale_range: (1.0, 1.0),
-        ..search.cfg.placement()
-    };
-    let score = shape_score(
-        &prediction.centres_target,
-        radius,
-        placement,
-        &search.layouts[candidate.layout],
-        search.target,
-    )?;
-    Ok((prediction.scale, score))
-}
-
-/// Seconds between the ends of consecutive stages.
-struct StageClock {
-    last: Instant,
-}
-
-impl StageClock {
-    fn start() -> Self {
-        Self {
-            last: Instant::now(),
-        }
-    }
-
-    /// Seconds since the last lap (or the start).
-    fn lap(&mut self) -> f64 {
-        let now = Instant::now();
-        let seconds = (now - self.last).as_secs_f64();
-        self.last = now;
-        seconds
-    }
-}
-
-/// The best candidate of each of the first `count` layouts in `ranked` (best first), with its
-/// scale: near-copies of one layout would share its surrogate error.
-fn best_per_layout(ranked: &[Scored], count: usize) -> Vec<(Candidate, f64)> {
-    let mut layouts_picked = Vec::new();
-    ranked
-        .iter()
-        .filter(|s| {
-            let fresh = !layouts_picked.contains(&s.candidate.layout);
-            layouts_picked.push(s.candidate.layout);
-            fresh
-        })
-        .take(count)
-        .map(|s| (s.candidate.clone(), s.scale))
-        .collect()
-}
-
-/// Every force of `forces` must be one of the fold table's: the table is not interpolated
-/// between forces, where folds change too much for a linear guess.
-fn check_forces_in_table(forces: &[f64], model: &FoldModel) -> Result<(), DesignError> {
-    let table = &model.table().magnet_forces_n;
-    match forces.iter().find(|f| !table.contains(f)) {
-        Some(f) => Err(DesignError::InvalidConfig(format!(
-            "magnet force {f:?} N is not one of the fold table's ({} N)",
-            list_forces(table, ", ")
-        ))),
-        None => Ok(()),
-    }
-}
-
-/// Magnet forces for a message, `separator` between them: "1.0, 2.5".
-fn list_forces(forces: &[f64], separator: &str) -> String {
-    forces
-        .iter()
-        .map(|f| format!("{f:?}"))
-        .collect::<Vec<_>>()
-        .join(separator)
 }

@@ -10,14 +10,13 @@ use crate::shape::Target;
 use crate::sim::Sequence;
 
 use super::evolve::Candidate;
+use super::folder::FoldRank;
 use super::layout::{Layout, LayoutCeiling};
+use super::searched::{best_per_layout, layout_report, placed_prediction, searched, Searched};
 use super::turning::CellTurning;
 use super::verify::ShapeScore;
 use super::warnings::{beyond_range_warning, softer_than_hardware, tolerance_warning};
-use super::{
-    best_per_layout, layout_report, placed_prediction, searched, DesignConfig, DesignError,
-    DesignWarning, Reporter, Searched,
-};
+use super::{DesignConfig, DesignError, DesignWarning, Reporter};
 
 /// How far (IoU) a prediction may lie from the IoU tolerance, either side, for its verdict to
 /// count as unsure. Over the corpus and two held-out sets (138 designed targets,
@@ -86,22 +85,18 @@ pub fn predict(
         plan_s,
         search_s,
     } = searched(target, cfg, model, progress)?;
-    let mut best: Option<(bool, f64, Candidate, f64, ShapeScore)> = None;
+    let mut best: Option<(FoldRank, Candidate, f64, ShapeScore)> = None;
     for ranked in &ranked_per_force {
         for (candidate, _) in best_per_layout(ranked, cfg.screen_candidates) {
             let (scale, score) = placed_prediction(&search, &candidate)?;
-            let misses = !cfg.within_tolerance(score.hausdorff_pitch, score.iou);
-            let misfit = cfg.misfit(score.rmsd_pitch, score.hausdorff_pitch, score.iou);
-            // Within both tolerances first, then the smaller misfit; the first of equals.
-            let better = best
-                .as_ref()
-                .is_none_or(|(m, f, ..)| (misses, misfit) < (*m, *f));
-            if better {
-                best = Some((misses, misfit, candidate, scale, score));
+            // Ranked as simulated folds are; the first of equals.
+            let rank = FoldRank::of(cfg, &score);
+            if best.as_ref().is_none_or(|(b, ..)| rank.cmp(b).is_lt()) {
+                best = Some((rank, candidate, scale, score));
             }
         }
     }
-    let (misses, _, candidate, scale, score) =
+    let (rank, candidate, scale, score) =
         best.expect("every force's search ranks at least its seeds");
     let layout = search.layouts[candidate.layout].clone();
     let sequence = candidate.sequence(cfg.softness, layout.magnet_force_n, &cfg.sim);
@@ -123,7 +118,7 @@ pub fn predict(
         sequence,
         scale,
         score,
-        within_tolerances: !misses,
+        within_tolerances: !rank.misses_tolerance,
         near_tolerance,
         turning: report.turning,
         layout_ceiling: report.layout_ceiling,

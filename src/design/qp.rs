@@ -165,3 +165,84 @@ fn solve_qp(
         ))),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::DEFAULT_MAGNET_FORCE_N;
+    use FoldDirection::{Down, Up};
+
+    const LOOSE: (f64, f64) = (-10.0, 10.0);
+
+    fn weights(smoothness: f64, trust: f64) -> QpWeights {
+        QpWeights { smoothness, trust }
+    }
+
+    /// One row asks x1 = 2: with a trust weight t about x0 = 0 the minimum of
+    /// (x1 - 2)^2 + t |x|^2 is x1 = 2 / (1 + t), and a bound below it holds x1 at the bound.
+    #[test]
+    fn the_qp_minimizes_the_linearized_error_within_the_bounds() {
+        let rows = [(0, [0.0, 1.0, 0.0], -2.0)];
+        let x = solve_qp(3, &rows, &[0.0; 3], LOOSE, weights(0.0, 0.25)).unwrap();
+        assert!((x[1] - 2.0 / 1.25).abs() < 1e-6, "{x:?}");
+        assert!(x[0].abs() < 1e-6 && x[2].abs() < 1e-6, "{x:?}");
+        let x = solve_qp(3, &rows, &[0.0; 3], (-1.0, 1.0), weights(0.0, 0.25)).unwrap();
+        assert!((x[1] - 1.0).abs() < 1e-6, "{x:?}");
+    }
+
+    /// Smoothness pulls neighbours together: x1 asked to 2 drags x0 and x2 with it, the more
+    /// the larger the weight.
+    #[test]
+    fn smoothness_pulls_neighbouring_cells_together() {
+        let rows = [(0, [0.0, 1.0, 0.0], -2.0)];
+        let spread = |smoothness| {
+            let x = solve_qp(3, &rows, &[0.0; 3], LOOSE, weights(smoothness, 0.01)).unwrap();
+            assert!(
+                x[0] > 0.0 && x[2] > 0.0 && (x[0] - x[2]).abs() < 1e-6,
+                "{x:?}"
+            );
+            x[1] - x[0]
+        };
+        assert!(spread(1.0) < spread(0.1), "{} {}", spread(1.0), spread(0.1));
+    }
+
+    /// Turning the fold table reaches (that of a known softness per cell) is found again from
+    /// the middle of the range: the QP's softness folds, by the table, to within a degree.
+    #[test]
+    fn assigned_softness_folds_to_the_turning_asked() {
+        let model = FoldModel::builtin().unwrap();
+        let (lo, hi) = model.pressure_constant_range();
+        let bounds = (lo.ln(), hi.ln());
+        let force = DEFAULT_MAGNET_FORCE_N;
+        let dirs = [Up, Up, Up, Down, Down];
+        let known: Vec<f64> = [0.2, 0.8, 0.5, 0.3, 0.9, 0.6]
+            .iter()
+            .map(|f| bounds.0 + f * (bounds.1 - bounds.0))
+            .collect();
+        let mut required = vec![0.0; known.len()];
+        for (i, r) in required
+            .iter_mut()
+            .enumerate()
+            .take(known.len() - 1)
+            .skip(1)
+        {
+            *r = turning(model, &dirs, &known, i, force).unwrap();
+        }
+        let problem = SoftnessProblem {
+            model,
+            bounds,
+            magnet_force_n: force,
+            weights: weights(0.0, 0.5),
+        };
+        let middle = vec![0.5 * (bounds.0 + bounds.1); known.len()];
+        let x = assign_softness(&problem, &dirs, &required, &middle, 12).unwrap();
+        assert!(x.iter().all(|v| (bounds.0..=bounds.1).contains(v)), "{x:?}");
+        for (i, asked) in required.iter().enumerate().take(known.len() - 1).skip(1) {
+            let folded = turning(model, &dirs, &x, i, force).unwrap();
+            assert!(
+                (folded - asked).abs() < 1.0,
+                "cell {i}: {folded:.2} deg against {asked:.2}"
+            );
+        }
+    }
+}

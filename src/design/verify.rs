@@ -1,6 +1,6 @@
-//! Verification: a candidate as a cell sequence, folded by full simulation from the straight
-//! chain (through its coarse start's rest state, if it has one), aligned to the target and
-//! measured.
+//! A candidate as a cell sequence, folded by simulation from the straight chain (through its
+//! coarse start's rest state, if it has one) at the setting of its stage (screening,
+//! verification, a perturbed copy), aligned to the target and measured.
 use std::ops::ControlFlow;
 
 use serde::Serialize;
@@ -83,9 +83,10 @@ pub fn shape_score(
     })
 }
 
-/// A verified candidate.
+/// A cell sequence folded by simulation (a screening, verification or perturbed copy's fold) and
+/// scored against the target.
 #[derive(Clone, Debug)]
-pub struct Verified {
+pub struct SimulatedFold {
     pub sequence: Sequence,
     pub outcome: FoldOutcome,
     pub score: ShapeScore,
@@ -104,7 +105,7 @@ pub struct Verified {
 pub struct CoarseRest<'a> {
     /// The screening's backend.
     pub backend: Backend,
-    pub screened: &'a Verified,
+    pub screened: &'a SimulatedFold,
 }
 
 impl CoarseRest<'_> {
@@ -142,7 +143,7 @@ pub fn verify(
     backend: Backend,
     coarse_rest: Option<CoarseRest>,
     on_step: &mut dyn FnMut(usize) -> ControlFlow<()>,
-) -> Result<Verified, DesignError> {
+) -> Result<SimulatedFold, DesignError> {
     let run = with_safe_settings(sequence.model()?, |model| {
         let every = Some(((model.cfg.max_steps.max(model.cfg.fold_steps)) / FRAMES).max(1));
         match coarse_rest.filter(|c| c.is_coarse_start_of(&sequence, model)) {
@@ -162,7 +163,7 @@ pub fn verify(
         .collect();
     let radius = model.cfg.cell_outer_radius() * scale;
     let score = shape_score(&world, radius, placement, layout, target)?;
-    let mut verified = Verified {
+    let mut verified = SimulatedFold {
         sequence,
         outcome,
         scale: scale * score.scale_factor,
@@ -179,7 +180,7 @@ pub fn verify(
     Ok(verified)
 }
 
-impl Verified {
+impl SimulatedFold {
     /// The rigid motion that takes the fold's simulated positions, scaled by `scale`, to where
     /// it was scored on `target` (y up): where its pictures draw it.
     pub fn placement_motion(&self, target: &Target) -> Result<RigidMotion, DesignError> {

@@ -12,7 +12,7 @@ use crate::sim::{Cell, SoftnessPreset};
 use super::layout::{most_covering, LayoutCeiling, Uncovered};
 use super::screening::{ScreeningCheck, SCREENING_DISAGREEMENT_PITCH};
 use super::turning::{self, CellTurning};
-use super::verify::{ShapeScore, Verified};
+use super::verify::{ShapeScore, SimulatedFold};
 use super::{DesignConfig, DesignError};
 
 /// Something a design's report warns of, written as an object whose `kind` is the variant's name
@@ -229,7 +229,7 @@ impl fmt::Display for DesignWarning {
 /// verified far worse (`checks`), and cells asked to turn beyond their folds' range (`turning`).
 pub(super) fn design_warnings(
     cfg: &DesignConfig,
-    verified: &Verified,
+    verified: &SimulatedFold,
     failures: Vec<String>,
     checks: &[ScreeningCheck],
     turning: &[CellTurning],
