@@ -1,5 +1,6 @@
 //! The handlers of the JSON API (docs/serve.md).
 use std::convert::Infallible;
+use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use axum::body::Bytes;
 use axum::extract::rejection::BytesRejection;
@@ -46,8 +47,10 @@ pub async fn start_design(
 ) -> Result<Response, ApiError> {
     let request: DesignRequest = parse_json(body)?;
     let slot = Slot::acquire(&state.busy)?;
-    // Rasterizing an uploaded target takes a while: off the server's threads.
-    let job = blocking(move || request.prepare()).await??;
+    // Rasterizing an uploaded target takes a while: off the server's threads, and within the
+    // slot, which the rasterizing holds even if the page goes away meanwhile.
+    let (job, slot) = blocking(move || (request.prepare(), slot)).await?;
+    let job = job?;
     let cancel = CancelFlag::default();
     let (sender, receiver) = mpsc::unbounded_channel();
     let flag = cancel.clone();
@@ -58,7 +61,13 @@ pub async fn start_design(
             // A closed channel means the page is gone: the cancel flag stops the design.
             let _ = sender.send(event);
         };
-        DesignJob::run(job, &state.pool, &flag, &send);
+        // A panic is a bug, but the page is told, as of any other failure.
+        let ran = catch_unwind(AssertUnwindSafe(|| {
+            DesignJob::run(job, &state.pool, &flag, &send)
+        }));
+        if let Err(panic) = ran {
+            send(DesignEvent::Error(internal_error(panic.as_ref())));
+        }
     });
     let events = event_stream(receiver, CancelOnDrop(cancel));
     Ok(Sse::new(events)
@@ -111,16 +120,32 @@ pub async fn simulate(
 async fn blocking<T: Send + 'static>(
     job: impl FnOnce() -> T + Send + 'static,
 ) -> Result<T, ApiError> {
-    tokio::task::spawn_blocking(job)
-        .await
-        .map_err(|e| ApiError::Internal(format!("the job failed: {e}")))
+    tokio::task::spawn_blocking(job).await.map_err(|e| {
+        ApiError::Internal(match e.try_into_panic() {
+            Ok(panic) => internal_error(panic.as_ref()),
+            Err(e) => format!("the job failed: {e}"),
+        })
+    })
+}
+
+/// The page's words for a panic: a bug, and what it said.
+fn internal_error(panic: &(dyn std::any::Any + Send)) -> String {
+    let message = panic
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| panic.downcast_ref::<String>().cloned())
+        .unwrap_or_default();
+    format!(
+        "internal error (a bug in softfold {}): {message}",
+        env!("CARGO_PKG_VERSION")
+    )
 }
 
 /// A JSON request body: UTF-8, no key twice, the endpoint's fields; otherwise 400 (413 past the
 /// body limit).
 fn parse_json<T: DeserializeOwned>(body: Result<Bytes, BytesRejection>) -> Result<T, ApiError> {
     let bytes = body.map_err(|rejection| match rejection.status() {
-        StatusCode::PAYLOAD_TOO_LARGE => ApiError::TooLarge,
+        StatusCode::PAYLOAD_TOO_LARGE => ApiError::BodyTooLarge,
         _ => ApiError::BadRequest(rejection.body_text()),
     })?;
     let bad = |e: String| ApiError::BadRequest(format!("not a valid request: {e}"));

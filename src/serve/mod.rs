@@ -4,7 +4,9 @@
 mod api;
 mod design_job;
 mod error;
+pub mod guard;
 mod job;
+pub mod listen;
 mod pictures;
 mod report;
 mod simulate_job;

@@ -113,10 +113,16 @@ fn load_via_temp_file(name: &str, bytes: &[u8]) -> Result<NamedTarget, ApiError>
     })
 }
 
+/// Longest uploaded file name kept, bytes: the rest of a longer one is cut (before its
+/// extension), since a file system takes 255 bytes and a message needs far fewer.
+const MAX_NAME_BYTES: usize = 64;
+
 /// The last component of an uploaded file's name, with anything but letters, digits, `-`, `_`
-/// and `.` replaced, so it names a file inside the temporary directory and nothing else.
+/// and `.` replaced, so it names a file inside the temporary directory and nothing else; at
+/// most [`MAX_NAME_BYTES`] bytes, its extension kept.
 fn safe_file_name(name: &str) -> String {
     let last = name.rsplit(['/', '\\']).next().unwrap_or_default();
+    let last = shortened(last);
     let safe: String = last
         .chars()
         .map(|c| {
@@ -133,6 +139,23 @@ fn safe_file_name(name: &str) -> String {
     }
 }
 
+/// `name` cut to [`MAX_NAME_BYTES`] bytes (at a character), keeping a short extension.
+fn shortened(name: &str) -> String {
+    if name.len() <= MAX_NAME_BYTES {
+        return name.to_string();
+    }
+    let extension = Path::new(name)
+        .extension()
+        .map(|e| format!(".{}", e.to_string_lossy()))
+        .filter(|e| e.len() <= 8)
+        .unwrap_or_default();
+    let mut end = MAX_NAME_BYTES - extension.len();
+    while !name.is_char_boundary(end) {
+        end -= 1;
+    }
+    format!("{}{extension}", &name[..end])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -143,5 +166,7 @@ mod tests {
         assert_eq!(safe_file_name("C:\\x\\my letter.svg"), "my_letter.svg");
         assert_eq!(safe_file_name(".."), "upload");
         assert_eq!(safe_file_name(".hidden.png"), "hidden.png");
+        let long = format!("{}.svg", "n".repeat(10 << 20));
+        assert_eq!(safe_file_name(&long), format!("{}.svg", "n".repeat(60)));
     }
 }
