@@ -195,9 +195,42 @@ fn a_small_design_streams_its_progress_and_result() {
     );
     assert_eq!(objects.len(), words.len(), "{objects:?} / {words:?}");
     assert!(objects.iter().all(|w| w["kind"].is_string()), "{objects:?}");
-    assert!(words.iter().all(|w| w.is_string()), "{words:?}");
-    assert!(result["overlay_svg"].as_str().unwrap().starts_with("<svg"));
-    assert!(result["frames_svg"].as_array().unwrap().len() > 2);
+    for (object, words) in objects.iter().zip(words) {
+        assert_eq!(object["kind"], words["kind"]);
+        let text = words["text"].as_str().unwrap();
+        assert!(!text.contains("target's units"), "{text}");
+        assert!(words["marks"].is_array(), "{words}");
+    }
+    let overlay = result["overlay_svg"].as_str().unwrap();
+    assert!(overlay.starts_with("<svg"));
+    // A legend entry for every mark the overlay draws (its colours are the overlay's).
+    let legend: Vec<&str> = result["legend"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["swatch"].as_str().unwrap())
+        .collect();
+    for (mark, colour) in [("cross", "stroke=\"#141414\""), ("ring", "#e6550d")] {
+        assert!(
+            !overlay.contains(colour) || legend.contains(&mark),
+            "{mark}: {legend:?}"
+        );
+    }
+    assert!(["area", "cell", "line", "circle"]
+        .iter()
+        .all(|m| legend.contains(m)));
+    // The frames end on the overlay's chain, in the overlay's frame.
+    let frames = result["frames_svg"].as_array().unwrap();
+    assert!(frames.len() > 2);
+    let first_cell = |svg: &str| {
+        svg.split("<polygon points=\"")
+            .nth(1)
+            .map(|s| s.split('"').next().unwrap().to_string())
+    };
+    assert_eq!(
+        first_cell(frames.last().unwrap().as_str().unwrap()),
+        first_cell(overlay)
+    );
     eprintln!("design of arc: {:.1} s", started.elapsed().as_secs_f64());
 }
 
@@ -319,6 +352,9 @@ fn one_job_at_a_time_and_a_dropped_design_stops() {
 
     let answer = server.post_json("/api/designs", &json!({ "target": { "builtin": "arc" } }));
     assert_eq!(answer.status, 409, "{}", answer.body);
+    // Previews and limits need no job slot.
+    let preview = server.post_json("/api/previews", &json!({ "target": { "builtin": "L" } }));
+    assert_eq!(preview.status, 200, "{}", preview.body);
     assert!(
         answer.error().contains("already running"),
         "{}",
@@ -329,6 +365,14 @@ fn one_job_at_a_time_and_a_dropped_design_stops() {
         409
     );
 
+    // Dropped in the screening, inside its folds.
+    while !line.contains("\"stage\":\"screening\"") || line.contains("\"steps\":0,") {
+        line.clear();
+        assert!(
+            stream.read_line(&mut line).unwrap() > 0,
+            "the design ended early"
+        );
+    }
     drop(stream);
     let dropped = Instant::now();
     loop {
@@ -339,13 +383,97 @@ fn one_job_at_a_time_and_a_dropped_design_stops() {
         }
         assert_eq!(answer.status, 409, "{}", answer.body);
         assert!(
-            dropped.elapsed() < Duration::from_secs(20),
-            "the design went on after its client left"
+            dropped.elapsed() < Duration::from_secs(3),
+            "the design went on for 3 s after its client left"
         );
         std::thread::sleep(Duration::from_millis(200));
     }
     eprintln!(
         "the design stopped {:.1} s after its client left",
         dropped.elapsed().as_secs_f64()
+    );
+}
+
+#[test]
+fn requests_are_refused_naming_the_field() {
+    let server = Server::start();
+    let answer = server.post_json(
+        "/api/designs",
+        &json!({ "target": { "builtin": "L", "x": 1 } }),
+    );
+    assert_eq!(answer.status, 400, "{}", answer.body);
+    assert!(
+        answer.error().contains("target must have exactly one of"),
+        "{}",
+        answer.error()
+    );
+    let answer = server.post_json(
+        "/api/designs",
+        &json!({ "target": { "builtin": "L" }, "parameters": { "max_cells": null } }),
+    );
+    assert_eq!(answer.status, 400);
+    assert!(
+        answer
+            .error()
+            .contains("parameters.max_cells: invalid type: null"),
+        "{}",
+        answer.error()
+    );
+    // The API's limits, as the page reads them.
+    let limits = server.request("GET", "/api/limits", b"").json();
+    assert_eq!(limits["design"]["population"]["min"], 2.0);
+    assert_eq!(limits["design"]["max_cells"]["max"], 64.0);
+    let bad_population =
+        json!({ "target": { "builtin": "arc" }, "parameters": { "population": 1 } });
+    assert_eq!(
+        server.post_json("/api/designs", &bad_population).status,
+        422
+    );
+    // A cell numbered as the page's rows: the second.
+    let sequence = json!({ "cells": [
+        { "type": "A", "softness": "mid" }, { "type": "B", "softness": 99.0 }
+    ] });
+    let answer = server.post_json("/api/simulations", &sequence);
+    assert_eq!(answer.status, 422);
+    assert!(
+        answer.error().starts_with("invalid sequence: cell 2:"),
+        "{}",
+        answer.error()
+    );
+    // A known path with another method: 405, as docs/serve.md says.
+    assert_eq!(server.request("GET", "/api/designs", b"").status, 405);
+    assert_eq!(server.request("GET", "/favicon.svg", b"").status, 200);
+}
+
+#[test]
+fn a_preview_shows_the_cells_before_the_design() {
+    let server = Server::start();
+    let preview = server
+        .post_json("/api/previews", &json!({ "target": { "builtin": "L" } }))
+        .json();
+    let cells = preview["cells"].as_u64().unwrap();
+    let [fewest, most] = [0, 1].map(|i| preview["tried"][i].as_u64().unwrap());
+    assert!(fewest <= cells && cells <= most, "{preview}");
+    assert!(preview["svg"].as_str().unwrap().starts_with("<svg"));
+    // Too thin for the cells allowed: how many it needs, and no cell counts to try.
+    let thin = server
+        .post_json(
+            "/api/previews",
+            &json!({ "target": { "builtin": "L" }, "parameters": { "max_cells": 3 } }),
+        )
+        .json();
+    assert!(
+        thin["tried"].is_null() && thin["cells"].as_u64().unwrap() > 3,
+        "{thin}"
+    );
+    let answer = server.post_json(
+        "/api/designs",
+        &json!({ "target": { "builtin": "L" }, "parameters": { "max_cells": 3 } }),
+    );
+    assert_eq!(answer.status, 422);
+    assert!(
+        answer.error().contains("times thicker"),
+        "{}",
+        answer.error()
     );
 }

@@ -159,6 +159,11 @@ impl Default for DesignConfig {
     }
 }
 
+/// Fewest cells a chain may be designed with ([`DesignConfig::max_cells`]).
+pub const MIN_CELLS: usize = 3;
+/// Fewest candidates per generation: the search breeds from at least two.
+pub const MIN_POPULATION: usize = 2;
+
 /// Most candidates per generation (default 48): with [`MAX_GENERATIONS`], what bounds the
 /// search's time; its memory is a few generations' candidates.
 pub const MAX_POPULATION: usize = 10_000;
@@ -177,13 +182,16 @@ pub const MAX_MAGNET_FORCES: usize = 16;
 impl DesignConfig {
     pub fn validate(&self) -> Result<(), DesignError> {
         let bad = |why: &str| Err(DesignError::InvalidConfig(why.into()));
-        if self.max_cells < 3 {
-            return bad("max_cells must be at least 3");
+        if self.max_cells < MIN_CELLS {
+            return Err(DesignError::InvalidConfig(format!(
+                "max_cells must be at least {MIN_CELLS}"
+            )));
         }
-        if self.population < 2 || self.verify_candidates < 1 || self.qp_iterations < 1 {
-            return bad(
-                "population must be at least 2, verify_candidates and qp_iterations at least 1",
-            );
+        if self.population < MIN_POPULATION || self.verify_candidates < 1 || self.qp_iterations < 1
+        {
+            return Err(DesignError::InvalidConfig(format!(
+                "population must be at least {MIN_POPULATION}, verify_candidates and qp_iterations at least 1"
+            )));
         }
         // A chain longer than the simulator takes, or work without bounds, is refused here,
         // before any of it is done.

@@ -50,7 +50,7 @@ use crate::sim::{Backend, SimError};
 pub(crate) use config::within_tolerances;
 pub use config::{
     DesignConfig, SoftnessMode, MAX_GENERATIONS, MAX_POPULATION, MAX_QP_ITERATIONS, MAX_ROUNDS,
-    MAX_SCREEN_CANDIDATES,
+    MAX_SCREEN_CANDIDATES, MIN_CELLS, MIN_POPULATION,
 };
 use folder::{Folder, Simulator};
 pub use layout::{cell_counts, plan_layouts, plan_layouts_of};

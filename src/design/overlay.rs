@@ -4,7 +4,7 @@ use crate::render::{
     self, Picture, Primitive, BEYOND_RANGE_ORANGE, CELL_FILL, HAUSDORFF_VIOLET, MEMBRANE_GREY,
     PATH_GREEN, TARGET_FILL, UNCOVERED_BLACK,
 };
-use crate::shape::Target;
+use crate::shape::{Region, Target};
 use crate::sim::{ChainModel, Vec2};
 
 use super::layout::Layout;
@@ -45,7 +45,7 @@ fn overlay(
     model: &ChainModel,
     positions: &[Vec2],
 ) -> Result<Picture, DesignError> {
-    let mut picture = target_picture(target);
+    let mut picture = target_picture(target, run.verified.score.cell_radius_target);
     let motion = run.verified.placement_motion(target)?;
     let scale = run.scale;
     render::add_chain(
@@ -66,8 +66,8 @@ pub fn prediction_pictures(
     prediction: &Prediction,
     target: &Target,
 ) -> Result<[Vec<u8>; 2], DesignError> {
-    let mut picture = target_picture(target);
     let score = &prediction.score;
+    let mut picture = target_picture(target, score.cell_radius_target);
     for &centre in &score.centers_target {
         picture.push(Primitive::Polygon {
             points: circle(target.from_source(centre), score.cell_radius_target),
@@ -85,14 +85,94 @@ pub fn prediction_pictures(
     ])
 }
 
-/// A picture of the target region alone.
-fn target_picture(target: &Target) -> Picture {
+/// A picture of the target region alone: a raster target's outline, or the band of
+/// `cell_radius` a chain of cells covers along a polyline.
+fn target_picture(target: &Target, cell_radius: f64) -> Picture {
     let mut picture = Picture::default();
-    picture.push(Primitive::Region {
-        loops: target.outline(),
-        fill: TARGET_FILL,
-    });
+    match target.region() {
+        Region::Polyline { points, closed } => picture.push(Primitive::Polyline {
+            points: points
+                .iter()
+                .chain(points.first().filter(|_| *closed))
+                .copied()
+                .collect(),
+            stroke: TARGET_FILL,
+            stroke_width: 2.0 * cell_radius,
+        }),
+        Region::Mask { .. } => picture.push(Primitive::Region {
+            loops: target.outline(),
+            fill: TARGET_FILL,
+        }),
+    }
     picture
+}
+
+/// The target as the design sees it, before any design, as SVG `width_px` wide: its region, its
+/// centreline, and a chain's cells of `cell_radius` at `centres` (world units, y up) over it.
+pub fn target_preview_svg(
+    target: &Target,
+    centres: &[[f64; 2]],
+    cell_radius: f64,
+    width_px: u32,
+) -> String {
+    let mut picture = target_picture(target, cell_radius);
+    for centre in centres {
+        picture.push(Primitive::Polyline {
+            points: circle(*centre, cell_radius),
+            stroke: MEMBRANE_GREY,
+            stroke_width: 0.06 * cell_radius,
+        });
+    }
+    for stroke in target.centreline_polylines() {
+        picture.push(Primitive::Polyline {
+            points: stroke,
+            stroke: PATH_GREEN,
+            stroke_width: 0.12 * cell_radius,
+        });
+    }
+    let bounds = picture.bounds(0.6 * cell_radius);
+    render::to_svg(&picture, bounds, width_px)
+}
+
+/// The verification's fold frame by frame as SVG, `width_px` wide, each frame drawn over the
+/// target where the design was scored (the overlay's placement) and all framed alike; the last
+/// frame is the folded chain of the overlay.
+pub fn fold_frame_svgs(
+    run: &DesignRun,
+    target: &Target,
+    width_px: u32,
+) -> Result<Vec<String>, DesignError> {
+    let model = run.verified.sequence.model()?;
+    let motion = run.verified.placement_motion(target)?;
+    let scale = run.scale;
+    let last = &run.verified.outcome.final_positions;
+    let pictures: Vec<Picture> = run
+        .verified
+        .frames
+        .iter()
+        .chain(std::iter::once(last))
+        .map(|positions| {
+            let mut picture = target_picture(target, run.verified.score.cell_radius_target);
+            render::add_chain(
+                &mut picture,
+                &model,
+                positions,
+                &|p| motion.apply([p[0] * scale, p[1] * scale]),
+                scale,
+            );
+            picture
+        })
+        .collect();
+    let margin = 0.3 * run.layout.pitch;
+    let bounds = pictures
+        .iter()
+        .map(|p| p.bounds(margin))
+        .reduce(render::union_bounds)
+        .unwrap_or([0.0, 0.0, 1.0, 1.0]);
+    Ok(pictures
+        .iter()
+        .map(|p| render::to_svg(p, bounds, width_px))
+        .collect())
 }
 
 /// The layout's path and points, and a ring around every cell asked to turn beyond what its

@@ -17,6 +17,7 @@ use tokio::sync::mpsc;
 use super::design_job::{DesignEvent, DesignJob, DesignRequest};
 use super::error::ApiError;
 use super::job::{CancelOnDrop, Slot};
+use super::preview::{Preview, PreviewRequest};
 use super::simulate_job::FoldJob;
 use super::AppState;
 
@@ -32,6 +33,41 @@ pub async fn targets() -> Json<serde_json::Value> {
 /// `GET /api/defaults`: the default design parameters.
 pub async fn defaults() -> Json<DesignConfig> {
     Json(DesignConfig::default())
+}
+
+/// `GET /api/limits`: the ranges the API accepts for the fields the page offers, so that the
+/// page checks them as the API does.
+pub async fn limits() -> Json<serde_json::Value> {
+    use softfold::design::{MAX_GENERATIONS, MAX_POPULATION, MIN_CELLS, MIN_POPULATION};
+    use softfold::sim::cell::calibrated_softness_range;
+    use softfold::sim::{SoftnessPreset, MAX_CELLS, MAX_MAGNET_FORCE_N};
+    let range = |min, max| serde_json::json!({ "min": min, "max": max });
+    let (stiffest, softest) = calibrated_softness_range();
+    let presets: Vec<_> = SoftnessPreset::ALL
+        .iter()
+        .map(|p| serde_json::json!({ "name": p.name(), "softness_m_per_n": p.paper_softness_m_per_n() }))
+        .collect();
+    Json(serde_json::json!({
+        "design": {
+            "max_cells": range(MIN_CELLS as f64, MAX_CELLS as f64),
+            "population": range(MIN_POPULATION as f64, MAX_POPULATION as f64),
+            "generations": range(0.0, MAX_GENERATIONS as f64),
+            // A seed is any u64; the page's numbers are exact up to 2^53 - 1.
+            "seed": range(0.0, 9_007_199_254_740_991.0),
+        },
+        "sequence": {
+            "cells": range(1.0, MAX_CELLS as f64),
+            "softness_m_per_n": range(stiffest, softest),
+            "presets": presets,
+            "magnet_force_n": range(0.0, MAX_MAGNET_FORCE_N),
+        },
+    }))
+}
+
+/// `POST /api/previews`: the target as the design will see it (docs/serve.md).
+pub async fn preview(body: Result<Bytes, BytesRejection>) -> Result<Json<Preview>, ApiError> {
+    let request: PreviewRequest = parse_json(body)?;
+    blocking(move || request.preview()).await?.map(Json)
 }
 
 pub async fn not_found(uri: Uri) -> ApiError {
@@ -125,7 +161,15 @@ fn parse_json<T: DeserializeOwned>(body: Result<Bytes, BytesRejection>) -> Resul
     })?;
     let bad = |e: String| ApiError::BadRequest(format!("not a valid request: {e}"));
     let text = softfold::input::utf8_text(&bytes).map_err(|e| bad(e.to_string()))?;
-    softfold::input::check_unique_keys(text)
-        .and_then(|()| serde_json::from_str(text))
-        .map_err(|e| bad(e.to_string()))
+    softfold::input::check_unique_keys(text).map_err(|e| bad(e.to_string()))?;
+    // The error names the field it is about (`parameters.max_cells: invalid type: null ...`).
+    let mut json = serde_json::Deserializer::from_str(text);
+    let value = serde_path_to_error::deserialize(&mut json).map_err(|e| {
+        match e.path().to_string().as_str() {
+            "." => bad(e.inner().to_string()),
+            path => bad(format!("{path}: {}", e.inner())),
+        }
+    })?;
+    json.end().map_err(|e| bad(e.to_string()))?;
+    Ok(value)
 }

@@ -5,15 +5,16 @@ use std::time::Instant;
 use serde::Deserialize;
 use softfold::characterize::FoldModel;
 use softfold::design::{
-    cell_counts, design, CancelFlag, DesignConfig, DesignRun, Progress, Reporter,
+    cell_counts, design, CancelFlag, DesignConfig, DesignError, DesignRun, Progress, Reporter,
 };
-use softfold::sim::Backend;
+use softfold::sim::{Backend, MAX_CELLS};
 
 use super::error::ApiError;
-use super::pictures::frame_svgs;
-use super::report::{design_json, warning_lines};
+use super::legend::legend;
+use super::report::design_json;
 use super::target_input::{NamedTarget, TargetInput};
-use softfold::design::overlay::overlay_svg;
+use super::warnings::page_warnings;
+use softfold::design::overlay::{fold_frame_svgs, overlay_svg};
 
 /// The verification's integrator: the CLI's default.
 const BACKEND: Backend = Backend::Fast;
@@ -42,7 +43,7 @@ impl DesignRequest {
         let cfg = self.parameters;
         cfg.validate()
             .and_then(|()| cell_counts(&target.target, cfg.max_cells).map(drop))
-            .map_err(|e| ApiError::Unprocessable(target.message(e)))?;
+            .map_err(|e| ApiError::Unprocessable(target.message(with_fields(e))))?;
         Ok(DesignJob { target, cfg })
     }
 }
@@ -93,21 +94,37 @@ impl DesignJob {
             BACKEND,
             total_s,
         )?;
-        let model = run.verified.sequence.model().map_err(|e| internal(&e))?;
+        let warnings = page_warnings(run, &target.target, &self.cfg);
+        let marked = warnings.iter().any(|w| !w.marks.is_empty());
         Ok(serde_json::json!({
             "design": report,
-            "warnings": warning_lines(&run.warnings),
+            "warnings": warnings,
             "sequence": run.verified.sequence,
             "overlay_svg": overlay_svg(run, &target.target).map_err(|e| internal(&e))?,
-            "frames_svg": frame_svgs(&model, &fold_frames(run)),
+            "legend": legend(run, marked),
+            "frames_svg": fold_frame_svgs(run, &target.target, FRAME_WIDTH_PX)
+                .map_err(|e| internal(&e))?,
         }))
     }
 }
 
-/// The verification's frames, ending on the folded chain the overlay shows: frames are kept
-/// every few hundred steps, so the last one can be short of the end.
-fn fold_frames(run: &DesignRun) -> Vec<Vec<softfold::sim::Vec2>> {
-    let mut frames = run.verified.frames.clone();
-    frames.push(run.verified.outcome.final_positions.clone());
-    frames
+/// Width of a fold frame, px.
+const FRAME_WIDTH_PX: u32 = 480;
+
+/// A design error in the page's words: with the field that fixes it.
+fn with_fields(e: DesignError) -> String {
+    match e {
+        DesignError::TooManyCells {
+            name,
+            needed,
+            allowed,
+        } => format!(
+            "{name} needs about {needed} cells at its stroke width, more than the {allowed} of \
+             Cells (most): raise Cells (most) (at most {MAX_CELLS}), or make the stroke about \
+             {:.1} times thicker (a larger stroke-width in an SVG, bolder lines in a PNG): a \
+             chain has about one cell per stroke width along its path",
+            (10.0 * needed as f64 / allowed as f64).ceil() / 10.0
+        ),
+        e => e.to_string(),
+    }
 }

@@ -5,10 +5,13 @@ mod api;
 mod design_job;
 mod error;
 mod job;
+mod legend;
 mod pictures;
+mod preview;
 mod report;
 mod simulate_job;
 mod target_input;
+mod warnings;
 
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -63,8 +66,14 @@ pub fn router(state: AppState) -> Router {
                 include_str!("assets/app.css"),
             )),
         )
+        .route(
+            "/favicon.svg",
+            get(asset("image/svg+xml", include_str!("assets/favicon.svg"))),
+        )
         .route("/api/targets", get(api::targets))
         .route("/api/defaults", get(api::defaults))
+        .route("/api/limits", get(api::limits))
+        .route("/api/previews", post(api::preview))
         .route("/api/designs", post(api::start_design))
         .route("/api/simulations", post(api::simulate))
         .fallback(api::not_found)

@@ -1,7 +1,6 @@
-//! design.json for the page, the library's report as `softfold design` writes it, and the
-//! warnings in the page's words.
+//! design.json for the page, the library's report as `softfold design` writes it.
 use softfold::design::report::DesignReport;
-use softfold::design::{DesignConfig, DesignRun, DesignWarning};
+use softfold::design::{DesignConfig, DesignRun};
 use softfold::shape::Target;
 use softfold::sim::Backend;
 
@@ -23,17 +22,4 @@ pub fn design_json(
     let mut value = serde_json::to_value(&report).map_err(|e| internal(e.to_string()))?;
     value["target"]["name"] = name.into();
     Ok(value)
-}
-
-/// `warnings` in the page's words: with the parameter that avoids one, if one does.
-pub fn warning_lines(warnings: &[DesignWarning]) -> Vec<String> {
-    warnings
-        .iter()
-        .map(|w| match w {
-            DesignWarning::SofterThanHardware { .. } => {
-                format!("{w} (Softness: five presets avoids this)")
-            }
-            _ => w.to_string(),
-        })
-        .collect()
 }

@@ -37,10 +37,14 @@ pub struct FoldJob {
 }
 
 impl FoldJob {
-    /// Parses SEQ.json (or a design.json) text; the library's message says what is wrong.
+    /// Parses SEQ.json (or a design.json) text; the library's message says what is wrong, a
+    /// cell numbered from 1 as the page's rows.
     pub fn parse(text: &str) -> Result<FoldJob, ApiError> {
         let unprocessable = |e: SimError| ApiError::Unprocessable(e.to_string());
         let sequence = Sequence::from_json(text).map_err(unprocessable)?;
+        for (i, cell) in sequence.cells.iter().enumerate() {
+            cell.resolve(i + 1).map_err(unprocessable)?;
+        }
         let model = sequence.model().map_err(unprocessable)?;
         Ok(FoldJob { sequence, model })
     }
@@ -50,7 +54,7 @@ impl FoldJob {
     pub fn run(self, cancel: &CancelFlag) -> Result<serde_json::Value, ApiError> {
         let started = Instant::now();
         let run = with_safe_settings(self.model, |model| fold_with_frames(model, cancel))
-            .map_err(|e| ApiError::Unprocessable(e.to_string()))?;
+            .map_err(|e| ApiError::Unprocessable(page_words(e)))?;
         let (model, (outcome, frames)) = (run.model, run.result);
         let wall_s = started.elapsed().as_secs_f64();
         let picture = render::chain_picture(&model, &outcome.final_positions);
@@ -92,4 +96,15 @@ fn fold_with_frames(
     // Frames are kept every few steps: the last one may be short of the end.
     frames.push(outcome.final_positions.clone());
     Ok((outcome, frames))
+}
+
+/// A fold's error with its cell numbered from 1, as the page's rows.
+fn page_words(e: SimError) -> String {
+    match e {
+        SimError::Unstable { step, cell, reason } => format!(
+            "the fold went unstable at step {step}, at cell {}: {reason}",
+            cell + 1
+        ),
+        e => e.to_string(),
+    }
 }

@@ -11,15 +11,58 @@ use super::error::ApiError;
 /// Largest target file the page may upload, bytes (decoded): 8 MiB, far above any drawing.
 pub const MAX_UPLOAD_BYTES: usize = 8 << 20;
 
-#[derive(Debug, Deserialize)]
-#[serde(rename_all = "lowercase", deny_unknown_fields)]
+/// A target as a request gives it: an object of one key, `builtin`, `polyline` or `file`.
+#[derive(Debug)]
 pub enum TargetInput {
     /// A built-in target by name (`GET /api/targets`).
     Builtin(String),
     /// A polyline, as in a `.json` target file (drawn on the page's canvas).
     Polyline(PolylineFile),
-    /// A file's name (its extension says the format) and its bytes in base64.
-    File { name: String, base64: String },
+    /// An uploaded target file.
+    File(UploadedFile),
+}
+
+/// A file's name (its extension says the format) and its bytes in base64.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UploadedFile {
+    name: String,
+    base64: String,
+}
+
+impl<'de> Deserialize<'de> for TargetInput {
+    /// Each refusal names `target` and what is wrong in it, instead of serde's "expected value"
+    /// for a key it does not know.
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        let map = serde_json::Map::<String, serde_json::Value>::deserialize(deserializer)?;
+        let keys: Vec<String> = map.keys().map(|k| format!("`{k}`")).collect();
+        let (Some((key, value)), true) = (map.into_iter().next(), keys.len() == 1) else {
+            return Err(D::Error::custom(format!(
+                "target must have exactly one of `builtin`, `polyline` or `file`, has {}",
+                if keys.is_empty() {
+                    "none".into()
+                } else {
+                    keys.join(", ")
+                }
+            )));
+        };
+        let at = |e: serde_json::Error| D::Error::custom(format!("target.{key}: {e}"));
+        match key.as_str() {
+            "builtin" => serde_json::from_value(value)
+                .map(TargetInput::Builtin)
+                .map_err(at),
+            "polyline" => serde_json::from_value(value)
+                .map(TargetInput::Polyline)
+                .map_err(at),
+            "file" => serde_json::from_value(value)
+                .map(TargetInput::File)
+                .map_err(at),
+            _ => Err(D::Error::custom(format!(
+                "target has {key:?}, expected one of `builtin`, `polyline` or `file`"
+            ))),
+        }
+    }
 }
 
 /// A loaded target and the name to show for it (an upload's own file name, not the temporary
@@ -55,7 +98,9 @@ impl TargetInput {
                     .map_err(unprocessable)?;
                 Ok(NamedTarget { target, name })
             }
-            TargetInput::File { name, base64 } => load_file(&safe_file_name(&name), &base64),
+            TargetInput::File(UploadedFile { name, base64 }) => {
+                load_file(&safe_file_name(&name), &base64)
+            }
         }
     }
 }

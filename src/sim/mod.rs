@@ -28,7 +28,9 @@ pub use protocol::{
     SettlingSample,
 };
 pub use safe::{with_safe_settings, SafeRun, SafeSettings, MAX_SUBSTEPS};
-pub use sequence::{Cell, CellSpec, Sequence, Softness, DEFAULT_MAGNET_FORCE_N, MAX_CELLS};
+pub use sequence::{
+    Cell, CellSpec, Sequence, Softness, DEFAULT_MAGNET_FORCE_N, MAX_CELLS, MAX_MAGNET_FORCE_N,
+};
 pub use setting::SimSetting;
 
 use serde::{Deserialize, Serialize};

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The browser test of `softfold serve`: installs Debian's chromium (if missing) and
 # playwright-core (from the lock file), builds the binary unless SOFTFOLD names one, starts the
-# server on a free port, runs test.mjs against it and leaves the screenshot in docs/serve.png.
+# server on a free port and runs test.mjs against it. With UPDATE_SCREENSHOT=1 it also saves the
+# page after its design of P as docs/serve.png (the committed screenshot changes only on request).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
@@ -30,4 +31,4 @@ for _ in $(seq 100); do
   sleep 0.1
 done
 [ -n "$url" ] || { echo "softfold serve did not start"; cat "$log"; exit 1; }
-node "$here/test.mjs" "$url" "$root/docs/serve.png"
+node "$here/test.mjs" "$url" ${UPDATE_SCREENSHOT:+"$root/docs/serve.png"}

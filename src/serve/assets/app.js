@@ -5,12 +5,32 @@ const $ = (id) => document.getElementById(id);
 let drawn = [];          // the stroke on the canvas, canvas px
 let designing = null;    // the AbortController of the running design
 let simSettings = {};    // `sim` of the sequence being edited (a design's, to fold it as verified)
+let limits = null;       // GET /api/limits
+let defaults = null;     // GET /api/defaults
+let shown = null;        // the design on screen: { result, at }
 
 function showError(message) {
   $('error').textContent = message;
   $('error').hidden = false;
 }
-function clearError() { $('error').hidden = true; }
+function clearError() {
+  $('error').hidden = true;
+  document.querySelectorAll('[aria-invalid=true]').forEach((el) => el.removeAttribute('aria-invalid'));
+}
+
+// A field the page refuses: the message names it as the page labels it.
+class FieldError extends Error {
+  constructor(field, message) { super(message); this.field = field; }
+}
+function refuse(error) {
+  showError(error.message);
+  if (error.field) {
+    const details = error.field.closest('details');
+    if (details) details.open = true;
+    error.field.setAttribute('aria-invalid', 'true');
+    error.field.focus();
+  }
+}
 
 // An answer that is not 2xx carries {"error": "..."}; say that, or the status.
 async function failure(response) {
@@ -18,24 +38,45 @@ async function failure(response) {
 }
 
 function fmt(x, digits = 3) { return typeof x === 'number' ? x.toFixed(digits) : String(x); }
+const clock = (t) => new Date(t).toLocaleTimeString();
 
 function downloadLink(a, value) {
   if (a.href.startsWith('blob:')) URL.revokeObjectURL(a.href);
   a.href = URL.createObjectURL(new Blob([JSON.stringify(value, null, 2) + '\n'], { type: 'application/json' }));
 }
 
-// A slider over SVG frames.
-function frames(slider, view, label, svgs) {
+// A slider over SVG frames, with Play and Pause if `play` is given.
+function frames(slider, view, label, svgs, play) {
   slider.max = String(Math.max(svgs.length - 1, 0));
   const show = () => { view.innerHTML = svgs[slider.value] || ''; label.textContent = `${Number(slider.value) + 1} / ${svgs.length}`; };
-  slider.oninput = show;
+  let timer = null;
+  const pause = () => { clearInterval(timer); timer = null; if (play) play.textContent = 'Play'; };
+  slider.oninput = () => { pause(); show(); };
+  if (play) {
+    play.textContent = 'Play';
+    play.onclick = () => {
+      if (timer) return pause();
+      if (slider.value === slider.max) slider.value = '0';
+      play.textContent = 'Pause';
+      timer = setInterval(() => {
+        if (slider.value === slider.max) return pause();
+        slider.value = String(Number(slider.value) + 1);
+        show();
+      }, 120);
+    };
+  }
   slider.value = slider.max;
   show();
 }
 
-function row(tbody, cells, classes = []) {
+function row(tbody, cells, classes = [], labels = []) {
   const tr = tbody.insertRow();
-  cells.forEach((c, i) => { const td = tr.insertCell(); td.textContent = c; if (classes[i]) td.className = classes[i]; });
+  cells.forEach((c, i) => {
+    const td = tr.insertCell();
+    td.textContent = c;
+    if (classes[i]) td.className = classes[i];
+    if (labels[i]) td.dataset.label = labels[i];
+  });
   return tr;
 }
 
@@ -47,7 +88,10 @@ document.querySelectorAll('.tab').forEach((tab) => tab.addEventListener('click',
 
 // ---- the form's choices, from the server ----
 async function init() {
-  const [targets, defaults] = await Promise.all([fetch('/api/targets'), fetch('/api/defaults')].map((p) => p.then((r) => r.json())));
+  const get = (path) => fetch(path).then((r) => r.json());
+  const [targets, d, l] = await Promise.all([get('/api/targets'), get('/api/defaults'), get('/api/limits')]);
+  defaults = d;
+  limits = l;
   for (const t of targets) {
     const option = new Option(t.name, t.name);
     option.title = t.description;
@@ -58,10 +102,28 @@ async function init() {
   $('seed').value = defaults.seed;
   $('population').value = defaults.population;
   $('generations').value = defaults.generations;
-  setSequence({ cells: ['A', 'A', 'A', 'B', 'B', 'B'].map((type) => ({ type, softness: 'mid' })), magnet_force_n: 1.5 });
+  // The design's own simulation settings: folded until the chain has come to rest.
+  setSequence({ cells: ['A', 'A', 'A', 'B', 'B', 'B'].map((type) => ({ type, softness: 'mid' })), magnet_force_n: 1.5, sim: defaults.sim });
+  schedulePreview();
+  const saved = await loadDesign();
+  if (saved && !shown) {
+    showDesign(saved.result, saved.at);
+    $('restored').textContent = `Restored from your last visit (designed at ${clock(saved.at)}).`;
+    $('restored').hidden = false;
+  }
 }
 
-// ---- drawing ----
+// ---- the target: whatever the user touched last ----
+function setSource(value) {
+  document.querySelector(`input[name=source][value=${value}]`).checked = true;
+  schedulePreview();
+}
+$('builtin').addEventListener('change', () => setSource('builtin'));
+$('builtin').addEventListener('click', () => setSource('builtin'));
+$('file').addEventListener('change', () => setSource('file'));
+document.querySelectorAll('input[name=source]').forEach((r) => r.addEventListener('change', schedulePreview));
+$('cells').addEventListener('change', schedulePreview);
+
 const canvas = $('canvas');
 const ctx = canvas.getContext('2d');
 function redraw() {
@@ -88,10 +150,9 @@ canvas.addEventListener('pointermove', (e) => {
   // Points closer than a few px add nothing to the shape but length to the request.
   if (Math.hypot(p[0] - last[0], p[1] - last[1]) >= 4) { drawn.push(p); redraw(); }
 });
-canvas.addEventListener('pointerup', (e) => canvas.releasePointerCapture(e.pointerId));
-$('clear').addEventListener('click', () => { drawn = []; redraw(); });
+canvas.addEventListener('pointerup', (e) => { canvas.releasePointerCapture(e.pointerId); setSource('draw'); });
+$('clear').addEventListener('click', () => { drawn = []; redraw(); schedulePreview(); });
 
-// ---- design ----
 function readFile(file) {
   return new Promise((resolve, reject) => {
     const reader = new FileReader();
@@ -101,28 +162,88 @@ function readFile(file) {
   });
 }
 
+const sourceOfForm = () => document.querySelector('input[name=source]:checked').value;
+
 async function targetOfForm() {
-  const source = document.querySelector('input[name=source]:checked').value;
+  const source = sourceOfForm();
   if (source === 'builtin') return { builtin: $('builtin').value };
   if (source === 'file') {
     const file = $('file').files[0];
-    if (!file) throw new Error('choose a target file first');
+    if (!file) throw new FieldError($('file'), 'File: choose a target file first');
     return { file: { name: file.name, base64: await readFile(file) } };
   }
-  if (drawn.length < 2) throw new Error('draw a stroke on the canvas first');
+  if (drawn.length < 2) throw new FieldError(canvas, 'Draw a stroke: draw it on the canvas first');
   // Canvas y runs down; targets are y up.
   return { polyline: { points: drawn.map(([x, y]) => [x, -y]), closed: false } };
 }
 
+// ---- the preview: the target as the design will see it ----
+let previewTimer = null;
+let previewCount = 0;
+function schedulePreview() {
+  clearTimeout(previewTimer);
+  previewTimer = setTimeout(preview, 250);
+}
+async function preview() {
+  const count = ++previewCount;
+  const text = $('preview-text');
+  let target;
+  try { target = await targetOfForm(); } catch (err) {
+    $('preview').innerHTML = '';
+    text.textContent = err.message;
+    return;
+  }
+  const cells = Number.parseInt($('cells').value, 10);
+  const parameters = Number.isInteger(cells) ? { max_cells: cells } : {};
+  text.textContent = 'reading the target…';
+  const response = await fetch('/api/previews', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify({ target, parameters }) });
+  if (count !== previewCount) return;
+  if (!response.ok) {
+    $('preview').innerHTML = '';
+    text.textContent = await failure(response);
+    return;
+  }
+  const p = await response.json();
+  $('preview').innerHTML = p.svg;
+  text.textContent = previewWords(p);
+  text.dataset.cells = p.cells;
+}
+function previewWords(p) {
+  const most = limits ? limits.design.max_cells.max : 64;
+  if (p.stroke_width == null) {
+    return `A drawn stroke has no width: the design spreads ${p.tried[0]} to ${p.tried[1]} cells (Cells (most)) along it, `
+      + `whatever its size; drawn here are ${p.cells} cells, about ${Math.round(p.pitch)} px apart on the canvas.`;
+  }
+  const width = `stroke width ${fmt(p.stroke_width, 1)} units`;
+  if (p.tried) {
+    return `${p.name}: ${p.cells} cells along its centreline (green), one per ${width}; the design tries ${p.tried[0]} to ${p.tried[1]} cells.`;
+  }
+  return `${p.name} needs about ${p.cells} cells at its ${width}, more than Cells (most) = ${p.max_cells}. `
+    + `Raise Cells (most) (at most ${most}) or make the stroke about ${(Math.ceil((10 * p.cells) / p.max_cells) / 10).toFixed(1)} times thicker `
+    + '(a larger stroke-width in an SVG, bolder lines in a PNG).';
+}
+
+// ---- the design's parameters, checked with the API's limits ----
+function integerField(id, range) {
+  const field = $(id);
+  const text = field.value.trim();
+  const name = field.dataset.label;
+  const n = Number(text);
+  if (!/^\d+$/.test(text) || n < range.min || n > range.max) {
+    throw new FieldError(field, `${name}: enter a whole number from ${range.min} to ${range.max}${text === '' ? '' : `, not "${text}"`}`);
+  }
+  return n;
+}
+
 function parametersOfForm() {
-  const integer = (id) => Number.parseInt($(id).value, 10);
+  const l = limits.design;
   return {
-    max_cells: integer('cells'),
+    max_cells: integerField('cells', l.max_cells),
     softness: $('softness').value,
     magnet_forces_n: $('forces').value.split(',').map(Number),
-    seed: integer('seed'),
-    population: integer('population'),
-    generations: integer('generations'),
+    seed: integerField('seed', l.seed),
+    population: integerField('population', l.population),
+    generations: integerField('generations', l.generations),
   };
 }
 
@@ -150,17 +271,19 @@ async function readEvents(response, onEvent) {
   }
 }
 
-// A progress event of the design (docs/serve.md): the search's generations, then the folds and
-// simulation steps of screening and verification.
+// A progress event of the design (docs/serve.md): the search's generations at each magnet
+// force, then the folds and simulation steps of screening and verification.
 function showProgress(p) {
   const bar = $('progress-bar');
   const at = p.magnet_force_n ? ` at ${p.magnet_force_n} N` : '';
   const left = p.remaining_s == null ? '' : `, about ${Math.ceil(p.remaining_s)} s left`;
   const time = `${Math.floor(p.elapsed_s)} s${left}`;
   if (p.stage === 'search') {
+    const per = p.total / Math.max(p.forces, 1);
+    const generation = p.done - (Math.max(p.force || 1, 1) - 1) * per;
+    const force = p.forces > 1 && p.force ? ` (magnet force ${p.force} of ${p.forces})` : '';
     bar.value = p.done / Math.max(p.total, 1);
-    const each = p.forces > 1 ? ` (${p.total / p.forces} at each of ${p.forces} magnet forces)` : '';
-    $('stage').textContent = `search${at}: generation ${p.done} of ${p.total}${each}; ${time}`;
+    $('stage').textContent = `search${at}${force}: generation ${Math.max(generation, 0)} of ${per}; ${time}`;
   } else {
     bar.value = p.steps / Math.max(p.expected_steps, 1);
     $('stage').textContent = `${p.stage}${at}: ${p.done} of ${p.total} folds done, ${p.steps} of about ${p.expected_steps} simulation steps; ${time}`;
@@ -173,40 +296,128 @@ function setDesigning(running) {
   $('progress').hidden = !running;
 }
 
+// POST /api/designs; while the server is still stopping the last job (409), ask again for a few
+// seconds.
+async function startDesign(body, signal) {
+  const until = Date.now() + 8000;
+  for (;;) {
+    const response = await fetch('/api/designs', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body, signal });
+    if (response.status !== 409 || Date.now() > until) return response;
+    $('stage').textContent = 'waiting for the server to finish stopping the last job…';
+    await new Promise((resolve) => setTimeout(resolve, 400));
+  }
+}
+
 $('design-form').addEventListener('submit', async (e) => {
   e.preventDefault();
+  if (designing) return;
   clearError();
+  let target;
+  let parameters;
+  try {
+    parameters = parametersOfForm();
+    target = await targetOfForm();
+  } catch (err) {
+    if (err instanceof FieldError) return refuse(err);
+    throw err;
+  }
   designing = new AbortController();
   setDesigning(true);
   $('progress-bar').value = 0;
   $('stage').textContent = 'starting…';
   let finished = false;
+  const failed = (message) => { showError(message); markStale(target); };
   try {
-    const body = JSON.stringify({ target: await targetOfForm(), parameters: parametersOfForm() });
-    const response = await fetch('/api/designs', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body, signal: designing.signal });
+    const response = await startDesign(JSON.stringify({ target, parameters }), designing.signal);
     if (!response.ok) throw new Error(await failure(response));
     await readEvents(response, (name, data) => {
       if (name === 'progress') showProgress(data);
-      else if (name === 'result') { finished = true; showDesign(data); }
-      else if (name === 'error') { finished = true; showError(data.error); }
+      else if (name === 'result') { finished = true; showDesign(data, Date.now()); saveDesign(data); }
+      else if (name === 'error') { finished = true; failed(data.error); }
     });
     if (!finished) throw new Error('the design stopped without a result');
   } catch (err) {
-    if (err.name !== 'AbortError') showError(err.message);
+    if (err.name === 'AbortError') $('stage').textContent = 'cancelled';
+    else failed(err.message);
   } finally {
     designing = null;
     setDesigning(false);
   }
 });
-$('cancel').addEventListener('click', () => designing && designing.abort());
+function cancelDesign() { if (designing) designing.abort(); }
+$('cancel').addEventListener('click', cancelDesign);
+document.addEventListener('keydown', (e) => { if (e.key === 'Escape') cancelDesign(); });
 
-let lastDesign = null;
-function showDesign(result) {
-  lastDesign = result;
+// After a failed design, the one on screen is another target's: say so.
+function markStale(target) {
+  if (!shown) return;
+  const tried = target.builtin || (target.file && target.file.name) || 'the drawn stroke';
+  $('stale').textContent = `Shown below is the earlier design of ${shown.result.design.target.name} (${clock(shown.at)}), `
+    + `not of ${tried}: that design failed (the message above).`;
+  $('stale').hidden = false;
+  $('design-result').classList.add('stale');
+}
+
+// ---- the result ----
+const SVG_NS = 'http://www.w3.org/2000/svg';
+function svgElement(name, attributes, parent) {
+  const el = document.createElementNS(SVG_NS, name);
+  for (const [k, v] of Object.entries(attributes)) el.setAttribute(k, v);
+  if (parent) parent.appendChild(el);
+  return el;
+}
+
+// A legend swatch, drawn as the overlay draws its mark.
+function swatch(entry) {
+  const svg = svgElement('svg', { width: 22, height: 22, viewBox: '0 0 22 22' });
+  const [a, b] = entry.colours;
+  const draw = {
+    area: () => svgElement('rect', { x: 2, y: 5, width: 18, height: 12, fill: a }, svg),
+    cell: () => { svgElement('circle', { cx: 11, cy: 11, r: 8, fill: a, stroke: b, 'stroke-width': 1.5 }, svg); svgElement('circle', { cx: 11, cy: 11, r: 2.5, fill: '#fff', stroke: b, 'stroke-width': 0.6 }, svg); },
+    poles: () => { svgElement('circle', { cx: 7, cy: 11, r: 3.5, fill: a }, svg); svgElement('circle', { cx: 15, cy: 11, r: 3.5, fill: b }, svg); },
+    line: () => { svgElement('polyline', { points: '2,16 11,7 20,13', fill: 'none', stroke: a, 'stroke-width': 2 }, svg); svgElement('circle', { cx: 11, cy: 7, r: 2.2, fill: a }, svg); },
+    circle: () => { svgElement('circle', { cx: 11, cy: 11, r: 8, fill: 'none', stroke: a, 'stroke-width': 1.2 }, svg); svgElement('circle', { cx: 11, cy: 11, r: 2, fill: a }, svg); },
+    cross: () => svgElement('path', { d: 'M5 5L17 17M17 5L5 17', stroke: a, 'stroke-width': 2.2 }, svg),
+    ring: () => svgElement('circle', { cx: 11, cy: 11, r: 8, fill: 'none', stroke: a, 'stroke-width': 2 }, svg),
+    number: () => { svgElement('circle', { cx: 11, cy: 11, r: 9, fill: '#fff', stroke: a, 'stroke-width': 1.5 }, svg); svgElement('text', { x: 11, y: 15, 'text-anchor': 'middle', 'font-size': 11, 'font-weight': 'bold', fill: a }, svg).textContent = '1'; },
+  };
+  (draw[entry.swatch] || draw.area)();
+  return svg;
+}
+
+// Numbered marks on the overlay where the warnings say, in its own coordinates.
+function markWarnings(svg, warnings) {
+  if (!svg) return;
+  const [, , w] = svg.getAttribute('viewBox').split(' ').map(Number);
+  const r = 0.03 * w;
+  warnings.forEach((warning, i) => {
+    for (const [x, y] of warning.marks) {
+      const g = svgElement('g', { class: 'warning-mark', 'data-warning': i + 1 }, svg);
+      svgElement('circle', { cx: x, cy: y, r, fill: '#fff', 'fill-opacity': 0.85, stroke: '#141414', 'stroke-width': r * 0.15 }, g);
+      svgElement('text', { x, y: y + r * 0.4, 'text-anchor': 'middle', 'font-size': r * 1.2, 'font-weight': 'bold', fill: '#141414' }, g).textContent = String(i + 1);
+    }
+  });
+}
+
+function showDesign(result, at) {
+  shown = { result, at };
   const d = result.design;
   $('design-result').hidden = false;
+  $('design-result').classList.remove('stale');
+  $('stale').hidden = true;
+  $('restored').hidden = true;
+  $('result-title').textContent = `Design of ${d.target.name}: ${d.cells.length} cells, magnets of ${d.magnet_force_n} N (${clock(at)})`;
   $('overlay').innerHTML = result.overlay_svg;
-  frames($('design-slider'), $('design-frame'), $('design-frame-no'), result.frames_svg);
+  markWarnings($('overlay').querySelector('svg'), result.warnings);
+  const legend = $('legend');
+  legend.innerHTML = '';
+  for (const entry of result.legend) {
+    const li = legend.appendChild(document.createElement('li'));
+    li.dataset.swatch = entry.swatch;
+    li.appendChild(swatch(entry));
+    li.appendChild(document.createElement('span')).textContent = entry.label;
+  }
+  frames($('design-slider'), $('design-frame'), $('design-frame-no'), result.frames_svg, $('play'));
 
   const v = d.verification;
   const p = d.parameters;
@@ -216,31 +427,62 @@ function showDesign(result) {
     const tr = row(scores, [label, fmt(value), tolerance, ok ? 'within' : 'outside'], ['', 'value', '', ok ? 'pass' : 'fail']);
     tr.dataset.key = key;
   };
-  judged('hausdorff_pitch', 'Hausdorff distance (pitch)', v.hausdorff_pitch, v.hausdorff_pitch <= p.hausdorff_tolerance_pitch, `≤ ${p.hausdorff_tolerance_pitch}`);
+  judged('hausdorff_pitch', 'Hausdorff distance (pitch: cell spacings)', v.hausdorff_pitch, v.hausdorff_pitch <= p.hausdorff_tolerance_pitch, `≤ ${p.hausdorff_tolerance_pitch}`);
   judged('iou', 'IoU with the target region', v.iou, v.iou >= p.iou_tolerance, `≥ ${p.iou_tolerance}`);
   row(scores, ['RMSD (pitch)', fmt(v.rmsd_pitch), '', ''], ['', 'value']).dataset.key = 'rmsd_pitch';
   row(scores, ['curvature entropy (bits)', fmt(v.entropy_bits), '', ''], ['', 'value']).dataset.key = 'entropy_bits';
-  row(scores, ['cells; magnet force', `${d.cells.length}; ${d.magnet_force_n} N`, '', '']);
   row(scores, ['time (s)', `${fmt(d.timing.total_s, 1)} (search ${fmt(d.timing.search_s, 1)}, screening ${fmt(d.timing.screening_s, 1)}, verification ${fmt(d.timing.verification_s, 1)})`, '', '']);
 
   const warnings = $('warnings');
   warnings.innerHTML = '';
-  for (const w of result.warnings) warnings.appendChild(document.createElement('li')).textContent = `warning: ${w}`;
+  for (const w of result.warnings) {
+    const li = warnings.appendChild(document.createElement('li'));
+    li.dataset.kind = w.kind;
+    li.textContent = w.text;
+  }
 
   const cells = $('cells-table').tBodies[0];
   cells.innerHTML = '';
+  const labels = [...$('cells-table').tHead.rows[0].cells].map((th) => th.textContent);
   d.fabrication.forEach((f, i) => {
     const mm = (m) => fmt(m * 1000, 2);
     row(cells, [i + 1, f.type, f.poles.upper_front, f.poles.upper_back, f.poles.lower_back, f.poles.lower_front,
-      fmt(d.cells[i].softness, 5), f.preset, fmt(f.ring.wall_thickness_mm, 2), `${mm(f.ring.inner_radius_m)} / ${mm(f.ring.outer_radius_m)}`]);
+      fmt(d.cells[i].softness, 5), f.preset, fmt(f.ring.wall_thickness_mm, 2), `${mm(f.ring.inner_radius_m)} / ${mm(f.ring.outer_radius_m)}`], [], labels);
   });
   downloadLink($('download-design'), d);
   downloadLink($('download-seq'), result.sequence);
 }
 
+// The last result, kept across reloads (IndexedDB: a result with its frames can pass
+// localStorage's few MiB).
+function database() {
+  return new Promise((resolve, reject) => {
+    const open = indexedDB.open('softfold', 1);
+    open.onupgradeneeded = () => open.result.createObjectStore('designs');
+    open.onsuccess = () => resolve(open.result);
+    open.onerror = () => reject(open.error);
+  });
+}
+async function saveDesign(result) {
+  try {
+    const db = await database();
+    db.transaction('designs', 'readwrite').objectStore('designs').put({ result, at: shown.at }, 'last');
+  } catch { /* a page without storage keeps its result until reloaded */ }
+}
+async function loadDesign() {
+  try {
+    const db = await database();
+    return await new Promise((resolve) => {
+      const get = db.transaction('designs').objectStore('designs').get('last');
+      get.onsuccess = () => resolve(get.result);
+      get.onerror = () => resolve(null);
+    });
+  } catch { return null; }
+}
+
 $('to-simulate').addEventListener('click', () => {
-  if (!lastDesign) return;
-  setSequence(lastDesign.sequence);
+  if (!shown) return;
+  setSequence(shown.result.sequence);
   document.querySelector('.tab[data-tab=simulate]').click();
 });
 
@@ -256,6 +498,7 @@ function addCellRow(cell) {
   const softness = document.createElement('input');
   softness.value = cell.softness ?? 'mid';
   softness.title = 'a softness in m/N, or max_soft, soft, mid, stiff, max_stiff';
+  softness.setAttribute('aria-label', 'softness');
   tr.insertCell().appendChild(softness);
   const remove = document.createElement('button');
   remove.type = 'button';
@@ -273,23 +516,53 @@ function setSequence(seq) {
   $('magnet-force').value = seq.magnet_force_n;
   simSettings = seq.sim || {};
 }
+
+// A decimal as typed: "0.05" or, with a decimal comma, "0,05".
+function decimal(text) {
+  const t = text.trim().replace(/^([+-]?\d*),(\d+)$/, '$1.$2');
+  return t !== '' && /^[+-]?(\d+\.?\d*|\.\d+)(e[+-]?\d+)?$/i.test(t) ? Number(t) : NaN;
+}
+
 function sequenceOfForm() {
-  const cells = [...$('sequence-table').tBodies[0].rows].map((tr) => {
-    const text = tr.cells[2].querySelector('input').value.trim();
-    const number = Number(text);
-    return { type: tr.cells[1].querySelector('select').value, softness: text !== '' && Number.isFinite(number) ? number : text };
+  const l = limits.sequence;
+  const presets = l.presets.map((p) => p.name);
+  const cells = [...$('sequence-table').tBodies[0].rows].map((tr, i) => {
+    const field = tr.cells[2].querySelector('input');
+    const text = field.value.trim();
+    const number = decimal(text);
+    const type = tr.cells[1].querySelector('select').value;
+    if (presets.includes(text.toLowerCase())) return { type, softness: text.toLowerCase() };
+    const range = l.softness_m_per_n;
+    if (Number.isNaN(number)) {
+      throw new FieldError(field, `cell ${i + 1}: softness "${text}" is neither a number of m/N nor a preset (${presets.join(', ')})`);
+    }
+    if (number < range.min || number > range.max) {
+      throw new FieldError(field, `cell ${i + 1}: softness ${number} m/N is outside the calibrated range, ${range.min} to ${range.max} m/N`);
+    }
+    return { type, softness: number };
   });
-  return { cells, magnet_force_n: Number($('magnet-force').value), sim: simSettings };
+  if (cells.length < l.cells.min) throw new FieldError($('add-cell'), 'the sequence has no cells: add one');
+  const force = decimal($('magnet-force').value);
+  const range = l.magnet_force_n;
+  if (Number.isNaN(force) || force < range.min || force > range.max) {
+    throw new FieldError($('magnet-force'), `Magnet force (N): enter a number from ${range.min} to ${range.max}`);
+  }
+  return { cells, magnet_force_n: force, sim: simSettings };
 }
 $('add-cell').addEventListener('click', () => addCellRow({ type: 'A', softness: 'mid' }));
 
 $('simulate-form').addEventListener('submit', async (e) => {
   e.preventDefault();
   clearError();
+  let body;
+  try { body = JSON.stringify(sequenceOfForm()); } catch (err) {
+    if (err instanceof FieldError) return refuse(err);
+    throw err;
+  }
   $('simulate-button').disabled = true;
   $('simulate-status').textContent = 'folding…';
   try {
-    const response = await fetch('/api/simulations', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body: JSON.stringify(sequenceOfForm()) });
+    const response = await fetch('/api/simulations', { method: 'POST', headers: { 'Content-Type': 'application/json' }, body });
     if (!response.ok) throw new Error(await failure(response));
     showSimulation(await response.json());
     $('simulate-status').textContent = '';
@@ -309,7 +582,8 @@ function showSimulation(s) {
   const ratios = s.area_ratio;
   const tbody = $('measurements').tBodies[0];
   tbody.innerHTML = '';
-  row(tbody, ['steps', `${s.steps} (${s.settled ? 'settled' : 'NOT settled'}) in ${fmt(s.wall_s, 2)} s`]);
+  const rest = s.settled ? 'the chain came to rest' : 'the chain was still moving when the simulation stopped';
+  row(tbody, ['steps', `${s.steps}: ${rest}; ${fmt(s.wall_s, 2)} s`]).dataset.key = 'steps';
   row(tbody, ['alpha per interior cell (deg)', list(s.alpha_deg, 1)]);
   row(tbody, ['turning per interior cell (deg)', list(s.turning_deg, 1)]);
   row(tbody, ['contact fraction per joint', list(s.contact_fraction, 2)]);
