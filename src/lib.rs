@@ -4,6 +4,7 @@ pub mod characterize;
 pub mod design;
 pub mod input;
 pub mod numeric;
+pub mod output;
 pub mod render;
 pub mod shape;
 pub mod sim;

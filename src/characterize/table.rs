@@ -11,7 +11,7 @@ use std::sync::OnceLock;
 
 use serde::{Deserialize, Serialize};
 
-use crate::sim::{Backend, FoldDirection, SimConfig, DEFAULT_MAGNET_FORCE_N};
+use crate::sim::{Backend, FoldDirection, SimConfig, SimError, DEFAULT_MAGNET_FORCE_N};
 
 /// Version of the table's JSON layout.
 pub const TABLE_FORMAT_VERSION: u32 = 1;
@@ -36,6 +36,9 @@ pub enum TableError {
         lo: f64,
         hi: f64,
     },
+    /// A fold of the table's grid failed while the table was made.
+    #[error("fold table: {0}")]
+    Fold(#[from] SimError),
 }
 
 /// How the table was made.

@@ -5,17 +5,16 @@ use std::time::Instant;
 use anyhow::{anyhow, Context, Result};
 
 use super::choice::{BackendArg, SoftnessArg};
-use super::output::{check_destinations, json_bytes, write_each};
+use super::output::{check_destinations, write_each};
 use super::prediction;
 use super::progress;
 use super::workers;
 use crate::cmd::stdout::outln;
 use softfold::characterize::FoldModel;
+use softfold::design::job::{DesignJob, Designed};
 use softfold::design::overlay::pictures;
-use softfold::design::report::DesignReport;
-use softfold::design::robustness::{robustness, Robustness, RobustnessConfig};
 use softfold::design::{
-    design, CancelFlag, DesignConfig, DesignError, DesignRun, DesignWarning, Reporter, SoftnessMode,
+    CancelFlag, DesignConfig, DesignError, DesignWarning, Reporter, SoftnessMode,
 };
 use softfold::shape::Target;
 use softfold::sim::Backend;
@@ -68,15 +67,13 @@ const OUTPUT_FILES: [&str; 4] = ["design.json", "overlay.svg", "overlay.png", "f
 pub fn run(args: Args) -> Result<()> {
     let started = Instant::now();
     let target = Target::load(&args.target)?;
-    let mut cfg = read_config(args.config.as_deref())?;
-    cfg.max_cells = args.cells.unwrap_or(cfg.max_cells);
-    cfg.softness = args.softness.map_or(cfg.softness, SoftnessMode::from);
-    cfg.seed = args.seed.unwrap_or(cfg.seed);
-    // Everything that can be refused is refused before the search, which takes a minute.
-    cfg.validate()?;
-    let tolerances = (cfg.hausdorff_tolerance_pitch, cfg.iou_tolerance);
-    let rcfg = RobustnessConfig::new(args.robustness, cfg.seed, tolerances);
-    rcfg.validate().map_err(with_flags)?;
+    let cfg = read_config(args.config.as_deref())?.overridden(
+        args.cells,
+        args.softness.map(SoftnessMode::from),
+        args.seed,
+    );
+    let job =
+        DesignJob::new(cfg, args.robustness, Backend::from(args.backend)).map_err(with_flags)?;
     let dir = args
         .out
         .clone()
@@ -88,7 +85,7 @@ pub fn run(args: Args) -> Result<()> {
     if args.predict_only {
         return prediction::run(
             &target,
-            &cfg,
+            &job.cfg,
             (&dir, &inputs),
             args.jobs,
             args.json,
@@ -98,47 +95,28 @@ pub fn run(args: Args) -> Result<()> {
     let outputs: Vec<PathBuf> = OUTPUT_FILES.iter().map(|f| dir.join(f)).collect();
     check_destinations(outputs.iter().map(PathBuf::as_path), &inputs)?;
     let model = FoldModel::builtin()?;
-    let backend = Backend::from(args.backend);
     let pool = workers::pool(args.jobs)?;
     let bar = progress::design_bar();
     let reporter = Reporter::new(|p| progress::show_design(&bar, p), CancelFlag::default());
-    let run = pool.install(|| design(&target, &cfg, model, backend, &reporter));
+    let run = pool.install(|| job.design(&target, model, &reporter));
     bar.finish_and_clear();
     let run = run.map_err(with_flags)?;
-    let robust_started = Instant::now();
-    let robust = if args.robustness > 0 {
-        let bar = progress::bar(rcfg.copies as u64, "robustness");
-        let result = pool.install(|| {
-            robustness(
-                &run.verified.sequence,
-                (run.scale, cfg.placement()),
-                &run.layout,
-                &target,
-                backend,
-                &rcfg,
-                &|| bar.inc(1),
-            )
-        });
-        bar.finish_and_clear();
-        Some(result?)
-    } else {
-        None
-    };
-    let robustness_s = robust_started.elapsed().as_secs_f64();
+    let bar = progress::bar(job.robustness.copies as u64, "robustness");
+    let designed = pool.install(|| job.perturb(run, &target, &|| bar.inc(1)));
+    bar.finish_and_clear();
+    let designed = designed?;
     let total_s = started.elapsed().as_secs_f64();
-
-    let times = (robustness_s, total_s);
-    let report = DesignReport::new(&run, &target, &cfg, backend, robust.as_ref(), times)?;
-    let contents = [json_bytes(&report)?]
+    let report = job.report_json(&designed, &target, total_s)?;
+    let contents = [report.clone().into_bytes()]
         .into_iter()
-        .chain(pictures(&run, &target)?)
+        .chain(pictures(&designed.run, &target)?)
         .collect::<Vec<_>>();
     write_each(&outputs, &contents)?;
     if args.json {
-        outln!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", report.trim_end());
     }
-    print_summary(&run, robust.as_ref(), &dir, times);
-    print_warnings(&run.warnings);
+    print_summary(&designed, &dir, total_s);
+    print_warnings(&designed.run.warnings);
     Ok(())
 }
 
@@ -174,10 +152,9 @@ fn read_config(path: Option<&Path>) -> Result<DesignConfig> {
     let Some(path) = path else {
         return Ok(DesignConfig::default());
     };
-    let name = path.display();
     let text = softfold::input::read_text(path)?;
-    softfold::input::from_json_object(&text)
-        .with_context(|| format!("{name}: not a design configuration"))
+    DesignConfig::from_json(&text)
+        .with_context(|| format!("{}: not a design configuration", path.display()))
 }
 
 /// A directory name for a target: its name without path separators.
@@ -196,12 +173,9 @@ fn safe_name(name: &str) -> String {
         .collect()
 }
 
-fn print_summary(
-    run: &DesignRun,
-    robust: Option<&Robustness>,
-    dir: &Path,
-    (robustness_s, total_s): (f64, f64),
-) {
+fn print_summary(designed: &Designed, dir: &Path, total_s: f64) {
+    let (run, robust) = (&designed.run, designed.robustness.as_ref());
+    let robustness_s = designed.robustness_s;
     let v = &run.verified.score;
     let p = &run.predicted;
     eprintln!("{} cells, magnets of {:?} N; verified by full simulation: RMSD {:.2} pitch, Hausdorff {:.2} pitch, IoU {:.2}, curvature entropy {:.2} bits",

@@ -118,9 +118,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
 
 /// `value` as pretty JSON, newline-terminated.
 pub fn json_bytes<T: serde::Serialize>(value: &T) -> Result<Vec<u8>> {
-    let mut text = serde_json::to_string_pretty(value)?;
-    text.push('\n');
-    Ok(text.into_bytes())
+    Ok(softfold::output::pretty_json(value)?.into_bytes())
 }
 
 /// Serializes `value` as pretty JSON and writes it atomically.

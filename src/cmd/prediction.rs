@@ -6,7 +6,7 @@ use std::time::Instant;
 use anyhow::Result;
 
 use super::design::{print_warnings, with_flags};
-use super::output::{check_destinations, json_bytes, write_each};
+use super::output::{check_destinations, write_each};
 use super::{progress, workers};
 use crate::cmd::stdout::outln;
 use softfold::characterize::FoldModel;
@@ -14,7 +14,7 @@ use softfold::design::overlay::prediction_pictures;
 use softfold::design::predict::{
     predict, Prediction, UNSURE_HAUSDORFF_MARGIN_PITCH, UNSURE_IOU_MARGIN,
 };
-use softfold::design::report::PredictionReport;
+use softfold::design::report::prediction_json;
 use softfold::design::{CancelFlag, DesignConfig, Reporter};
 use softfold::shape::Target;
 
@@ -41,14 +41,14 @@ pub fn run(
     bar.finish_and_clear();
     let prediction = prediction.map_err(with_flags)?;
     let total_s = started.elapsed().as_secs_f64();
-    let report = PredictionReport::new(&prediction, target, cfg, total_s)?;
-    let contents = [json_bytes(&report)?]
+    let report = prediction_json(&prediction, target, cfg, total_s)?;
+    let contents = [report.clone().into_bytes()]
         .into_iter()
         .chain(prediction_pictures(&prediction, target)?)
         .collect::<Vec<_>>();
     write_each(&outputs, &contents)?;
     if json {
-        outln!("{}", serde_json::to_string_pretty(&report)?);
+        outln!("{}", report.trim_end());
     }
     print_summary(&prediction, cfg, dir, total_s);
     print_warnings(&prediction.warnings);

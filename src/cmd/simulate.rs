@@ -1,19 +1,15 @@
 //! `softfold simulate`: fold one cell sequence from the straight chain, measure it, draw it.
 use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 use anyhow::{Context, Result};
-use serde::Serialize;
 
 use super::choice::BackendArg;
-use super::output::{check_destinations, json_bytes, write_all};
+use super::output::{check_destinations, write_all};
 use super::progress;
 use softfold::render;
-use softfold::sim::{
-    fold_with_frames, with_safe_settings, ChainModel, FoldOutcome, FoldReport, Sequence, SimError,
-    Vec2,
-};
+use softfold::sim::run::{planned_steps, simulate, SimOverrides, Simulated};
+use softfold::sim::{ChainModel, FoldOutcome, Sequence, SimError};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -51,36 +47,18 @@ pub struct Args {
     backend: BackendArg,
 }
 
-/// Everything `--out` records: the measurements, the inputs and every parameter.
-#[derive(Serialize)]
-struct SimulationReport<'a> {
-    input: &'a Path,
-    #[serde(flatten)]
-    fold: FoldReport<'a>,
-}
-
-/// Folds `model` with a progress bar, keeping frames for the animation if one is asked for.
-fn fold_with_progress(
-    model: &ChainModel,
-    args: &Args,
-) -> Result<(FoldOutcome, Vec<Vec<Vec2>>), SimError> {
-    let total = model.cfg.fold_steps + model.cfg.measure_steps;
-    // A coarse start is a second fold to rest, of at most `max_steps` too.
-    let stages = 1 + usize::from(model.cfg.coarse_start.is_some());
-    let planned = if model.cfg.until_settled {
-        stages * model.cfg.max_steps.max(total)
-    } else {
-        total
-    };
+/// Folds `sequence` with a progress bar, keeping frames for the animation if one is asked for.
+fn fold_with_progress(sequence: Sequence, args: &Args) -> Result<Simulated, SimError> {
+    let planned = planned_steps(&sequence.model()?);
     let bar = progress::bar(
         planned as u64,
-        &format!("folding ({} substeps)", model.cfg.substeps),
+        &format!("folding ({} substeps)", sequence.sim.substeps),
     );
     let frame_every = args
         .anim
         .is_some()
         .then(|| (planned / ANIMATION_FRAMES).max(1));
-    let folded = fold_with_frames(model, args.backend.into(), frame_every, &mut |step| {
+    let folded = simulate(sequence, args.backend.into(), frame_every, &mut |step| {
         bar.set_position(step as u64);
         ControlFlow::Continue(())
     });
@@ -99,42 +77,30 @@ pub fn run(args: Args) -> Result<()> {
         output_paths(&args).into_iter().map(|(path, _)| path),
         &[&args.seq],
     )?;
-    let started = Instant::now();
     // Stiff cells can go unstable at the given substeps: the library repeats the fold with more.
-    let run = with_safe_settings(sequence.model()?, |model| fold_with_progress(model, &args))?;
-    let (model, (outcome, frames), safe_settings) = (run.model, run.result, run.safe_settings);
-    if let Some(safe) = &safe_settings {
+    let folded = fold_with_progress(sequence, &args)?;
+    if let Some(safe) = &folded.safe_settings {
         eprintln!(
             "warning: {}; re-run with {} substeps (recorded as safe_settings)",
             safe.reason, safe.substeps
         );
     }
-    let wall_s = started.elapsed().as_secs_f64();
-    print_summary(&model, &outcome, wall_s);
-
-    let report = SimulationReport {
-        input: &args.seq,
-        fold: FoldReport::new(
-            args.backend.into(),
-            &sequence,
-            safe_settings,
-            &model.cells,
-            &outcome,
-            wall_s,
-        ),
-    };
-    let picture = render::chain_picture(&model, &outcome.final_positions);
+    let (model, outcome) = (&folded.model, &folded.outcome);
+    print_summary(model, outcome, folded.wall_s);
+    let picture = render::chain_picture(model, &outcome.final_positions);
     let bounds = picture.bounds(model.cfg.cell_radius * 0.5);
     let files = output_paths(&args)
         .into_iter()
         .map(|(path, output)| {
             let bytes = match output {
-                Output::Report => json_bytes(&report)?,
+                Output::Report => folded.report_json(&args.seq)?.into_bytes(),
                 Output::Svg => render::to_svg(&picture, bounds, PICTURE_WIDTH_PX).into_bytes(),
                 Output::Png => {
                     render::encode_png(&render::rasterize(&picture, bounds, PICTURE_WIDTH_PX))?
                 }
-                Output::Animation => render::fold_animation(&model, &frames, PICTURE_WIDTH_PX / 2)?,
+                Output::Animation => {
+                    render::fold_animation(model, &folded.frames, PICTURE_WIDTH_PX / 2)?
+                }
             };
             Ok((path, bytes))
         })
@@ -167,19 +133,14 @@ fn output_paths(args: &Args) -> Vec<(&Path, Output)> {
 
 fn read_sequence(args: &Args) -> Result<Sequence> {
     let text = softfold::input::read_text(&args.seq)?;
-    let mut sequence =
-        Sequence::from_json(&text).with_context(|| format!("{}", args.seq.display()))?;
-    if let Some(steps) = args.steps {
-        sequence.sim.fold_steps = steps;
-    }
-    if let Some(n) = args.membrane_bodies {
-        sequence.sim.membrane_bodies = n;
-    }
-    if let Some(n) = args.substeps {
-        sequence.sim.substeps = n;
-    }
-    sequence.sim.until_settled |= args.until_settled;
-    Ok(sequence)
+    let sequence = Sequence::from_json(&text).with_context(|| format!("{}", args.seq.display()))?;
+    let overrides = SimOverrides {
+        fold_steps: args.steps,
+        membrane_bodies: args.membrane_bodies,
+        substeps: args.substeps,
+        until_settled: args.until_settled,
+    };
+    Ok(overrides.apply(sequence))
 }
 
 fn print_summary(model: &ChainModel, outcome: &FoldOutcome, wall_s: f64) {

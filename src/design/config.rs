@@ -175,6 +175,29 @@ pub const MAX_QP_ITERATIONS: usize = 100;
 pub const MAX_MAGNET_FORCES: usize = 16;
 
 impl DesignConfig {
+    /// Parameters from JSON (the `parameters` object of a design.json: any field of it, the
+    /// rest default); anything but one object, an unknown field or a key given twice is an
+    /// error.
+    pub fn from_json(text: &str) -> Result<Self, serde_json::Error> {
+        crate::input::from_json_object(text)
+    }
+
+    /// These parameters with the cells, softness and seed a caller gives over them (`softfold
+    /// design --cells --softness --seed`, the Python keywords).
+    pub fn overridden(
+        self,
+        max_cells: Option<usize>,
+        softness: Option<SoftnessMode>,
+        seed: Option<u64>,
+    ) -> Self {
+        Self {
+            max_cells: max_cells.unwrap_or(self.max_cells),
+            softness: softness.unwrap_or(self.softness),
+            seed: seed.unwrap_or(self.seed),
+            ..self
+        }
+    }
+
     pub fn validate(&self) -> Result<(), DesignError> {
         let bad = |why: &str| Err(DesignError::InvalidConfig(why.into()));
         if self.max_cells < 3 {

@@ -25,6 +25,7 @@ pub mod directions;
 pub mod evolve;
 pub mod fabrication;
 mod folder;
+pub mod job;
 pub mod layout;
 pub mod overlay;
 pub mod predict;
@@ -100,6 +101,8 @@ pub enum DesignError {
     /// The caller's [`CancelFlag`] was set.
     #[error("the design was cancelled")]
     Cancelled,
+    #[error("cannot write the report as JSON: {0}")]
+    Report(#[from] serde_json::Error),
 }
 
 /// Seconds spent per stage.

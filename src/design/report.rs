@@ -302,6 +302,18 @@ struct PredictionTimingReport<'a> {
     total_s: f64,
 }
 
+/// prediction.json of `prediction` for `target` with `cfg`, the whole run having taken `total_s`
+/// seconds: pretty JSON, newline-terminated.
+pub fn prediction_json(
+    prediction: &Prediction,
+    target: &Target,
+    cfg: &DesignConfig,
+    total_s: f64,
+) -> Result<String, DesignError> {
+    let report = PredictionReport::new(prediction, target, cfg, total_s)?;
+    Ok(crate::output::pretty_json(&report)?)
+}
+
 impl<'a> PredictionReport<'a> {
     /// The report of `prediction` for `target` with `cfg`, and the seconds the whole run took.
     pub fn new(

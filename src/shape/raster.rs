@@ -59,13 +59,52 @@ pub(crate) fn png_region(name: &str, bytes: &[u8]) -> Result<(Mask, Frame), Shap
         });
     }
     let img = reader().decode().map_err(bad)?;
-    let factor = (w.max(h) as usize).div_ceil(PNG_MAX_SIDE_PX).max(1);
-    let mask = foreground(name, &averaged(&img, factor))?;
+    image_region(name, &img)
+}
+
+/// The region mask of a decoded image, as [`png_region`] finds it.
+fn image_region(name: &str, img: &image::DynamicImage) -> Result<(Mask, Frame), ShapeError> {
+    let factor = (img.width().max(img.height()) as usize)
+        .div_ceil(PNG_MAX_SIDE_PX)
+        .max(1);
+    let mask = foreground(name, &averaged(img, factor))?;
     let frame = Frame {
         origin: [0.0, 0.0],
         pixel_size: factor as f64,
     };
     Ok((mask, frame))
+}
+
+/// The region of a boolean image (`width` x `height`, row-major, row 0 at the top; true is the
+/// shape): what [`png_region`] finds in the image saved as a black-on-white PNG.
+pub(crate) fn pixels_region(
+    name: &str,
+    (width, height): (usize, usize),
+    pixels: &[bool],
+) -> Result<(Mask, Frame), ShapeError> {
+    let over = |detail: String| ShapeError::OverLimit {
+        name: name.to_string(),
+        detail,
+    };
+    if pixels.len() != width * height {
+        return Err(ShapeError::BadFormat {
+            name: name.to_string(),
+            format: "boolean image",
+            detail: format!("{} pixels for a {width} x {height} image", pixels.len()),
+        });
+    }
+    if pixels.len() as u64 > MAX_PNG_PIXELS {
+        return Err(over(format!(
+            "the image is {width} x {height} pixels, more than the {} megapixels a target may have",
+            MAX_PNG_PIXELS / 1_000_000
+        )));
+    }
+    let (w, h) = (width as u32, height as u32);
+    let grey: Vec<u8> = pixels.iter().map(|&p| if p { 0 } else { 255 }).collect();
+    let img = image::GrayImage::from_raw(w, h, grey).ok_or_else(|| ShapeError::EmptyImage {
+        name: name.to_string(),
+    })?;
+    image_region(name, &image::DynamicImage::ImageLuma8(img))
 }
 
 /// Grey level (composited over white, so that transparent pixels read as light background) and

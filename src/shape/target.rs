@@ -9,7 +9,7 @@ use super::graph::CentrelineGraph;
 use super::mask::{Frame, Mask, RowCounts};
 use super::outline::trace_outline;
 use super::path::{plan, ChainPath};
-use super::raster::{png_region, svg_region};
+use super::raster::{pixels_region, png_region, svg_region};
 use super::resample::{resample_chord, resample_n, trim_ends};
 use crate::numeric::fixed;
 
@@ -123,6 +123,17 @@ impl Target {
                 Target::from_polyline(spec, file.points, file.closed)
             }
         }
+    }
+
+    /// A target from a boolean image (`width` x `height`, row-major, row 0 at the top; true is
+    /// the shape): the target of the image saved as a black-on-white PNG.
+    pub fn from_pixels(
+        name: &str,
+        size: (usize, usize),
+        pixels: &[bool],
+    ) -> Result<Target, ShapeError> {
+        let (mask, frame) = pixels_region(name, size, pixels)?;
+        Target::from_mask(name, SourceKind::Mask, mask, frame)
     }
 
     /// A target from a region mask (one 8-connected shape) placed by `frame`.

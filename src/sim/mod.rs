@@ -14,6 +14,7 @@ pub mod measure;
 pub mod neighbours;
 pub mod protocol;
 pub mod rapier_backend;
+pub mod run;
 pub mod safe;
 pub mod sequence;
 pub mod setting;

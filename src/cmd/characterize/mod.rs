@@ -14,7 +14,7 @@ use softfold::characterize::generate::{generate_table, TableGrid};
 use softfold::characterize::TABLE_MAGNET_FORCES_N;
 use softfold::numeric::log_spaced;
 use softfold::sim::cell::SoftnessPreset;
-use softfold::sim::{Backend, SimConfig};
+use softfold::sim::Backend;
 
 mod deflection;
 mod pair;
@@ -229,30 +229,11 @@ fn check_forces(forces: &[f64]) -> Result<()> {
 }
 
 fn table(args: &TableArgs, backend: Backend) -> Result<()> {
-    check_forces(&args.forces)?;
     check_outputs([args.out.as_path()], [])?;
-    anyhow::ensure!(args.levels >= 2, "--levels must be at least 2");
-    let mut forces = args.forces.clone();
-    forces.sort_by(f64::total_cmp);
-    forces.dedup();
-    // The fabricable range: the hardware's softest and stiffest rings. Softer cells fold no
-    // further (three max_soft cells are within 3 deg of the floor of about 94 deg), stiffer ones
-    // hardly straighten a fold more.
-    let pressure_constants = log_spaced(
-        SoftnessPreset::MaxSoft.pressure_constant()?,
-        SoftnessPreset::MaxStiff.pressure_constant()?,
-        args.levels,
-    );
-    let grid = TableGrid {
-        magnet_forces_n: forces,
-        pressure_constants,
-    };
+    let grid = TableGrid::fabricable(&args.forces, args.levels)?;
     let bar = progress::bar(grid.runs() as u64, "table");
     let started = Instant::now();
-    let cfg = SimConfig {
-        until_settled: true,
-        ..SimConfig::default()
-    };
+    let cfg = TableGrid::sim_config();
     let table = generate_table(&grid, &cfg, backend, &|| bar.inc(1))?;
     bar.finish_and_clear();
     eprintln!(

@@ -1,0 +1,384 @@
+//! `softfold._softfold`: the library's design, prediction, fold, fold table and curvature
+//! entropy for the pure-Python package `softfold` (python/softfold), which turns the JSON these
+//! return into objects. Results are the library's own reports, the bytes the CLI writes, and
+//! every error is a ValueError carrying the library's one-line message.
+use std::path::Path;
+use std::time::Instant;
+
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use softfold::characterize::generate::{assemble_table, generate_table, table_fold, TableGrid};
+use softfold::characterize::table::TripleFold;
+use softfold::characterize::FoldModel;
+use softfold::design::job::DesignJob;
+use softfold::design::predict::predict as predict_design;
+use softfold::design::report::prediction_json;
+use softfold::design::{DesignConfig, SoftnessMode};
+use softfold::output::pretty_json;
+use softfold::shape::{curvature_entropy, turning_angles, BUILTIN_TARGETS, MIN_BIN_WIDTH_DEG};
+use softfold::sim::run::{planned_steps, simulate as fold_sequence, SimOverrides};
+use softfold::sim::{fold, Backend, Sequence};
+
+mod interrupt;
+
+use interrupt::{run_interruptible, Progress};
+
+/// Most worker threads a call may ask for, as `--jobs`.
+const MAX_JOBS: usize = 256;
+/// Progress reports of a fold: about one per percent of its planned steps.
+const FOLD_REPORTS: usize = 100;
+
+/// Any error of the library as a ValueError with its one-line message.
+fn value_error(e: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// A name from Python as one of the library's enumerations (their JSON names).
+fn parse_name<T: serde::de::DeserializeOwned>(what: &str, name: &str, names: &str) -> PyResult<T> {
+    serde_json::from_value(serde_json::Value::String(name.to_string()))
+        .map_err(|_| value_error(format!("{what} must be {names}, got {name:?}")))
+}
+
+fn backend(name: &str) -> PyResult<Backend> {
+    parse_name("backend", name, "\"fast\" or \"rapier\"")
+}
+
+/// A thread pool of `jobs` threads (default: one per core).
+fn pool(jobs: Option<usize>) -> PyResult<rayon::ThreadPool> {
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(jobs) = jobs {
+        if !(1..=MAX_JOBS).contains(&jobs) {
+            return Err(value_error(format!(
+                "jobs must be from 1 to {MAX_JOBS}, got {jobs}"
+            )));
+        }
+        pool = pool.num_threads(jobs);
+    }
+    pool.build().map_err(value_error)
+}
+
+/// A target shape, loaded and checked: a built-in name, a file, a boolean image or points.
+#[pyclass(frozen, module = "softfold._softfold")]
+struct Target {
+    inner: softfold::shape::Target,
+}
+
+#[pymethods]
+impl Target {
+    /// A built-in target by name, or a .png, .svg or .json polyline file.
+    #[staticmethod]
+    fn load(spec: &str) -> PyResult<Self> {
+        let inner = softfold::shape::Target::load(spec).map_err(value_error)?;
+        Ok(Self { inner })
+    }
+
+    /// A boolean image, `width` x `height`, row-major from the top row; a non-zero byte is the
+    /// shape.
+    #[staticmethod]
+    fn from_pixels(name: &str, width: usize, height: usize, pixels: &[u8]) -> PyResult<Self> {
+        let bits: Vec<bool> = pixels.iter().map(|&p| p != 0).collect();
+        let inner = softfold::shape::Target::from_pixels(name, (width, height), &bits)
+            .map_err(value_error)?;
+        Ok(Self { inner })
+    }
+
+    /// A polyline of (x, y) points, y up.
+    #[staticmethod]
+    fn from_points(name: &str, points: Vec<[f64; 2]>, closed: bool) -> PyResult<Self> {
+        let inner =
+            softfold::shape::Target::from_polyline(name, points, closed).map_err(value_error)?;
+        Ok(Self { inner })
+    }
+
+    #[getter]
+    fn name(&self) -> &str {
+        self.inner.name()
+    }
+}
+
+/// The design parameters of a call: `config` (JSON of design.json's `parameters`, any field,
+/// the rest default) with `cells`, `softness` and `seed` over it, as `softfold design` takes them.
+fn design_config(
+    config: Option<&str>,
+    cells: Option<usize>,
+    softness: Option<&str>,
+    seed: Option<u64>,
+) -> PyResult<DesignConfig> {
+    let cfg = match config {
+        Some(text) => DesignConfig::from_json(text)
+            .map_err(|e| value_error(format!("not a design configuration: {e}")))?,
+        None => DesignConfig::default(),
+    };
+    let softness = softness
+        .map(|s| parse_name::<SoftnessMode>("softness", s, "\"continuous\" or \"presets\""))
+        .transpose()?;
+    Ok(cfg.overridden(cells, softness, seed))
+}
+
+/// Designs a chain for `target`; returns design.json as JSON.
+#[pyfunction]
+#[pyo3(signature = (target, *, config=None, cells=None, softness=None, seed=None, robustness=0, backend="fast", jobs=None, progress=None))]
+#[allow(clippy::too_many_arguments)]
+fn design(
+    py: Python<'_>,
+    target: &Target,
+    config: Option<&str>,
+    cells: Option<usize>,
+    softness: Option<&str>,
+    seed: Option<u64>,
+    robustness: usize,
+    backend: &str,
+    jobs: Option<usize>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<String> {
+    let started = Instant::now();
+    let cfg = design_config(config, cells, softness, seed)?;
+    let job = DesignJob::new(cfg, robustness, self::backend(backend)?).map_err(value_error)?;
+    let pool = pool(jobs)?;
+    let target = &target.inner;
+    let designed = run_interruptible(py, progress, |progress: &Progress| {
+        let model = FoldModel::builtin()?;
+        let run = pool.install(|| job.design(target, model, &progress.reporter()))?;
+        let on_copy = progress.counter("robustness", job.robustness.copies);
+        pool.install(|| job.perturb(run, target, &on_copy))
+    })?
+    .map_err(value_error)?;
+    job.report_json(&designed, target, started.elapsed().as_secs_f64())
+        .map_err(value_error)
+}
+
+/// The fold table's best design of `target`, without simulating: prediction.json as JSON.
+#[pyfunction]
+#[pyo3(signature = (target, *, config=None, cells=None, softness=None, seed=None, jobs=None, progress=None))]
+#[allow(clippy::too_many_arguments)]
+fn predict(
+    py: Python<'_>,
+    target: &Target,
+    config: Option<&str>,
+    cells: Option<usize>,
+    softness: Option<&str>,
+    seed: Option<u64>,
+    jobs: Option<usize>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<String> {
+    let started = Instant::now();
+    let cfg = design_config(config, cells, softness, seed)?;
+    cfg.validate().map_err(value_error)?;
+    let pool = pool(jobs)?;
+    let target = &target.inner;
+    let prediction = run_interruptible(py, progress, |progress: &Progress| {
+        let model = FoldModel::builtin()?;
+        pool.install(|| predict_design(target, &cfg, model, &progress.reporter()))
+    })?
+    .map_err(value_error)?;
+    prediction_json(&prediction, target, &cfg, started.elapsed().as_secs_f64()).map_err(value_error)
+}
+
+/// A sequence from SEQ.json, design.json or prediction.json: the file at `input`, or `text`
+/// named `input`.
+fn read_sequence(input: &str, text: Option<&str>) -> PyResult<Sequence> {
+    let text = match text {
+        Some(text) => text.to_string(),
+        None => softfold::input::read_text(Path::new(input)).map_err(value_error)?,
+    };
+    Sequence::from_json(&text).map_err(|e| value_error(format!("{input}: {e}")))
+}
+
+/// Every cell of a sequence (the text of SEQ.json, design.json or prediction.json) as
+/// simulated: (magnet type, pressure constant N, softness m/N).
+#[pyfunction]
+fn resolved_cells(text: &str) -> PyResult<Vec<(String, f64, f64)>> {
+    let cells = read_sequence("the sequence", Some(text))?
+        .resolve()
+        .map_err(value_error)?;
+    Ok(cells
+        .iter()
+        .map(|c| {
+            (
+                format!("{:?}", c.cell_type),
+                c.pressure_constant,
+                c.softness_m_per_n,
+            )
+        })
+        .collect())
+}
+
+/// Folds a sequence (SEQ.json, design.json or prediction.json: the file `input`, or `text`)
+/// from the straight chain; returns result.json as JSON, whose `input` is `input`.
+#[pyfunction]
+#[pyo3(signature = (input, text=None, *, steps=None, membrane_bodies=None, substeps=None, until_settled=false, backend="fast", progress=None))]
+#[allow(clippy::too_many_arguments)]
+fn simulate(
+    py: Python<'_>,
+    input: &str,
+    text: Option<&str>,
+    steps: Option<usize>,
+    membrane_bodies: Option<usize>,
+    substeps: Option<usize>,
+    until_settled: bool,
+    backend: &str,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<String> {
+    let sequence = read_sequence(input, text)?;
+    let overrides = SimOverrides {
+        fold_steps: steps,
+        membrane_bodies,
+        substeps,
+        until_settled,
+    };
+    let sequence = overrides.apply(sequence);
+    let backend = self::backend(backend)?;
+    let planned = planned_steps(&sequence.model().map_err(value_error)?);
+    let every = (planned / FOLD_REPORTS).max(1);
+    let folded = run_interruptible(py, progress, |progress: &Progress| {
+        fold_sequence(
+            sequence,
+            backend,
+            None,
+            &mut progress.on_step("fold", every, planned),
+        )
+    })?
+    .map_err(value_error)?;
+    folded.report_json(Path::new(input)).map_err(value_error)
+}
+
+/// The built-in targets: (name, description) pairs.
+#[pyfunction]
+fn targets() -> Vec<(&'static str, &'static str)> {
+    BUILTIN_TARGETS
+        .iter()
+        .map(|&(name, description, _)| (name, description))
+        .collect()
+}
+
+/// Curvature entropy of cell centres: (bits, nats, turning angles in deg, [(bin centre deg,
+/// count)]).
+#[pyfunction]
+#[pyo3(signature = (points, *, closed=false, bins_deg=5.0))]
+#[allow(clippy::type_complexity)]
+fn entropy(
+    points: Vec<[f64; 2]>,
+    closed: bool,
+    bins_deg: f64,
+) -> PyResult<(f64, f64, Vec<f64>, Vec<(f64, usize)>)> {
+    if !(MIN_BIN_WIDTH_DEG..=360.0).contains(&bins_deg) {
+        return Err(value_error(format!(
+            "bins_deg must be in [{MIN_BIN_WIDTH_DEG:e}, 360], got {bins_deg:?}"
+        )));
+    }
+    if points.iter().flatten().any(|v| !v.is_finite()) {
+        return Err(value_error("coordinates must be finite numbers"));
+    }
+    let angles = turning_angles(&points, closed);
+    let h = curvature_entropy(&angles, bins_deg.to_radians());
+    Ok((
+        h.bits,
+        h.nats,
+        angles.iter().map(|a| a.to_degrees()).collect(),
+        h.bins
+            .iter()
+            .map(|&(k, count)| (k as f64 * bins_deg, count))
+            .collect(),
+    ))
+}
+
+/// The grid of `softfold characterize table --forces F --levels L`.
+fn table_grid(forces: &[f64], levels: usize) -> PyResult<TableGrid> {
+    TableGrid::fabricable(forces, levels).map_err(value_error)
+}
+
+/// Number of three-cell folds of the table.
+#[pyfunction]
+fn table_runs(forces: Vec<f64>, levels: usize) -> PyResult<usize> {
+    Ok(table_grid(&forces, levels)?.runs())
+}
+
+/// One fold of the table, `index` in its order: (turning deg, pitch before m, pitch after m).
+#[pyfunction]
+#[pyo3(signature = (forces, levels, index, *, backend="fast"))]
+fn table_fold_at(
+    py: Python<'_>,
+    forces: Vec<f64>,
+    levels: usize,
+    index: usize,
+    backend: &str,
+) -> PyResult<(f64, f64, f64)> {
+    let grid = table_grid(&forces, levels)?;
+    let backend = self::backend(backend)?;
+    let model = grid
+        .model(index, &TableGrid::sim_config())
+        .map_err(value_error)?;
+    let outcome = run_interruptible(py, None, |_: &Progress| {
+        fold(&model, backend, &mut |_, _| {})
+    })?
+    .map_err(value_error)?;
+    let f = table_fold(&outcome);
+    Ok((f.turning_deg, f.pitch_before_m, f.pitch_after_m))
+}
+
+/// The table of these folds (in the table's order) as `softfold characterize table` writes it.
+#[pyfunction]
+#[pyo3(signature = (forces, levels, folds, *, backend="fast"))]
+fn table_assemble(
+    forces: Vec<f64>,
+    levels: usize,
+    folds: Vec<(f64, f64, f64)>,
+    backend: &str,
+) -> PyResult<String> {
+    let grid = table_grid(&forces, levels)?;
+    let folds = folds
+        .into_iter()
+        .map(|(turning_deg, pitch_before_m, pitch_after_m)| TripleFold {
+            turning_deg,
+            pitch_before_m,
+            pitch_after_m,
+        })
+        .collect();
+    let table = assemble_table(
+        &grid,
+        &TableGrid::sim_config(),
+        self::backend(backend)?,
+        folds,
+    )
+    .map_err(value_error)?;
+    pretty_json(&table).map_err(value_error)
+}
+
+/// The whole table on this machine's threads, as `softfold characterize table` makes it.
+#[pyfunction]
+#[pyo3(signature = (forces, levels, *, backend="fast", jobs=None, progress=None))]
+fn table(
+    py: Python<'_>,
+    forces: Vec<f64>,
+    levels: usize,
+    backend: &str,
+    jobs: Option<usize>,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<String> {
+    let grid = table_grid(&forces, levels)?;
+    let backend = self::backend(backend)?;
+    let pool = pool(jobs)?;
+    let table = run_interruptible(py, progress, |progress: &Progress| {
+        let on_fold = progress.counter("table", grid.runs());
+        pool.install(|| generate_table(&grid, &TableGrid::sim_config(), backend, &on_fold))
+    })?
+    .map_err(value_error)?;
+    pretty_json(&table).map_err(value_error)
+}
+
+#[pymodule]
+fn _softfold(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<Target>()?;
+    m.add_function(wrap_pyfunction!(design, m)?)?;
+    m.add_function(wrap_pyfunction!(predict, m)?)?;
+    m.add_function(wrap_pyfunction!(simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(resolved_cells, m)?)?;
+    m.add_function(wrap_pyfunction!(targets, m)?)?;
+    m.add_function(wrap_pyfunction!(entropy, m)?)?;
+    m.add_function(wrap_pyfunction!(table_runs, m)?)?;
+    m.add_function(wrap_pyfunction!(table_fold_at, m)?)?;
+    m.add_function(wrap_pyfunction!(table_assemble, m)?)?;
+    m.add_function(wrap_pyfunction!(table, m)?)?;
+    Ok(())
+}
