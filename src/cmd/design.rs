@@ -2,8 +2,9 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{anyhow, Context, Result};
+use anyhow::{anyhow, bail, Context, Result};
 
+use super::chains::{self, ChainsRun};
 use super::choice::{BackendArg, SoftnessArg};
 use super::output::{check_destinations, json_bytes, write_each};
 use super::prediction;
@@ -17,7 +18,7 @@ use softfold::design::robustness::{robustness, Robustness, RobustnessConfig};
 use softfold::design::{
     design, CancelFlag, DesignConfig, DesignError, DesignRun, DesignWarning, Reporter, SoftnessMode,
 };
-use softfold::shape::Target;
+use softfold::shape::Shapes;
 use softfold::sim::Backend;
 
 #[derive(clap::Args)]
@@ -60,6 +61,12 @@ pub struct Args {
     /// simulation (so --backend does not apply); `softfold simulate prediction.json` folds it.
     #[arg(long, conflicts_with = "robustness")]
     predict_only: bool,
+    /// Most chains: where one chain cannot fold the target (a stroke walked twice, a corner
+    /// sharper than a cell turns), cut it into up to K pieces, a chain each, using the fewest
+    /// that meet both tolerances. A target of several shapes gets one chain per shape at least
+    /// [default: 1].
+    #[arg(long, value_name = "K", default_value_t = 1)]
+    chains: usize,
 }
 
 /// The files a design writes into its output directory.
@@ -67,7 +74,7 @@ const OUTPUT_FILES: [&str; 4] = ["design.json", "overlay.svg", "overlay.png", "f
 
 pub fn run(args: Args) -> Result<()> {
     let started = Instant::now();
-    let target = Target::load(&args.target)?;
+    let shapes = Shapes::load(&args.target)?;
     let mut cfg = read_config(args.config.as_deref())?;
     cfg.max_cells = args.cells.unwrap_or(cfg.max_cells);
     cfg.softness = args.softness.map_or(cfg.softness, SoftnessMode::from);
@@ -80,11 +87,27 @@ pub fn run(args: Args) -> Result<()> {
     let dir = args
         .out
         .clone()
-        .unwrap_or_else(|| Path::new("out").join(safe_name(target.name())));
+        .unwrap_or_else(|| Path::new("out").join(safe_name(shapes.whole.name())));
     let inputs: Vec<&Path> = [Path::new(&args.target)]
         .into_iter()
         .chain(args.config.as_deref())
         .collect();
+    if !shapes.is_single() || args.chains != 1 {
+        if args.robustness > 0 {
+            bail!("--robustness copies one chain; it does not apply to a design of several chains (--chains, or a target of several shapes)");
+        }
+        let request = ChainsRun {
+            shapes: &shapes,
+            cfg: &cfg,
+            max_chains: args.chains,
+            backend: Backend::from(args.backend),
+            predict_only: args.predict_only,
+            jobs: args.jobs,
+            json: args.json,
+        };
+        return chains::run(request, (&dir, &inputs));
+    }
+    let target = shapes.whole;
     if args.predict_only {
         return prediction::run(
             &target,

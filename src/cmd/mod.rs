@@ -1,5 +1,6 @@
 //! One module per subcommand; each exposes `Args` (clap) and `run(Args) -> anyhow::Result<()>`.
 pub mod bench;
+pub mod chains;
 pub mod characterize;
 pub mod choice;
 pub mod crash;
@@ -11,6 +12,7 @@ pub mod progress;
 #[cfg(feature = "serve")]
 pub mod serve;
 pub mod simulate;
+pub mod simulate_chains;
 pub mod stdout;
 pub mod targets;
 pub mod workers;

@@ -9,6 +9,7 @@ use serde::Serialize;
 use super::choice::BackendArg;
 use super::output::{check_destinations, json_bytes, write_all};
 use super::progress;
+use softfold::design::chains::read::read_chains;
 use softfold::render;
 use softfold::sim::{
     fold_with_frames, with_safe_settings, ChainModel, FoldOutcome, FoldReport, Sequence, SimError,
@@ -17,8 +18,9 @@ use softfold::sim::{
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The cell sequence (SEQ.json, see the README).
-    seq: PathBuf,
+    /// The cell sequence (SEQ.json, see the README), or a design.json or prediction.json, whose
+    /// chains (one, or several) are folded.
+    pub(super) seq: PathBuf,
     /// Write the measurements and all parameters as JSON here.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -48,7 +50,7 @@ pub struct Args {
     /// Integrator (fast: converged at the defaults; rapier, the reference, converges at 16 to
     /// 32 substeps: `--substeps`).
     #[arg(long, value_enum, default_value = "fast")]
-    backend: BackendArg,
+    pub(super) backend: BackendArg,
 }
 
 /// Everything `--out` records: the measurements, the inputs and every parameter.
@@ -60,7 +62,7 @@ struct SimulationReport<'a> {
 }
 
 /// Folds `model` with a progress bar, keeping frames for the animation if one is asked for.
-fn fold_with_progress(
+pub(super) fn fold_with_progress(
     model: &ChainModel,
     args: &Args,
 ) -> Result<(FoldOutcome, Vec<Vec<Vec2>>), SimError> {
@@ -94,11 +96,15 @@ const ANIMATION_FRAMES: usize = 48;
 const PICTURE_WIDTH_PX: u32 = 1000;
 
 pub fn run(args: Args) -> Result<()> {
-    let sequence = read_sequence(&args)?;
-    check_destinations(
-        output_paths(&args).into_iter().map(|(path, _)| path),
-        &[&args.seq],
-    )?;
+    let text = softfold::input::read_text(&args.seq)?;
+    let name = || format!("{}", args.seq.display());
+    let outputs = || output_paths(&args).into_iter().map(|(path, _)| path);
+    if let Some(chains) = read_chains(&text).with_context(name)? {
+        check_destinations(outputs(), &[&args.seq])?;
+        return super::simulate_chains::run(&args, chains);
+    }
+    let sequence = with_overrides(Sequence::from_json(&text).with_context(name)?, &args);
+    check_destinations(outputs(), &[&args.seq])?;
     let started = Instant::now();
     // Stiff cells can go unstable at the given substeps: the library repeats the fold with more.
     let run = with_safe_settings(sequence.model()?, |model| fold_with_progress(model, &args))?;
@@ -145,7 +151,7 @@ pub fn run(args: Args) -> Result<()> {
 
 /// The files `simulate` can write.
 #[derive(Clone, Copy)]
-enum Output {
+pub(super) enum Output {
     Report,
     Svg,
     Png,
@@ -153,7 +159,7 @@ enum Output {
 }
 
 /// Every output asked for, with its path.
-fn output_paths(args: &Args) -> Vec<(&Path, Output)> {
+pub(super) fn output_paths(args: &Args) -> Vec<(&Path, Output)> {
     [
         (&args.out, Output::Report),
         (&args.svg, Output::Svg),
@@ -165,10 +171,8 @@ fn output_paths(args: &Args) -> Vec<(&Path, Output)> {
     .collect()
 }
 
-fn read_sequence(args: &Args) -> Result<Sequence> {
-    let text = softfold::input::read_text(&args.seq)?;
-    let mut sequence =
-        Sequence::from_json(&text).with_context(|| format!("{}", args.seq.display()))?;
+/// `sequence` with the simulation parameters `args` override.
+pub(super) fn with_overrides(mut sequence: Sequence, args: &Args) -> Sequence {
     if let Some(steps) = args.steps {
         sequence.sim.fold_steps = steps;
     }
@@ -179,10 +183,10 @@ fn read_sequence(args: &Args) -> Result<Sequence> {
         sequence.sim.substeps = n;
     }
     sequence.sim.until_settled |= args.until_settled;
-    Ok(sequence)
+    sequence
 }
 
-fn print_summary(model: &ChainModel, outcome: &FoldOutcome, wall_s: f64) {
+pub(super) fn print_summary(model: &ChainModel, outcome: &FoldOutcome, wall_s: f64) {
     let list = |v: &[f64], digits: usize| {
         v.iter()
             .map(|x| format!("{x:.digits$}"))

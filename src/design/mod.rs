@@ -20,6 +20,9 @@
 //!
 //! Stages 1 to 4 are `searched`, shared with [`predict::predict`], which reports the fold
 //! table's best design, placed as in stage 7, without simulating.
+//! [`chains`] designs several chains, each by these stages, for a target of several shapes or a
+//! shape one chain cannot fold.
+pub mod chains;
 mod config;
 pub mod directions;
 pub mod evolve;

@@ -168,7 +168,7 @@ impl TargetReport {
 }
 
 /// How to build every cell of a chain.
-fn fabrication(cells: &[Cell]) -> Vec<CellFabrication> {
+pub(crate) fn fabrication(cells: &[Cell]) -> Vec<CellFabrication> {
     cells
         .iter()
         .map(|c| fabricate(c.cell_type, c.softness_m_per_n))

@@ -61,6 +61,13 @@ pub enum DesignWarning {
         cells: Vec<TurningBeyondRange>,
         magnet_force_n: f64,
     },
+    /// The cells of two chains of an assembly (numbered from 1) overlap by `depth_pitch` pitches
+    /// where the assembly lays them, more than two neighbours' flattened contact: folded apart
+    /// each fits, side by side they would push each other.
+    ChainsOverlap {
+        chains: [usize; 2],
+        depth_pitch: f64,
+    },
     /// No layout of `cell_counts` (fewest, most) cells meets the tolerances even folded exactly
     /// onto it: `best` is the one covering the target most.
     LayoutCeiling {
@@ -110,6 +117,15 @@ impl fmt::Display for DesignWarning {
                 f,
                 "the verification fold was {reason}; verified with {substeps} substeps instead \
                  (sim.substeps)"
+            ),
+            DesignWarning::ChainsOverlap {
+                chains: [a, b],
+                depth_pitch,
+            } => write!(
+                f,
+                "cells of chains {a} and {b} overlap by {depth_pitch:.2} pitches where the \
+                 assembly lays them: folded apart each fits, side by side they would push each \
+                 other"
             ),
             DesignWarning::NotSettled { steps } => {
                 write!(
@@ -297,6 +313,14 @@ pub(super) fn tolerance_warning(cfg: &DesignConfig, score: &ShapeScore) -> Optio
             iou_tolerance: cfg.iou_tolerance,
             deepest_uncovered: score.deepest_uncovered,
         })
+    }
+}
+
+/// The warning that two chains' cells overlap by `depth_pitch` pitches.
+pub(super) fn overlap_warning(chains: [usize; 2], depth_pitch: f64) -> DesignWarning {
+    DesignWarning::ChainsOverlap {
+        chains,
+        depth_pitch,
     }
 }
 

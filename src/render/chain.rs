@@ -21,6 +21,17 @@ pub fn add_chain(
     to_world: &dyn Fn([f64; 2]) -> [f64; 2],
     scale: f64,
 ) {
+    add_chain_filled(picture, model, positions, (to_world, scale), CELL_FILL);
+}
+
+/// [`add_chain`] with the cells filled by `fill`.
+pub fn add_chain_filled(
+    picture: &mut Picture,
+    model: &ChainModel,
+    positions: &[Vec2],
+    (to_world, scale): (&dyn Fn([f64; 2]) -> [f64; 2], f64),
+    fill: super::Rgb,
+) {
     let r = model.body_radius * scale;
     for i in 0..model.num_cells() {
         let ring: Vec<[f64; 2]> = model
@@ -34,7 +45,7 @@ pub fn add_chain(
         let centre = [centre[0] / ring.len() as f64, centre[1] / ring.len() as f64];
         picture.push(Primitive::Polygon {
             points: ring.clone(),
-            fill: CELL_FILL,
+            fill,
             stroke: MEMBRANE_GREY,
             stroke_width: r,
         });
@@ -77,7 +88,11 @@ pub fn fold_animation(
     width_px: u32,
 ) -> Result<Vec<u8>, RenderError> {
     let pictures: Vec<Picture> = frames.iter().map(|p| chain_picture(model, p)).collect();
-    let margin = model.cfg.cell_radius * 0.5;
+    animate(&pictures, model.cfg.cell_radius * 0.5, width_px)
+}
+
+/// An animated GIF of `pictures`, all framed alike with `margin` (world units) around them.
+pub fn animate(pictures: &[Picture], margin: f64, width_px: u32) -> Result<Vec<u8>, RenderError> {
     let bounds = pictures
         .iter()
         .map(|p| p.bounds(margin))

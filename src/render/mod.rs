@@ -3,12 +3,14 @@
 //! A [`Picture`] is a list of primitives in world coordinates (y up); both the SVG writer and the
 //! raster writer draw the same list, so the two always show the same thing.
 mod chain;
+mod digits;
 pub mod figure;
 pub mod plot;
 mod raster;
 mod svg;
 
-pub use chain::{add_chain, chain_picture, fold_animation};
+pub use chain::{add_chain, add_chain_filled, animate, chain_picture, fold_animation};
+pub use digits::add_number;
 pub use raster::{encode_gif, encode_png, rasterize};
 pub use svg::to_svg;
 
@@ -38,6 +40,30 @@ pub const HAUSDORFF_VIOLET: Rgb = Rgb(128, 0, 160);
 pub const BEYOND_RANGE_ORANGE: Rgb = Rgb(230, 85, 13);
 /// Crosses the point of a target that a designed chain leaves farthest uncovered.
 pub const UNCOVERED_BLACK: Rgb = Rgb(20, 20, 20);
+/// The colours of the chains of an assembly, in turn (a tenth chain takes the first again).
+pub const CHAIN_COLOURS: [Rgb; 9] = [
+    Rgb(158, 202, 225),
+    Rgb(161, 217, 155),
+    Rgb(218, 170, 230),
+    Rgb(141, 211, 199),
+    Rgb(255, 255, 179),
+    Rgb(190, 186, 218),
+    Rgb(251, 154, 153),
+    Rgb(179, 222, 105),
+    Rgb(252, 205, 229),
+];
+/// The strong counterpart of each of [`CHAIN_COLOURS`]: numbers, paths and first cells.
+pub const CHAIN_INKS: [Rgb; 9] = [
+    Rgb(33, 113, 181),
+    Rgb(35, 139, 69),
+    Rgb(122, 1, 119),
+    Rgb(1, 108, 89),
+    Rgb(140, 110, 0),
+    Rgb(84, 39, 143),
+    Rgb(203, 24, 29),
+    Rgb(77, 146, 33),
+    Rgb(197, 27, 125),
+];
 
 /// One thing to draw, in world coordinates (y up).
 #[derive(Clone, Debug, PartialEq)]

@@ -44,7 +44,18 @@ pub const BUILTIN_TARGETS: &[(&str, &str, &str)] = &[
     ),
 ];
 
-/// Names of the built-in targets, in listing order.
+/// (name, description) of the built-in targets of several shapes, designed one chain per shape
+/// or more ([`super::Shapes`]).
+pub const BUILTIN_SHAPES: &[(&str, &str)] = &[(
+    "EPFL",
+    "the letters E, P, F and L on one baseline, one stroke width apart, as the logo the paper folds (Fig. 5a): four shapes",
+)];
+
+/// The letters of the built-in `EPFL`, left to right.
+pub(crate) const EPFL_LETTERS: [&str; 4] = ["E", "P", "F", "L"];
+
+/// Names of the built-in targets of one shape, in listing order ([`BUILTIN_SHAPES`] are those of
+/// several).
 pub fn builtin_names() -> Vec<&'static str> {
     BUILTIN_TARGETS.iter().map(|&(name, _, _)| name).collect()
 }

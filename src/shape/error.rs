@@ -18,7 +18,7 @@ pub enum ShapeError {
     UnknownTarget { name: String, builtins: String },
     #[error("{name}: image is empty (a single colour, no shape)")]
     EmptyImage { name: String },
-    #[error("{name}: {count} disconnected shapes; a target must be one connected shape")]
+    #[error("{name}: {count} disconnected shapes; one chain path covers one connected shape (`softfold design` designs one chain per shape)")]
     Disconnected { name: String, count: usize },
     #[error("{name}: SVG has no drawable geometry")]
     NoGeometry { name: String },

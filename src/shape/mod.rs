@@ -16,13 +16,17 @@ mod graph;
 mod mask;
 mod metrics;
 mod outline;
+mod parts;
 mod path;
+mod pieces;
 mod raster;
 mod resample;
 mod skeleton;
+mod source;
 mod target;
+mod trails;
 
-pub use builtin::{builtin_names, builtin_svg, BUILTIN_TARGETS};
+pub use builtin::{builtin_names, builtin_svg, BUILTIN_SHAPES, BUILTIN_TARGETS};
 pub use complexity::{max_entropy_curves, uniform_distinct_angles, ComplexityPoint};
 pub use coverage::{disc_coverage, iou_discs, membrane_iou, DiscCoverage};
 pub use entropy::{curvature_entropy, turning_angles, Entropy, MIN_BIN_WIDTH_DEG};
@@ -34,6 +38,7 @@ pub use metrics::{
     hausdorff, hausdorff_farthest, kabsch, kabsch_align, procrustes_rmsd, similarity_align,
     RigidMotion,
 };
+pub use parts::{ShapePart, Shapes, EPFL_LETTER_GAP, EPFL_NAME};
 pub use path::{ChainPath, Traversal};
 pub use raster::{MAX_PNG_PIXELS, MAX_SVG_DEPTH, MAX_SVG_ELEMENTS};
 pub use resample::{path_length, resample_chord, resample_n, trim_ends};
@@ -41,3 +46,4 @@ pub use target::{
     PolylineFile, Region, SourceKind, Target, MAX_CHAIN_POINTS, MAX_POLYLINE_POINTS,
     POLYLINE_EXTENT_RANGE,
 };
+pub use trails::{split_centreline, Piece, SplitRule, SHORT_PIECE_WIDTHS, TRAIL_END_GAP_WIDTHS};

@@ -36,9 +36,23 @@ struct Picture {
     alpha: Vec<f32>,
 }
 
+/// How many shapes a picture may hold.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum ShapeCount {
+    /// One: several disconnected shapes are an error.
+    One,
+    /// Any number: their mask is returned as it is, pinholes not filled when there are several
+    /// (each shape's are filled on its own, [`fill_pinholes`]).
+    Several,
+}
+
 /// Decodes a PNG (any bit depth, grey or colour, with or without alpha) into a region mask in
 /// the PNG's pixel frame (world = source pixels with y negated). At most [`MAX_PNG_PIXELS`].
-pub(crate) fn png_region(name: &str, bytes: &[u8]) -> Result<(Mask, Frame), ShapeError> {
+pub(crate) fn png_region(
+    name: &str,
+    bytes: &[u8],
+    count: ShapeCount,
+) -> Result<(Mask, Frame), ShapeError> {
     let bad = |e: image::ImageError| ShapeError::BadFormat {
         name: name.to_string(),
         format: "PNG",
@@ -60,7 +74,7 @@ pub(crate) fn png_region(name: &str, bytes: &[u8]) -> Result<(Mask, Frame), Shap
     }
     let img = reader().decode().map_err(bad)?;
     let factor = (w.max(h) as usize).div_ceil(PNG_MAX_SIDE_PX).max(1);
-    let mask = foreground(name, &averaged(&img, factor))?;
+    let mask = foreground(name, &averaged(&img, factor), count)?;
     let frame = Frame {
         origin: [0.0, 0.0],
         pixel_size: factor as f64,
@@ -105,7 +119,11 @@ fn averaged(img: &image::DynamicImage, factor: usize) -> Picture {
 
 /// Parses and rasterizes an SVG (transforms, viewBox, fills and strokes honoured by usvg) into
 /// a region mask whose world frame is the SVG canvas with y negated.
-pub(crate) fn svg_region(name: &str, bytes: &[u8]) -> Result<(Mask, Frame), ShapeError> {
+pub(crate) fn svg_region(
+    name: &str,
+    bytes: &[u8],
+    count: ShapeCount,
+) -> Result<(Mask, Frame), ShapeError> {
     let bad = |detail: String| ShapeError::BadFormat {
         name: name.to_string(),
         format: "SVG",
@@ -163,7 +181,7 @@ pub(crate) fn svg_region(name: &str, bytes: &[u8]) -> Result<(Mask, Frame), Shap
         picture.grey.push(lum + (1.0 - a));
         picture.alpha.push(a);
     }
-    let mask = foreground(name, &picture)?;
+    let mask = foreground(name, &picture, count)?;
     if mask.count() == 0 {
         return Err(no_geometry());
     }
@@ -313,7 +331,7 @@ fn tag_end(bytes: &[u8], from: usize) -> usize {
 /// otherwise the grey level, split by Otsu's threshold. Of the two classes, the background is
 /// the one that covers most of the image border, so dark-on-light and light-on-dark both work.
 /// Specks are dropped and pinholes filled, so scanning noise does not add shapes or loops.
-fn foreground(name: &str, p: &Picture) -> Result<Mask, ShapeError> {
+fn foreground(name: &str, p: &Picture, count: ShapeCount) -> Result<Mask, ShapeError> {
     let empty = || ShapeError::EmptyImage {
         name: name.to_string(),
     };
@@ -342,13 +360,14 @@ fn foreground(name: &str, p: &Picture) -> Result<Mask, ShapeError> {
     let shape_is_high = 2 * high_on_border < border_len;
     let mut mask = Mask::from_fn(p.width, p.height, |c, r| high.get(c, r) == shape_is_high);
     let shapes = remove_specks(&mut mask);
-    match shapes {
-        0 => Err(empty()),
-        1 => {
+    match (shapes, count) {
+        (0, _) => Err(empty()),
+        (1, _) => {
             fill_pinholes(&mut mask);
             Ok(mask)
         }
-        count => Err(ShapeError::Disconnected {
+        (_, ShapeCount::Several) => Ok(mask),
+        (count, ShapeCount::One) => Err(ShapeError::Disconnected {
             name: name.to_string(),
             count,
         }),
@@ -411,7 +430,7 @@ fn remove_specks(mask: &mut Mask) -> usize {
 }
 
 /// Fills holes (background components not touching the border) much smaller than the shape.
-fn fill_pinholes(mask: &mut Mask) {
+pub(crate) fn fill_pinholes(mask: &mut Mask) {
     let (w, h) = (mask.width(), mask.height());
     let inverse = Mask::from_fn(w, h, |c, r| !mask.get(c, r));
     let max_hole = (mask.count() as f64 * SPECK_FRACTION) as usize;

@@ -1,16 +1,16 @@
 //! A target shape: where it came from, its region and its centreline.
-use std::path::Path;
-
 use serde::{Deserialize, Serialize};
 
-use super::builtin::{builtin_names, builtin_svg};
+use super::builtin::EPFL_LETTERS;
 use super::error::ShapeError;
 use super::graph::CentrelineGraph;
 use super::mask::{Frame, Mask, RowCounts};
 use super::outline::trace_outline;
+use super::parts::EPFL_NAME;
 use super::path::{plan, ChainPath};
-use super::raster::{png_region, svg_region};
+use super::raster::ShapeCount;
 use super::resample::{resample_chord, resample_n, trim_ends};
+use super::source::Source;
 use crate::numeric::fixed;
 
 /// Fewest region pixels from which a centreline can be extracted.
@@ -81,47 +81,15 @@ impl Target {
     /// Loads a built-in target by name (see [`builtin_names`]) or a file by its extension:
     /// `.png`, `.svg` or `.json` (polyline).
     pub fn load(spec: &str) -> Result<Target, ShapeError> {
-        if let Some(svg) = builtin_svg(spec) {
-            let (mask, frame) = svg_region(spec, svg.as_bytes())?;
-            return Target::from_mask(spec, SourceKind::Builtin, mask, frame);
-        }
-        let path = Path::new(spec);
-        let ext = path
-            .extension()
-            .map(|e| e.to_string_lossy().to_ascii_lowercase());
-        let Some(ext @ ("png" | "svg" | "json")) = ext.as_deref() else {
-            return Err(if path.exists() {
-                ShapeError::UnknownExtension {
-                    name: spec.to_string(),
-                }
-            } else {
-                ShapeError::UnknownTarget {
-                    name: spec.to_string(),
-                    builtins: builtin_names().join(", "),
-                }
+        if spec == EPFL_NAME {
+            return Err(ShapeError::Disconnected {
+                name: spec.to_string(),
+                count: EPFL_LETTERS.len(),
             });
-        };
-        let bytes = crate::input::read_limited(path).map_err(|error| ShapeError::Input {
-            name: spec.to_string(),
-            error,
-        })?;
-        match ext {
-            "png" => {
-                let (mask, frame) = png_region(spec, &bytes)?;
-                Target::from_mask(spec, SourceKind::Png, mask, frame)
-            }
-            "svg" => {
-                let (mask, frame) = svg_region(spec, &bytes)?;
-                Target::from_mask(spec, SourceKind::Svg, mask, frame)
-            }
-            _ => {
-                let file = PolylineFile::parse(&bytes).map_err(|detail| ShapeError::BadFormat {
-                    name: spec.to_string(),
-                    format: "JSON polyline",
-                    detail,
-                })?;
-                Target::from_polyline(spec, file.points, file.closed)
-            }
+        }
+        match Source::load(spec, ShapeCount::One)? {
+            Source::Mask { kind, mask, frame } => Target::from_mask(spec, kind, mask, frame),
+            Source::Polyline { points, closed } => Target::from_polyline(spec, points, closed),
         }
     }
 
@@ -216,6 +184,17 @@ impl Target {
             Region::Polyline { points, closed },
             graph,
         ))
+    }
+
+    /// A target of a region and a centreline graph made elsewhere (several shapes' union, or a
+    /// part of a shape along some of its strokes): neither connectivity nor size is checked.
+    pub(crate) fn with_graph(
+        name: &str,
+        kind: SourceKind,
+        region: Region,
+        graph: CentrelineGraph,
+    ) -> Target {
+        Target::with_caches(name, kind, region, graph)
     }
 
     /// The target of these parts, with the bounding box and row counts every IoU measurement

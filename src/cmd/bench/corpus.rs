@@ -18,7 +18,9 @@ use softfold::design::predict::{
     predict, Prediction, UNSURE_HAUSDORFF_MARGIN_PITCH, UNSURE_IOU_MARGIN,
 };
 use softfold::design::{design, DesignConfig, DesignRun, DesignWarning, Reporter};
-use softfold::shape::{ChainPath, Target};
+use softfold::shape::{ChainPath, Shapes};
+
+use super::corpus_chains::{assemble, chains_used, Assembled};
 use softfold::sim::Backend;
 
 #[derive(clap::Args)]
@@ -45,6 +47,9 @@ pub struct CorpusArgs {
     /// simulating: the whole corpus in about a minute; every row is then the prediction.
     #[arg(long)]
     predict_only: bool,
+    /// Most chains per target, as `softfold design --chains` [default: 1].
+    #[arg(long, value_name = "K", default_value_t = 1)]
+    chains: usize,
 }
 
 /// The chain path a design folds along: whether it closes on itself, and where it doubles back.
@@ -139,6 +144,8 @@ struct Predicted {
 enum Outcome {
     Designed(Box<Designed>),
     Predicted(Box<Predicted>),
+    /// Designed (or predicted) as several chains, or as one with `--chains` above 1.
+    Assembled(Box<Assembled>),
     /// The target did not load or the design refused it: the error, as `softfold design`
     /// prints it.
     Refused {
@@ -149,8 +156,10 @@ enum Outcome {
 #[derive(Serialize)]
 struct CorpusRow {
     target: String,
-    /// Absent when the target did not load or has no chain path.
+    /// Absent when the target did not load or has no chain path, or is several shapes.
     path: Option<PathSummary>,
+    /// Chains used; absent when the target was refused.
+    chains: Option<usize>,
     #[serde(flatten)]
     outcome: Outcome,
 }
@@ -162,6 +171,8 @@ impl CorpusRow {
         match &self.outcome {
             Outcome::Designed(d) => Some((d.success, d.layout_can_succeed)),
             Outcome::Predicted(p) => Some((p.success, p.layout_can_succeed)),
+            // Several chains have no layout ceiling: a miss counts as the folds'.
+            Outcome::Assembled(a) => Some((a.success, true)),
             Outcome::Refused { .. } => None,
         }
     }
@@ -178,7 +189,11 @@ impl CorpusRow {
 
     /// A prediction so near a tolerance that its verdict is unsure.
     fn predicted_near_tolerance(&self) -> bool {
-        matches!(&self.outcome, Outcome::Predicted(p) if p.near_tolerance)
+        match &self.outcome {
+            Outcome::Predicted(p) => p.near_tolerance,
+            Outcome::Assembled(a) => a.near_tolerance == Some(true),
+            _ => false,
+        }
     }
 }
 
@@ -197,6 +212,9 @@ struct CorpusReport<'a> {
     /// designed corpus's report is what it was before predictions existed.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     predict_only: bool,
+    /// The most chains per target (`--chains`); absent for one, as before several existed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    chains_max: Option<usize>,
     parameters: &'a DesignConfig,
     targets: usize,
     designed: usize,
@@ -243,15 +261,15 @@ pub fn run(args: CorpusArgs) -> Result<()> {
     );
     let print = |line: String| bar.suspend(|| outln!("{line}"));
     print(if args.predict_only {
-        "| target | path | cells | predicted Hausdorff (pitch) | predicted IoU | entropy (bits) | best layout IoU | time (s) | predicted success |"
+        "| target | path | chains | cells | predicted Hausdorff (pitch) | predicted IoU | entropy (bits) | best layout IoU | time (s) | predicted success |"
     } else {
-        "| target | path | cells | Hausdorff (pitch) | IoU | entropy (bits) | predicted IoU | best layout IoU | time (s) | success |"
+        "| target | path | chains | cells | Hausdorff (pitch) | IoU | entropy (bits) | predicted IoU | best layout IoU | time (s) | success |"
     }.into());
     print(
         if args.predict_only {
-            "|---|---|---|---|---|---|---|---|---|"
-        } else {
             "|---|---|---|---|---|---|---|---|---|---|"
+        } else {
+            "|---|---|---|---|---|---|---|---|---|---|---|"
         }
         .into(),
     );
@@ -260,7 +278,8 @@ pub fn run(args: CorpusArgs) -> Result<()> {
         let name = target_name(file);
         bar.set_message(name.clone());
         let started = Instant::now();
-        let row = design_row(name, file, (&cfg, args.predict_only), model, backend, &pool);
+        let how = (&cfg, args.predict_only, args.chains);
+        let row = design_row(name, file, how, model, backend, &pool);
         print(table_row(
             &row,
             started.elapsed().as_secs_f64(),
@@ -292,6 +311,10 @@ pub fn run(args: CorpusArgs) -> Result<()> {
         designed - succeeded,
         designed - succeeded - fold_missed
     );
+    if args.chains > 1 {
+        let used: Vec<usize> = rows.iter().filter_map(|r| r.chains).collect();
+        outln!("{}", chains_used(&used, args.chains));
+    }
     if args.predict_only {
         outln!(
             "{} of the {designed} predictions lie within {UNSURE_IOU_MARGIN} IoU or {UNSURE_HAUSDORFF_MARGIN_PITCH} pitch of a tolerance, where the verdict is least sure (docs/design-method.md).",
@@ -306,6 +329,7 @@ pub fn run(args: CorpusArgs) -> Result<()> {
             only: args.only.as_deref(),
             backend: (!args.predict_only).then_some(backend),
             predict_only: args.predict_only,
+            chains_max: (args.chains > 1).then_some(args.chains),
             parameters: &cfg,
             targets: rows.len(),
             designed,
@@ -326,7 +350,7 @@ pub fn run(args: CorpusArgs) -> Result<()> {
 fn design_row(
     name: String,
     file: &Path,
-    (cfg, predict_only): (&DesignConfig, bool),
+    (cfg, predict_only, chains): (&DesignConfig, bool, usize),
     model: &FoldModel,
     backend: Backend,
     pool: &rayon::ThreadPool,
@@ -335,9 +359,16 @@ fn design_row(
     let refused = |e: anyhow::Error| Outcome::Refused {
         reason: format!("{e:#}"),
     };
-    let (path, outcome) = match Target::load(&file.to_string_lossy()) {
+    let (path, outcome) = match Shapes::load(&file.to_string_lossy()) {
         Err(e) => (None, refused(e.into())),
-        Ok(target) => match target.chain_path() {
+        Ok(shapes) if chains > 1 || !shapes.is_single() => {
+            let path = shapes.is_single().then(|| shapes.whole.chain_path().ok());
+            let outcome = assemble(&shapes, (cfg, predict_only, chains), model, backend, pool)
+                .map(|a| Outcome::Assembled(Box::new(a)));
+            let outcome = outcome.unwrap_or_else(|e| refused(with_flags(e)));
+            (path.flatten().as_ref().map(PathSummary::new), outcome)
+        }
+        Ok(Shapes { whole: target, .. }) => match target.chain_path() {
             Err(e) => (None, refused(e.into())),
             Ok(chain_path) => {
                 let path = Some(PathSummary::new(&chain_path));
@@ -352,9 +383,15 @@ fn design_row(
             }
         },
     };
+    let chains = match &outcome {
+        Outcome::Assembled(a) => Some(a.chains),
+        Outcome::Refused { .. } => None,
+        Outcome::Designed(_) | Outcome::Predicted(_) => Some(1),
+    };
     CorpusRow {
         target: name,
         path,
+        chains,
         outcome,
     }
 }
@@ -420,8 +457,9 @@ fn verdict_word(success: bool, layout_can_succeed: bool) -> &'static str {
 fn table_row(row: &CorpusRow, wall_s: f64, predict_only: bool) -> String {
     let path = row.path.as_ref().map_or("-".into(), PathSummary::describe);
     match &row.outcome {
+        Outcome::Assembled(a) => format!("| {} | {path} | {}", row.target, a.table_cells(wall_s)),
         Outcome::Designed(d) => format!(
-            "| {} | {path} | {} | {:.3} | {:.3} | {:.2} | {:.3} | {:.3} | {wall_s:.1} | {} |",
+            "| {} | {path} | 1 | {} | {:.3} | {:.3} | {:.2} | {:.3} | {:.3} | {wall_s:.1} | {} |",
             row.target,
             d.cells,
             d.hausdorff_pitch,
@@ -432,7 +470,7 @@ fn table_row(row: &CorpusRow, wall_s: f64, predict_only: bool) -> String {
             verdict_word(d.success, d.layout_can_succeed)
         ),
         Outcome::Predicted(p) => format!(
-            "| {} | {path} | {} | {:.3} | {:.3} | {:.2} | {:.3} | {wall_s:.1} | {} |",
+            "| {} | {path} | 1 | {} | {:.3} | {:.3} | {:.2} | {:.3} | {wall_s:.1} | {} |",
             row.target,
             p.cells,
             p.hausdorff_pitch,
@@ -446,9 +484,9 @@ fn table_row(row: &CorpusRow, wall_s: f64, predict_only: bool) -> String {
             row.target,
             // A prediction's table has no column for the verified IoU.
             if predict_only {
-                "- | - | - | - | - |"
-            } else {
                 "- | - | - | - | - | - |"
+            } else {
+                "- | - | - | - | - | - | - |"
             },
             reason.replace('|', "\\|")
         ),

@@ -11,6 +11,7 @@ use anyhow::Result;
 mod accuracy;
 mod convergence;
 mod corpus;
+mod corpus_chains;
 mod equilibrium;
 mod speed;
 mod stability;

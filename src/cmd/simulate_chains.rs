@@ -1,0 +1,189 @@
+//! `softfold simulate design.json` of a design of several chains: every chain folded from
+//! straight in turn, each measured; the pictures show them where the assembly lays them (side by
+//! side, for a prediction, which has no poses).
+use std::path::Path;
+use std::time::Instant;
+
+use anyhow::Result;
+use serde::Serialize;
+
+use super::output::{json_bytes, write_all};
+use super::simulate::{
+    fold_with_progress, output_paths, print_summary, with_overrides, Args, Output,
+};
+use softfold::design::chains::read::ChainSequence;
+use softfold::render::{self, Picture, CHAIN_COLOURS};
+use softfold::shape::RigidMotion;
+use softfold::sim::{with_safe_settings, ChainModel, FoldOutcome, FoldReport, Sequence, Vec2};
+
+/// Width of the pictures, px.
+const PICTURE_WIDTH_PX: u32 = 1000;
+
+/// Everything `--out` records of a design of several chains.
+#[derive(Serialize)]
+struct ChainsReport<'a> {
+    input: &'a Path,
+    chains: Vec<ChainFold<'a>>,
+}
+
+#[derive(Serialize)]
+struct ChainFold<'a> {
+    piece: &'a str,
+    #[serde(flatten)]
+    fold: FoldReport<'a>,
+}
+
+/// A chain folded.
+struct Folded {
+    sequence: Sequence,
+    model: ChainModel,
+    outcome: FoldOutcome,
+    frames: Vec<Vec<Vec2>>,
+    safe_settings: Option<softfold::sim::SafeSettings>,
+    wall_s: f64,
+}
+
+/// Folds every chain of `chains` (read from `args.seq`) and writes what `args` asks for.
+pub fn run(args: &Args, chains: Vec<ChainSequence>) -> Result<()> {
+    let mut folded = Vec::new();
+    for (k, chain) in chains.iter().enumerate() {
+        let sequence = with_overrides(chain.sequence.clone(), args);
+        let started = Instant::now();
+        let run = with_safe_settings(sequence.model()?, |model| fold_with_progress(model, args))?;
+        if let Some(safe) = &run.safe_settings {
+            eprintln!(
+                "warning: chain {}: {}; re-run with {} substeps (recorded as safe_settings)",
+                k + 1,
+                safe.reason,
+                safe.substeps
+            );
+        }
+        let wall_s = started.elapsed().as_secs_f64();
+        eprintln!("chain {} ({}):", k + 1, chain.piece);
+        print_summary(&run.model, &run.result.0, wall_s);
+        folded.push(Folded {
+            sequence,
+            model: run.model,
+            outcome: run.result.0,
+            frames: run.result.1,
+            safe_settings: run.safe_settings,
+            wall_s,
+        });
+    }
+    let report = ChainsReport {
+        input: &args.seq,
+        chains: chains
+            .iter()
+            .zip(&folded)
+            .map(|(c, f)| ChainFold {
+                piece: &c.piece,
+                fold: FoldReport::new(
+                    args.backend.into(),
+                    &f.sequence,
+                    f.safe_settings.clone(),
+                    &f.model.cells,
+                    &f.outcome,
+                    f.wall_s,
+                ),
+            })
+            .collect(),
+    };
+    let places = places(&chains, &folded);
+    let last: Vec<&[Vec2]> = folded
+        .iter()
+        .map(|f| f.outcome.final_positions.as_slice())
+        .collect();
+    let picture = assembly_picture(&folded, &last, &places);
+    let bounds =
+        picture.bounds(0.5 * chains[0].scale_target_per_m * folded[0].model.cfg.cell_radius);
+    let files = output_paths(args)
+        .into_iter()
+        .map(|(path, output)| {
+            let bytes = match output {
+                Output::Report => json_bytes(&report)?,
+                Output::Svg => render::to_svg(&picture, bounds, PICTURE_WIDTH_PX).into_bytes(),
+                Output::Png => {
+                    render::encode_png(&render::rasterize(&picture, bounds, PICTURE_WIDTH_PX))?
+                }
+                Output::Animation => animation(&folded, &places)?,
+            };
+            Ok((path, bytes))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let files: Vec<(&Path, &[u8])> = files.iter().map(|(p, b)| (*p, b.as_slice())).collect();
+    write_all(&files)
+}
+
+/// Where each chain is drawn: its pose at the assembly's scale, or, when a chain has none, every
+/// chain side by side, a cell's width apart.
+fn places(chains: &[ChainSequence], folded: &[Folded]) -> Vec<(RigidMotion, f64)> {
+    if chains.iter().all(|c| c.pose.is_some()) {
+        return chains
+            .iter()
+            .map(|c| {
+                (
+                    c.pose.expect("every chain has a pose"),
+                    c.scale_target_per_m,
+                )
+            })
+            .collect();
+    }
+    let mut x = 0.0;
+    folded
+        .iter()
+        .map(|f| {
+            let centres = &f.outcome.centers;
+            let (lo, hi) = centres
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), c| {
+                    (lo.min(c[0]), hi.max(c[0]))
+                });
+            let r = f.model.cfg.cell_outer_radius();
+            let motion = RigidMotion {
+                angle: 0.0,
+                from: [lo - r, 0.0],
+                to: [x, 0.0],
+            };
+            x += hi - lo + 4.0 * r;
+            (motion, 1.0)
+        })
+        .collect()
+}
+
+/// The chains at `positions`, each moved to its place and filled with its colour.
+fn assembly_picture(
+    folded: &[Folded],
+    positions: &[&[Vec2]],
+    places: &[(RigidMotion, f64)],
+) -> Picture {
+    let mut picture = Picture::default();
+    for (k, ((f, positions), (motion, scale))) in
+        folded.iter().zip(positions).zip(places).enumerate()
+    {
+        let to_world = |p: [f64; 2]| motion.apply([p[0] * scale, p[1] * scale]);
+        let fill = CHAIN_COLOURS[k % CHAIN_COLOURS.len()];
+        render::add_chain_filled(&mut picture, &f.model, positions, (&to_world, *scale), fill);
+    }
+    picture
+}
+
+/// Every chain folding at once in its place; a chain that settled early held at rest.
+fn animation(folded: &[Folded], places: &[(RigidMotion, f64)]) -> Result<Vec<u8>> {
+    let length = folded.iter().map(|f| f.frames.len()).max().unwrap_or(0);
+    let pictures: Vec<Picture> = (0..length)
+        .map(|i| {
+            let positions: Vec<&[Vec2]> = folded
+                .iter()
+                .map(|f| {
+                    f.frames
+                        .get(i)
+                        .or(f.frames.last())
+                        .map_or(&[][..], Vec::as_slice)
+                })
+                .collect();
+            assembly_picture(folded, &positions, places)
+        })
+        .collect();
+    let margin = places[0].1 * folded[0].model.cfg.cell_radius;
+    Ok(render::animate(&pictures, margin, PICTURE_WIDTH_PX / 2)?)
+}

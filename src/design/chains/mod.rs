@@ -1,0 +1,329 @@
+//! Several chains (docs/design-method.md, "Several chains"): a target of several shapes gets one
+//! chain per shape at least, and a shape one chain cannot fold is cut into pieces
+//! ([`crate::shape::split_centreline`]), each designed as [`design`](super::design) designs one
+//! chain, with the fewest chains that meet both tolerances. The chains fold separately; their
+//! assembly, every chain placed at one scale (they are the same cells), is scored as one union
+//! against the whole target ([`score`]).
+//!
+//! A shape's ladder of chain counts ([`ladder`]): one chain as today, then two, three, ... while
+//! the budget of `max_chains` lasts, each count predicted by the fold table first
+//! ([`predict`](super::predict::predict)) and designed when the prediction does not clearly miss;
+//! the first designed count that meets both tolerances ends the ladder. All chains cut from one
+//! shape have one magnet force, the one their prediction prefers; separate shapes choose their
+//! own.
+mod ladder;
+pub mod laid;
+pub mod pictures;
+pub mod read;
+pub mod report;
+pub mod score;
+
+use std::time::Instant;
+
+use crate::characterize::FoldModel;
+use crate::shape::{kabsch, RigidMotion, Shapes, Target};
+use crate::sim::{Backend, Sequence};
+
+use super::layout::Layout;
+use super::predict::Prediction;
+use super::verify::ShapeScore;
+use super::warnings::{overlap_warning, tolerance_warning};
+use super::{DesignConfig, DesignError, DesignRun, DesignWarning, Reporter};
+pub use ladder::Attempt;
+use laid::Laid;
+use score::{at_best_common_scale, score_union, AssemblyScore, Placed};
+
+/// Most chains an assembly may have.
+pub const MAX_CHAINS: usize = 32;
+/// Cells of two chains overlapping deeper than this (pitches) are named in a warning: deeper than
+/// the flattened contact of two neighbours in a chain.
+pub const OVERLAP_WARNING_PITCH: f64 = 0.25;
+
+/// What one chain of an assembly is.
+#[derive(Clone, Debug)]
+pub enum ChainFold {
+    /// Designed and verified as [`design`](super::design) designs one chain.
+    Designed(Box<DesignRun>),
+    /// The fold table's best design, not simulated ([`predict`](super::predict::predict)).
+    Predicted(Box<Prediction>),
+    /// A piece too short for a chain of three cells: one or two cells laid along it.
+    Laid(Box<Laid>),
+}
+
+impl ChainFold {
+    /// Its layout: the target points its cells were fitted to.
+    pub fn layout(&self) -> &Layout {
+        match self {
+            ChainFold::Designed(run) => &run.layout,
+            ChainFold::Predicted(p) => &p.layout,
+            ChainFold::Laid(laid) => &laid.layout,
+        }
+    }
+
+    /// Its cell sequence.
+    pub fn sequence(&self) -> &Sequence {
+        match self {
+            ChainFold::Designed(run) => &run.verified.sequence,
+            ChainFold::Predicted(p) => &p.sequence,
+            ChainFold::Laid(laid) => &laid.sequence,
+        }
+    }
+
+    /// Its score against its own target, where its own design placed it.
+    pub fn score(&self) -> &ShapeScore {
+        match self {
+            ChainFold::Designed(run) => &run.verified.score,
+            ChainFold::Predicted(p) => &p.score,
+            ChainFold::Laid(laid) => laid.score(),
+        }
+    }
+
+    /// Target units per simulation metre of its own placement.
+    pub fn scale(&self) -> f64 {
+        match self {
+            ChainFold::Designed(run) => run.scale,
+            ChainFold::Predicted(p) => p.scale,
+            ChainFold::Laid(laid) => laid.scale,
+        }
+    }
+
+    /// Its simulated cell centres, simulation m; none for a prediction.
+    pub fn simulated_centres(&self) -> Option<&[[f64; 2]]> {
+        match self {
+            ChainFold::Designed(run) => Some(&run.verified.outcome.centers),
+            ChainFold::Laid(laid) => laid.verified.as_ref().map(|v| v.outcome.centers.as_slice()),
+            ChainFold::Predicted(_) => None,
+        }
+    }
+}
+
+/// One chain of an assembly.
+#[derive(Clone, Debug)]
+pub struct Chain {
+    /// The shape it belongs to, by its index in [`Shapes::parts`].
+    pub shape: usize,
+    /// What it was designed for: its shape, or a piece of it, in the shape's frame.
+    pub target: Target,
+    /// Its design parameters (one magnet force for a piece of a shape).
+    pub cfg: DesignConfig,
+    pub fold: ChainFold,
+}
+
+/// A chain placed in the assembly.
+#[derive(Clone, Debug)]
+pub struct AssembledChain {
+    pub chain: Chain,
+    /// Where it lies at the assembly's scale.
+    pub placed: Placed,
+    /// The rigid motion from its simulated cell centres, scaled by the assembly's scale, to where
+    /// it lies in the whole target's world frame; none for a prediction.
+    pub pose: Option<RigidMotion>,
+}
+
+/// How a shape of the target was covered.
+#[derive(Clone, Debug)]
+pub struct ShapeOutcome {
+    pub name: String,
+    /// Chains of the assembly that cover it, by index.
+    pub chains: Vec<usize>,
+    /// Every chain count tried, fewest first.
+    pub attempts: Vec<Attempt>,
+    /// Its chains' union against the shape alone, at the assembly's scale.
+    pub score: AssemblyScore,
+}
+
+/// Several chains designed (or predicted) for a target.
+#[derive(Clone, Debug)]
+pub struct Assembly {
+    pub chains: Vec<AssembledChain>,
+    pub shapes: Vec<ShapeOutcome>,
+    /// The most chains allowed.
+    pub max_chains: usize,
+    /// Target units per simulation metre of every chain.
+    pub scale: f64,
+    /// The union of every chain against the whole target.
+    pub score: AssemblyScore,
+    /// Whether nothing was simulated: every chain is the fold table's prediction.
+    pub predicted_only: bool,
+    pub warnings: Vec<DesignWarning>,
+    /// Seconds the whole took.
+    pub total_s: f64,
+}
+
+/// Designs chains for `shapes`, at most `max_chains` of them and at least one per shape, and
+/// verifies each on `backend`; every design and prediction reports to `progress`, one after
+/// another.
+pub fn design_chains(
+    shapes: &Shapes,
+    cfg: &DesignConfig,
+    max_chains: usize,
+    model: &FoldModel,
+    backend: Backend,
+    progress: &Reporter,
+) -> Result<Assembly, DesignError> {
+    assemble(shapes, cfg, max_chains, model, Some(backend), progress)
+}
+
+/// [`design_chains`] by the fold table alone: every count predicted, nothing simulated.
+pub fn predict_chains(
+    shapes: &Shapes,
+    cfg: &DesignConfig,
+    max_chains: usize,
+    model: &FoldModel,
+    progress: &Reporter,
+) -> Result<Assembly, DesignError> {
+    assemble(shapes, cfg, max_chains, model, None, progress)
+}
+
+fn assemble(
+    shapes: &Shapes,
+    cfg: &DesignConfig,
+    max_chains: usize,
+    model: &FoldModel,
+    simulate: Option<Backend>,
+    progress: &Reporter,
+) -> Result<Assembly, DesignError> {
+    let started = Instant::now();
+    cfg.validate()?;
+    let max_chains = check_chains(max_chains, shapes.parts.len())?;
+    let context = ladder::Context {
+        cfg,
+        model,
+        simulate,
+        progress,
+    };
+    let chosen = ladder::climb(&context, shapes, max_chains)?;
+    let mut chains: Vec<(Chain, [f64; 2])> = Vec::new();
+    let mut attempts = Vec::new();
+    for (shape, (shape_chains, tried)) in chosen.into_iter().enumerate() {
+        let offset = shapes.parts[shape].offset;
+        chains.extend(shape_chains.into_iter().map(|c| (c, offset)));
+        attempts.push(tried);
+    }
+    let refs: Vec<(&Chain, [f64; 2])> = chains.iter().map(|(c, o)| (c, *o)).collect();
+    let (scale, placed, score) = at_best_common_scale(&refs, &shapes.whole, cfg)?;
+    let shape_scores = shape_scores(shapes, &chains, &placed, cfg);
+    let chains: Vec<AssembledChain> = chains
+        .into_iter()
+        .zip(placed)
+        .map(|((chain, _), placed)| {
+            let pose = pose_of(&chain, &placed, scale);
+            AssembledChain {
+                chain,
+                placed,
+                pose,
+            }
+        })
+        .collect();
+    let shapes_out = shapes
+        .parts
+        .iter()
+        .zip(attempts)
+        .zip(shape_scores)
+        .enumerate()
+        .map(|(k, ((part, attempts), score))| ShapeOutcome {
+            name: part.target.name().to_string(),
+            chains: (0..chains.len())
+                .filter(|&i| chains[i].chain.shape == k)
+                .collect(),
+            attempts,
+            score,
+        })
+        .collect();
+    let warnings = assembly_warnings(cfg, &score);
+    Ok(Assembly {
+        chains,
+        shapes: shapes_out,
+        max_chains,
+        scale,
+        score,
+        predicted_only: simulate.is_none(),
+        warnings,
+        total_s: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// The most chains, at least one per shape: fewer are raised to the number of shapes.
+fn check_chains(max_chains: usize, shapes: usize) -> Result<usize, DesignError> {
+    if max_chains == 0 || max_chains > MAX_CHAINS {
+        return Err(DesignError::InvalidConfig(format!(
+            "the most chains must be 1 to {MAX_CHAINS}, got {max_chains}"
+        )));
+    }
+    if shapes > MAX_CHAINS {
+        return Err(DesignError::InvalidConfig(format!(
+            "the target has {shapes} shapes, more than the {MAX_CHAINS} chains an assembly may have"
+        )));
+    }
+    Ok(max_chains.max(shapes))
+}
+
+/// Every shape's chains against the shape alone, where the assembly placed them.
+fn shape_scores(
+    shapes: &Shapes,
+    chains: &[(Chain, [f64; 2])],
+    placed: &[Placed],
+    cfg: &DesignConfig,
+) -> Vec<AssemblyScore> {
+    (0..shapes.parts.len())
+        .map(|k| {
+            let part = &shapes.parts[k];
+            let own: Vec<Placed> = chains
+                .iter()
+                .zip(placed)
+                .filter(|((c, _), _)| c.shape == k)
+                .map(|(_, p)| Placed {
+                    centres_whole: p
+                        .centres_whole
+                        .iter()
+                        .map(|q| [q[0] - part.offset[0], q[1] - part.offset[1]])
+                        .collect(),
+                    ..p.clone()
+                })
+                .collect();
+            let refs: Vec<&Chain> = chains
+                .iter()
+                .filter(|(c, _)| c.shape == k)
+                .map(|(c, _)| c)
+                .collect();
+            let own_refs: Vec<&Placed> = own.iter().collect();
+            score_union(&own_refs, &part.target, score::mean_pitch(&refs), cfg)
+        })
+        .collect()
+}
+
+/// The rigid motion from a chain's simulated centres, scaled by `scale`, to where it was placed.
+fn pose_of(chain: &Chain, placed: &Placed, scale: f64) -> Option<RigidMotion> {
+    let simulated: Vec<[f64; 2]> = chain
+        .fold
+        .simulated_centres()?
+        .iter()
+        .map(|c| [c[0] * scale, c[1] * scale])
+        .collect();
+    kabsch(&simulated, &placed.centres_whole).ok()
+}
+
+/// What the assembly's report warns of: a fit outside the tolerances, and chains whose cells
+/// overlap deeper than [`OVERLAP_WARNING_PITCH`].
+fn assembly_warnings(cfg: &DesignConfig, score: &AssemblyScore) -> Vec<DesignWarning> {
+    let fit = ShapeScore {
+        centers_target: Vec::new(),
+        cell_radius_target: 0.0,
+        rmsd_pitch: 0.0,
+        hausdorff_pitch: score.hausdorff_pitch,
+        hausdorff_farthest_target: score.hausdorff_farthest_target,
+        iou: score.iou,
+        membrane_iou: None,
+        deepest_uncovered: score.deepest_uncovered,
+        entropy_bits: 0.0,
+        scale_factor: 1.0,
+    };
+    let overlap = score
+        .overlap
+        .filter(|o| o.depth_pitch > OVERLAP_WARNING_PITCH)
+        .map(|o| overlap_warning([o.chains[0] + 1, o.chains[1] + 1], o.depth_pitch));
+    tolerance_warning(cfg, &fit)
+        .into_iter()
+        .chain(overlap)
+        .collect()
+}

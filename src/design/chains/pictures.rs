@@ -1,0 +1,245 @@
+//! The pictures of an assembly: the overlay (every chain's cells, coloured and numbered, on the
+//! target), the assembly plan (where each chain goes, its first cell marked) and the fold of
+//! every chain into its place.
+use crate::render::{
+    self, add_number, Picture, Primitive, Rgb, CHAIN_COLOURS, CHAIN_INKS, HAUSDORFF_VIOLET,
+    MEMBRANE_GREY, TARGET_FILL, UNCOVERED_BLACK,
+};
+use crate::shape::Shapes;
+use crate::sim::Vec2;
+
+use super::super::DesignError;
+use super::{AssembledChain, Assembly};
+
+/// Width of the overlay and the plan, px.
+const PICTURE_WIDTH_PX: u32 = 1000;
+/// Width of the fold's animation, px.
+const ANIMATION_WIDTH_PX: u32 = 640;
+
+/// The overlay (SVG, PNG), the plan (SVG, PNG) and, when the chains were simulated, the fold's
+/// animation, in that order.
+pub fn assembly_pictures(
+    assembly: &Assembly,
+    shapes: &Shapes,
+) -> Result<Vec<Vec<u8>>, DesignError> {
+    let pitch = assembly.score.pitch_target;
+    let bounds = |p: &Picture| p.bounds(0.3 * pitch);
+    let mut files = Vec::new();
+    for picture in [overlay(assembly, shapes)?, plan(assembly, shapes)] {
+        let b = bounds(&picture);
+        files.push(render::to_svg(&picture, b, PICTURE_WIDTH_PX).into_bytes());
+        files.push(render::encode_png(&render::rasterize(
+            &picture,
+            b,
+            PICTURE_WIDTH_PX,
+        ))?);
+    }
+    if !assembly.predicted_only {
+        files.push(animation(assembly, shapes)?);
+    }
+    Ok(files)
+}
+
+/// The colours of chain `k`: its cells' fill and its ink.
+fn colours(k: usize) -> (Rgb, Rgb) {
+    (
+        CHAIN_COLOURS[k % CHAIN_COLOURS.len()],
+        CHAIN_INKS[k % CHAIN_INKS.len()],
+    )
+}
+
+fn backdrop(shapes: &Shapes) -> Picture {
+    let mut picture = Picture::default();
+    picture.push(Primitive::Region {
+        loops: shapes.whole.outline(),
+        fill: TARGET_FILL,
+    });
+    picture
+}
+
+/// Every chain where the assembly lays it: its simulated membranes (a prediction's cells as
+/// discs) in its colour, its number by its first cell; and the assembly's score marks.
+fn overlay(assembly: &Assembly, shapes: &Shapes) -> Result<Picture, DesignError> {
+    let mut picture = backdrop(shapes);
+    for (k, c) in assembly.chains.iter().enumerate() {
+        let (fill, _) = colours(k);
+        match (final_positions(c), &c.pose) {
+            (Some(positions), Some(pose)) => {
+                let model = c.chain.fold.sequence().model()?;
+                let scale = assembly.scale;
+                let to_world = |p: [f64; 2]| pose.apply([p[0] * scale, p[1] * scale]);
+                render::add_chain_filled(&mut picture, &model, positions, (&to_world, scale), fill);
+            }
+            _ => add_discs(&mut picture, c, fill, MEMBRANE_GREY),
+        }
+    }
+    add_labels(&mut picture, assembly);
+    add_score_marks(&mut picture, assembly, shapes);
+    Ok(picture)
+}
+
+/// Where each chain goes: its cells' outlines and the line through them in its colour, its
+/// first cell filled with its ink, and its number beside it.
+fn plan(assembly: &Assembly, shapes: &Shapes) -> Picture {
+    let mut picture = backdrop(shapes);
+    let pitch = assembly.score.pitch_target;
+    for (k, c) in assembly.chains.iter().enumerate() {
+        let (fill, ink) = colours(k);
+        add_discs(&mut picture, c, fill, ink);
+        picture.push(Primitive::Polyline {
+            points: c.placed.centres_whole.clone(),
+            stroke: ink,
+            stroke_width: 0.08 * pitch,
+        });
+        picture.push(Primitive::Disc {
+            centre: c.placed.centres_whole[0],
+            radius: 0.35 * c.placed.radius,
+            fill: ink,
+            stroke: None,
+        });
+    }
+    add_labels(&mut picture, assembly);
+    picture
+}
+
+/// A chain's cells as discs where the assembly lays them, outlined in `stroke`.
+fn add_discs(picture: &mut Picture, c: &AssembledChain, fill: Rgb, stroke: Rgb) {
+    let r = c.placed.radius;
+    for &centre in &c.placed.centres_whole {
+        picture.push(Primitive::Disc {
+            centre,
+            radius: r,
+            fill,
+            stroke: None,
+        });
+        picture.push(Primitive::Polyline {
+            points: circle(centre, r),
+            stroke,
+            stroke_width: 0.06 * r,
+        });
+    }
+}
+
+/// Every chain's number (from 1) beside its first cell, on the side farthest from every cell.
+fn add_labels(picture: &mut Picture, assembly: &Assembly) {
+    let cells: Vec<[f64; 2]> = assembly
+        .chains
+        .iter()
+        .flat_map(|c| c.placed.centres_whole.iter().copied())
+        .collect();
+    let clearance = |p: [f64; 2]| {
+        cells
+            .iter()
+            .map(|q| (p[0] - q[0]).hypot(p[1] - q[1]))
+            .fold(f64::INFINITY, f64::min)
+    };
+    for (k, c) in assembly.chains.iter().enumerate() {
+        let (_, ink) = colours(k);
+        let (first, r) = (c.placed.centres_whole[0], c.placed.radius);
+        let at = (0..16)
+            .map(|i| {
+                let a = std::f64::consts::TAU * i as f64 / 16.0;
+                [first[0] + 2.0 * r * a.cos(), first[1] + 2.0 * r * a.sin()]
+            })
+            .max_by(|&p, &q| clearance(p).total_cmp(&clearance(q)))
+            .expect("sixteen places");
+        add_number(picture, k + 1, at, 1.2 * r, ink);
+    }
+}
+
+/// A closed polyline around `centre` at `radius`.
+fn circle(centre: [f64; 2], radius: f64) -> Vec<[f64; 2]> {
+    (0..=72)
+        .map(|k| {
+            let a = std::f64::consts::TAU * k as f64 / 72.0;
+            [centre[0] + radius * a.cos(), centre[1] + radius * a.sin()]
+        })
+        .collect()
+}
+
+/// A cross where the target lies farthest outside every cell, and where the Hausdorff distance is
+/// attained a dot and a circle of that radius.
+fn add_score_marks(picture: &mut Picture, assembly: &Assembly, shapes: &Shapes) {
+    let score = &assembly.score;
+    let pitch = score.pitch_target;
+    if let Some(u) = score.deepest_uncovered {
+        let [x, y] = shapes.whole.from_source(u.at_source);
+        let arm = 0.25 * pitch;
+        for (dx, dy) in [(arm, arm), (arm, -arm)] {
+            picture.push(Primitive::Polyline {
+                points: vec![[x - dx, y - dy], [x + dx, y + dy]],
+                stroke: UNCOVERED_BLACK,
+                stroke_width: 0.06 * pitch,
+            });
+        }
+    }
+    let centre = shapes.whole.from_source(score.hausdorff_farthest_target);
+    let radius = score.hausdorff_pitch * pitch;
+    picture.push(Primitive::Polyline {
+        points: circle(centre, radius),
+        stroke: HAUSDORFF_VIOLET,
+        stroke_width: 0.03 * pitch,
+    });
+    picture.push(Primitive::Disc {
+        centre,
+        radius: 0.06 * pitch,
+        fill: HAUSDORFF_VIOLET,
+        stroke: None,
+    });
+}
+
+/// A chain's simulated body positions at rest; none for a prediction.
+fn final_positions(c: &AssembledChain) -> Option<&[Vec2]> {
+    match &c.chain.fold {
+        super::ChainFold::Designed(run) => Some(&run.verified.outcome.final_positions),
+        super::ChainFold::Laid(laid) => laid
+            .verified
+            .as_ref()
+            .map(|v| v.outcome.final_positions.as_slice()),
+        super::ChainFold::Predicted(_) => None,
+    }
+}
+
+/// Every chain folding from straight into its place on the target, all at once: each frame of a
+/// chain moved by its pose, a chain that settled early held at rest.
+fn animation(assembly: &Assembly, shapes: &Shapes) -> Result<Vec<u8>, DesignError> {
+    let mut chains = Vec::new();
+    for c in &assembly.chains {
+        let frames = match &c.chain.fold {
+            super::ChainFold::Designed(run) => &run.verified.frames,
+            super::ChainFold::Laid(laid) => match &laid.verified {
+                Some(v) => &v.frames,
+                None => continue,
+            },
+            super::ChainFold::Predicted(_) => continue,
+        };
+        let Some(pose) = c.pose else { continue };
+        chains.push((c.chain.fold.sequence().model()?, frames, pose));
+    }
+    let length = chains.iter().map(|(_, f, _)| f.len()).max().unwrap_or(0);
+    let scale = assembly.scale;
+    let pictures: Vec<Picture> = (0..length)
+        .map(|i| {
+            let mut picture = backdrop(shapes);
+            for (k, (model, frames, pose)) in chains.iter().enumerate() {
+                let Some(positions) = frames.get(i).or(frames.last()) else {
+                    continue;
+                };
+                let to_world = |p: [f64; 2]| pose.apply([p[0] * scale, p[1] * scale]);
+                render::add_chain_filled(
+                    &mut picture,
+                    model,
+                    positions,
+                    (&to_world, scale),
+                    colours(k).0,
+                );
+            }
+            picture
+        })
+        .collect();
+    Ok(render::animate(
+        &pictures,
+        0.5 * assembly.score.pitch_target,
+        ANIMATION_WIDTH_PX,
+    )?)
+}

@@ -1,0 +1,253 @@
+//! Scoring an assembly of chains: every chain placed at one scale (all are the same cells), and
+//! the union of their cells measured against the whole target as one chain's are.
+use serde::Serialize;
+
+use crate::shape::{disc_coverage, hausdorff_farthest, Target};
+
+use super::super::layout::{Placement, Uncovered};
+use super::super::verify::{shape_score, ShapeScore};
+use super::super::{DesignConfig, DesignError};
+use super::Chain;
+
+/// How an assembly of chains covers its target, scored as one chain is: the Hausdorff distance
+/// of all their cell centres to the whole centreline and the IoU of all their cells with the whole
+/// region, gaps and overlaps between the chains included.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct AssemblyScore {
+    pub cells: usize,
+    /// The pitch the errors are counted in: the chains' layout pitches, weighted by their cells,
+    /// target units.
+    pub pitch_target: f64,
+    pub hausdorff_pitch: f64,
+    /// Where the Hausdorff distance is attained, in the target's source frame.
+    pub hausdorff_farthest_target: [f64; 2],
+    /// IoU of all the chains' cells (discs of their outer radius) with the whole target region.
+    pub iou: f64,
+    /// Where the target lies farthest outside every cell; absent when the cells cover it all.
+    pub deepest_uncovered: Option<Uncovered>,
+    /// The deepest overlap between cells of two different chains, absent when no two touch.
+    pub overlap: Option<ChainOverlap>,
+    /// Whether both tolerances are met.
+    pub within_tolerances: bool,
+}
+
+/// Two chains' cells overlapping: folded apart they fit, laid side by side they would push.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct ChainOverlap {
+    /// The two chains, by their index in the assembly (from 0).
+    pub chains: [usize; 2],
+    /// How far their nearest cells' discs overlap, pitches.
+    pub depth_pitch: f64,
+}
+
+/// A chain placed in the assembly.
+#[derive(Clone, Debug)]
+pub struct Placed {
+    /// Its score against its own target, placed at the assembly's scale.
+    pub score: ShapeScore,
+    /// Its cell centres in the whole target's world frame.
+    pub centres_whole: Vec<[f64; 2]>,
+    /// Its cells' outer radius, target units.
+    pub radius: f64,
+}
+
+/// `chain` placed on its own target at `scale` target units per simulation metre (its turn and
+/// shift searched as a fold's are, its scale fixed), and moved by `offset` into the whole's frame.
+pub fn place_at(chain: &Chain, scale: f64, offset: [f64; 2]) -> Result<Placed, DesignError> {
+    let (world, own_scale) = chain.folded_world();
+    let centre = crate::shape::centroid(&world);
+    let factor = scale / own_scale;
+    let world: Vec<[f64; 2]> = world
+        .iter()
+        .map(|p| {
+            [
+                centre[0] + factor * (p[0] - centre[0]),
+                centre[1] + factor * (p[1] - centre[1]),
+            ]
+        })
+        .collect();
+    let radius = chain.cfg.sim.cell_outer_radius() * scale;
+    let placement = Placement {
+        scale_range: (1.0, 1.0),
+        ..chain.cfg.placement()
+    };
+    let score = shape_score(
+        &world,
+        radius,
+        placement,
+        chain.fold.layout(),
+        &chain.target,
+    )?;
+    let centres_whole = score
+        .centers_target
+        .iter()
+        .map(|&p| {
+            let q = chain.target.from_source(p);
+            [q[0] + offset[0], q[1] + offset[1]]
+        })
+        .collect();
+    Ok(Placed {
+        score,
+        centres_whole,
+        radius,
+    })
+}
+
+/// The union of `placed` chains (all of one cell radius) against `whole`, errors in `pitch`
+/// target units.
+pub fn score_union(
+    placed: &[&Placed],
+    whole: &Target,
+    pitch: f64,
+    cfg: &DesignConfig,
+) -> AssemblyScore {
+    let centres: Vec<[f64; 2]> = placed
+        .iter()
+        .flat_map(|p| p.centres_whole.iter().copied())
+        .collect();
+    let radius = placed.first().map_or(0.0, |p| p.radius);
+    let (hausdorff, farthest) = hausdorff_farthest(&centres, &whole.centreline_polylines());
+    let coverage = disc_coverage(&centres, radius, whole, true);
+    let hausdorff_pitch = hausdorff / pitch;
+    AssemblyScore {
+        cells: centres.len(),
+        pitch_target: pitch,
+        hausdorff_pitch,
+        hausdorff_farthest_target: whole.to_source(farthest),
+        iou: coverage.iou,
+        deepest_uncovered: Uncovered::of(&coverage, pitch, whole),
+        overlap: deepest_overlap(placed, pitch),
+        within_tolerances: cfg.within_tolerance(hausdorff_pitch, coverage.iou),
+    }
+}
+
+/// The deepest overlap between cells of two different chains, pitches.
+fn deepest_overlap(placed: &[&Placed], pitch: f64) -> Option<ChainOverlap> {
+    let mut deepest: Option<ChainOverlap> = None;
+    for (a, pa) in placed.iter().enumerate() {
+        for (b, pb) in placed.iter().enumerate().skip(a + 1) {
+            for p in &pa.centres_whole {
+                for q in &pb.centres_whole {
+                    let depth = (pa.radius + pb.radius - (p[0] - q[0]).hypot(p[1] - q[1])) / pitch;
+                    if depth > 0.0 && deepest.is_none_or(|d| depth > d.depth_pitch) {
+                        deepest = Some(ChainOverlap {
+                            chains: [a, b],
+                            depth_pitch: depth,
+                        });
+                    }
+                }
+            }
+        }
+    }
+    deepest
+}
+
+/// The chains' layout pitches weighted by their cells, target units.
+pub fn mean_pitch(chains: &[&Chain]) -> f64 {
+    let (sum, cells) = chains.iter().fold((0.0, 0usize), |(s, n), c| {
+        let layout = c.fold.layout();
+        (s + layout.pitch * layout.cells() as f64, n + layout.cells())
+    });
+    sum / cells.max(1) as f64
+}
+
+/// Whether score `a` ranks before `b`: within both tolerances first, then the smaller misfit.
+pub fn better(a: &AssemblyScore, b: &AssemblyScore, cfg: &DesignConfig) -> bool {
+    let misfit = |s: &AssemblyScore| cfg.misfit(0.0, s.hausdorff_pitch, s.iou);
+    match (a.within_tolerances, b.within_tolerances) {
+        (true, false) => true,
+        (false, true) => false,
+        _ => misfit(a) < misfit(b),
+    }
+}
+
+/// Scales tried between the chains' smallest and largest own scale, besides those and their mean.
+const SCALES_BETWEEN: usize = 4;
+
+/// The chains (each with the offset of its shape into the whole's frame) placed at the one
+/// scale that scores best: of their own scales, their cell-weighted mean and
+/// [`SCALES_BETWEEN`] more between the smallest and largest, the one whose union meets both
+/// tolerances against `whole` (first), with the fewest chains missing them on their own target
+/// (then), and the least misfit. Returns the scale, every chain placed, and the union's score.
+pub fn at_best_common_scale(
+    chains: &[(&Chain, [f64; 2])],
+    whole: &Target,
+    cfg: &DesignConfig,
+) -> Result<(f64, Vec<Placed>, AssemblyScore), DesignError> {
+    let refs: Vec<&Chain> = chains.iter().map(|(c, _)| *c).collect();
+    let pitch = mean_pitch(&refs);
+    let mut candidates = candidate_scales(&refs);
+    candidates.sort_by(f64::total_cmp);
+    candidates.dedup();
+    let key = |score: &AssemblyScore, placed: &[Placed]| {
+        let missing = placed
+            .iter()
+            .filter(|p| !cfg.within_tolerance(p.score.hausdorff_pitch, p.score.iou))
+            .count();
+        let misfit = cfg.misfit(0.0, score.hausdorff_pitch, score.iou);
+        (!score.within_tolerances, missing, misfit)
+    };
+    // (misses, chains missing, misfit), scale, placed, score.
+    type AtScale = ((bool, usize, f64), f64, Vec<Placed>, AssemblyScore);
+    let mut best: Option<AtScale> = None;
+    for scale in candidates {
+        let placed = chains
+            .iter()
+            .map(|(c, offset)| place_at(c, scale, *offset))
+            .collect::<Result<Vec<_>, _>>()?;
+        let refs: Vec<&Placed> = placed.iter().collect();
+        let score = score_union(&refs, whole, pitch, cfg);
+        let k = key(&score, &placed);
+        let ahead = best.as_ref().is_none_or(|(b, ..)| {
+            (k.0, k.1)
+                .cmp(&(b.0, b.1))
+                .then(k.2.total_cmp(&b.2))
+                .is_lt()
+        });
+        if ahead {
+            best = Some((k, scale, placed, score));
+        }
+    }
+    let (_, scale, placed, score) = best.expect("an assembly has chains");
+    Ok((scale, placed, score))
+}
+
+/// The scales an assembly of `chains` is tried at: their own, their mean weighted by their
+/// cells, and [`SCALES_BETWEEN`] evenly between the smallest and the largest.
+fn candidate_scales(chains: &[&Chain]) -> Vec<f64> {
+    let scales: Vec<f64> = chains.iter().map(|c| c.fold.scale()).collect();
+    let cells: Vec<f64> = chains
+        .iter()
+        .map(|c| c.fold.layout().cells() as f64)
+        .collect();
+    let mean =
+        scales.iter().zip(&cells).map(|(s, n)| s * n).sum::<f64>() / cells.iter().sum::<f64>();
+    let (lo, hi) = scales
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &s| {
+            (lo.min(s), hi.max(s))
+        });
+    let between =
+        (1..=SCALES_BETWEEN).map(|k| lo + (hi - lo) * k as f64 / (SCALES_BETWEEN + 1) as f64);
+    scales
+        .iter()
+        .copied()
+        .chain([mean])
+        .chain(between.filter(move |_| hi > lo))
+        .collect()
+}
+
+impl Chain {
+    /// Its cell centres where its own design placed them on its target (world units, y up), and
+    /// the scale they are at (target units per simulation metre).
+    pub fn folded_world(&self) -> (Vec<[f64; 2]>, f64) {
+        let world = self
+            .fold
+            .score()
+            .centers_target
+            .iter()
+            .map(|&p| self.target.from_source(p))
+            .collect();
+        (world, self.fold.scale())
+    }
+}

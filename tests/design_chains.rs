@@ -1,0 +1,279 @@
+//! Several chains (`softfold design TARGET --chains K`, a target of several shapes): a picture of
+//! two shapes is designed one chain per shape and `softfold simulate` folds both back to where
+//! the assembly lays them; an H is cut into the fewest chains the fold table says meet both
+//! tolerances; EPFL is four chains, each the letter's own; `bench corpus --chains` counts them.
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use image::{GrayImage, Luma};
+use serde_json::Value;
+
+/// `v` as a number.
+fn num(v: &Value) -> f64 {
+    v.as_f64()
+        .unwrap_or_else(|| panic!("{v} should be a number"))
+}
+
+fn softfold(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_softfold"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn succeed(args: &[&str]) -> String {
+    let run = softfold(args);
+    let stderr = String::from_utf8_lossy(&run.stderr).into_owned();
+    assert!(run.status.success(), "softfold {args:?}: {stderr}");
+    stderr
+}
+
+fn read(path: &Path) -> Value {
+    serde_json::from_slice(&std::fs::read(path).unwrap()).unwrap()
+}
+
+fn png(dir: &Path, name: &str, shape: impl Fn(u32, u32) -> bool) -> PathBuf {
+    let img = GrayImage::from_fn(160, 120, |x, y| Luma([if shape(x, y) { 0 } else { 255 }]));
+    let path = dir.join(name);
+    img.save(&path).unwrap();
+    path
+}
+
+fn points(v: &Value) -> Vec<[f64; 2]> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|p| [num(&p[0]), num(&p[1])])
+        .collect()
+}
+
+/// Two bars of four cells: two chains, one per shape, each a full design within both tolerances
+/// and laid where it was designed; simulated again, each folds as designed, and its cells, moved
+/// by its pose, lie where the assembly lays them.
+#[test]
+fn two_shapes_are_two_chains_and_fold_back_into_place() {
+    let dir = tempfile::tempdir().unwrap();
+    let two = png(dir.path(), "two.png", |x, y| {
+        (10..100).contains(&x) && (10..30).contains(&y)
+            || (40..130).contains(&x) && (80..100).contains(&y)
+    });
+    let out = dir.path().join("design");
+    succeed(&[
+        "design",
+        two.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    for file in [
+        "overlay.svg",
+        "overlay.png",
+        "assembly.svg",
+        "assembly.png",
+        "fold.gif",
+    ] {
+        assert!(out.join(file).is_file(), "{file}");
+    }
+    let d = read(&out.join("design.json"));
+    assert_eq!(
+        d["chains_max"], 2,
+        "one chain per shape, whatever --chains says"
+    );
+    let chains = d["chains"].as_array().unwrap();
+    assert_eq!(chains.len(), 2);
+    assert!(d["verification"]["within_tolerances"].as_bool().unwrap());
+    let scale = num(&d["target"]["scale_target_per_m"]);
+    for chain in chains {
+        for field in [
+            "cells",
+            "magnet_force_n",
+            "fabrication",
+            "pose",
+            "screening",
+        ] {
+            assert!(!chain[field].is_null(), "{field}");
+        }
+        let own = &chain["verification"];
+        assert!(num(&own["hausdorff_pitch"]) <= 0.75 && num(&own["iou"]) >= 0.7);
+        assert!(own["centers_target"].is_array() && own["cell_radius_target"].is_number());
+    }
+    let sim = dir.path().join("sim.json");
+    succeed(&[
+        "simulate",
+        out.join("design.json").to_str().unwrap(),
+        "--out",
+        sim.to_str().unwrap(),
+    ]);
+    let s = read(&sim);
+    for (chain, fold) in chains.iter().zip(s["chains"].as_array().unwrap()) {
+        assert_eq!(
+            fold["steps"], chain["verification"]["steps"],
+            "folds as designed"
+        );
+        let pose = &chain["pose"];
+        let (sin, cos) = num(&pose["rotation_deg"]).to_radians().sin_cos();
+        let t = points(&Value::Array(vec![pose["translation_target"].clone()]))[0];
+        let placed = points(&chain["placed"]["centers_target"]);
+        for (c, p) in points(&fold["centers"]).iter().zip(&placed) {
+            let (x, y) = (scale * c[0], scale * c[1]);
+            let world = [cos * x - sin * y + t[0], sin * x + cos * y + t[1]];
+            // The picture's source frame is y down.
+            let d = (world[0] - p[0]).hypot(world[1] + p[1]);
+            assert!(d < 1e-6 * scale, "cell {c:?} lands {d} from {p:?}");
+        }
+    }
+}
+
+/// The corpus's sans H walks two strokes twice as one chain. With up to three chains it is cut
+/// into three, one count after another: one and two are predicted to miss, three to meet both
+/// tolerances, with no stroke walked twice; with up to two it stays short of them.
+#[test]
+fn an_h_is_cut_into_the_fewest_chains_that_meet_both() {
+    let dir = tempfile::tempdir().unwrap();
+    let h = "targets/corpus/sans-H.png";
+    let three = dir.path().join("three");
+    succeed(&[
+        "design",
+        h,
+        "--chains",
+        "3",
+        "--predict-only",
+        "--out",
+        three.to_str().unwrap(),
+    ]);
+    let p = read(&three.join("prediction.json"));
+    assert_eq!(p["chains"].as_array().unwrap().len(), 3);
+    assert!(p["verification"]["within_tolerances"].as_bool().unwrap());
+    let attempts = p["shapes"][0]["attempts"].as_array().unwrap();
+    let met: Vec<bool> = attempts
+        .iter()
+        .map(|a| a["predicted"]["within_tolerances"].as_bool().unwrap())
+        .collect();
+    assert_eq!(met, [false, false, true]);
+    assert_eq!(attempts[0]["doubling_back"], 1);
+    assert_eq!(attempts[2]["doubling_back"], 0);
+    let overlap = p["verification"]["overlap"]["depth_pitch"]
+        .as_f64()
+        .unwrap_or(0.0);
+    assert!(overlap <= 0.25, "chains overlap by {overlap} pitch");
+    let two = dir.path().join("two");
+    succeed(&[
+        "design",
+        h,
+        "--chains",
+        "2",
+        "--predict-only",
+        "--out",
+        two.to_str().unwrap(),
+    ]);
+    let p = read(&two.join("prediction.json"));
+    assert_eq!(p["chains"].as_array().unwrap().len(), 2);
+    assert!(!p["verification"]["within_tolerances"].as_bool().unwrap());
+}
+
+/// EPFL: four chains, one per letter, each the letter's own prediction to the bit, and their
+/// assembly scored against the whole logo.
+#[test]
+fn epfl_is_four_chains_each_the_letters_own() {
+    let dir = tempfile::tempdir().unwrap();
+    let epfl = dir.path().join("epfl");
+    succeed(&[
+        "design",
+        "EPFL",
+        "--chains",
+        "4",
+        "--predict-only",
+        "--out",
+        epfl.to_str().unwrap(),
+    ]);
+    let p = read(&epfl.join("prediction.json"));
+    let chains = p["chains"].as_array().unwrap();
+    let shapes: Vec<&str> = chains
+        .iter()
+        .map(|c| c["shape"].as_str().unwrap())
+        .collect();
+    assert_eq!(shapes, ["E", "P", "F", "L"]);
+    for letter in ["E", "L"] {
+        let alone = dir.path().join(letter);
+        succeed(&[
+            "design",
+            letter,
+            "--predict-only",
+            "--out",
+            alone.to_str().unwrap(),
+        ]);
+        let own = read(&alone.join("prediction.json"));
+        let chain = chains.iter().find(|c| c["shape"] == letter).unwrap();
+        assert_eq!(chain["cells"], own["cells"], "{letter}");
+        assert_eq!(chain["predicted"], own["predicted"], "{letter}");
+    }
+    let v = &p["verification"];
+    assert_eq!(
+        v["cells"],
+        chains
+            .iter()
+            .map(|c| c["cells"].as_array().unwrap().len())
+            .sum::<usize>()
+    );
+    assert!(num(&v["iou"]) > 0.0 && v["hausdorff_pitch"].is_number());
+}
+
+/// `bench corpus --chains` designs as `design --chains` does and says how many chains each
+/// target used.
+#[test]
+fn bench_corpus_counts_the_chains() {
+    let dir = tempfile::tempdir().unwrap();
+    let corpus = dir.path().join("corpus");
+    std::fs::create_dir(&corpus).unwrap();
+    std::fs::copy("targets/corpus/sans-T.png", corpus.join("sans-T.png")).unwrap();
+    let report = dir.path().join("report.json");
+    let run = softfold(&[
+        "bench",
+        "corpus",
+        "--corpus",
+        corpus.to_str().unwrap(),
+        "--chains",
+        "3",
+        "--predict-only",
+        "--out",
+        report.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let table = String::from_utf8_lossy(&run.stdout);
+    assert!(table.contains("| chains |"), "{table}");
+    assert!(
+        table.contains("| sans-T | doubles back 1x | 2 |"),
+        "{table}"
+    );
+    let r = read(&report);
+    assert_eq!(r["rows"][0]["chains"], 2);
+    assert_eq!(r["rows"][0]["outcome"], "assembled");
+}
+
+/// Bad requests are refused in one line before any work.
+#[test]
+fn chains_flags_are_checked() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("x");
+    for (args, word) in [
+        (vec!["design", "L", "--chains", "0"], "chains"),
+        (
+            vec!["design", "L", "--chains", "2", "--robustness", "2"],
+            "--robustness",
+        ),
+    ] {
+        let mut args = args.clone();
+        args.extend(["--out", out.to_str().unwrap()]);
+        let run = softfold(&args);
+        let stderr = String::from_utf8_lossy(&run.stderr);
+        assert_eq!(run.status.code(), Some(2), "{stderr}");
+        assert!(
+            stderr.contains(word) && stderr.trim().lines().count() == 1,
+            "{stderr}"
+        );
+        assert!(!out.exists(), "nothing written");
+    }
+}
