@@ -7,14 +7,16 @@ use anyhow::{Context, Result};
 use super::choice::BackendArg;
 use super::output::{check_destinations, write_all};
 use super::progress;
+use softfold::design::chains::read::read_chains;
 use softfold::render;
 use softfold::sim::run::{planned_steps, simulate, SimOverrides, Simulated};
 use softfold::sim::{ChainModel, FoldOutcome, Sequence, SimError};
 
 #[derive(clap::Args)]
 pub struct Args {
-    /// The cell sequence (SEQ.json, see the README).
-    seq: PathBuf,
+    /// The cell sequence (SEQ.json, see the README), or a design.json or prediction.json, whose
+    /// chains (one, or several) are folded.
+    pub(super) seq: PathBuf,
     /// Write the measurements and all parameters as JSON here.
     #[arg(long)]
     out: Option<PathBuf>,
@@ -44,11 +46,11 @@ pub struct Args {
     /// Integrator (fast: converged at the defaults; rapier, the reference, converges at 16 to
     /// 32 substeps: `--substeps`).
     #[arg(long, value_enum, default_value = "fast")]
-    backend: BackendArg,
+    pub(super) backend: BackendArg,
 }
 
 /// Folds `sequence` with a progress bar, keeping frames for the animation if one is asked for.
-fn fold_with_progress(sequence: Sequence, args: &Args) -> Result<Simulated, SimError> {
+pub(super) fn fold_with_progress(sequence: Sequence, args: &Args) -> Result<Simulated, SimError> {
     let planned = planned_steps(&sequence.model()?);
     let bar = progress::bar(
         planned as u64,
@@ -72,11 +74,15 @@ const ANIMATION_FRAMES: usize = 48;
 const PICTURE_WIDTH_PX: u32 = 1000;
 
 pub fn run(args: Args) -> Result<()> {
-    let sequence = read_sequence(&args)?;
-    check_destinations(
-        output_paths(&args).into_iter().map(|(path, _)| path),
-        &[&args.seq],
-    )?;
+    let text = softfold::input::read_text(&args.seq)?;
+    let name = || format!("{}", args.seq.display());
+    let outputs = || output_paths(&args).into_iter().map(|(path, _)| path);
+    if let Some(chains) = read_chains(&text).with_context(name)? {
+        check_destinations(outputs(), &[&args.seq])?;
+        return super::simulate_chains::run(&args, chains);
+    }
+    let sequence = with_overrides(Sequence::from_json(&text).with_context(name)?, &args);
+    check_destinations(outputs(), &[&args.seq])?;
     // Stiff cells can go unstable at the given substeps: the library repeats the fold with more.
     let folded = fold_with_progress(sequence, &args)?;
     if let Some(safe) = &folded.safe_settings {
@@ -111,7 +117,7 @@ pub fn run(args: Args) -> Result<()> {
 
 /// The files `simulate` can write.
 #[derive(Clone, Copy)]
-enum Output {
+pub(super) enum Output {
     Report,
     Svg,
     Png,
@@ -119,7 +125,7 @@ enum Output {
 }
 
 /// Every output asked for, with its path.
-fn output_paths(args: &Args) -> Vec<(&Path, Output)> {
+pub(super) fn output_paths(args: &Args) -> Vec<(&Path, Output)> {
     [
         (&args.out, Output::Report),
         (&args.svg, Output::Svg),
@@ -131,19 +137,18 @@ fn output_paths(args: &Args) -> Vec<(&Path, Output)> {
     .collect()
 }
 
-fn read_sequence(args: &Args) -> Result<Sequence> {
-    let text = softfold::input::read_text(&args.seq)?;
-    let sequence = Sequence::from_json(&text).with_context(|| format!("{}", args.seq.display()))?;
+/// `sequence` with the simulation parameters `args` override.
+pub(super) fn with_overrides(sequence: Sequence, args: &Args) -> Sequence {
     let overrides = SimOverrides {
         fold_steps: args.steps,
         membrane_bodies: args.membrane_bodies,
         substeps: args.substeps,
         until_settled: args.until_settled,
     };
-    Ok(overrides.apply(sequence))
+    overrides.apply(sequence)
 }
 
-fn print_summary(model: &ChainModel, outcome: &FoldOutcome, wall_s: f64) {
+pub(super) fn print_summary(model: &ChainModel, outcome: &FoldOutcome, wall_s: f64) {
     let list = |v: &[f64], digits: usize| {
         v.iter()
             .map(|x| format!("{x:.digits$}"))

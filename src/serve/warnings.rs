@@ -57,6 +57,18 @@ pub fn page_warnings(run: &DesignRun, target: &Target, cfg: &DesignConfig) -> Ve
                     ),
                     Vec::new(),
                 ),
+                DesignWarning::ChainsOverlap {
+                    chains: [a, b],
+                    depth_pitch,
+                } => (
+                    "chains_overlap",
+                    format!(
+                        "Cells of chains {a} and {b} overlap by {depth_pitch:.2} cell spacings \
+                         where the assembly lays them: each fits folded apart, side by side \
+                         they would push each other."
+                    ),
+                    Vec::new(),
+                ),
                 DesignWarning::NotSettled { steps } => (
                     "not_settled",
                     format!(

@@ -36,9 +36,23 @@ struct Picture {
     alpha: Vec<f32>,
 }
 
+/// How many shapes a picture may hold.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum ShapeCount {
+    /// One: several disconnected shapes are an error.
+    One,
+    /// Any number: their mask is returned as it is, pinholes not filled when there are several
+    /// (each shape's are filled on its own, [`fill_pinholes`]).
+    Several,
+}
+
 /// Decodes a PNG (any bit depth, grey or colour, with or without alpha) into a region mask in
 /// the PNG's pixel frame (world = source pixels with y negated). At most [`MAX_PNG_PIXELS`].
-pub(crate) fn png_region(name: &str, bytes: &[u8]) -> Result<(Mask, Frame), ShapeError> {
+pub(crate) fn png_region(
+    name: &str,
+    bytes: &[u8],
+    count: ShapeCount,
+) -> Result<(Mask, Frame), ShapeError> {
     let bad = |e: image::ImageError| ShapeError::BadFormat {
         name: name.to_string(),
         format: "PNG",
@@ -59,15 +73,19 @@ pub(crate) fn png_region(name: &str, bytes: &[u8]) -> Result<(Mask, Frame), Shap
         });
     }
     let img = reader().decode().map_err(bad)?;
-    image_region(name, &img)
+    image_region(name, &img, count)
 }
 
 /// The region mask of a decoded image, as [`png_region`] finds it.
-fn image_region(name: &str, img: &image::DynamicImage) -> Result<(Mask, Frame), ShapeError> {
+fn image_region(
+    name: &str,
+    img: &image::DynamicImage,
+    count: ShapeCount,
+) -> Result<(Mask, Frame), ShapeError> {
     let factor = (img.width().max(img.height()) as usize)
         .div_ceil(PNG_MAX_SIDE_PX)
         .max(1);
-    let mask = foreground(name, &averaged(img, factor))?;
+    let mask = foreground(name, &averaged(img, factor), count)?;
     let frame = Frame {
         origin: [0.0, 0.0],
         pixel_size: factor as f64,
@@ -104,7 +122,7 @@ pub(crate) fn pixels_region(
     let img = image::GrayImage::from_raw(w, h, grey).ok_or_else(|| ShapeError::EmptyImage {
         name: name.to_string(),
     })?;
-    image_region(name, &image::DynamicImage::ImageLuma8(img))
+    image_region(name, &image::DynamicImage::ImageLuma8(img), ShapeCount::One)
 }
 
 /// Grey level (composited over white, so that transparent pixels read as light background) and
@@ -144,7 +162,11 @@ fn averaged(img: &image::DynamicImage, factor: usize) -> Picture {
 
 /// Parses and rasterizes an SVG (transforms, viewBox, fills and strokes honoured by usvg) into
 /// a region mask whose world frame is the SVG canvas with y negated.
-pub(crate) fn svg_region(name: &str, bytes: &[u8]) -> Result<(Mask, Frame), ShapeError> {
+pub(crate) fn svg_region(
+    name: &str,
+    bytes: &[u8],
+    count: ShapeCount,
+) -> Result<(Mask, Frame), ShapeError> {
     let bad = |detail: String| ShapeError::BadFormat {
         name: name.to_string(),
         format: "SVG",
@@ -202,7 +224,7 @@ pub(crate) fn svg_region(name: &str, bytes: &[u8]) -> Result<(Mask, Frame), Shap
         picture.grey.push(lum + (1.0 - a));
         picture.alpha.push(a);
     }
-    let mask = foreground(name, &picture)?;
+    let mask = foreground(name, &picture, count)?;
     if mask.count() == 0 {
         return Err(no_geometry());
     }
@@ -352,7 +374,7 @@ fn tag_end(bytes: &[u8], from: usize) -> usize {
 /// otherwise the grey level, split by Otsu's threshold. Of the two classes, the background is
 /// the one that covers most of the image border, so dark-on-light and light-on-dark both work.
 /// Specks are dropped and pinholes filled, so scanning noise does not add shapes or loops.
-fn foreground(name: &str, p: &Picture) -> Result<Mask, ShapeError> {
+fn foreground(name: &str, p: &Picture, count: ShapeCount) -> Result<Mask, ShapeError> {
     let empty = || ShapeError::EmptyImage {
         name: name.to_string(),
     };
@@ -381,13 +403,14 @@ fn foreground(name: &str, p: &Picture) -> Result<Mask, ShapeError> {
     let shape_is_high = 2 * high_on_border < border_len;
     let mut mask = Mask::from_fn(p.width, p.height, |c, r| high.get(c, r) == shape_is_high);
     let shapes = remove_specks(&mut mask);
-    match shapes {
-        0 => Err(empty()),
-        1 => {
+    match (shapes, count) {
+        (0, _) => Err(empty()),
+        (1, _) => {
             fill_pinholes(&mut mask);
             Ok(mask)
         }
-        count => Err(ShapeError::Disconnected {
+        (_, ShapeCount::Several) => Ok(mask),
+        (count, ShapeCount::One) => Err(ShapeError::Disconnected {
             name: name.to_string(),
             count,
         }),
@@ -450,7 +473,7 @@ fn remove_specks(mask: &mut Mask) -> usize {
 }
 
 /// Fills holes (background components not touching the border) much smaller than the shape.
-fn fill_pinholes(mask: &mut Mask) {
+pub(crate) fn fill_pinholes(mask: &mut Mask) {
     let (w, h) = (mask.width(), mask.height());
     let inverse = Mask::from_fn(w, h, |c, r| !mask.get(c, r));
     let max_hole = (mask.count() as f64 * SPECK_FRACTION) as usize;

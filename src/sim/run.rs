@@ -104,14 +104,19 @@ impl Simulated {
     pub fn report_json(&self, input: &Path) -> Result<String, serde_json::Error> {
         crate::output::pretty_json(&SimulationReport {
             input,
-            fold: FoldReport::new(
-                self.backend,
-                &self.sequence,
-                self.safe_settings.clone(),
-                &self.model.cells,
-                &self.outcome,
-                self.wall_s,
-            ),
+            fold: self.fold_report(),
         })
+    }
+
+    /// The measurements and every parameter of this fold, as result.json records them.
+    pub fn fold_report(&self) -> FoldReport<'_> {
+        FoldReport::new(
+            self.backend,
+            &self.sequence,
+            self.safe_settings.clone(),
+            &self.model.cells,
+            &self.outcome,
+            self.wall_s,
+        )
     }
 }
