@@ -108,6 +108,11 @@ pub fn procrustes_rmsd(a: &[[f64; 2]], b: &[[f64; 2]]) -> Result<f64, ShapeError
 
 /// Distance from point p to segment a-b.
 pub(super) fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    point_segment_squared(p, a, b).sqrt()
+}
+
+/// The square of [`point_segment`]: what a nearest segment is found by, one root for all.
+fn point_segment_squared(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     let d = sub(b, a);
     let len2 = norm2(d);
     let t = if len2 == 0.0 {
@@ -115,7 +120,7 @@ pub(super) fn point_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     } else {
         (((p[0] - a[0]) * d[0] + (p[1] - a[1]) * d[1]) / len2).clamp(0.0, 1.0)
     };
-    norm2(sub(p, [a[0] + t * d[0], a[1] + t * d[1]])).sqrt()
+    norm2(sub(p, [a[0] + t * d[0], a[1] + t * d[1]]))
 }
 
 /// A segment with its direction and length, for the rows of its capsule (the points within a
@@ -191,11 +196,13 @@ pub(super) fn segments(
     })
 }
 
-/// Distance from a point to the nearest point of the curves.
+/// Distance from a point to the nearest point of the curves (the root of the least square:
+/// the same number as the least root, since a correctly rounded root is monotone).
 fn to_curves(p: [f64; 2], curves: &[Vec<[f64; 2]>]) -> f64 {
     segments(curves)
-        .map(|(a, b)| point_segment(p, a, b))
+        .map(|(a, b)| point_segment_squared(p, a, b))
         .fold(f64::INFINITY, f64::min)
+        .sqrt()
 }
 
 /// Farthest any point of segment a-b is from its nearest point in `points`, and that point of
@@ -266,9 +273,27 @@ pub fn hausdorff_farthest(points: &[[f64; 2]], curves: &[Vec<[f64; 2]>]) -> (f64
         return (f64::INFINITY, first);
     }
     let forward = points.iter().map(|&p| (to_curves(p, curves), p));
-    let backward = segments(curves).map(|(a, b)| segment_to_points(a, b, points));
-    forward.chain(backward).fold((0.0, points[0]), farther)
+    let mut farthest = forward.fold((0.0, points[0]), farther);
+    for (a, b) in segments(curves) {
+        // No point of the segment is farther from the set than both its ends are from any one
+        // point of it (that distance is convex along the segment): a segment this bound puts
+        // nearer than the farthest so far cannot be farther, and is not walked.
+        let bound = points
+            .iter()
+            .map(|&c| norm2(sub(a, c)).max(norm2(sub(b, c))))
+            .fold(f64::INFINITY, f64::min)
+            .sqrt();
+        if bound < farthest.0 * (1.0 - HAUSDORFF_BOUND_SLACK) {
+            continue;
+        }
+        farthest = farther(farthest, segment_to_points(a, b, points));
+    }
+    farthest
 }
+
+/// Relative slack on the bound that skips a segment in [`hausdorff_farthest`]: far above the
+/// rounding of the walk's distances, so that a skipped segment could never have won.
+const HAUSDORFF_BOUND_SLACK: f64 = 1e-12;
 
 #[cfg(test)]
 mod tests {
