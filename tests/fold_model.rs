@@ -1,7 +1,7 @@
 //! The fold lookup table as a forward model: its prediction of a chain against a full
 //! simulation of the same chain, and its interpolation behaving as documented.
 use softfold::characterize::sweep::chain;
-use softfold::characterize::{FoldModel, FoldTable};
+use softfold::characterize::{FoldModel, FoldTable, TABLE_SPREAD_FORCES_N};
 use softfold::design::{DesignConfig, LOW_MAGNET_FORCE_N};
 use softfold::sim::{
     fold, measure, Backend, FoldDirection, SimConfig, Vec2, DEFAULT_MAGNET_FORCE_N,
@@ -111,14 +111,48 @@ fn force_index(table: &FoldTable, force_n: f64) -> usize {
         .unwrap_or_else(|| panic!("the table has {force_n} N"))
 }
 
+/// The shipped table holds the forces the design chooses among, and 10 % either side of each:
+/// the fabrication spread's magnets, which the success estimate predicts.
 #[test]
-fn the_design_chooses_among_the_tables_forces() {
+fn the_table_holds_the_designs_forces_and_their_spread() {
     let table = FoldModel::builtin().unwrap().table();
-    assert_eq!(
-        DesignConfig::default().magnet_forces_n,
-        table.magnet_forces_n,
-        "the design's default forces are the shipped table's"
-    );
+    assert_eq!(table.magnet_forces_n, TABLE_SPREAD_FORCES_N);
+    for f in DesignConfig::default().magnet_forces_n {
+        for g in [f * 0.9, f, f * 1.1] {
+            assert!(
+                table.magnet_forces_n.iter().any(|t| (t - g).abs() < 1e-9),
+                "{g} N"
+            );
+        }
+    }
+}
+
+/// Between a force and 10 % more, every like fold of the table turns further (by 0.1 to 2.5 deg)
+/// and packs its cells closer on average (by 0.2 to 0.4 %; within 1.4 % at every grid point):
+/// the spread's forces continue the table's smoothly.
+#[test]
+fn ten_percent_stronger_magnets_fold_a_little_further() {
+    let table = FoldModel::builtin().unwrap().table();
+    let k = table.pressure_constants.len();
+    for (weak, strong) in [(0.45, 0.5), (0.5, 0.55), (1.35, 1.5), (1.5, 1.65)] {
+        let (w, s) = (force_index(table, weak), force_index(table, strong));
+        let mut closer = 0.0;
+        for c in (0..k * k * k).map(|i| [i / (k * k), (i / k) % k, i % k]) {
+            let (a, b) = (table.same[table.index(w, c)], table.same[table.index(s, c)]);
+            let more = b.turning_deg - a.turning_deg;
+            assert!(
+                (0.05..3.0).contains(&more),
+                "{c:?} at {weak} and {strong} N: {more}"
+            );
+            let shorter = a.pitch_before_m - b.pitch_before_m;
+            assert!(
+                shorter.abs() < 0.015 * a.pitch_before_m,
+                "{c:?}: {a:?} {b:?}"
+            );
+            closer += shorter;
+        }
+        assert!(closer > 0.0, "{weak} to {strong} N: {closer}");
+    }
 }
 
 /// Weaker magnets pull the membranes together less: at every grid point of the table both joints

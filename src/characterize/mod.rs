@@ -6,4 +6,7 @@ pub mod study;
 pub mod sweep;
 pub mod table;
 
-pub use table::{FoldModel, FoldTable, TableError, LOW_MAGNET_FORCE_N, TABLE_MAGNET_FORCES_N};
+pub use table::{
+    FoldModel, FoldTable, TableError, LOW_MAGNET_FORCE_N, TABLE_MAGNET_FORCES_N,
+    TABLE_SPREAD_FORCES_N,
+};

@@ -20,9 +20,14 @@ pub const TABLE_FORMAT_VERSION: u32 = 1;
 /// suit gentle curves.
 pub const LOW_MAGNET_FORCE_N: f64 = 0.5;
 
-/// Magnet forces of the fold table, N: what `softfold characterize table` sweeps by default and
-/// the forces a design chooses among by default.
+/// Magnet forces a design chooses among by default, N: the fold table's own, beside
+/// [`TABLE_SPREAD_FORCES_N`].
 pub const TABLE_MAGNET_FORCES_N: [f64; 2] = [LOW_MAGNET_FORCE_N, DEFAULT_MAGNET_FORCE_N];
+
+/// Every magnet force of the shipped fold table, N, and what `softfold characterize table` sweeps
+/// by default: [`TABLE_MAGNET_FORCES_N`] and 10 % either side of each, so that the fold table
+/// can predict copies of a design whose magnets are off by the fabrication spread's +-10 %.
+pub const TABLE_SPREAD_FORCES_N: [f64; 6] = [0.45, 0.5, 0.55, 1.35, 1.5, 1.65];
 
 /// Errors of the fold model; one line each.
 #[derive(Debug, thiserror::Error)]

@@ -9,7 +9,7 @@ use crate::cmd::output::{check_outputs, write_figure, write_json};
 use crate::cmd::progress;
 use crate::cmd::stdout::outln;
 use softfold::benchmark::accuracy::{self, AccuracyRow};
-use softfold::characterize::FoldModel;
+use softfold::characterize::{FoldModel, TABLE_MAGNET_FORCES_N};
 use softfold::render::figure::{ramp, Plot};
 use softfold::sim::Backend;
 
@@ -21,8 +21,8 @@ pub struct AccuracyArgs {
     /// The Pareto plot (time against error); an SVG is written beside it.
     #[arg(long, default_value = "pareto.png")]
     png: PathBuf,
-    /// Magnet forces every chain is folded at, N, comma-separated (default: the fold table's,
-    /// the forces a design may choose and screen at).
+    /// Magnet forces every chain is folded at, N, comma-separated (default: the forces a design
+    /// chooses among and screens at, 0.5 and 1.5).
     #[arg(long, value_delimiter = ',')]
     forces: Vec<f64>,
 }
@@ -31,7 +31,7 @@ pub fn run(args: AccuracyArgs) -> Result<()> {
     check_outputs([args.out.as_path()], [args.png.as_path()])?;
     let table = FoldModel::builtin()?;
     let forces = if args.forces.is_empty() {
-        table.table().magnet_forces_n.clone()
+        TABLE_MAGNET_FORCES_N.to_vec()
     } else {
         args.forces.clone()
     };

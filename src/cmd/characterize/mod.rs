@@ -11,7 +11,7 @@ use super::output::{check_destinations, check_outputs, write_json};
 use super::progress;
 use super::workers;
 use softfold::characterize::generate::{generate_table, TableGrid};
-use softfold::characterize::TABLE_MAGNET_FORCES_N;
+use softfold::characterize::TABLE_SPREAD_FORCES_N;
 use softfold::numeric::log_spaced;
 use softfold::sim::cell::SoftnessPreset;
 use softfold::sim::{Backend, SimConfig};
@@ -88,8 +88,8 @@ struct GridArgs {
 #[derive(clap::Args)]
 struct TableArgs {
     /// Magnet forces of the table, N (default: the forces the design chooses among, 0.5 and
-    /// 1.5).
-    #[arg(long, value_delimiter = ',', default_values_t = TABLE_MAGNET_FORCES_N)]
+    /// 1.5, and 10 % either side of each for the fabrication spread).
+    #[arg(long, value_delimiter = ',', default_values_t = TABLE_SPREAD_FORCES_N)]
     forces: Vec<f64>,
     /// Pressure-constant levels per cell, log-spaced from max_soft to max_stiff.
     #[arg(long, default_value_t = 8)]
