@@ -158,11 +158,15 @@ fn print_summary(assembly: &Assembly, cfg: &DesignConfig, dir: &Path) {
     }
     let v = &assembly.score;
     eprintln!(
-        "assembly: {} cells, Hausdorff {:.2} pitch, IoU {:.2}: {} both tolerances (Hausdorff <= {} pitch, IoU >= {}); deepest overlap between chains {}",
+        "assembly: {} cells, Hausdorff {:.2} pitch, IoU {:.2}: {} (Hausdorff <= {} pitch, IoU >= {}); deepest overlap between chains {}",
         v.cells,
         v.hausdorff_pitch,
         v.iou,
-        if v.within_tolerances { "meets" } else { "misses" },
+        if v.within_tolerances {
+            "meets both tolerances"
+        } else {
+            "does not meet both tolerances"
+        },
         cfg.hausdorff_tolerance_pitch,
         cfg.iou_tolerance,
         v.overlap
