@@ -1,7 +1,9 @@
 //! The layout ceiling: a layout's points taken as a chain folded exactly onto them. Before any
 //! fold it says whether a target can be covered within the tolerances, and where it cannot.
 use softfold::characterize::FoldModel;
-use softfold::design::layout::{layout_ceilings, Layout, LayoutCeiling, Placement};
+use softfold::design::ceiling::{layout_ceilings, LayoutCeiling};
+use softfold::design::layout::Layout;
+use softfold::design::placement::Placement;
 use softfold::design::{plan_layouts, DesignConfig};
 use softfold::shape::{Frame, Mask, SourceKind, Target};
 

@@ -9,7 +9,7 @@ mod common;
 
 use common::num;
 use serde_json::Value;
-use softfold::design::predict::{UNSURE_HAUSDORFF_MARGIN_PITCH, UNSURE_IOU_MARGIN};
+use softfold::design::predict::near_tolerance;
 use softfold::design::DesignConfig;
 use softfold::sim::{fold, measure, Backend, Sequence, SimConfig, Vec2};
 
@@ -43,14 +43,6 @@ fn predict_with_summary(target: &str, out: &Path, extra: &[&str]) -> (Value, Str
     (serde_json::from_slice(&report).unwrap(), stderr)
 }
 
-/// Whether a prediction of `(hausdorff_pitch, iou)` lies as near the default tolerances as
-/// `near_tolerance` says a prediction must to be unsure.
-fn near_a_tolerance(hausdorff_pitch: f64, iou: f64) -> bool {
-    let cfg = DesignConfig::default();
-    (iou - cfg.iou_tolerance).abs() <= UNSURE_IOU_MARGIN
-        || (hausdorff_pitch - cfg.hausdorff_tolerance_pitch).abs() <= UNSURE_HAUSDORFF_MARGIN_PITCH
-}
-
 /// The L: a prediction within both tolerances, written beside (not over) a design's files, that
 /// records its parameters, predicts every cell's turning within the range its folds reach, and
 /// whose sequence, simulated, turns as predicted.
@@ -75,11 +67,8 @@ fn the_l_is_predicted_to_fold_and_folds_as_predicted() {
         h <= num(params, "hausdorff_tolerance_pitch") && iou >= num(params, "iou_tolerance");
     assert_eq!(report["within_tolerances"], within, "{predicted}");
     assert!(within, "the L is predicted to miss: {h} pitch, IoU {iou}");
-    assert_eq!(
-        report["near_tolerance"],
-        near_a_tolerance(h, iou),
-        "{predicted}"
-    );
+    // Predicted at 0.51 pitch and IoU 0.85: farther from both tolerances than the unsure margins.
+    assert_eq!(report["near_tolerance"], false, "{predicted}");
 
     let turning = report["turning"].as_array().unwrap();
     let cells = report["cells"].as_array().unwrap().len();
@@ -175,7 +164,11 @@ fn a_prediction_near_a_tolerance_says_its_verdict_is_unsure() {
         let (report, stderr) = predict_with_summary(target, &out, &[]);
         let predicted = &report["predicted"];
         let (h, iou) = (num(predicted, "hausdorff_pitch"), num(predicted, "iou"));
-        assert_eq!(near_a_tolerance(h, iou), near, "{target}: {predicted}");
+        // The sans Z lies within 0.05 IoU of the 0.7 tolerance; the L lies farther than that
+        // and than 0.1 pitch from the 0.75 pitch one.
+        let iou_near = (iou - 0.7).abs() <= 0.05;
+        assert_eq!(iou_near, near, "{target}: {predicted}");
+        assert!(near || (h - 0.75).abs() > 0.1, "{target}: {predicted}");
         assert_eq!(report["near_tolerance"], near, "{target}");
         assert_eq!(stderr.contains("least sure"), near, "{target}: {stderr}");
     }
@@ -207,7 +200,8 @@ fn bench_corpus_predicts_without_simulating() {
     let success = num(row, "hausdorff_pitch") <= 0.75 && num(row, "iou") >= 0.7;
     assert_eq!(row["success"], success, "{row}");
     assert_eq!(report["succeeded"], u64::from(success));
-    let near = near_a_tolerance(num(row, "hausdorff_pitch"), num(row, "iou"));
+    let score = (num(row, "hausdorff_pitch"), num(row, "iou"));
+    let near = near_tolerance(&DesignConfig::default(), score);
     assert_eq!(row["near_tolerance"], near, "{row}");
     let unsure = format!("{} of the 1 predictions lie within", u64::from(near));
     assert!(stdout.contains(&unsure), "{stdout}");

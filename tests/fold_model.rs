@@ -12,6 +12,11 @@ use softfold::sim::{
 /// three-cell folds; in a chain, neighbours' folds interact).
 const MAX_MEAN_TURNING_ERROR_DEG: f64 = 5.0;
 
+/// How far a table entry folded again may lie from the stored one: turning, deg, and centre
+/// distances, simulation m (a pitch is about 3.6).
+const REGENERATED_TURNING_DEG: f64 = 0.01;
+const REGENERATED_PITCH_M: f64 = 1e-4;
+
 fn turning(centres: &[[f64; 2]]) -> Vec<f64> {
     let c: Vec<Vec2> = centres.iter().map(|p| Vec2::new(p[0], p[1])).collect();
     measure::turning_deg(&c)
@@ -180,4 +185,37 @@ fn weaker_magnets_fold_every_cell_less() {
             "{c:?}: {w:?} against {s:?}"
         );
     }
+}
+
+/// One entry of data/fold_table.json folded again now, with the parameters and backend the file
+/// records, gives the stored fold: the shipped table still matches the model. The entry is an
+/// opposite fold at the default force of a soft, a middling and a stiff cell, where the
+/// membrane, the magnets and the pressure all shape the fold. Measured: 6e-5 deg and 2e-7 m
+/// from the stored fold (not to the bit); a change to the model that moves a fold shows as
+/// degrees and hundredths of a metre.
+#[test]
+fn a_regenerated_table_entry_matches_the_shipped_one() {
+    use softfold::characterize::generate::{table_fold, TableGrid};
+    let table = FoldModel::builtin()
+        .expect("the shipped table loads")
+        .table();
+    let grid = TableGrid {
+        magnet_forces_n: table.magnet_forces_n.clone(),
+        pressure_constants: table.pressure_constants.clone(),
+    };
+    let force = force_index(table, DEFAULT_MAGNET_FORCE_N);
+    let k = table.pressure_constants.len();
+    let cells = [1, k / 2, k - 2];
+    let entry = table.index(force, cells);
+    // The opposite folds follow the same ones in the grid's order.
+    let model = grid
+        .model(grid.runs() / 2 + entry, &table.generated_with.sim)
+        .unwrap();
+    let outcome = fold(&model, table.generated_with.backend, &mut |_, _| {}).unwrap();
+    assert!(outcome.settled);
+    let (now, stored) = (table_fold(&outcome), table.opposite[entry]);
+    let near = (now.turning_deg - stored.turning_deg).abs() <= REGENERATED_TURNING_DEG
+        && (now.pitch_before_m - stored.pitch_before_m).abs() <= REGENERATED_PITCH_M
+        && (now.pitch_after_m - stored.pitch_after_m).abs() <= REGENERATED_PITCH_M;
+    assert!(near, "{cells:?}: folded {now:?}, stored {stored:?}");
 }

@@ -386,7 +386,7 @@ fn design_work_is_bounded() {
         ),
         (
             r#"{"max_cells": 64, "sim": {"membrane_bodies": 400, "substeps": 8}}"#.into(),
-            "sim: one step would take".into(),
+            "invalid simulation parameters: one step would take".into(),
         ),
     ] {
         let config = write(d, "config.json", config.as_bytes());

@@ -127,15 +127,15 @@ fn a_coarse_start_needs_a_fold_to_rest_and_a_valid_setting() {
         coarse_start: Some(SCREENING),
         ..SimConfig::default()
     };
-    let err = fixed.validate().unwrap_err();
+    let err = fixed.validate().unwrap_err().to_string();
     assert!(err.contains("coarse_start needs until_settled"), "{err}");
     let odd = settled(Some(SimSetting {
         membrane_bodies: 30,
         ..SCREENING
     }));
-    let err = odd.validate().unwrap_err();
+    let err = odd.validate().unwrap_err().to_string();
     assert!(
-        err.starts_with("coarse_start: membrane_bodies must be a multiple of 4"),
+        err.contains("coarse_start: membrane_bodies must be a multiple of 4"),
         "{err}"
     );
 }

@@ -111,35 +111,24 @@ fn early_stop_matches_long_run(
     (early, long)
 }
 
-/// Two max_soft cells creep into contact for about 800 steps at cell speeds near `settle_speed`
-/// (a criterion on speed alone was reverted for stopping this pair too early).
+/// Two max_soft cells at the default 1.5 N first snap half closed, bounce back (a moment at rest)
+/// and then creep into contact for another thousand steps at cell speeds near `settle_speed`: the
+/// settle window must outlast the bounce (a criterion on speed alone was reverted for stopping
+/// this pair too early). Measured: stopping after 200 steps below `settle_speed` alone, the fast
+/// backend measures a contact 0.19 short (0.05 for rapier); a 300-step window with a 0.03 m
+/// bound, 0.15 short.
 #[test]
-fn a_soft_pair_stops_early_with_the_contact_of_a_long_run() {
-    let (early, _) = early_stop_matches_long_run(
-        "soft pair",
-        Backend::Rapier,
-        &[MaxSoft, MaxSoft],
-        &[Up],
-        DEFAULT_MAGNET_FORCE_N,
-    );
-    // Measured: 1296 steps, fewer than the paper's 2200.
-    assert!(early.steps < 2200, "{} steps", early.steps);
-}
-
-/// At 1.5 N the pair first snaps half closed, bounces back (a moment at rest) and then creeps on
-/// for another thousand steps: the settle window must outlast the bounce. Measured: stopping
-/// after 200 steps below `settle_speed` alone, the fast backend measures a contact 0.19 short
-/// (0.05 for rapier); a 300-step window with a 0.03 m bound, 0.15 short.
-#[test]
-fn a_soft_pair_at_low_force_is_not_stopped_at_its_bounce() {
+fn a_soft_pair_stops_early_with_the_contact_of_a_long_run_not_at_its_bounce() {
     for backend in [Backend::Fast, Backend::Rapier] {
-        early_stop_matches_long_run(
-            "soft pair at 1.5 N",
+        let (early, _) = early_stop_matches_long_run(
+            "soft pair",
             backend,
             &[MaxSoft, MaxSoft],
             &[Up],
-            1.5,
+            DEFAULT_MAGNET_FORCE_N,
         );
+        // Measured (rapier): 1296 steps, fewer than the paper's 2200.
+        assert!(early.steps < 2200, "{backend:?}: {} steps", early.steps);
     }
 }
 

@@ -7,6 +7,14 @@ use softfold::sim::{
 mod common;
 
 const MAGNET_FORCE_N: f64 = 1.5;
+/// Alpha of three cells at max and min softness in the paper's simulator (Fig. S3b), deg.
+const PAPER_ALPHA_MAX_SOFT_DEG: f64 = 87.0;
+const PAPER_ALPHA_MAX_STIFF_DEG: f64 = 148.0;
+/// How far this model's alpha may lie from the paper's, deg (measured here: +10.7 at max_soft,
+/// -11.7 at max_stiff).
+const ALPHA_RESIDUAL_DEG: f64 = 15.0;
+/// The least closing from max_stiff to max_soft, deg: half the paper's 61 (measured here 38.6).
+const MIN_ALPHA_RANGE_DEG: f64 = 30.0;
 
 fn triple(preset: SoftnessPreset) -> FoldOutcome {
     let model = common::chain(
@@ -68,4 +76,20 @@ fn alpha_closes_with_softness() {
             p[1].name()
         );
     }
+    // The paper's simulator (Fig. S3b) spans 87 deg at max softness to 148 deg at min softness;
+    // this model, at 1.5 N and the default fold protocol, 98 to 136 deg.
+    let (softest, stiffest) = (outcomes[0].alpha_deg[0], outcomes[2].alpha_deg[0]);
+    assert!(
+        (softest - PAPER_ALPHA_MAX_SOFT_DEG).abs() <= ALPHA_RESIDUAL_DEG,
+        "max_soft alpha {softest} deg, the paper's {PAPER_ALPHA_MAX_SOFT_DEG}"
+    );
+    assert!(
+        (stiffest - PAPER_ALPHA_MAX_STIFF_DEG).abs() <= ALPHA_RESIDUAL_DEG,
+        "max_stiff alpha {stiffest} deg, the paper's {PAPER_ALPHA_MAX_STIFF_DEG}"
+    );
+    assert!(
+        stiffest - softest >= MIN_ALPHA_RANGE_DEG,
+        "softness closes alpha by only {} deg",
+        stiffest - softest
+    );
 }

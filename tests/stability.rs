@@ -1,7 +1,8 @@
 //! Hard cases for the forward simulator: cells far stiffer than the presets, and a setting at which
 //! the rapier reference is known to blow up. A stable run must keep its physics (finite state, cell
 //! areas, closed hinges); an unstable one must stop with a diagnosis, not a panic or NaN.
-use softfold::design::layout::{Layout, Placement};
+use softfold::design::layout::Layout;
+use softfold::design::placement::Placement;
 use softfold::design::verify::verify;
 use softfold::shape::Target;
 use softfold::sim::measure::{interpenetrations, widest_hinge_gap};

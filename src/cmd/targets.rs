@@ -6,7 +6,7 @@ use anyhow::{bail, Context, Result};
 use serde::Serialize;
 
 use softfold::characterize::FoldModel;
-use softfold::design::layout::{best_ceiling_per_count, layout_ceilings, LayoutCeiling};
+use softfold::design::ceiling::{best_ceiling_per_count, layout_ceilings, LayoutCeiling};
 use softfold::design::{cell_counts, plan_layouts_of, DesignConfig};
 use softfold::numeric::fixed;
 use softfold::render::plot::Canvas;

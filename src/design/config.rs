@@ -2,7 +2,7 @@
 //! is judged by.
 use serde::{Deserialize, Serialize};
 
-use super::layout::{Placement, PlacementGoal};
+use super::placement::{Placement, PlacementGoal};
 use super::screen_setting::ScreenChoice;
 use super::DesignError;
 use crate::characterize::TABLE_MAGNET_FORCES_N;
@@ -263,8 +263,7 @@ impl DesignConfig {
         }
         if let ScreenChoice::Fixed(m) = &self.screening {
             let sim = m.apply(&self.sim);
-            sim.validate()
-                .map_err(|e| DesignError::InvalidConfig(format!("screening: {e}")))?;
+            sim.validate().map_err(DesignError::Screening)?;
         }
         if !(0.0..=1.0).contains(&self.iou_tolerance) {
             return bad("iou_tolerance must be in [0, 1]");
@@ -299,10 +298,8 @@ impl DesignConfig {
                 forces.len()
             )));
         }
-        self.sim.validate().map_err(DesignError::InvalidConfig)?;
-        self.sim
-            .validate_step_work(self.max_cells)
-            .map_err(|e| DesignError::InvalidConfig(format!("sim: {e}")))
+        self.sim.validate()?;
+        Ok(self.sim.validate_step_work(self.max_cells)?)
     }
 
     /// What the search minimizes and the verified designs are ranked by: the Hausdorff distance

@@ -15,7 +15,8 @@ use crate::sim::{CellSpec, FoldDirection, Sequence, SimConfig, Softness, Softnes
 
 use super::directions::choose_directions;
 use super::fabrication::nearest_preset;
-use super::layout::{fit_to_layout, Layout, Placement};
+use super::layout::Layout;
+use super::placement::{fit_to_layout, Placement};
 use super::qp::{assign_softness, QpWeights, SoftnessProblem};
 use super::{DesignConfig, DesignError, Reporter, SoftnessMode};
 

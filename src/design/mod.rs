@@ -16,12 +16,13 @@
 //!    Both stages fold through `folder`, each fold by [`verify`](verify::verify).
 //! 7. `searched::layout_report`, the cells' turning against their folds' range ([`turning`])
 //!    and [`warnings`]: what the report says of it, and the ceilings of its layouts
-//!    ([`layout`]).
+//!    ([`ceiling`]).
 //!
 //! Stages 1 to 4 are `searched`, shared with [`predict::predict`], which reports the fold
 //! table's best design, placed as in stage 7, without simulating.
 //! [`chains`] designs several chains, each by these stages, for a target of several shapes or a
 //! shape one chain cannot fold.
+pub mod ceiling;
 pub mod chains;
 mod config;
 pub mod directions;
@@ -31,6 +32,7 @@ mod folder;
 pub mod job;
 pub mod layout;
 pub mod overlay;
+pub mod placement;
 pub mod predict;
 pub mod progress;
 pub mod qp;
@@ -51,14 +53,15 @@ use crate::characterize::{FoldModel, TableError};
 use crate::render::RenderError;
 use crate::shape::{ShapeError, Target};
 use crate::sim::{Backend, SimError};
+use ceiling::LayoutCeiling;
 pub(crate) use config::within_tolerances;
 pub use config::{
     DesignConfig, SoftnessMode, MAX_GENERATIONS, MAX_POPULATION, MAX_QP_ITERATIONS, MAX_ROUNDS,
     MAX_SCREEN_CANDIDATES, MIN_CELLS, MIN_POPULATION,
 };
 use folder::{Folder, Simulator};
+use layout::Layout;
 pub use layout::{cell_counts, plan_layouts, plan_layouts_of};
-use layout::{Layout, LayoutCeiling};
 pub use progress::{CancelFlag, Progress, Reporter, Stage};
 use screen_setting::{choose_screening, ScreenPick};
 use screening::{screen_and_correct, ScreeningCheck};
@@ -96,6 +99,9 @@ pub enum DesignError {
     },
     #[error("invalid design parameters: {0}")]
     InvalidConfig(String),
+    /// The fixed screening setting cannot run on the design's simulation parameters.
+    #[error("screening: {0}")]
+    Screening(SimError),
     /// Data built into softfold (`data/`) does not read: the build is broken, not the input.
     #[error("corrupt built-in data: {0}")]
     BuiltinData(String),

@@ -7,6 +7,7 @@ use crate::render::{
 use crate::shape::{Region, Target};
 use crate::sim::{ChainModel, Vec2};
 
+use super::ceiling::Uncovered;
 use super::layout::Layout;
 use super::predict::Prediction;
 use super::turning::{beyond_range, CellTurning};
@@ -205,33 +206,56 @@ fn add_layout_marks(picture: &mut Picture, layout: &Layout, turning: &[CellTurni
 /// where the Hausdorff distance is attained a dot and a circle of that radius, which reaches the
 /// nearest cell centre (or, around a cell centre, the centreline) and has nothing nearer inside.
 fn add_score_marks(picture: &mut Picture, target: &Target, score: &ShapeScore, pitch: f64) {
-    if let Some(uncovered) = score.deepest_uncovered {
-        let [x, y] = target.from_source(uncovered.at_source);
-        let arm = 0.25 * pitch;
-        for (dx, dy) in [(arm, arm), (arm, -arm)] {
-            picture.push(Primitive::Polyline {
-                points: vec![[x - dx, y - dy], [x + dx, y + dy]],
-                stroke: UNCOVERED_BLACK,
-                stroke_width: 0.06 * pitch,
-            });
+    let marks = ScoreMarks {
+        deepest_uncovered: score.deepest_uncovered,
+        hausdorff_farthest_target: score.hausdorff_farthest_target,
+        hausdorff_pitch: score.hausdorff_pitch,
+        pitch,
+    };
+    marks.add_to(picture, target);
+}
+
+/// What the score marks of a fold or of an assembly of chains show, in the target's units.
+pub(super) struct ScoreMarks {
+    pub deepest_uncovered: Option<Uncovered>,
+    pub hausdorff_farthest_target: [f64; 2],
+    pub hausdorff_pitch: f64,
+    /// The cells' pitch, target units.
+    pub pitch: f64,
+}
+
+impl ScoreMarks {
+    /// Draws the marks on `picture`, in the frame of `target`.
+    pub(super) fn add_to(&self, picture: &mut Picture, target: &Target) {
+        let pitch = self.pitch;
+        if let Some(uncovered) = self.deepest_uncovered {
+            let [x, y] = target.from_source(uncovered.at_source);
+            let arm = 0.25 * pitch;
+            for (dx, dy) in [(arm, arm), (arm, -arm)] {
+                picture.push(Primitive::Polyline {
+                    points: vec![[x - dx, y - dy], [x + dx, y + dy]],
+                    stroke: UNCOVERED_BLACK,
+                    stroke_width: 0.06 * pitch,
+                });
+            }
         }
+        let centre = target.from_source(self.hausdorff_farthest_target);
+        picture.push(Primitive::Polyline {
+            points: circle(centre, self.hausdorff_pitch * pitch),
+            stroke: HAUSDORFF_VIOLET,
+            stroke_width: 0.03 * pitch,
+        });
+        picture.push(Primitive::Disc {
+            centre,
+            radius: 0.06 * pitch,
+            fill: HAUSDORFF_VIOLET,
+            stroke: None,
+        });
     }
-    let centre = target.from_source(score.hausdorff_farthest_target);
-    picture.push(Primitive::Polyline {
-        points: circle(centre, score.hausdorff_pitch * pitch),
-        stroke: HAUSDORFF_VIOLET,
-        stroke_width: 0.03 * pitch,
-    });
-    picture.push(Primitive::Disc {
-        centre,
-        radius: 0.06 * pitch,
-        fill: HAUSDORFF_VIOLET,
-        stroke: None,
-    });
 }
 
 /// A closed polyline around `centre` at `radius`, fine enough to look round.
-fn circle([cx, cy]: [f64; 2], radius: f64) -> Vec<[f64; 2]> {
+pub(super) fn circle([cx, cy]: [f64; 2], radius: f64) -> Vec<[f64; 2]> {
     const SEGMENTS: usize = 72;
     (0..=SEGMENTS)
         .map(|k| {

@@ -9,9 +9,10 @@ use crate::characterize::FoldModel;
 use crate::shape::Target;
 use crate::sim::Sequence;
 
+use super::ceiling::LayoutCeiling;
 use super::evolve::Candidate;
 use super::folder::FoldRank;
-use super::layout::{Layout, LayoutCeiling};
+use super::layout::Layout;
 use super::searched::{best_per_layout, layout_report, placed_prediction, searched, Searched};
 use super::turning::CellTurning;
 use super::verify::ShapeScore;

@@ -7,8 +7,9 @@ use crate::sim::{
     Backend, Cell, CellSpec, FoldDirection, SafeSettings, Sequence, SimConfig, SimSetting,
 };
 
+use super::ceiling::LayoutCeiling;
 use super::fabrication::{fabricate, CellFabrication};
-use super::layout::{Layout, LayoutCeiling};
+use super::layout::Layout;
 use super::predict::{Prediction, PredictionTiming};
 use super::robustness::Robustness;
 use super::screen_setting::ScreenPick;

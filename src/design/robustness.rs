@@ -23,7 +23,8 @@ use crate::sim::cell::calibrated_softness_range;
 use crate::sim::chain::MAX_INITIAL_JOINT_ANGLE_DEG;
 use crate::sim::{Backend, CellSpec, Sequence, Softness};
 
-use super::layout::{Layout, Placement};
+use super::layout::Layout;
+use super::placement::Placement;
 use super::verify::verify;
 use super::DesignError;
 

@@ -8,9 +8,11 @@ use std::time::Instant;
 use crate::characterize::FoldModel;
 use crate::shape::Target;
 
+use super::ceiling::{layout_ceilings, LayoutCeiling};
 use super::config::list_forces;
 use super::evolve::{Candidate, Scored, Search};
-use super::layout::{layout_ceilings, plan_layouts, LayoutCeiling, Placement};
+use super::layout::plan_layouts;
+use super::placement::Placement;
 use super::turning;
 use super::verify::{shape_score, ShapeScore};
 use super::warnings::{best_ceiling, ceiling_warning};

@@ -12,7 +12,9 @@ use crate::sim::{
     FoldOutcome, SafeSettings, Sequence, Vec2,
 };
 
-use super::layout::{fit_to_layout, Layout, Placement, Uncovered};
+use super::ceiling::Uncovered;
+use super::layout::Layout;
+use super::placement::{fit_to_layout, Placement};
 use super::DesignError;
 
 /// Bin width of the reported curvature entropy, degrees (the `softfold entropy` default).

@@ -9,7 +9,7 @@ use serde::Serialize;
 use crate::numeric::fixed;
 use crate::sim::{Cell, SoftnessPreset};
 
-use super::layout::{most_covering, LayoutCeiling, Uncovered};
+use super::ceiling::{most_covering, LayoutCeiling, Uncovered};
 use super::screening::{ScreeningCheck, SCREENING_DISAGREEMENT_PITCH};
 use super::turning::{self, CellTurning};
 use super::verify::{ShapeScore, SimulatedFold};

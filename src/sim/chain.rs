@@ -47,14 +47,13 @@ pub const MAX_INITIAL_JOINT_ANGLE_DEG: f64 = 10.0;
 
 impl ChainModel {
     pub fn new(cells: Vec<Cell>, magnet_force_n: f64, cfg: SimConfig) -> Result<Self, SimError> {
-        cfg.validate().map_err(SimError::InvalidConfig)?;
+        cfg.validate()?;
         if cells.is_empty() {
             return Err(SimError::InvalidSequence(
                 "the sequence has no cells".into(),
             ));
         }
-        cfg.validate_step_work(cells.len())
-            .map_err(SimError::InvalidConfig)?;
+        cfg.validate_step_work(cells.len())?;
         let n = cfg.membrane_bodies;
         let body_radius = cfg.body_radius();
         let charges: Vec<f64> = cells
@@ -297,9 +296,9 @@ impl ChainModel {
             *f -= v * drag;
         }
         let relative = self.body_mass * self.cfg.relative_damping_rate;
-        let motions: Vec<RigidMotion> = (0..self.num_cells())
+        let motions: Vec<RigidVelocity> = (0..self.num_cells())
             .map(|i| {
-                RigidMotion::of(
+                RigidVelocity::of(
                     self.cell_bodies(positions, i),
                     self.cell_bodies(velocities, i),
                 )
@@ -365,18 +364,18 @@ impl ChainModel {
     }
 }
 
-/// The rigid-body part of the motion of a set of points (a cell's membrane, or a chain's cell
+/// The rigid-body part of the velocities of a set of points (a cell's membrane, or a chain's cell
 /// centres): the velocity of their centroid and the angular velocity about it that fit their
 /// velocities best (least squares). Damping the rest of a cell's motion leaves translation and
 /// rotation of cells free, so a chain folds at the rate its magnets set while the membrane's own
 /// vibrations die out.
-pub(crate) struct RigidMotion {
+pub(crate) struct RigidVelocity {
     centre: Vec2,
     velocity: Vec2,
     angular_velocity: f64,
 }
 
-impl RigidMotion {
+impl RigidVelocity {
     pub(crate) fn of(positions: &[Vec2], velocities: &[Vec2]) -> Self {
         let n = positions.len().max(1) as f64;
         let centre = positions.iter().sum::<Vec2>() / n;

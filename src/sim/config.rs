@@ -1,8 +1,12 @@
 //! Every parameter of the forward simulator, in one serde struct with documented units and defaults.
 use serde::{Deserialize, Serialize};
 
-use super::SimSetting;
+use super::safe::MAX_RETRY_SUBSTEPS;
+use super::{SimError, SimSetting};
 
+/// Most substeps per step a configuration may ask for: four times what the automatic retry of
+/// an unstable fold goes to ([`MAX_RETRY_SUBSTEPS`]).
+pub const MAX_SUBSTEPS: usize = 4 * MAX_RETRY_SUBSTEPS;
 /// Smallest time step, s: 1/100,000, a fold of a simulated second in a tenth of the steps a run
 /// may have (600 times finer than the default).
 pub const MIN_DT_S: f64 = 1e-5;
@@ -172,12 +176,14 @@ impl SimConfig {
 
     /// Checks that every parameter is usable; the message names the field, the value and the
     /// bound. The upper bounds keep a run's memory and time bounded.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), SimError> {
+        self.problem().map_err(SimError::InvalidConfig)
+    }
+
+    /// What makes the configuration unusable ([`Self::validate`]), if anything.
+    fn problem(&self) -> Result<(), String> {
         /// Most membrane bodies per cell: four times the paper's resolution.
         const MAX_MEMBRANE_BODIES: usize = 400;
-        /// Most substeps per step: four times what the automatic retry of an unstable fold
-        /// goes to.
-        const MAX_SUBSTEPS: usize = 64;
         /// Most solver and PGS iterations, and constraint passes, per substep: eight times the
         /// default PGS iterations.
         const MAX_ITERATIONS: usize = 256;
@@ -312,16 +318,16 @@ impl SimConfig {
 
     /// Checks that a chain of `cells` cells can be stepped at this configuration within
     /// [`MAX_STEP_WORK`]; the message names the factors.
-    pub fn validate_step_work(&self, cells: usize) -> Result<(), String> {
+    pub fn validate_step_work(&self, cells: usize) -> Result<(), SimError> {
         let work = self.step_work(cells);
         if work > MAX_STEP_WORK {
-            return Err(format!(
+            return Err(SimError::InvalidConfig(format!(
                 "one step would take {work} body iterations ({cells} cells x {} membrane_bodies x {} substeps x {} iterations), more than the {MAX_STEP_WORK} a step may take: use fewer cells, bodies, substeps or iterations",
                 self.membrane_bodies,
                 self.substeps,
                 self.constraint_passes
                     .max(self.solver_iterations.saturating_mul(self.pgs_iterations))
-            ));
+            )));
         }
         Ok(())
     }
@@ -339,7 +345,7 @@ impl SimConfig {
         }
         coarse
             .apply(self)
-            .validate()
+            .problem()
             .map_err(|e| format!("coarse_start: {e}"))
     }
 }

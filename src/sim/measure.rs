@@ -1,5 +1,6 @@
 //! Geometric measurements of a chain, from membrane body positions only (backend independent).
-use super::chain::{polygon_area, ChainModel, RigidMotion, Vec2};
+use super::chain::{polygon_area, ChainModel, RigidVelocity, Vec2};
+use crate::shape::kabsch;
 
 /// Centre of every cell: the centroid of its membrane bodies.
 pub fn cell_centres(model: &ChainModel, positions: &[Vec2]) -> Vec<Vec2> {
@@ -160,19 +161,19 @@ pub fn kinetic_energy_and_max_speed(model: &ChainModel, velocities: &[Vec2]) -> 
 /// moved onto `before` by the best rotation and translation (2-D Kabsch, least squares). A
 /// chain that only turns or drifts as a whole has not changed shape.
 pub fn max_shape_change(before: &[Vec2], after: &[Vec2]) -> f64 {
-    let centroid = |c: &[Vec2]| c.iter().sum::<Vec2>() / c.len().max(1) as f64;
-    let (from, to) = (centroid(after), centroid(before));
-    let (mut dot, mut cross) = (0.0, 0.0);
-    for (a, b) in after.iter().zip(before) {
-        let (p, q) = (a - from, b - to);
-        dot += p.dot(&q);
-        cross += p.perp(&q);
-    }
-    let rotation = nalgebra::Rotation2::new(cross.atan2(dot));
+    let points = |c: &[Vec2]| c.iter().map(|v| [v.x, v.y]).collect::<Vec<[f64; 2]>>();
+    let (before, after) = (points(before), points(after));
+    // No centres, no change.
+    let Ok(motion) = kabsch(&after, &before) else {
+        return 0.0;
+    };
     after
         .iter()
-        .zip(before)
-        .map(|(a, b)| (rotation * (a - from) + to - b).norm())
+        .zip(&before)
+        .map(|(&a, b)| {
+            let moved = motion.apply(a);
+            Vec2::new(moved[0] - b[0], moved[1] - b[1]).norm()
+        })
         .fold(0.0, f64::max)
 }
 
@@ -180,7 +181,7 @@ pub fn max_shape_change(before: &[Vec2], after: &[Vec2]) -> f64 {
 /// centre velocities less the translation and rotation that fit them best (least squares), so a
 /// chain that turns or drifts as a whole, without changing shape, has none.
 pub fn max_shape_speed(centres: &[Vec2], centre_velocities: &[Vec2]) -> f64 {
-    let rigid = RigidMotion::of(centres, centre_velocities);
+    let rigid = RigidVelocity::of(centres, centre_velocities);
     centres
         .iter()
         .zip(centre_velocities)

@@ -23,12 +23,14 @@ pub mod xpbd_backend;
 
 pub use cell::{CellType, FoldDirection, Pole, QuadrantPoles, SoftnessPreset};
 pub use chain::{ChainModel, Vec2};
-pub use config::{SimConfig, MAX_CONTACT_TOLERANCE_BODY_RADII, MAX_STEP_WORK, MIN_DT_S};
+pub use config::{
+    SimConfig, MAX_CONTACT_TOLERANCE_BODY_RADII, MAX_STEP_WORK, MAX_SUBSTEPS, MIN_DT_S,
+};
 pub use protocol::{
     continue_fold, continue_fold_with_frames, fold, fold_with_frames, FoldOutcome, FoldReport,
     SettlingSample,
 };
-pub use safe::{with_safe_settings, SafeRun, SafeSettings, MAX_SUBSTEPS};
+pub use safe::{with_safe_settings, SafeRun, SafeSettings, MAX_RETRY_SUBSTEPS};
 pub use sequence::{
     Cell, CellSpec, Sequence, Softness, DEFAULT_MAGNET_FORCE_N, MAX_CELLS, MAX_MAGNET_FORCE_N,
 };

@@ -1,12 +1,12 @@
 //! Safe settings: a fold that goes unstable at the given settings is repeated with twice the
 //! substeps (stiff cells need a shorter substep to resolve their pressure forces), up to
-//! [`MAX_SUBSTEPS`], and the caller is told which settings were used and why.
+//! [`MAX_RETRY_SUBSTEPS`], and the caller is told which settings were used and why.
 use serde::{Deserialize, Serialize};
 
 use super::{ChainModel, SimError};
 
 /// Most substeps the automatic retry of an unstable fold goes to.
-pub const MAX_SUBSTEPS: usize = 16;
+pub const MAX_RETRY_SUBSTEPS: usize = 16;
 
 /// Settings chosen because the given ones went unstable.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -28,7 +28,7 @@ pub struct SafeRun<T> {
 }
 
 /// Runs `attempt` on `model`; while it fails with [`SimError::Unstable`] and doubling the
-/// substeps stays within [`MAX_SUBSTEPS`] (and a step's work within
+/// substeps stays within [`MAX_RETRY_SUBSTEPS`] (and a step's work within
 /// [`super::config::MAX_STEP_WORK`]), runs it again on the model with twice the substeps.
 /// Whatever an attempt collects (frames, progress) lives in its closure call, so a failed
 /// attempt leaves nothing behind. When every attempt fails, the last error is returned, naming
@@ -53,7 +53,7 @@ pub fn with_safe_settings<T>(
                 });
             }
             Err(SimError::Unstable { step, cell, reason })
-                if substeps * 2 <= MAX_SUBSTEPS && within_step_work(&model, substeps * 2) =>
+                if substeps * 2 <= MAX_RETRY_SUBSTEPS && within_step_work(&model, substeps * 2) =>
             {
                 failures.push(format!(
                     "unstable with {substeps} substeps (step {step}, cell {cell}: {reason})"
@@ -92,7 +92,7 @@ fn with_substeps(model: &ChainModel, substeps: usize) -> ChainModel {
     let factor = substeps / model.cfg.substeps;
     model.cfg.substeps = substeps;
     if let Some(coarse) = &mut model.cfg.coarse_start {
-        coarse.substeps = (coarse.substeps * factor).min(MAX_SUBSTEPS);
+        coarse.substeps = (coarse.substeps * factor).min(MAX_RETRY_SUBSTEPS);
     }
     model
 }

@@ -236,7 +236,7 @@ impl Sequence {
                 "magnet_force_n must be a non-negative number of N, at most {MAX_MAGNET_FORCE_N}, got {force:?}"
             )));
         }
-        self.sim.validate().map_err(SimError::InvalidConfig)?;
+        self.sim.validate()?;
         self.cells
             .iter()
             .enumerate()

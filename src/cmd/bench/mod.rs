@@ -12,6 +12,7 @@ mod accuracy;
 mod convergence;
 mod corpus;
 mod corpus_chains;
+mod corpus_row;
 mod equilibrium;
 mod speed;
 mod stability;

@@ -2,12 +2,13 @@
 //! target), the assembly plan (where each chain goes, its first cell marked) and the fold of
 //! every chain into its place.
 use crate::render::{
-    self, add_number, Picture, Primitive, Rgb, CHAIN_COLOURS, CHAIN_INKS, HAUSDORFF_VIOLET,
-    MEMBRANE_GREY, TARGET_FILL, UNCOVERED_BLACK,
+    self, add_number, Picture, Primitive, Rgb, CHAIN_COLOURS, CHAIN_INKS, MEMBRANE_GREY,
+    TARGET_FILL,
 };
 use crate::shape::Shapes;
 use crate::sim::Vec2;
 
+use super::super::overlay::{circle, ScoreMarks};
 use super::super::DesignError;
 use super::{AssembledChain, Assembly};
 
@@ -147,45 +148,17 @@ fn add_labels(picture: &mut Picture, assembly: &Assembly) {
     }
 }
 
-/// A closed polyline around `centre` at `radius`.
-fn circle(centre: [f64; 2], radius: f64) -> Vec<[f64; 2]> {
-    (0..=72)
-        .map(|k| {
-            let a = std::f64::consts::TAU * k as f64 / 72.0;
-            [centre[0] + radius * a.cos(), centre[1] + radius * a.sin()]
-        })
-        .collect()
-}
-
 /// A cross where the target lies farthest outside every cell, and where the Hausdorff distance is
-/// attained a dot and a circle of that radius.
+/// attained a dot and a circle of that radius, as on one chain's overlay.
 fn add_score_marks(picture: &mut Picture, assembly: &Assembly, shapes: &Shapes) {
     let score = &assembly.score;
-    let pitch = score.pitch_target;
-    if let Some(u) = score.deepest_uncovered {
-        let [x, y] = shapes.whole.from_source(u.at_source);
-        let arm = 0.25 * pitch;
-        for (dx, dy) in [(arm, arm), (arm, -arm)] {
-            picture.push(Primitive::Polyline {
-                points: vec![[x - dx, y - dy], [x + dx, y + dy]],
-                stroke: UNCOVERED_BLACK,
-                stroke_width: 0.06 * pitch,
-            });
-        }
-    }
-    let centre = shapes.whole.from_source(score.hausdorff_farthest_target);
-    let radius = score.hausdorff_pitch * pitch;
-    picture.push(Primitive::Polyline {
-        points: circle(centre, radius),
-        stroke: HAUSDORFF_VIOLET,
-        stroke_width: 0.03 * pitch,
-    });
-    picture.push(Primitive::Disc {
-        centre,
-        radius: 0.06 * pitch,
-        fill: HAUSDORFF_VIOLET,
-        stroke: None,
-    });
+    let marks = ScoreMarks {
+        deepest_uncovered: score.deepest_uncovered,
+        hausdorff_farthest_target: score.hausdorff_farthest_target,
+        hausdorff_pitch: score.hausdorff_pitch,
+        pitch: score.pitch_target,
+    };
+    marks.add_to(picture, &shapes.whole);
 }
 
 /// A chain's simulated body positions at rest; none for a prediction.

@@ -4,7 +4,8 @@ use serde::Serialize;
 
 use crate::shape::{disc_coverage, hausdorff_farthest, Target};
 
-use super::super::layout::{Placement, Uncovered};
+use super::super::ceiling::Uncovered;
+use super::super::placement::Placement;
 use super::super::verify::{shape_score, ShapeScore};
 use super::super::{DesignConfig, DesignError};
 use super::Chain;
