@@ -6,13 +6,22 @@ use std::process::Command;
 use serde_json::Value;
 use sha2::{Digest, Sha256};
 
-/// Runs `softfold design arc --cells 8` with `--jobs jobs` and returns design.json without its
-/// `timing`, as canonical JSON text (serde_json sorts object keys).
+/// A search of one magnet force without correction rounds: every stage still folds its
+/// candidates on the worker threads, in under half the time of the defaults' search.
+const SMALL_SEARCH: &str =
+    r#"{"magnet_forces_n": [0.5], "refine_rounds": 0, "verify_refine_rounds": 0}"#;
+
+/// Runs `softfold design arc --cells 8` with [`SMALL_SEARCH`] and `--jobs jobs` and returns
+/// design.json without its `timing`, as canonical JSON text (serde_json sorts object keys).
 fn design_json(out: &Path, jobs: &str, extra: &[&str]) -> String {
+    let config = out.with_extension("config.json");
+    std::fs::write(&config, SMALL_SEARCH).unwrap();
     let output = Command::new(env!("CARGO_BIN_EXE_softfold"))
         .args([
             "design", "arc", "--cells", "8", "--seed", "3", "--jobs", jobs,
         ])
+        .arg("--config")
+        .arg(&config)
         .arg("--out")
         .arg(out)
         .args(extra)
@@ -95,12 +104,12 @@ fn same_seed_gives_the_same_design_with_one_or_two_threads() {
         Some(within as f64 / 2.0),
         "{hausdorff:?} against {tolerance}"
     );
-    // Measured: both copies fold to 0.50 pitch and IoU 0.79, as the design does, well within
-    // 0.75 and 0.7.
+    // Measured: both copies fold to 0.48 pitch and IoU 0.77, as the design does (0.47 pitch,
+    // 0.78), well within 0.75 and 0.7.
     assert_eq!(within, 2, "{hausdorff:?}, {ious:?}");
     assert!(
         hausdorff.iter().all(|&h| h < 0.6),
-        "the copies fold about as well as the design (0.50 pitch): {hausdorff:?}"
+        "the copies fold about as well as the design (0.47 pitch): {hausdorff:?}"
     );
     let p = &r["perturbation"];
     for key in ["softness", "magnet_force", "joint_noise"] {
