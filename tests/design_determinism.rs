@@ -77,66 +77,77 @@ fn same_seed_gives_the_same_design_with_one_or_two_threads() {
 
     let d: Value = serde_json::from_str(&one).unwrap();
     assert_eq!(d["seed"], 3);
-    let r = &d["robustness"];
+    check_simulated_copies(&d);
+}
+
+/// The simulated copies of a design (`--robustness 2`), as design.json reports them: drawn within
+/// the spread, scored against both tolerances, counted with their Wilson interval.
+fn check_simulated_copies(d: &Value) {
+    let r = &d["robustness"]["simulated"];
     assert_eq!(r["copies"], 2);
     assert_eq!(r["seed"], 3);
-    assert_eq!(r["hausdorff_pitch"].as_array().unwrap().len(), 2);
-    // The fraction counts the copies within both tolerances, as a design must be.
-    let tolerance = r["hausdorff_tolerance_pitch"].as_f64().unwrap();
-    let iou_tolerance = r["iou_tolerance"].as_f64().unwrap();
-    assert_eq!(r["iou_tolerance"], d["parameters"]["iou_tolerance"]);
-    let hausdorff: Vec<f64> = r["hausdorff_pitch"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|h| h.as_f64().unwrap())
-        .collect();
-    let ious: Vec<f64> = r["per_copy"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|c| c["iou"].as_f64().unwrap())
-        .collect();
-    let meets = |(h, iou): (&f64, &f64)| *h <= tolerance && *iou >= iou_tolerance;
-    let within = hausdorff.iter().zip(&ious).filter(|&p| meets(p)).count();
-    assert_eq!(
-        r["within_tolerance_fraction"].as_f64(),
-        Some(within as f64 / 2.0),
-        "{hausdorff:?} against {tolerance}"
+    let copies = r["per_copy"].as_array().unwrap();
+    assert_eq!(copies.len(), 2);
+    let spread = &d["robustness"]["spread"];
+    assert_eq!(spread, &d["parameters"]["spread"]);
+    let (h_tol, iou_tol) = (
+        d["parameters"]["hausdorff_tolerance_pitch"]
+            .as_f64()
+            .unwrap(),
+        d["parameters"]["iou_tolerance"].as_f64().unwrap(),
     );
-    // Measured: both copies fold to 0.48 pitch and IoU 0.77, as the design does (0.47 pitch,
-    // 0.78), well within 0.75 and 0.7.
-    assert_eq!(within, 2, "{hausdorff:?}, {ious:?}");
-    assert!(
-        hausdorff.iter().all(|&h| h < 0.6),
-        "the copies fold about as well as the design (0.47 pitch): {hausdorff:?}"
-    );
-    let p = &r["perturbation"];
-    for key in ["softness", "magnet_force", "joint_noise"] {
-        assert!(p[key].is_string(), "perturbation.{key} missing: {p}");
-    }
-    assert!(p["joint_noise"].as_str().unwrap().contains("U(-2, 2) deg"));
-    // Every copy is released with its joints bent a little, one bend per joint, and its softness
-    // and force differ from the design's, by at most 10 %.
     let cells = d["cells"].as_array().unwrap().len();
     let force = d["magnet_force_n"].as_f64().unwrap();
-    for ((copy, h), iou) in r["per_copy"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .zip(&hausdorff)
-        .zip(&ious)
-    {
-        let bends = copy["initial_joint_angles_deg"].as_array().unwrap();
+    let mut within = 0;
+    for copy in copies {
+        let (h, iou) = (
+            copy["hausdorff_pitch"].as_f64().unwrap(),
+            copy["iou"].as_f64().unwrap(),
+        );
+        let meets = h <= h_tol && iou >= iou_tol;
+        within += usize::from(meets);
+        assert_eq!(copy["within_tolerance"].as_bool(), Some(meets));
+        // Both copies fold about as well as the design (0.47 pitch, IoU 0.78), well within 0.75
+        // and 0.7.
+        assert!(
+            meets && h < 0.6,
+            "the copies fold about as well as the design: {copy}"
+        );
+        // Every copy is released with its joints bent by up to 3 deg, its softness and force
+        // differ from the design's by at most 10 %, its damping lies in the spread's ranges.
+        let draw = &copy["draw"];
+        let bends = draw["release_deg"].as_array().unwrap();
         assert_eq!(bends.len(), cells - 1);
         assert!(
-            bends.iter().all(|b| b.as_f64().unwrap().abs() <= 2.0),
+            bends.iter().all(|b| b.as_f64().unwrap().abs() <= 3.0),
             "{bends:?}"
         );
         let f = copy["magnet_force_n"].as_f64().unwrap();
         assert!(f != force && (f / force - 1.0).abs() <= 0.1, "force {f}");
         assert_eq!(copy["softness_m_per_n"].as_array().unwrap().len(), cells);
-        assert_eq!(copy["hausdorff_pitch"].as_f64(), Some(*h));
-        assert_eq!(copy["within_tolerance"].as_bool(), Some(meets((h, iou))));
+        let drag = draw["drag_rate_per_s"].as_f64().unwrap();
+        assert!((0.0..=0.1).contains(&drag), "{drag}");
+        let pivot = draw["pivot_damping_rate_per_s"].as_f64().unwrap();
+        assert!((1.0..=4.0).contains(&pivot), "{pivot}");
+        assert_eq!(copy["centers_target"].as_array().unwrap().len(), cells);
     }
+    assert_eq!(r["within"], within);
+    assert_eq!(r["within_fraction"].as_f64(), Some(within as f64 / 2.0));
+    // 2 of 2: Wilson's 95 % interval from 0.342 to 1.
+    let interval: Vec<f64> = r["interval_95"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    assert!(
+        (interval[0] - 0.3424).abs() < 1e-3 && interval[1] == 1.0,
+        "{interval:?}"
+    );
+    let estimate = d["robustness"]["estimate"]["fraction"].as_f64().unwrap();
+    assert_eq!(
+        r["estimate_inside_interval"].as_bool(),
+        Some(interval[0] <= estimate && estimate <= interval[1])
+    );
+    assert_eq!(r["sensitivity"].as_array().unwrap().len(), cells + 1);
 }

@@ -78,6 +78,27 @@ fn bad_design_configurations_are_refused() {
         "magnet_forces_n",
     );
     assert_refused("L", &["--config", "no-such-config.json"], "cannot read");
+    // The fabrication spread is checked field by field, and its unknown fields refused.
+    for (name, config, expect) in [
+        (
+            "spread.json",
+            &br#"{"spread": {"softness_rel": 1.5}}"#[..],
+            "spread: softness_rel must be a fraction in [0, 1), got 1.5",
+        ),
+        (
+            "damping.json",
+            br#"{"spread": {"drag_rate_per_s": [0.2, 0.1]}}"#,
+            "drag_rate_per_s must be a range [low, high]",
+        ),
+        (
+            "field.json",
+            br#"{"spread": {"softness": 0.1}}"#,
+            "unknown field `softness`",
+        ),
+    ] {
+        let path = input(dir.path(), name, config);
+        assert_refused("L", &["--config", path.to_str().unwrap()], expect);
+    }
 }
 
 #[test]

@@ -374,10 +374,30 @@ fn check_fields(d: &Value, target: &str) {
         assert_eq!(f["screened"].as_bool(), Some(worth), "{f}");
         assert_eq!(f["misfit"].is_number(), worth, "{f}");
     }
+    check_success_estimate(d);
+}
+
+/// Every design carries the fold table's estimate of its success under the spread; simulated
+/// copies only with --robustness.
+fn check_success_estimate(d: &Value) {
+    let r = &d["robustness"];
     assert!(
-        d.get("robustness").is_none_or(Value::is_null),
-        "no robustness without --robustness"
+        r.get("simulated").is_none(),
+        "no copies without --robustness"
     );
+    assert_eq!(r["spread"], d["parameters"]["spread"]);
+    let e = &r["estimate"];
+    assert_eq!(e["samples"], d["parameters"]["estimate_samples"]);
+    let fraction = num(&e["fraction"], "fraction");
+    let within = num(&e["within"], "within");
+    assert_eq!(fraction, within / num(&e["samples"], "samples"));
+    let interval = [
+        num(&e["interval_95"][0], "interval_95"),
+        num(&e["interval_95"][1], "interval_95"),
+    ];
+    assert!(interval[0] <= fraction && fraction <= interval[1], "{e}");
+    let cells = d["cells"].as_array().unwrap().len();
+    assert_eq!(e["sensitivity"]["cells"].as_array().unwrap().len(), cells);
 }
 
 /// `softfold simulate design.json` folds the design's own sequence with its own simulation

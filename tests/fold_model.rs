@@ -122,8 +122,9 @@ fn force_index(table: &FoldTable, force_n: f64) -> usize {
 fn the_table_holds_the_designs_forces_and_their_spread() {
     let table = FoldModel::builtin().unwrap().table();
     assert_eq!(table.magnet_forces_n, TABLE_SPREAD_FORCES_N);
+    let spread = DesignConfig::default().spread.magnet_force_rel;
     for f in DesignConfig::default().magnet_forces_n {
-        for g in [f * 0.9, f, f * 1.1] {
+        for g in [f * (1.0 - spread), f, f * (1.0 + spread)] {
             assert!(
                 table.magnet_forces_n.iter().any(|t| (t - g).abs() < 1e-9),
                 "{g} N"

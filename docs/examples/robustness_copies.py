@@ -29,7 +29,8 @@ args, _ = parser.parse_known_args()
 # %%
 design = softfold.design(args.target, robustness=args.copies)
 print(design)
-print(f"{design.robustness_fraction:.0%} of {args.copies} perturbed copies fold within tolerance")
+print(f"{design.robustness_fraction:.0%} of {args.copies} fabricated copies fold within tolerance")
+print(f"the fold table expects {design.success_estimate:.0%} of them to")
 print("softness per cell (m/N):", np.round(design.softness_m_per_n, 4))
 
 # %% [markdown]
@@ -63,7 +64,7 @@ for (x, y), softness in zip(centres, design.softness_m_per_n):
     ax.add_patch(plt.Circle((x, y), radius, color=shade, alpha=0.35))
 ax.plot(centres[:, 0], centres[:, 1], "k.-", lw=2, label="design (verified fold)")
 # Over them, every copy's cell centres and outline, green within tolerance, red outside.
-per_copy = design.report["robustness"]["per_copy"]
+per_copy = design.report["robustness"]["simulated"]["per_copy"]
 for shape, copy in zip(shapes, per_copy):
     colour = "tab:green" if copy["within_tolerance"] else "tab:red"
     ax.plot(shape[:, 0], shape[:, 1], ".-", color=colour, alpha=0.8, lw=1, zorder=3)

@@ -178,26 +178,37 @@ class Design(_Sequenced):
         return self._verification["cell_radius_target"]
 
     @property
+    def success_estimate(self) -> float:
+        """The fold table's estimate of the fraction of fabricated copies (drawn from
+        ``parameters.spread``) that fold within both tolerances; every design has it."""
+        return self.report["robustness"]["estimate"]["fraction"]
+
+    @property
     def robustness_fraction(self) -> Optional[float]:
-        """Fraction of the perturbed copies within both tolerances (None without copies)."""
-        r = self.report.get("robustness")
-        return None if r is None else r["within_tolerance_fraction"]
+        """Fraction of the simulated fabricated copies within both tolerances (None without
+        copies)."""
+        simulated = self.report["robustness"].get("simulated")
+        return None if simulated is None else simulated["within_fraction"]
 
     def perturbed_sequences(self) -> List[Dict[str, Any]]:
-        """The robustness copies as SEQ.json dicts (their softness, magnet force and initial
-        joint bends), for ``simulate``; empty without copies."""
-        r = self.report.get("robustness")
-        if r is None:
+        """The simulated copies as SEQ.json dicts (their softness, magnet force, release bends
+        and damping), for ``simulate``; empty without copies."""
+        simulated = self.report["robustness"].get("simulated")
+        if simulated is None:
             return []
         base = self.sequence()
         copies = []
-        for copy in r["per_copy"]:
+        for copy in simulated["per_copy"]:
             seq = json.loads(json.dumps(base))
             for cell, softness in zip(seq["cells"], copy["softness_m_per_n"]):
                 cell.pop("pressure_constant", None)
                 cell["softness"] = softness
+            draw = copy["draw"]
             seq["magnet_force_n"] = copy["magnet_force_n"]
-            seq["initial_joint_angles_deg"] = copy["initial_joint_angles_deg"]
+            seq["initial_joint_angles_deg"] = draw["release_deg"]
+            seq.setdefault("sim", {})
+            seq["sim"]["drag_rate"] = draw["drag_rate_per_s"]
+            seq["sim"]["pivot_damping_rate"] = draw["pivot_damping_rate_per_s"]
             copies.append(seq)
         return copies
 
@@ -318,8 +329,9 @@ def design(
     cells: most cells the chain may have (default 16, or config's max_cells).
     softness: "continuous" (default) or "presets" (the five fabricable ring thicknesses).
     seed: seed of the search (default 0); the same seed gives the same design.
-    robustness: K perturbed copies re-simulated (each cell's softness and the magnet force x
-        U(0.9, 1.1)), as ``softfold design --robustness K``; 0: none.
+    robustness: K fabricated copies simulated, drawn from the fabrication spread (config's
+        ``spread``: softness per cell, magnet force, release bends, damping), as ``softfold
+        design --robustness K``; 0: none (the fold table's estimate is always made).
     config: design parameters (design.json's ``parameters``: any field, the rest default; unknown
         fields are an error); cells, softness and seed override it.
     backend: the verification's integrator, "fast" (default) or "rapier".

@@ -138,9 +138,9 @@ fn design(
     let target = &target.inner;
     let designed = run_interruptible(py, progress, |progress: &Progress| {
         let model = FoldModel::builtin()?;
-        let run = pool.install(|| job.design(target, model, &progress.reporter()))?;
-        let on_copy = progress.counter("robustness", job.robustness.copies);
-        pool.install(|| job.perturb(run, target, &on_copy))
+        let reporter = progress.reporter();
+        let run = pool.install(|| job.design(target, model, &reporter))?;
+        pool.install(|| job.perturb(run, target, &reporter))
     })?
     .map_err(value_error)?;
     job.report_json(&designed, target, started.elapsed().as_secs_f64())

@@ -42,7 +42,8 @@ def test_design_attributes_read_design_json(designed_l):
     assert design.sequence() == {
         k: report[k] for k in ("cells", "magnet_force_n", "sim") if k in report
     }
-    assert design.robustness_fraction == report["robustness"]["within_tolerance_fraction"]
+    assert design.robustness_fraction == report["robustness"]["simulated"]["within_fraction"]
+    assert design.success_estimate == report["robustness"]["estimate"]["fraction"]
     assert len(design.perturbed_sequences()) == 2
     # Progress: the search in generations, screening and verification in folds, then the
     # copies, each counted up to its total, in that order.

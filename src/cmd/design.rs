@@ -12,8 +12,10 @@ use super::progress;
 use super::workers;
 use crate::cmd::stdout::outln;
 use softfold::characterize::FoldModel;
+use softfold::design::estimate::{mattering_most, SuccessEstimate, Tolerance};
 use softfold::design::job::{DesignJob, Designed};
 use softfold::design::overlay::pictures;
+use softfold::design::robustness::Robustness;
 use softfold::design::{
     CancelFlag, DesignConfig, DesignError, DesignWarning, Reporter, SoftnessMode,
 };
@@ -51,8 +53,10 @@ pub struct Args {
     /// rest default; unknown fields are an error). --cells, --softness and --seed override it.
     #[arg(long, value_name = "FILE")]
     config: Option<PathBuf>,
-    /// Re-simulate K perturbed copies of the design (each cell's softness and the magnet force
-    /// x U(0.9, 1.1)) and report the fraction within the error tolerance (0: none).
+    /// Also simulate K fabricated copies of the design, drawn from the fabrication spread
+    /// (`spread` of the parameters: softness per cell, magnet force, release bends, damping),
+    /// and report the fraction within both tolerances with its 95 % interval (0: none; the fold
+    /// table's estimate is always made).
     #[arg(long, value_name = "K", default_value_t = 0)]
     robustness: usize,
     /// Stop after the search and report what the fold table predicts its best design folds to
@@ -121,24 +125,27 @@ pub fn run(args: Args) -> Result<()> {
     let pool = workers::pool(args.jobs)?;
     let bar = progress::design_bar();
     let reporter = Reporter::new(|p| progress::show_design(&bar, p), CancelFlag::default());
-    let run = pool.install(|| job.design(&target, model, &reporter));
+    let designed = pool.install(|| {
+        let run = job.design(&target, model, &reporter)?;
+        job.perturb(run, &target, &reporter)
+    });
     bar.finish_and_clear();
-    let run = run.map_err(with_flags)?;
-    let bar = progress::bar(job.robustness.copies as u64, "robustness");
-    let designed = pool.install(|| job.perturb(run, &target, &|| bar.inc(1)));
-    bar.finish_and_clear();
-    let designed = designed?;
+    let designed = designed.map_err(with_flags)?;
     let total_s = started.elapsed().as_secs_f64();
     let report = job.report_json(&designed, &target, total_s)?;
     let contents = [report.clone().into_bytes()]
         .into_iter()
-        .chain(pictures(&designed.run, &target)?)
+        .chain(pictures(
+            &designed.run,
+            &target,
+            designed.robustness.as_ref(),
+        )?)
         .collect::<Vec<_>>();
     write_each(&outputs, &contents)?;
     if args.json {
         outln!("{}", report.trim_end());
     }
-    print_summary(&designed, &dir, total_s);
+    print_summary(&designed, &job.cfg, &dir, total_s);
     print_warnings(&designed.run.warnings);
     Ok(())
 }
@@ -171,7 +178,7 @@ pub(crate) fn print_warnings(warnings: &[DesignWarning]) {
     }
 }
 
-fn read_config(path: Option<&Path>) -> Result<DesignConfig> {
+pub(crate) fn read_config(path: Option<&Path>) -> Result<DesignConfig> {
     let Some(path) = path else {
         return Ok(DesignConfig::default());
     };
@@ -196,7 +203,7 @@ fn safe_name(name: &str) -> String {
         .collect()
 }
 
-fn print_summary(designed: &Designed, dir: &Path, total_s: f64) {
+fn print_summary(designed: &Designed, cfg: &DesignConfig, dir: &Path, total_s: f64) {
     let (run, robust) = (&designed.run, designed.robustness.as_ref());
     let robustness_s = designed.robustness_s;
     let v = &run.verified.score;
@@ -207,37 +214,10 @@ fn print_summary(designed: &Designed, dir: &Path, total_s: f64) {
         "fold-table prediction: RMSD {:.2} pitch, Hausdorff {:.2} pitch, IoU {:.2}",
         p.rmsd_pitch, p.hausdorff_pitch, p.iou
     );
+    eprintln!("fabrication spread: {}", cfg.spread.describe());
+    eprintln!("{}", estimate_line(&run.estimate));
     if let Some(r) = robust {
-        let h = |x: Option<f64>| x.map_or("-".into(), |x| format!("{x:.2}"));
-        let failed = r.hausdorff_pitch.iter().filter(|h| h.is_none()).count();
-        let p = &r.perturbation;
-        eprintln!(
-            "robustness perturbations: {}; {}; {}",
-            p.softness, p.magnet_force, p.joint_noise
-        );
-        eprintln!(
-            "robustness: {}/{} perturbed copies within {:.2} pitch Hausdorff and IoU {:.2} ({:.0}%); Hausdorff median {}, worst {} pitch{}{}",
-            r.within(),
-            r.copies,
-            r.hausdorff_tolerance_pitch,
-            r.iou_tolerance,
-            100.0 * r.within_tolerance_fraction,
-            h(r.median_hausdorff_pitch()),
-            h(r.worst_hausdorff_pitch()),
-            if failed > 0 {
-                format!(", {failed} failed to simulate")
-            } else {
-                String::new()
-            },
-            if r.clamped_softness_values > 0 {
-                format!(
-                    ", {} softness values clamped to the calibrated range",
-                    r.clamped_softness_values
-                )
-            } else {
-                String::new()
-            },
-        );
+        eprintln!("{}", copies_line(r));
     }
     let robust_time = if robust.is_some() {
         format!(", robustness {robustness_s:.1} s")
@@ -268,10 +248,103 @@ fn print_summary(designed: &Designed, dir: &Path, total_s: f64) {
         );
     }
     eprintln!(
-        "time: {total_s:.1} s (search {:.1} s, screening {:.1} s, verification {:.1} s{robust_time}); written to {}",
+        "time: {total_s:.1} s (search {:.1} s, screening {:.1} s, verification {:.1} s, estimate {:.1} s{robust_time}); written to {}",
         run.timing.search_s,
         run.timing.screening_s,
         run.timing.verification_s,
+        run.timing.estimate_s,
         dir.display()
     );
+}
+
+/// Percent of a fraction, for the summary.
+fn pct(x: f64) -> f64 {
+    100.0 * x
+}
+
+/// The summary line of the fold table's success estimate.
+pub(crate) fn estimate_line(e: &SuccessEstimate) -> String {
+    let [lo, hi] = e.interval_95;
+    let limiting = e.limiting();
+    let most = e.sensitivity.as_ref().map_or(String::new(), |s| {
+        let named: Vec<String> = mattering_most(s, limiting, 3)
+            .iter()
+            .map(|c| {
+                c.cell
+                    .map_or("the magnet force".into(), |i| format!("cell {i}"))
+            })
+            .collect();
+        if named.is_empty() {
+            String::new()
+        } else {
+            let score = match limiting {
+                Tolerance::Iou => "IoU",
+                Tolerance::Hausdorff => "Hausdorff distance",
+            };
+            format!(
+                "; the copies' {score} varies most with {}",
+                named.join(", ")
+            )
+        }
+    });
+    // Without forces either side of the design's in the table, the copies' force is held: the
+    // estimate then leaves out what varies their IoU most on the letters.
+    let force = if e.magnet_force_varied {
+        ""
+    } else {
+        ", and the magnet force too (the fold table holds no force either side of the design's)"
+    };
+    format!(
+        "success under the spread, by the fold table: {:.1} % of {} copies within both tolerances \
+         (95 %: {:.1} to {:.1} %; release bends and damping are left to --robustness{force}){most}",
+        pct(e.fraction),
+        e.samples,
+        pct(lo),
+        pct(hi)
+    )
+}
+
+/// The summary line of the simulated copies.
+fn copies_line(r: &Robustness) -> String {
+    let f = |x: Option<f64>| x.map_or("-".into(), |x| format!("{x:.3}"));
+    let [lo, hi] = r.interval_95;
+    let mut line = format!(
+        "simulated copies: {}/{} within both tolerances ({:.0} %, 95 %: {:.0} to {:.0} %; the \
+         fold table's estimate lies {} it); Hausdorff median {}, worst {} pitch; IoU median {}, \
+         worst {}",
+        r.within,
+        r.copies,
+        pct(r.within_fraction),
+        pct(lo),
+        pct(hi),
+        if r.estimate_inside_interval {
+            "inside"
+        } else {
+            "outside"
+        },
+        f(r.median_hausdorff_pitch),
+        f(r.worst_hausdorff_pitch),
+        f(r.median_iou),
+        f(r.worst_iou),
+    );
+    let misses: Vec<String> = r
+        .misses_at_cell
+        .iter()
+        .enumerate()
+        .filter(|(_, &n)| n > 0)
+        .map(|(i, n)| format!("cell {i} ({n})"))
+        .collect();
+    if !misses.is_empty() {
+        line += &format!("; the misses lie most at {}", misses.join(", "));
+    }
+    if r.failed > 0 {
+        line += &format!("; {} failed to simulate", r.failed);
+    }
+    if r.clamped_softness_values > 0 {
+        line += &format!(
+            "; {} softness values clamped to the calibrated range",
+            r.clamped_softness_values
+        );
+    }
+    line
 }

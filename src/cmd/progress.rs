@@ -26,7 +26,9 @@ pub fn design_bar() -> ProgressBar {
 pub fn show_design(bar: &ProgressBar, progress: &Progress) {
     let (position, length) = match progress.stage {
         Stage::Search => (progress.done, progress.total),
-        Stage::Screening | Stage::Verification => (progress.steps, progress.expected_steps),
+        Stage::Screening | Stage::Verification | Stage::Robustness => {
+            (progress.steps, progress.expected_steps)
+        }
     };
     bar.set_prefix(progress.stage.name());
     bar.set_length(length.max(1) as u64);
@@ -48,7 +50,7 @@ pub fn describe(p: &Progress) -> String {
             p.forces
         ),
         Stage::Search => format!("generation {} of {}{force}", p.done, p.total),
-        Stage::Screening | Stage::Verification => format!(
+        Stage::Screening | Stage::Verification | Stage::Robustness => format!(
             "{} of {} folds done{force}, {} of about {} steps",
             p.done, p.total, p.steps, p.expected_steps
         ),

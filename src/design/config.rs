@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use super::placement::{Placement, PlacementGoal};
 use super::screen_setting::ScreenChoice;
+use super::spread::FabricationSpread;
 use super::DesignError;
 use crate::characterize::TABLE_MAGNET_FORCES_N;
 use crate::sim::{SimConfig, MAX_CELLS};
@@ -116,6 +117,20 @@ pub struct DesignConfig {
     /// A design covering less of the target region than this IoU (default 0.7) is kept with a
     /// warning; see `hausdorff_tolerance_pitch` for the ranking.
     pub iou_tolerance: f64,
+    /// How far a fabricated chain may differ from the design: softness per cell, magnet force,
+    /// release bends and damping ([`FabricationSpread`]; default +-10 %, +-10 %, +-3 deg, drag 0
+    /// to 0.1 /s, pivot damping 1 to 4 /s).
+    pub spread: FabricationSpread,
+    /// Copies of the design the fold table predicts under the spread for its reported success
+    /// estimate (default 500).
+    pub estimate_samples: usize,
+    /// Copies the fold table predicts for every simulated fold, to rank the folds by their
+    /// expected success under the spread (default 64); 0 ranks them by the nominal fit alone,
+    /// as designs were ranked before.
+    pub rank_samples: usize,
+    /// Fraction of fabricated copies a design should fold within both tolerances (default 0.9):
+    /// below it, the report warns and names the cells that matter most.
+    pub target_success: f64,
     /// Simulation parameters of the full-simulation verification (default: the simulator's, run
     /// until settled).
     #[serde(deserialize_with = "crate::input::object")]
@@ -150,6 +165,10 @@ impl Default for DesignConfig {
             placement_search: true,
             hausdorff_tolerance_pitch: 0.75,
             iou_tolerance: 0.7,
+            spread: FabricationSpread::default(),
+            estimate_samples: 500,
+            rank_samples: 64,
+            target_success: 0.9,
             sim: SimConfig {
                 until_settled: true,
                 max_steps: 12000,
@@ -178,6 +197,9 @@ pub const MAX_ROUNDS: usize = 16;
 pub const MAX_QP_ITERATIONS: usize = 100;
 /// Most magnet forces a design searches at, each a search of its own: 16.
 pub const MAX_MAGNET_FORCES: usize = 16;
+/// Most copies the fold table predicts for an estimate (defaults 500 and 64): each costs about
+/// a tenth of a millisecond.
+pub const MAX_ESTIMATE_SAMPLES: usize = 100_000;
 
 impl DesignConfig {
     /// Parameters from JSON (the `parameters` object of a design.json: any field of it, the
@@ -236,6 +258,12 @@ impl DesignConfig {
             ),
             ("verify_candidates", self.verify_candidates, MAX_ROUNDS),
             ("qp_iterations", self.qp_iterations, MAX_QP_ITERATIONS),
+            (
+                "estimate_samples",
+                self.estimate_samples,
+                MAX_ESTIMATE_SAMPLES,
+            ),
+            ("rank_samples", self.rank_samples, MAX_ESTIMATE_SAMPLES),
         ] {
             if value > limit {
                 return Err(DesignError::InvalidConfig(format!(
@@ -268,6 +296,13 @@ impl DesignConfig {
         if !(0.0..=1.0).contains(&self.iou_tolerance) {
             return bad("iou_tolerance must be in [0, 1]");
         }
+        if !(0.0..=1.0).contains(&self.target_success) {
+            return bad("target_success must be a fraction in [0, 1]");
+        }
+        if self.estimate_samples < 1 {
+            return bad("estimate_samples must be at least 1");
+        }
+        self.spread.validate()?;
         if !(0.0..1.0).contains(&self.scale_freedom) {
             return bad("scale_freedom must be a fraction in [0, 1)");
         }

@@ -4,6 +4,7 @@ use std::cmp::Ordering;
 
 use rayon::prelude::*;
 
+use super::estimate::{ranking_success, Judged, SuccessEstimate};
 use super::evolve::{Candidate, Search};
 use super::verify::{verify, CoarseRest, ShapeScore, SimulatedFold};
 use super::{DesignConfig, DesignError, Reporter};
@@ -64,10 +65,18 @@ impl Folder<'_> {
                     &mut |_| watch.step(),
                 );
                 watch.finish();
-                result.map(|verified| Folded {
+                let verified = result?;
+                let judged = Judged {
+                    candidate: &candidate,
+                    placed: &verified.score,
+                    scale: verified.scale,
+                };
+                let success = ranking_success(search, judged)?;
+                Ok(Folded {
                     candidate,
                     scale,
                     verified,
+                    success,
                 })
             })
             .collect();
@@ -75,7 +84,9 @@ impl Folder<'_> {
         progress.check()?;
         let mut ok: Vec<Folded> = results
             .into_iter()
-            .filter_map(|r| r.map_err(|e| self.failures.push(e.to_string())).ok())
+            .filter_map(|r: Result<Folded, DesignError>| {
+                r.map_err(|e| self.failures.push(e.to_string())).ok()
+            })
             .collect();
         ok.sort_by(|a, b| a.rank(cfg, b));
         Ok(ok)
@@ -135,6 +146,8 @@ pub(super) struct Folded {
     pub(super) candidate: Candidate,
     pub(super) scale: f64,
     pub(super) verified: SimulatedFold,
+    /// The fold table's estimate of its success under the spread ([`ranking_success`]).
+    pub(super) success: Option<SuccessEstimate>,
 }
 
 impl Folded {
@@ -144,7 +157,8 @@ impl Folded {
 
     /// What ranks it among folds.
     pub(super) fn fold_rank(&self, cfg: &DesignConfig) -> FoldRank {
-        FoldRank::of(cfg, &self.verified.score)
+        let success = self.success.as_ref().map_or(0.0, |e| e.fraction);
+        FoldRank::of(cfg, &self.verified.score, success)
     }
 
     /// Its order against `other` in every ranking of folds, better first ([`FoldRank`]).
@@ -154,20 +168,27 @@ impl Folded {
 }
 
 /// What ranks a fold, simulated or predicted by the fold table: whether it misses a tolerance,
-/// then its misfit. A fold that meets both tolerances ranks before one that does not, whatever
-/// their misfits: a design within what the user accepts beats a closer fit that is not.
+/// then its expected success under the fabrication spread, then its misfit. A fold that meets
+/// both tolerances ranks before one that does not, whatever their misfits: a design within what
+/// the user accepts beats a closer fit that is not. Among those alike in that, the one more of
+/// whose copies the fold table expects to survive fabrication ranks first, and the nominal fit
+/// breaks ties (as between folds that every copy survives).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct FoldRank {
     pub(super) misses_tolerance: bool,
+    /// The fold table's expected success, a fraction (0 for every fold when not estimated,
+    /// `rank_samples` 0).
+    pub(super) success: f64,
     /// [`DesignConfig::misfit`].
     pub(super) misfit: f64,
 }
 
 impl FoldRank {
-    /// The rank of a fold scored `score` by `cfg`.
-    pub(super) fn of(cfg: &DesignConfig, score: &ShapeScore) -> Self {
+    /// The rank of a fold scored `score` by `cfg`, with the expected success `success`.
+    pub(super) fn of(cfg: &DesignConfig, score: &ShapeScore, success: f64) -> Self {
         Self {
             misses_tolerance: !cfg.within_tolerance(score.hausdorff_pitch, score.iou),
+            success,
             misfit: cfg.misfit(score.rmsd_pitch, score.hausdorff_pitch, score.iou),
         }
     }
@@ -175,6 +196,7 @@ impl FoldRank {
     pub(super) fn cmp(&self, other: &Self) -> Ordering {
         self.misses_tolerance
             .cmp(&other.misses_tolerance)
+            .then(other.success.total_cmp(&self.success))
             .then(self.misfit.total_cmp(&other.misfit))
     }
 }
@@ -184,8 +206,13 @@ mod tests {
     use super::*;
 
     fn rank(misses_tolerance: bool, misfit: f64) -> FoldRank {
+        ranked(misses_tolerance, 0.0, misfit)
+    }
+
+    fn ranked(misses_tolerance: bool, success: f64, misfit: f64) -> FoldRank {
         FoldRank {
             misses_tolerance,
+            success,
             misfit,
         }
     }
@@ -209,5 +236,24 @@ mod tests {
         assert_eq!(rank(false, 1.2).cmp(&rank(false, 1.6)), Ordering::Less);
         assert_eq!(rank(true, 1.6).cmp(&rank(true, 1.2)), Ordering::Greater);
         assert_eq!(rank(true, 1.2).cmp(&rank(true, 1.2)), Ordering::Equal);
+    }
+
+    /// Among folds within both tolerances, the one more copies survive ranks first, however
+    /// much closer the other fits; equal success falls back on the fit; and a fold that misses
+    /// a tolerance ranks after one within, however robust.
+    #[test]
+    fn expected_success_ranks_before_the_nominal_fit() {
+        assert_eq!(
+            ranked(false, 0.9, 1.6).cmp(&ranked(false, 0.5, 1.2)),
+            Ordering::Less
+        );
+        assert_eq!(
+            ranked(false, 0.9, 1.2).cmp(&ranked(false, 0.9, 1.6)),
+            Ordering::Less
+        );
+        assert_eq!(
+            ranked(true, 1.0, 1.2).cmp(&ranked(false, 0.1, 1.6)),
+            Ordering::Greater
+        );
     }
 }

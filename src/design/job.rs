@@ -17,7 +17,7 @@ use super::{design, DesignConfig, DesignError, DesignRun, Reporter};
 #[derive(Clone, Debug)]
 pub struct DesignJob {
     pub cfg: DesignConfig,
-    /// The perturbed copies simulated after the design (`--robustness K`; none when 0).
+    /// The fabricated copies simulated after the design (`--robustness K`; none when 0).
     pub robustness: RobustnessConfig,
     /// The verification's integrator.
     pub backend: Backend,
@@ -37,8 +37,7 @@ impl DesignJob {
     /// everything that can be refused is refused here, before the search, which takes a minute.
     pub fn new(cfg: DesignConfig, copies: usize, backend: Backend) -> Result<Self, DesignError> {
         cfg.validate()?;
-        let tolerances = (cfg.hausdorff_tolerance_pitch, cfg.iou_tolerance);
-        let robustness = RobustnessConfig::new(copies, cfg.seed, tolerances);
+        let robustness = RobustnessConfig::new(copies, &cfg);
         robustness.validate()?;
         Ok(Self {
             cfg,
@@ -57,13 +56,13 @@ impl DesignJob {
         design(target, &self.cfg, model, self.backend, reporter)
     }
 
-    /// `run` with its perturbed copies simulated, if any are asked for; `on_copy` ticks once
-    /// per copy.
+    /// `run` with its fabricated copies simulated, if any are asked for, telling `reporter` of
+    /// every copy ([`Stage::Robustness`](super::Stage::Robustness)).
     pub fn perturb(
         &self,
         run: DesignRun,
         target: &Target,
-        on_copy: &(dyn Fn() + Sync),
+        reporter: &Reporter,
     ) -> Result<Designed, DesignError> {
         let started = Instant::now();
         let robust = if self.robustness.copies > 0 {
@@ -74,7 +73,8 @@ impl DesignJob {
                 target,
                 self.backend,
                 &self.robustness,
-                on_copy,
+                run.estimate.fraction,
+                reporter,
             )?)
         } else {
             None

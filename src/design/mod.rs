@@ -26,6 +26,7 @@ pub mod ceiling;
 pub mod chains;
 mod config;
 pub mod directions;
+pub mod estimate;
 pub mod evolve;
 pub mod fabrication;
 mod folder;
@@ -41,6 +42,8 @@ pub mod robustness;
 pub mod screen_setting;
 pub mod screening;
 mod searched;
+pub mod shortfall;
+pub mod spread;
 pub mod turning;
 mod verification;
 pub mod verify;
@@ -56,9 +59,10 @@ use crate::sim::{Backend, SimError};
 use ceiling::LayoutCeiling;
 pub(crate) use config::within_tolerances;
 pub use config::{
-    DesignConfig, SoftnessMode, MAX_GENERATIONS, MAX_POPULATION, MAX_QP_ITERATIONS, MAX_ROUNDS,
-    MAX_SCREEN_CANDIDATES, MIN_CELLS, MIN_POPULATION,
+    DesignConfig, SoftnessMode, MAX_ESTIMATE_SAMPLES, MAX_GENERATIONS, MAX_POPULATION,
+    MAX_QP_ITERATIONS, MAX_ROUNDS, MAX_SCREEN_CANDIDATES, MIN_CELLS, MIN_POPULATION,
 };
+use estimate::{estimate, Judged, SuccessEstimate};
 use folder::{Folder, Simulator};
 use layout::Layout;
 pub use layout::{cell_counts, plan_layouts, plan_layouts_of};
@@ -66,6 +70,7 @@ pub use progress::{CancelFlag, Progress, Reporter, Stage};
 use screen_setting::{choose_screening, ScreenPick};
 use screening::{screen_and_correct, ScreeningCheck};
 use searched::{layout_report, placed_prediction, searched, Searched};
+use shortfall::success_warning;
 use verification::{verification_config, verify_best};
 use verify::{ShapeScore, SimulatedFold};
 use warnings::design_warnings;
@@ -123,6 +128,8 @@ pub struct Timing {
     pub screening_s: f64,
     /// The verification folds and their correction rounds.
     pub verification_s: f64,
+    /// The fold table's estimate of the design's success under the spread.
+    pub estimate_s: f64,
 }
 
 /// The best screened design at one magnet force.
@@ -152,6 +159,9 @@ pub struct DesignRun {
     /// The fold table's prediction of the chosen design.
     pub predicted: ShapeScore,
     pub verified: SimulatedFold,
+    /// The fold table's estimate of how often the design survives the fabrication spread, with
+    /// every cell's sensitivity.
+    pub estimate: SuccessEstimate,
     /// The simulator setting of the screening folds.
     pub screening: ScreenPick,
     /// Candidates verified, with their verified Hausdorff distance (pitches).
@@ -220,6 +230,13 @@ pub fn design(
         verify_best(&mut folder, &per_force, (screen_model, verification_model))?;
     let verification_s = clock.lap();
     progress.check()?;
+    let judged = Judged {
+        candidate: &chosen.candidate,
+        placed: &chosen.verified.score,
+        scale: chosen.verified.scale,
+    };
+    let estimate = estimate(&search, judged, cfg.estimate_samples, true)?;
+    let estimate_s = clock.lap();
     let (_, predicted) = placed_prediction(&search, &chosen.candidate)?;
     let report = layout_report(
         &search,
@@ -233,12 +250,19 @@ pub fn design(
         &screening_checks,
         &report.turning,
     )?;
+    warnings.extend(success_warning(
+        cfg,
+        &estimate,
+        &chosen.verified.score,
+        &report.turning,
+    ));
     warnings.extend(report.ceiling_warning);
     Ok(DesignRun {
         layout: search.layouts[chosen.candidate.layout].clone(),
         scale: chosen.verified.scale,
         predicted,
         verified: chosen.verified,
+        estimate,
         screening,
         candidates_verified,
         screening_checks,
@@ -252,6 +276,7 @@ pub fn design(
             search_s,
             screening_s,
             verification_s,
+            estimate_s,
         },
     })
 }

@@ -1,8 +1,8 @@
 //! The pictures of a design: the overlay of the folded chain on the target (SVG and PNG) and the
 //! animation of its fold; and the picture of a prediction.
 use crate::render::{
-    self, Picture, Primitive, BEYOND_RANGE_ORANGE, CELL_FILL, HAUSDORFF_VIOLET, MEMBRANE_GREY,
-    PATH_GREEN, TARGET_FILL, UNCOVERED_BLACK,
+    self, Picture, Primitive, BEYOND_RANGE_ORANGE, CELL_FILL, COPY_CLOUD_TEAL, HAUSDORFF_VIOLET,
+    MEMBRANE_GREY, PATH_GREEN, TARGET_FILL, UNCOVERED_BLACK,
 };
 use crate::shape::{Region, Target};
 use crate::sim::{ChainModel, Vec2};
@@ -10,6 +10,7 @@ use crate::sim::{ChainModel, Vec2};
 use super::ceiling::Uncovered;
 use super::layout::Layout;
 use super::predict::Prediction;
+use super::robustness::Robustness;
 use super::turning::{beyond_range, CellTurning};
 use super::verify::ShapeScore;
 use super::{DesignError, DesignRun};
@@ -19,10 +20,18 @@ const OVERLAY_WIDTH_PX: u32 = 800;
 /// Width of the fold's animation, px.
 const ANIMATION_WIDTH_PX: u32 = 480;
 
-/// The overlay as SVG and PNG and the fold's animation, in that order.
-pub fn pictures(run: &DesignRun, target: &Target) -> Result<[Vec<u8>; 3], DesignError> {
+/// The overlay as SVG and PNG and the fold's animation, in that order; the overlay dots every
+/// cell's centre in every simulated copy of `copies`, each cell's cloud.
+pub fn pictures(
+    run: &DesignRun,
+    target: &Target,
+    copies: Option<&Robustness>,
+) -> Result<[Vec<u8>; 3], DesignError> {
     let model = run.verified.sequence.model()?;
-    let picture = overlay(run, target, &model, &run.verified.outcome.final_positions)?;
+    let mut picture = overlay(run, target, &model, &run.verified.outcome.final_positions)?;
+    if let Some(copies) = copies {
+        add_copy_clouds(&mut picture, target, copies, run.layout.pitch);
+    }
     let bounds = picture.bounds(0.3 * run.layout.pitch);
     Ok([
         render::to_svg(&picture, bounds, OVERLAY_WIDTH_PX).into_bytes(),
@@ -84,6 +93,18 @@ pub fn prediction_pictures(
         render::to_svg(&picture, bounds, OVERLAY_WIDTH_PX).into_bytes(),
         render::encode_png(&render::rasterize(&picture, bounds, OVERLAY_WIDTH_PX))?,
     ])
+}
+
+/// Every simulated copy's cell centres where it was scored, as small dots.
+fn add_copy_clouds(picture: &mut Picture, target: &Target, copies: &Robustness, pitch: f64) {
+    for &centre in copies.per_copy.iter().flat_map(|c| &c.centers_target) {
+        picture.push(Primitive::Disc {
+            centre: target.from_source(centre),
+            radius: 0.035 * pitch,
+            fill: COPY_CLOUD_TEAL,
+            stroke: None,
+        });
+    }
 }
 
 /// A picture of the target region alone: a raster target's outline, or the band of

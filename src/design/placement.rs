@@ -92,7 +92,39 @@ pub(super) fn best_pose(
     radius: f64,
     scale_range: (f64, f64),
     goal: &PlacementGoal,
+    context: (f64, &[Vec<[f64; 2]>], &Target),
+) -> (Vec<[f64; 2]>, f64) {
+    search_pose(
+        aligned,
+        radius,
+        scale_range,
+        goal,
+        context,
+        PLACEMENT_ROUNDS,
+    )
+}
+
+/// The last `rounds` rounds of [`best_pose`]'s search at its own scale (its finest steps): a
+/// chain already placed near its best pose, as a fabricated copy of a placed fold is, moved to
+/// it in a fraction of the full search's IoU measurements.
+pub(super) fn refine_pose(
+    placed: &[[f64; 2]],
+    radius: f64,
+    goal: &PlacementGoal,
+    context: (f64, &[Vec<[f64; 2]>], &Target),
+    rounds: usize,
+) -> Vec<[f64; 2]> {
+    search_pose(placed, radius, (1.0, 1.0), goal, context, rounds).0
+}
+
+/// [`best_pose`]'s coordinate search, its last `rounds` rounds.
+fn search_pose(
+    aligned: &[[f64; 2]],
+    radius: f64,
+    scale_range: (f64, f64),
+    goal: &PlacementGoal,
     (pitch, centreline, target): (f64, &[Vec<[f64; 2]>], &Target),
+    rounds: usize,
 ) -> (Vec<[f64; 2]>, f64) {
     let centre = centroid(aligned);
     let cost = |pose: &Pose| {
@@ -102,14 +134,17 @@ pub(super) fn best_pose(
     };
     let mut pose: Pose = [0.0, 0.0, 0.0, 1.0];
     let mut best = cost(&pose);
-    let mut steps = PLACEMENT_STEPS;
+    let skipped = 0.5f64.powi(PLACEMENT_ROUNDS.saturating_sub(rounds) as i32);
+    let mut steps = PLACEMENT_STEPS.map(|s| s * skipped);
     steps[0] *= pitch;
     steps[1] *= pitch;
-    for _ in 0..PLACEMENT_ROUNDS {
+    // A scale held fixed has nothing to search: its trials would leave the pose as it is.
+    let dims = if scale_range.0 < scale_range.1 { 4 } else { 3 };
+    for _ in 0..rounds {
         let mut moved = true;
         while moved {
             moved = false;
-            for (k, &step) in steps.iter().enumerate() {
+            for (k, &step) in steps.iter().enumerate().take(dims) {
                 for sign in [-1.0, 1.0] {
                     let mut trial = pose;
                     trial[k] += sign * step;

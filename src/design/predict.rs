@@ -10,10 +10,12 @@ use crate::shape::Target;
 use crate::sim::Sequence;
 
 use super::ceiling::LayoutCeiling;
+use super::estimate::{estimate, ranking_success, Judged, SuccessEstimate};
 use super::evolve::Candidate;
 use super::folder::FoldRank;
 use super::layout::Layout;
 use super::searched::{best_per_layout, layout_report, placed_prediction, searched, Searched};
+use super::shortfall::success_warning;
 use super::turning::CellTurning;
 use super::verify::ShapeScore;
 use super::warnings::{beyond_range_warning, softer_than_hardware, tolerance_warning};
@@ -47,6 +49,9 @@ pub struct Prediction {
     pub scale: f64,
     /// The fold table's prediction, placed on the target as verified folds are.
     pub score: ShapeScore,
+    /// The fold table's estimate of how often the design survives the fabrication spread, its
+    /// copies laid onto the prediction itself.
+    pub estimate: SuccessEstimate,
     /// Whether it meets both tolerances of the configuration.
     pub within_tolerances: bool,
     /// Whether it lies so near a tolerance that the verdict is unsure ([`near_tolerance`]).
@@ -90,8 +95,14 @@ pub fn predict(
     for ranked in &ranked_per_force {
         for (candidate, _) in best_per_layout(ranked, cfg.screen_candidates) {
             let (scale, score) = placed_prediction(&search, &candidate)?;
+            let judged = Judged {
+                candidate: &candidate,
+                placed: &score,
+                scale,
+            };
+            let success = ranking_success(&search, judged)?.map_or(0.0, |e| e.fraction);
             // Ranked as simulated folds are; the first of equals.
-            let rank = FoldRank::of(cfg, &score);
+            let rank = FoldRank::of(cfg, &score, success);
             if best.as_ref().is_none_or(|(b, ..)| rank.cmp(b).is_lt()) {
                 best = Some((rank, candidate, scale, score));
             }
@@ -99,6 +110,12 @@ pub fn predict(
     }
     let (rank, candidate, scale, score) =
         best.expect("every force's search ranks at least its seeds");
+    let judged = Judged {
+        candidate: &candidate,
+        placed: &score,
+        scale,
+    };
+    let estimate = estimate(&search, judged, cfg.estimate_samples, true)?;
     let layout = search.layouts[candidate.layout].clone();
     let sequence = candidate.sequence(cfg.softness, layout.magnet_force_n, &cfg.sim);
     let turning_deg = search.predicted_turning(&candidate)?;
@@ -111,6 +128,7 @@ pub fn predict(
         .into_iter()
         .chain(tolerance_warning(cfg, &score))
         .chain(beyond_range_warning(&report.turning, layout.magnet_force_n))
+        .chain(success_warning(cfg, &estimate, &score, &report.turning))
         .chain(report.ceiling_warning)
         .collect();
     let near_tolerance = near_tolerance(cfg, (score.hausdorff_pitch, score.iou));
@@ -119,6 +137,7 @@ pub fn predict(
         sequence,
         scale,
         score,
+        estimate,
         within_tolerances: !rank.misses_tolerance,
         near_tolerance,
         turning: report.turning,

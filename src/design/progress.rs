@@ -34,6 +34,8 @@ pub enum Stage {
     Screening,
     /// The best screened designs folded in full, then corrected.
     Verification,
+    /// The design's fabricated copies folded in full (`--robustness`).
+    Robustness,
 }
 
 impl Stage {
@@ -43,6 +45,7 @@ impl Stage {
             Stage::Search => "search",
             Stage::Screening => "screening",
             Stage::Verification => "verification",
+            Stage::Robustness => "robustness",
         }
     }
 }
@@ -183,7 +186,9 @@ impl<'a> Reporter<'a> {
         self.steps.store(0, Ordering::Relaxed);
         let mut state = self.lock();
         let prior = match (state.stage, state.done) {
-            (Stage::Screening | Stage::Verification, 1..) => state.per_fold_steps(),
+            (Stage::Screening | Stage::Verification | Stage::Robustness, 1..) => {
+                state.per_fold_steps()
+            }
             _ => nominal,
         };
         *state = StageState::new(stage, total, forces, prior);

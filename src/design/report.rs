@@ -8,12 +8,14 @@ use crate::sim::{
 };
 
 use super::ceiling::LayoutCeiling;
+use super::estimate::SuccessEstimate;
 use super::fabrication::{fabricate, CellFabrication};
 use super::layout::Layout;
 use super::predict::{Prediction, PredictionTiming};
 use super::robustness::Robustness;
 use super::screen_setting::ScreenPick;
 use super::screening::ScreeningCheck;
+use super::spread::FabricationSpread;
 use super::turning::CellTurning;
 use super::verify::{ShapeScore, ENTROPY_BIN_DEG};
 use super::{DesignConfig, DesignError, DesignRun, DesignWarning, ForceScreened, Timing};
@@ -71,6 +73,7 @@ pub const PREDICTION_FIELDS: &[&str] = &[
     "near_tolerance",
     "fabrication",
     "warnings",
+    "robustness",
     "timing",
 ];
 
@@ -109,10 +112,40 @@ pub struct DesignReport<'a> {
     fabrication: Vec<CellFabrication>,
     /// What the report warns of, each an object of its `kind` (docs/formats.md).
     warnings: &'a [DesignWarning],
-    /// The design re-simulated under perturbations; absent when no copies were made.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    robustness: Option<&'a Robustness>,
+    /// How often the design survives fabrication: the spread, the fold table's estimate, and
+    /// the simulated copies when any were made.
+    robustness: RobustnessReport<'a>,
     timing: TimingReport<'a>,
+}
+
+/// design.json's and prediction.json's `robustness`.
+#[derive(Serialize)]
+struct RobustnessReport<'a> {
+    /// The fabrication spread every copy is drawn from (`parameters.spread`).
+    spread: &'a FabricationSpread,
+    /// The success the design should reach (`parameters.target_success`).
+    target_success: f64,
+    /// The fold table's estimate over `parameters.estimate_samples` copies, with every cell's
+    /// sensitivity.
+    estimate: &'a SuccessEstimate,
+    /// The copies simulated in full (`--robustness K`); absent when none were.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    simulated: Option<&'a Robustness>,
+}
+
+impl<'a> RobustnessReport<'a> {
+    fn new(
+        cfg: &'a DesignConfig,
+        estimate: &'a SuccessEstimate,
+        simulated: Option<&'a Robustness>,
+    ) -> Self {
+        Self {
+            spread: &cfg.spread,
+            target_success: cfg.target_success,
+            estimate,
+            simulated,
+        }
+    }
 }
 
 /// What a design.json and a prediction.json begin with: the softfold and seed that made the
@@ -243,7 +276,7 @@ impl<'a> DesignReport<'a> {
             },
             fabrication,
             warnings: &run.warnings,
-            robustness,
+            robustness: RobustnessReport::new(cfg, &run.estimate, robustness),
             timing: TimingReport {
                 stages: &run.timing,
                 robustness_s,
@@ -284,6 +317,8 @@ pub struct PredictionReport<'a> {
     fabrication: Vec<CellFabrication>,
     /// What the report warns of, each an object of its `kind` (docs/formats.md).
     warnings: &'a [DesignWarning],
+    /// The spread and the fold table's estimate of how often the design survives it.
+    robustness: RobustnessReport<'a>,
     timing: PredictionTimingReport<'a>,
 }
 
@@ -348,6 +383,7 @@ impl<'a> PredictionReport<'a> {
             near_tolerance: prediction.near_tolerance,
             fabrication: fabrication(&model.cells),
             warnings: &prediction.warnings,
+            robustness: RobustnessReport::new(cfg, &prediction.estimate, None),
             timing: PredictionTimingReport {
                 stages: &prediction.timing,
                 total_s,

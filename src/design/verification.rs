@@ -141,6 +141,7 @@ mod tests {
     fn screened(folds: usize, misses_tolerance: bool, misfit: f64) -> (usize, Option<FoldRank>) {
         let rank = FoldRank {
             misses_tolerance,
+            success: 0.0,
             misfit,
         };
         (folds, Some(rank))

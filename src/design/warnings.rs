@@ -11,6 +11,7 @@ use crate::sim::{Cell, SoftnessPreset};
 
 use super::ceiling::{most_covering, LayoutCeiling, Uncovered};
 use super::screening::{ScreeningCheck, SCREENING_DISAGREEMENT_PITCH};
+use super::shortfall::SuccessShortfall;
 use super::turning::{self, CellTurning};
 use super::verify::{ShapeScore, SimulatedFold};
 use super::{DesignConfig, DesignError};
@@ -76,6 +77,9 @@ pub enum DesignWarning {
         hausdorff_tolerance_pitch: f64,
         iou_tolerance: f64,
     },
+    /// The fold table expects fewer fabricated copies than the target success to fold within
+    /// both tolerances under the fabrication spread, and says where they miss.
+    BelowTargetSuccess(SuccessShortfall),
 }
 
 /// A screened candidate that verified far worse than it screened.
@@ -235,6 +239,7 @@ impl fmt::Display for DesignWarning {
                 }
                 Ok(())
             }
+            DesignWarning::BelowTargetSuccess(shortfall) => shortfall.fmt(f),
         }
     }
 }

@@ -64,6 +64,8 @@ pub const CHAIN_INKS: [Rgb; 9] = [
     Rgb(77, 146, 33),
     Rgb(197, 27, 125),
 ];
+/// Dots the cell centres of a design's simulated fabricated copies: each cell's cloud.
+pub const COPY_CLOUD_TEAL: Rgb = Rgb(0, 128, 128);
 
 /// One thing to draw, in world coordinates (y up).
 #[derive(Clone, Debug, PartialEq)]

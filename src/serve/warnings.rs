@@ -159,6 +159,32 @@ pub fn page_warnings(run: &DesignRun, target: &Target, cfg: &DesignConfig) -> Ve
                         indices.iter().filter_map(|&i| planned_cell(i)).collect(),
                     )
                 }
+                DesignWarning::BelowTargetSuccess(shortfall) => {
+                    let cells: Vec<usize> = shortfall
+                        .limiting
+                        .iter()
+                        .filter_map(|l| l.sensitivity.cell)
+                        .collect();
+                    let varies = if cells.is_empty() {
+                        "Their magnet force matters most.".to_string()
+                    } else {
+                        format!(
+                            "{} most (marked).",
+                            cells_phrase(&cells, "matters", "matter")
+                        )
+                    };
+                    (
+                        "below_target_success",
+                        format!(
+                            "Built with the usual fabrication spread (softness, magnet force, \
+                             release), about {:.0} % of copies would fold within both \
+                             tolerances, fewer than the {:.0} % asked. {varies}",
+                            100.0 * shortfall.estimated,
+                            100.0 * shortfall.target_success
+                        ),
+                        cells.iter().filter_map(|&i| folded_cell(i)).collect(),
+                    )
+                }
                 DesignWarning::LayoutCeiling {
                     best,
                     cell_counts: [fewest, most],

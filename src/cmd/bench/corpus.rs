@@ -7,7 +7,7 @@ use std::time::Instant;
 use anyhow::{ensure, Result};
 use serde::Serialize;
 
-use crate::cmd::design::with_flags;
+use crate::cmd::design::{read_config, with_flags};
 use crate::cmd::output::{check_destination, write_json};
 use crate::cmd::stdout::outln;
 use crate::cmd::{progress, workers};
@@ -32,6 +32,11 @@ pub struct CorpusArgs {
     /// Seed of every design's search [default: 0].
     #[arg(long)]
     seed: Option<u64>,
+    /// Design parameters as JSON, as `softfold design --config` takes them (e.g.
+    /// `{"rank_samples": 0}` ranks folds by their nominal fit alone, as before); --cells and
+    /// --seed override it.
+    #[arg(long, value_name = "FILE")]
+    config: Option<PathBuf>,
     /// Worker threads (default: all cores); the JSON does not depend on it.
     #[arg(long)]
     jobs: Option<usize>,
@@ -77,6 +82,11 @@ struct CorpusReport<'a> {
     fold_missed: usize,
     /// Targets within both tolerances, of all targets (refused ones included).
     success_rate: f64,
+    /// Targets within both tolerances whose fabricated copies the fold table expects to fold
+    /// within them at least `parameters.target_success` of the time, and their share of all
+    /// targets.
+    robust_succeeded: usize,
+    robust_success_rate: f64,
     rows: &'a [CorpusRow],
 }
 
@@ -90,11 +100,11 @@ pub fn run(args: CorpusArgs) -> Result<()> {
         })
         .collect();
     ensure!(!files.is_empty(), "--only matches no corpus target");
-    let defaults = DesignConfig::default();
+    let given = read_config(args.config.as_deref())?;
     let cfg = DesignConfig {
-        max_cells: args.cells.unwrap_or(defaults.max_cells),
-        seed: args.seed.unwrap_or(defaults.seed),
-        ..defaults
+        max_cells: args.cells.unwrap_or(given.max_cells),
+        seed: args.seed.unwrap_or(given.seed),
+        ..given
     };
     cfg.validate().map_err(with_flags)?;
     if let Some(out) = &args.out {
@@ -114,15 +124,15 @@ pub fn run(args: CorpusArgs) -> Result<()> {
     );
     let print = |line: String| bar.suspend(|| outln!("{line}"));
     print(if args.predict_only {
-        "| target | path | chains | cells | predicted Hausdorff (pitch) | predicted IoU | entropy (bits) | best layout IoU | time (s) | predicted success |"
+        "| target | path | chains | cells | predicted Hausdorff (pitch) | predicted IoU | entropy (bits) | best layout IoU | time (s) | predicted success | success under spread |"
     } else {
-        "| target | path | chains | cells | Hausdorff (pitch) | IoU | entropy (bits) | predicted IoU | best layout IoU | time (s) | success |"
+        "| target | path | chains | cells | Hausdorff (pitch) | IoU | entropy (bits) | predicted IoU | best layout IoU | time (s) | success | success under spread |"
     }.into());
     print(
         if args.predict_only {
-            "|---|---|---|---|---|---|---|---|---|---|"
-        } else {
             "|---|---|---|---|---|---|---|---|---|---|---|"
+        } else {
+            "|---|---|---|---|---|---|---|---|---|---|---|---|"
         }
         .into(),
     );
@@ -164,6 +174,19 @@ pub fn run(args: CorpusArgs) -> Result<()> {
         designed - succeeded,
         designed - succeeded - fold_missed
     );
+    let robust_succeeded = rows
+        .iter()
+        .filter(|r| r.robust_success(cfg.target_success))
+        .count();
+    let robust_success_rate = robust_succeeded as f64 / rows.len() as f64;
+    outln!(
+        "Within both tolerances and expected by the fold table to stay so for at least {:.0} % of \
+         fabricated copies ({}): {robust_succeeded} of {} targets ({:.0} %).",
+        100.0 * cfg.target_success,
+        cfg.spread.describe(),
+        rows.len(),
+        100.0 * robust_success_rate
+    );
     if args.chains > 1 {
         let used: Vec<usize> = rows.iter().filter_map(|r| r.chains).collect();
         outln!("{}", chains_used(&used, args.chains));
@@ -189,6 +212,8 @@ pub fn run(args: CorpusArgs) -> Result<()> {
             succeeded,
             fold_missed,
             success_rate,
+            robust_succeeded,
+            robust_success_rate,
             rows: &rows,
         };
         write_json(out, &report)?;

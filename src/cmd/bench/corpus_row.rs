@@ -59,6 +59,8 @@ pub(super) struct Designed {
     settled: bool,
     /// Within both tolerances of the parameters (Hausdorff and IoU).
     success: bool,
+    /// The fold table's estimate of how often fabricated copies fold within both tolerances.
+    success_under_spread: f64,
     /// The chosen layout folded exactly ([`LayoutCeiling`]).
     layout_ceiling: LayoutCeiling,
     /// The planned layout covering the target most, folded exactly.
@@ -85,6 +87,8 @@ pub(super) struct Predicted {
     entropy_bits: f64,
     /// Predicted within both tolerances of the parameters.
     success: bool,
+    /// The same estimate, of copies of the prediction.
+    success_under_spread: f64,
     /// The prediction lies so near a tolerance that its verdict is unsure
     /// ([`softfold::design::predict::near_tolerance`]).
     near_tolerance: bool,
@@ -138,6 +142,17 @@ impl CorpusRow {
         self.verdict().is_some_and(|(success, _)| success)
     }
 
+    /// Within both tolerances, and expected to stay so under the spread at least `target` of the
+    /// time (an assembly of several chains carries no estimate of its own).
+    pub(super) fn robust_success(&self, target: f64) -> bool {
+        self.success()
+            && match &self.outcome {
+                Outcome::Designed(d) => d.success_under_spread >= target,
+                Outcome::Predicted(p) => p.success_under_spread >= target,
+                Outcome::Assembled(_) | Outcome::Refused { .. } => false,
+            }
+    }
+
     /// A designed target that missed although one of its layouts could have met both tolerances.
     pub(super) fn fold_missed(&self) -> bool {
         self.verdict()
@@ -168,6 +183,7 @@ pub(super) fn designed(run: &DesignRun, cfg: &DesignConfig) -> Designed {
         entropy_bits: s.entropy_bits,
         settled: run.verified.outcome.settled,
         success: cfg.within_tolerance(s.hausdorff_pitch, s.iou),
+        success_under_spread: run.estimate.fraction,
         layout_ceiling: run.layout_ceiling.clone(),
         best_layout_ceiling: run.best_layout_ceiling.clone(),
         layout_can_succeed: layout_can_succeed(&run.warnings),
@@ -185,6 +201,7 @@ pub(super) fn predicted(prediction: &Prediction) -> Predicted {
         iou: s.iou,
         entropy_bits: s.entropy_bits,
         success: prediction.within_tolerances,
+        success_under_spread: prediction.estimate.fraction,
         near_tolerance: prediction.near_tolerance,
         layout_ceiling: prediction.layout_ceiling.clone(),
         best_layout_ceiling: prediction.best_layout_ceiling.clone(),
@@ -215,9 +232,10 @@ fn verdict_word(success: bool, layout_can_succeed: bool) -> &'static str {
 pub(super) fn table_row(row: &CorpusRow, wall_s: f64, predict_only: bool) -> String {
     let path = row.path.as_ref().map_or("-".into(), PathSummary::describe);
     match &row.outcome {
-        Outcome::Assembled(a) => format!("| {} | {path} | {}", row.target, a.table_cells(wall_s)),
+        // An assembly of several chains carries no estimate of its own.
+        Outcome::Assembled(a) => format!("| {} | {path} | {} - |", row.target, a.table_cells(wall_s)),
         Outcome::Designed(d) => format!(
-            "| {} | {path} | 1 | {} | {:.3} | {:.3} | {:.2} | {:.3} | {:.3} | {wall_s:.1} | {} |",
+            "| {} | {path} | 1 | {} | {:.3} | {:.3} | {:.2} | {:.3} | {:.3} | {wall_s:.1} | {} | {:.2} |",
             row.target,
             d.cells,
             d.hausdorff_pitch,
@@ -225,20 +243,22 @@ pub(super) fn table_row(row: &CorpusRow, wall_s: f64, predict_only: bool) -> Str
             d.entropy_bits,
             d.predicted_iou,
             d.best_layout_ceiling.iou,
-            verdict_word(d.success, d.layout_can_succeed)
+            verdict_word(d.success, d.layout_can_succeed),
+            d.success_under_spread
         ),
         Outcome::Predicted(p) => format!(
-            "| {} | {path} | 1 | {} | {:.3} | {:.3} | {:.2} | {:.3} | {wall_s:.1} | {} |",
+            "| {} | {path} | 1 | {} | {:.3} | {:.3} | {:.2} | {:.3} | {wall_s:.1} | {} | {:.2} |",
             row.target,
             p.cells,
             p.hausdorff_pitch,
             p.iou,
             p.entropy_bits,
             p.best_layout_ceiling.iou,
-            verdict_word(p.success, p.layout_can_succeed)
+            verdict_word(p.success, p.layout_can_succeed),
+            p.success_under_spread
         ),
         Outcome::Refused { reason } => format!(
-            "| {} | {path} | {} {wall_s:.1} | refused: {} |",
+            "| {} | {path} | {} {wall_s:.1} | refused: {} | - |",
             row.target,
             // A prediction's table has no column for the verified IoU.
             if predict_only {
