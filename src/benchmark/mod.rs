@@ -42,7 +42,7 @@ impl BenchChain {
             .cells
             .iter()
             .enumerate()
-            .map(|(i, c)| c.resolve(i))
+            .map(|(i, c)| c.resolve_for(i, cfg.model))
             .collect::<Result<Vec<_>, _>>()?;
         ChainModel::new(cells, self.magnet_force_n, cfg.clone())
     }

@@ -2,6 +2,7 @@
 //! that the design search queries instead of simulating.
 pub mod calibration;
 pub mod generate;
+pub mod hardware;
 pub mod study;
 pub mod sweep;
 pub mod table;

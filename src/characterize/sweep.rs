@@ -3,8 +3,8 @@
 use rayon::prelude::*;
 
 use crate::sim::{
-    fold, Backend, CellSpec, CellType, ChainModel, FoldDirection, FoldOutcome, Pole, SimConfig,
-    SimError,
+    fold, Backend, CellSpec, CellType, ChainModel, FoldDirection, FoldOutcome, Model, Pole,
+    SimConfig, SimError, Softness,
 };
 
 /// Folds every model on `backend` in parallel; `tick` is called once per finished fold.
@@ -33,24 +33,34 @@ pub fn types_for(directions: &[FoldDirection]) -> Vec<CellType> {
     types
 }
 
-/// A chain of cells of the given pressure constants (N), folding the given ways at its joints.
+/// A chain of cells at the given fold-table coordinates (the paper's pressure constants, N, or
+/// the twin's ring stiffness, N/m, by `cfg.model`: [`Model::coordinate_for_softness`]), folding
+/// the given ways at its joints.
 pub fn chain(
-    pressure_constants: &[f64],
+    coordinates: &[f64],
     directions: &[FoldDirection],
     magnet_force_n: f64,
     cfg: &SimConfig,
 ) -> Result<ChainModel, SimError> {
+    let model = cfg.model;
     let cells = types_for(directions)
         .into_iter()
-        .zip(pressure_constants)
+        .zip(coordinates)
         .enumerate()
         .map(|(i, (cell_type, &c))| {
-            CellSpec {
-                cell_type,
-                softness: None,
-                pressure_constant: Some(c),
-            }
-            .resolve(i)
+            let spec = match model {
+                Model::Paper => CellSpec {
+                    cell_type,
+                    softness: None,
+                    pressure_constant: Some(c),
+                },
+                Model::Hardware => CellSpec {
+                    cell_type,
+                    softness: Some(Softness::MetresPerNewton(model.softness_for_coordinate(c))),
+                    pressure_constant: None,
+                },
+            };
+            spec.resolve_for(i, model)
         })
         .collect::<Result<Vec<_>, _>>()?;
     ChainModel::new(cells, magnet_force_n, cfg.clone())

@@ -11,7 +11,7 @@ use std::sync::OnceLock;
 
 use serde::{Deserialize, Serialize};
 
-use crate::sim::{Backend, FoldDirection, SimConfig, SimError, DEFAULT_MAGNET_FORCE_N};
+use crate::sim::{Backend, FoldDirection, Model, SimConfig, SimError, DEFAULT_MAGNET_FORCE_N};
 
 /// Version of the table's JSON layout.
 pub const TABLE_FORMAT_VERSION: u32 = 1;
@@ -76,7 +76,9 @@ pub struct FoldTable {
     pub generated_with: TableGeneration,
     /// Magnet forces of the grid, N, increasing.
     pub magnet_forces_n: Vec<f64>,
-    /// Pressure constants of the grid for each of the three cells, N, increasing.
+    /// Pressure constants of the grid for each of the three cells, N, increasing; for a hardware
+    /// table (`generated_with.sim.model` "hardware") the rings' stiffness `1 / softness`, N/m
+    /// ([`crate::sim::Model::coordinate_for_softness`]).
     pub pressure_constants: Vec<f64>,
     /// Both joints fold up (left), indexed `[force][c_before][c_middle][c_after]` row-major.
     pub same: Vec<TripleFold>,
@@ -149,18 +151,36 @@ impl FoldModel {
         Ok(Self { table, log_c })
     }
 
-    /// The table shipped in the binary (`data/fold_table.json`, made by `softfold characterize table`).
+    /// The paper model's table shipped in the binary (`data/fold_table.json`, made by
+    /// `softfold characterize table`).
     pub fn builtin() -> Result<&'static FoldModel, TableError> {
-        static MODEL: OnceLock<Result<FoldModel, String>> = OnceLock::new();
-        MODEL
-            .get_or_init(|| {
-                let table: FoldTable =
-                    serde_json::from_str(include_str!("../../data/fold_table.json"))
-                        .map_err(|e| e.to_string())?;
-                FoldModel::new(table).map_err(|e| e.to_string())
-            })
-            .as_ref()
-            .map_err(|e| TableError::Invalid(e.clone()))
+        Self::builtin_for(Model::Paper)
+    }
+
+    /// The table of `model`'s cells shipped in the binary: `data/fold_table.json`, or the
+    /// hardware twin's `data/hardware_fold_table.json` (`softfold characterize table --model
+    /// hardware`), whose coordinates are ring stiffness, N/m.
+    pub fn builtin_for(model: Model) -> Result<&'static FoldModel, TableError> {
+        static PAPER: OnceLock<Result<FoldModel, String>> = OnceLock::new();
+        static HARDWARE: OnceLock<Result<FoldModel, String>> = OnceLock::new();
+        let (cell, text) = match model {
+            Model::Paper => (&PAPER, include_str!("../../data/fold_table.json")),
+            Model::Hardware => (
+                &HARDWARE,
+                include_str!("../../data/hardware_fold_table.json"),
+            ),
+        };
+        cell.get_or_init(|| {
+            let table: FoldTable = serde_json::from_str(text).map_err(|e| e.to_string())?;
+            FoldModel::new(table).map_err(|e| e.to_string())
+        })
+        .as_ref()
+        .map_err(|e| TableError::Invalid(e.clone()))
+    }
+
+    /// The cell model the table was made with.
+    pub fn cell_model(&self) -> Model {
+        self.table.generated_with.sim.model
     }
 
     pub fn table(&self) -> &FoldTable {

@@ -1,6 +1,6 @@
 //! The library's enumerations as command-line values: the library does not depend on clap.
 use softfold::design::SoftnessMode;
-use softfold::sim::Backend;
+use softfold::sim::{Backend, Model};
 
 /// [`Backend`] on the command line; the variants' comments are `--backend`'s help.
 #[derive(Clone, Copy, clap::ValueEnum)]
@@ -35,6 +35,24 @@ impl From<SoftnessArg> for SoftnessMode {
         match arg {
             SoftnessArg::Continuous => SoftnessMode::Continuous,
             SoftnessArg::Presets => SoftnessMode::Presets,
+        }
+    }
+}
+
+/// [`Model`] on the command line; the variants' comments are `--model`'s help.
+#[derive(Clone, Copy, clap::ValueEnum)]
+pub enum ModelArg {
+    /// The paper's simulator: ideal-gas cells, 96 connectors, no ground (simulation metres).
+    Paper,
+    /// The twin of the fabricated cells: elastic rings, 32 magnets, mass, ground friction (SI).
+    Hardware,
+}
+
+impl From<ModelArg> for Model {
+    fn from(arg: ModelArg) -> Self {
+        match arg {
+            ModelArg::Paper => Model::Paper,
+            ModelArg::Hardware => Model::Hardware,
         }
     }
 }

@@ -5,7 +5,7 @@ use std::time::Instant;
 use anyhow::{anyhow, bail, Context, Result};
 
 use super::chains::{self, ChainsRun};
-use super::choice::{BackendArg, SoftnessArg};
+use super::choice::{BackendArg, ModelArg, SoftnessArg};
 use super::output::{check_destinations, write_each};
 use super::prediction;
 use super::progress;
@@ -20,7 +20,7 @@ use softfold::design::{
     CancelFlag, DesignConfig, DesignError, DesignWarning, Reporter, SoftnessMode,
 };
 use softfold::shape::Shapes;
-use softfold::sim::Backend;
+use softfold::sim::{Backend, Model, SimConfig};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -70,6 +70,11 @@ pub struct Args {
     /// [default: 1].
     #[arg(long, value_name = "K", default_value_t = 1)]
     chains: usize,
+    /// Cell model to design for [default: the --config file's, "paper" unless its `sim` says
+    /// "model": "hardware"]: the hardware twin searches its own fold table
+    /// (data/hardware_fold_table.json), verifies on the twin and reports each cell's PDMS ring.
+    #[arg(long, value_enum)]
+    model: Option<ModelArg>,
 }
 
 /// The files a design writes into its output directory.
@@ -78,11 +83,14 @@ const OUTPUT_FILES: [&str; 4] = ["design.json", "overlay.svg", "overlay.png", "f
 pub fn run(args: Args) -> Result<()> {
     let started = Instant::now();
     let shapes = Shapes::load(&args.target)?;
-    let cfg = read_config(args.config.as_deref())?.overridden(
+    let mut cfg = read_config(args.config.as_deref())?.overridden(
         args.cells,
         args.softness.map(SoftnessMode::from),
         args.seed,
     );
+    if let Some(model) = args.model.map(Model::from) {
+        cfg.sim = for_model(&cfg.sim, model);
+    }
     let job =
         DesignJob::new(cfg, args.robustness, Backend::from(args.backend)).map_err(with_flags)?;
     let dir = args
@@ -94,6 +102,9 @@ pub fn run(args: Args) -> Result<()> {
         .chain(args.config.as_deref())
         .collect();
     if !shapes.is_single() || args.chains != 1 {
+        if !job.cfg.sim.model.is_paper() {
+            bail!("a design of several chains (--chains, or a target of several shapes) is the paper model's; --model hardware designs one chain");
+        }
         if args.robustness > 0 {
             bail!("--robustness copies one chain; it does not apply to a design of several chains (--chains, or a target of several shapes)");
         }
@@ -121,7 +132,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     let outputs: Vec<PathBuf> = OUTPUT_FILES.iter().map(|f| dir.join(f)).collect();
     check_destinations(outputs.iter().map(PathBuf::as_path), &inputs)?;
-    let model = FoldModel::builtin()?;
+    let model = FoldModel::builtin_for(job.cfg.sim.model)?;
     let pool = workers::pool(args.jobs)?;
     let bar = progress::design_bar();
     let reporter = Reporter::new(|p| progress::show_design(&bar, p), CancelFlag::default());
@@ -175,6 +186,19 @@ pub(crate) fn with_remedy(w: &DesignWarning) -> String {
 pub(crate) fn print_warnings(warnings: &[DesignWarning]) {
     for w in warnings {
         eprintln!("warning: {}", with_remedy(w));
+    }
+}
+
+/// `sim` for `model`'s cells: unchanged when it is `model`'s, else `model`'s defaults with
+/// `sim`'s protocol (`until_settled`, `max_steps`).
+fn for_model(sim: &SimConfig, model: Model) -> SimConfig {
+    if sim.model == model {
+        return sim.clone();
+    }
+    SimConfig {
+        until_settled: sim.until_settled,
+        max_steps: sim.max_steps,
+        ..SimConfig::for_model(model)
     }
 }
 

@@ -33,7 +33,7 @@ pub fn run(
 ) -> Result<()> {
     let outputs: Vec<PathBuf> = OUTPUT_FILES.iter().map(|f| dir.join(f)).collect();
     check_destinations(outputs.iter().map(PathBuf::as_path), inputs)?;
-    let model = FoldModel::builtin()?;
+    let model = FoldModel::builtin_for(cfg.sim.model)?;
     let pool = workers::pool(jobs)?;
     let bar = progress::design_bar();
     let reporter = Reporter::new(|p| progress::show_design(&bar, p), CancelFlag::default());

@@ -4,13 +4,14 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 
-use super::choice::BackendArg;
+use super::choice::{BackendArg, ModelArg};
 use super::output::{check_destinations, write_all};
 use super::progress;
 use softfold::design::chains::read::read_chains;
+use softfold::design::refold::score_refold;
 use softfold::render;
 use softfold::sim::run::{planned_steps, simulate, SimOverrides, Simulated};
-use softfold::sim::{ChainModel, FoldOutcome, Sequence, SimError};
+use softfold::sim::{ChainModel, FoldOutcome, Model, Sequence, SimError};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -47,6 +48,12 @@ pub struct Args {
     /// 32 substeps: `--substeps`).
     #[arg(long, value_enum, default_value = "fast")]
     pub(super) backend: BackendArg,
+    /// Cell model [default: the file's, "paper" unless it says "model": "hardware"]. Another
+    /// model than the file's folds the same cells on it: each softness mapped by Table S1, the
+    /// simulation parameters that model's defaults; a design.json's fold is then scored
+    /// against its target (`design_score`).
+    #[arg(long, value_enum)]
+    model: Option<ModelArg>,
 }
 
 /// Folds `sequence` with a progress bar, keeping frames for the animation if one is asked for.
@@ -78,10 +85,17 @@ pub fn run(args: Args) -> Result<()> {
     let name = || format!("{}", args.seq.display());
     let outputs = || output_paths(&args).into_iter().map(|(path, _)| path);
     if let Some(chains) = read_chains(&text).with_context(name)? {
+        anyhow::ensure!(
+            args.model.is_none(),
+            "--model folds a SEQ.json or a design of one chain; {} has {} chains",
+            name(),
+            chains.len()
+        );
         check_destinations(outputs(), &[&args.seq])?;
         return super::simulate_chains::run(&args, chains);
     }
-    let sequence = with_overrides(Sequence::from_json(&text).with_context(name)?, &args);
+    let sequence = Sequence::from_json(&text).with_context(name)?;
+    let sequence = with_overrides(on_model(sequence, args.model).with_context(name)?, &args);
     check_destinations(outputs(), &[&args.seq])?;
     // Stiff cells can go unstable at the given substeps: the library repeats the fold with more.
     let folded = fold_with_progress(sequence, &args)?;
@@ -93,13 +107,29 @@ pub fn run(args: Args) -> Result<()> {
     }
     let (model, outcome) = (&folded.model, &folded.outcome);
     print_summary(model, outcome, folded.wall_s);
+    let input: serde_json::Value = serde_json::from_str(&text).unwrap_or_default();
+    let design_score = score_refold(&input, model, outcome)?;
+    if let Some(d) = &design_score {
+        eprintln!(
+            "on the {} model this {} model design lands at Hausdorff {:.2} pitch, IoU {:.2} ({} both tolerances; designed: {:.2} pitch, {:.2})",
+            d.model.name(),
+            d.designed_model.name(),
+            d.hausdorff_pitch,
+            d.iou,
+            if d.within_tolerance { "within" } else { "NOT within" },
+            d.designed_hausdorff_pitch,
+            d.designed_iou
+        );
+    }
     let picture = render::chain_picture(model, &outcome.final_positions);
     let bounds = picture.bounds(model.cfg.cell_radius * 0.5);
     let files = output_paths(&args)
         .into_iter()
         .map(|(path, output)| {
             let bytes = match output {
-                Output::Report => folded.report_json(&args.seq)?.into_bytes(),
+                Output::Report => folded
+                    .report_json_scored(&args.seq, design_score.as_ref())?
+                    .into_bytes(),
                 Output::Svg => render::to_svg(&picture, bounds, PICTURE_WIDTH_PX).into_bytes(),
                 Output::Png => {
                     render::encode_png(&render::rasterize(&picture, bounds, PICTURE_WIDTH_PX))?
@@ -135,6 +165,21 @@ pub(super) fn output_paths(args: &Args) -> Vec<(&Path, Output)> {
     .into_iter()
     .filter_map(|(path, output)| path.as_deref().map(|p| (p, output)))
     .collect()
+}
+
+/// `sequence` as `model`'s cells, when given and another than its own ([`Sequence::for_model`]).
+fn on_model(sequence: Sequence, model: Option<ModelArg>) -> Result<Sequence, SimError> {
+    let Some(model) = model.map(Model::from) else {
+        return Ok(sequence);
+    };
+    if model != sequence.sim.model {
+        eprintln!(
+            "note: folding the {} model's cells on the {} model (softness by Table S1, its default parameters)",
+            sequence.sim.model.name(),
+            model.name()
+        );
+    }
+    sequence.for_model(model)
 }
 
 /// `sequence` with the simulation parameters `args` override.

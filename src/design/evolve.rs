@@ -10,11 +10,10 @@ use rayon::prelude::*;
 use crate::characterize::sweep::types_for;
 use crate::characterize::FoldModel;
 use crate::shape::Target;
-use crate::sim::cell::softness_for_pressure_constant;
 use crate::sim::{CellSpec, FoldDirection, Sequence, SimConfig, Softness, SoftnessPreset};
 
 use super::directions::choose_directions;
-use super::fabrication::nearest_preset;
+use super::fabrication::nearest_preset_in;
 use super::layout::Layout;
 use super::placement::{fit_to_layout, Placement};
 use super::qp::{assign_softness, QpWeights, SoftnessProblem};
@@ -27,7 +26,8 @@ pub struct Candidate {
     pub layout: usize,
     /// Fold direction of every joint.
     pub directions: Vec<FoldDirection>,
-    /// ln of every cell's pressure constant (N).
+    /// ln of every cell's fold-table coordinate: the pressure constant (N) of a paper cell, the
+    /// ring stiffness (N/m) of a twin's ([`crate::sim::Model::coordinate_for_softness`]).
     pub log_c: Vec<f64>,
 }
 
@@ -38,10 +38,12 @@ impl Candidate {
             .into_iter()
             .zip(&self.log_c)
             .map(|(cell_type, x)| {
-                let softness = softness_for_pressure_constant(x.exp());
+                let softness = sim.model.softness_for_coordinate(x.exp());
                 let softness = match mode {
                     SoftnessMode::Continuous => Softness::MetresPerNewton(softness),
-                    SoftnessMode::Presets => Softness::Preset(nearest_preset(softness)),
+                    SoftnessMode::Presets => {
+                        Softness::Preset(nearest_preset_in(sim.model, softness))
+                    }
                 };
                 CellSpec {
                     cell_type,
@@ -108,7 +110,7 @@ impl Search<'_> {
                 let (lo, hi) = self.bounds();
                 let mut best = (f64::INFINITY, x);
                 for p in SoftnessPreset::ALL {
-                    let c = p.pressure_constant()?.ln();
+                    let c = self.cfg.sim.model.preset_coordinate(p)?.ln();
                     if c >= lo - 1e-9 && c <= hi + 1e-9 && (c - x).abs() < best.0 {
                         best = ((c - x).abs(), c);
                     }

@@ -37,6 +37,7 @@ pub mod placement;
 pub mod predict;
 pub mod progress;
 pub mod qp;
+pub mod refold;
 pub mod report;
 pub mod robustness;
 pub mod screen_setting;

@@ -4,7 +4,7 @@ use serde::Serialize;
 
 use crate::shape::Target;
 use crate::sim::{
-    Backend, Cell, CellSpec, FoldDirection, SafeSettings, Sequence, SimConfig, SimSetting,
+    Backend, Cell, CellSpec, FoldDirection, Model, SafeSettings, Sequence, SimConfig, SimSetting,
 };
 
 use super::ceiling::LayoutCeiling;
@@ -201,11 +201,11 @@ impl TargetReport {
     }
 }
 
-/// How to build every cell of a chain.
-pub(crate) fn fabrication(cells: &[Cell]) -> Vec<CellFabrication> {
+/// How to build every cell of a chain of `model`'s cells.
+pub(crate) fn fabrication(cells: &[Cell], model: Model) -> Vec<CellFabrication> {
     cells
         .iter()
-        .map(|c| fabricate(c.cell_type, c.softness_m_per_n))
+        .map(|c| fabricate(c.cell_type, c.softness_m_per_n, model))
         .collect()
 }
 
@@ -250,7 +250,7 @@ impl<'a> DesignReport<'a> {
     ) -> Result<Self, DesignError> {
         let seq = &run.verified.sequence;
         let model = seq.model()?;
-        let fabrication = fabrication(&model.cells);
+        let fabrication = fabrication(&model.cells, model.cfg.model);
         Ok(DesignReport {
             softfold_design: DESIGN_FORMAT_VERSION,
             record: SequenceRecord::new(seq, cfg),
@@ -381,7 +381,7 @@ impl<'a> PredictionReport<'a> {
             predicted: &prediction.score,
             within_tolerances: prediction.within_tolerances,
             near_tolerance: prediction.near_tolerance,
-            fabrication: fabrication(&model.cells),
+            fabrication: fabrication(&model.cells, model.cfg.model),
             warnings: &prediction.warnings,
             robustness: RobustnessReport::new(cfg, &prediction.estimate, None),
             timing: PredictionTimingReport {

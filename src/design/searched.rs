@@ -39,6 +39,13 @@ pub(super) fn searched<'a>(
 ) -> Result<Searched<'a>, DesignError> {
     let mut clock = StageClock::start();
     cfg.validate()?;
+    if model.cell_model() != cfg.sim.model {
+        return Err(DesignError::InvalidConfig(format!(
+            "the fold table is the {} model's, the simulation the {} model's",
+            model.cell_model().name(),
+            cfg.sim.model.name()
+        )));
+    }
     check_forces_in_table(&cfg.magnet_forces_n, model)?;
     let forces = cfg.magnet_forces_n.len();
     progress.begin(Stage::Search, cfg.generations * forces, forces, &cfg.sim);

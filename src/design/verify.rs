@@ -9,7 +9,7 @@ use crate::shape::{curvature_entropy, kabsch, membrane_iou, turning_angles, Rigi
 use crate::sim::measure::cell_centres;
 use crate::sim::{
     continue_fold_with_frames, fold_with_frames, with_safe_settings, Backend, ChainModel,
-    FoldOutcome, SafeSettings, Sequence, Vec2,
+    FoldOutcome, SafeSettings, Sequence, SimConfig, Vec2,
 };
 
 use super::ceiling::Uncovered;
@@ -47,6 +47,28 @@ pub struct ShapeScore {
     /// Scale applied to the input centres (and the cell radius) by the alignment.
     #[serde(skip)]
     pub scale_factor: f64,
+}
+
+/// [`shape_score`] of a fold of a chain simulated with `cfg`, its centres brought to the
+/// target's units by `scale` (target units per simulation m).
+pub fn fold_score(
+    outcome: &FoldOutcome,
+    cfg: &SimConfig,
+    scale: f64,
+    (placement, layout, target): (Placement, &Layout, &Target),
+) -> Result<ShapeScore, DesignError> {
+    let world: Vec<[f64; 2]> = outcome
+        .centers
+        .iter()
+        .map(|c| [c[0] * scale, c[1] * scale])
+        .collect();
+    shape_score(
+        &world,
+        cfg.cell_outer_radius() * scale,
+        placement,
+        layout,
+        target,
+    )
 }
 
 /// Scores centres (in target units, y up) against the layout and target, after moving and
@@ -158,13 +180,7 @@ pub fn verify(
     })?;
     let (model, (outcome, frames)) = (run.model, run.result);
     sequence.sim = model.cfg.clone();
-    let world: Vec<[f64; 2]> = outcome
-        .centers
-        .iter()
-        .map(|c| [c[0] * scale, c[1] * scale])
-        .collect();
-    let radius = model.cfg.cell_outer_radius() * scale;
-    let score = shape_score(&world, radius, placement, layout, target)?;
+    let score = fold_score(&outcome, &model.cfg, scale, (placement, layout, target))?;
     let mut verified = SimulatedFold {
         sequence,
         outcome,

@@ -3,7 +3,7 @@
 use super::{
     Picture, Primitive, RenderError, CELL_FILL, MEMBRANE_GREY, NORTH_RED, SOFTNESS_DOT, SOUTH_BLUE,
 };
-use crate::sim::{ChainModel, SoftnessPreset, Vec2};
+use crate::sim::{ChainModel, Model, SoftnessPreset, Vec2};
 
 /// The chain at `positions`.
 pub fn chain_picture(model: &ChainModel, positions: &[Vec2]) -> Picture {
@@ -49,20 +49,18 @@ pub fn add_chain_filled(
             stroke: MEMBRANE_GREY,
             stroke_width: r,
         });
-        for (k, p) in ring.iter().enumerate() {
-            let charge = model.charges[i * model.n + k];
-            if charge != 0.0 {
-                let fill = if charge > 0.0 { NORTH_RED } else { SOUTH_BLUE };
-                picture.push(Primitive::Disc {
-                    centre: *p,
-                    radius: 0.8 * r,
-                    fill,
-                    stroke: None,
-                });
-            }
+        for (p, charge) in model.connector_points(positions, i) {
+            let fill = if charge > 0.0 { NORTH_RED } else { SOUTH_BLUE };
+            picture.push(Primitive::Disc {
+                centre: to_world([p.x, p.y]),
+                radius: 0.8 * r,
+                fill,
+                stroke: None,
+            });
         }
-        let dot =
-            stiffness_dot_radius(model.cells[i].softness_m_per_n) * model.cfg.cell_radius * scale;
+        let dot = stiffness_dot_radius(model.cfg.model, model.cells[i].softness_m_per_n)
+            * model.cfg.cell_radius
+            * scale;
         picture.push(Primitive::Disc {
             centre,
             radius: dot,
@@ -72,11 +70,11 @@ pub fn add_chain_filled(
     }
 }
 
-/// Dot radius as a fraction of the cell radius: 0.12 for the softest preset up to 0.5 for the
-/// stiffest, logarithmic in softness in between.
-fn stiffness_dot_radius(softness_m_per_n: f64) -> f64 {
-    let soft = SoftnessPreset::MaxSoft.paper_softness_m_per_n().ln();
-    let stiff = SoftnessPreset::MaxStiff.paper_softness_m_per_n().ln();
+/// Dot radius as a fraction of the cell radius: 0.12 for `model`'s softest preset up to 0.5 for
+/// its stiffest, logarithmic in softness in between.
+fn stiffness_dot_radius(model: Model, softness_m_per_n: f64) -> f64 {
+    let soft = model.preset_softness_m_per_n(SoftnessPreset::MaxSoft).ln();
+    let stiff = model.preset_softness_m_per_n(SoftnessPreset::MaxStiff).ln();
     let t = ((soft - softness_m_per_n.ln()) / (soft - stiff)).clamp(0.0, 1.0);
     0.12 + 0.38 * t
 }

@@ -159,6 +159,21 @@ impl Plot {
         }
     }
 
+    /// Vertical bars of `sd[i]` either side of each point, with short caps: a spread.
+    pub fn error_bars(&mut self, points: &[[f64; 2]], sd: &[f64], colour: [u8; 3]) {
+        let c = rgb(colour);
+        for (p, s) in points.iter().zip(sd) {
+            let (x, lo) = self.to_px([p[0], p[1] - s]);
+            let (_, hi) = self.to_px([p[0], p[1] + s]);
+            let _ = writeln!(
+                self.body,
+                "<path d=\"M{x:.1},{lo:.1}V{hi:.1}M{:.1},{lo:.1}h8M{:.1},{hi:.1}h8\" stroke=\"{c}\" stroke-width=\"1.5\" fill=\"none\"/>",
+                x - 4.0,
+                x - 4.0
+            );
+        }
+    }
+
     /// A five-pointed star at `p`, with a text label to its upper left.
     pub fn star(&mut self, p: [f64; 2], colour: [u8; 3], label: &str) {
         let (x, y) = self.to_px(p);

@@ -140,6 +140,17 @@ impl SoftnessPreset {
         }
     }
 
+    /// The fabricated cells' softness (Table S1's hardware column), m/N.
+    pub fn hardware_softness_m_per_n(self) -> f64 {
+        match self {
+            SoftnessPreset::MaxSoft => 8.3e-2,
+            SoftnessPreset::Soft => 2.8e-2,
+            SoftnessPreset::Mid => 1.2e-2,
+            SoftnessPreset::Stiff => 5.9e-3,
+            SoftnessPreset::MaxStiff => 2.5e-3,
+        }
+    }
+
     /// Pressure constant C (N per body at the reference resolution) of this preset.
     pub fn pressure_constant(self) -> Result<f64, SimError> {
         pressure_constant_for_softness(self.paper_softness_m_per_n())

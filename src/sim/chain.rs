@@ -6,8 +6,9 @@ use nalgebra::Vector2;
 
 use super::cell::{FoldDirection, Pole};
 use super::config::SimConfig;
-use super::neighbours::NeighbourList;
+use super::neighbours::{ForceNeighbours, NeighbourList};
 use super::sequence::Cell;
+use super::twin::HardwareChain;
 use super::SimError;
 
 pub type Vec2 = Vector2<f64>;
@@ -24,12 +25,16 @@ pub struct ChainModel {
     pub n: usize,
     /// Radius of a membrane body, simulation m.
     pub body_radius: f64,
-    /// Mass of a membrane body, kg.
-    pub body_mass: f64,
+    /// Mass of a membrane body of each cell, kg: one value for the paper's cells; the twin's
+    /// stiffer cells are heavier.
+    pub cell_body_mass: Vec<f64>,
     /// Polygon area of a cell's body centres at rest, simulation m^2.
     pub rest_area: f64,
-    /// Pole strength sign per body (+1 N, -1 S, 0 without connector).
+    /// Pole strength sign per body (+1 N, -1 S, 0 without connector): the paper's connectors,
+    /// all 0 with the twin's magnets, which sit between bodies ([`ChainModel::hardware`]).
     pub charges: Vec<f64>,
+    /// The fabricated cells and their magnets, with the hardware model.
+    pub hardware: Option<HardwareChain>,
     /// Bodies that carry a connector.
     connectors: Vec<u32>,
     /// Initial bend of every joint, radians (positive = left); all zero for the straight chain.
@@ -56,18 +61,27 @@ impl ChainModel {
         cfg.validate_step_work(cells.len())?;
         let n = cfg.membrane_bodies;
         let body_radius = cfg.body_radius();
+        let hardware = cfg
+            .hardware_parameters()
+            .map(|hw| HardwareChain::new(&cells, hw, &cfg, body_radius));
         let charges: Vec<f64> = cells
             .iter()
             .flat_map(|cell| {
                 (0..n).map(move |k| connector_pole(cell, k, n).map_or(0.0, Pole::charge))
             })
+            .map(|charge| if hardware.is_some() { 0.0 } else { charge })
             .collect();
+        let cell_body_mass = match &hardware {
+            None => vec![cfg.body_density * PI * body_radius * body_radius; cells.len()],
+            Some(twin) => twin.cells.iter().map(|c| c.mass_kg / n as f64).collect(),
+        };
         let connectors = (0..charges.len() as u32)
             .filter(|&b| charges[b as usize] != 0.0)
             .collect();
         let rest_area = 0.5 * n as f64 * cfg.cell_radius.powi(2) * (2.0 * PI / n as f64).sin();
         Ok(Self {
-            body_mass: cfg.body_density * PI * body_radius * body_radius,
+            cell_body_mass,
+            hardware,
             cfg,
             cells,
             magnet_force_n,
@@ -150,6 +164,43 @@ impl ChainModel {
             .collect()
     }
 
+    /// Mass of membrane body `b`, kg.
+    pub fn body_mass(&self, b: usize) -> f64 {
+        self.cell_body_mass[b / self.n]
+    }
+
+    /// Mass of every body, kg.
+    pub fn total_mass(&self) -> f64 {
+        let n = self.n as f64;
+        self.cell_body_mass.iter().map(|m| m * n).sum()
+    }
+
+    /// Every body's inverse mass relative to the first body's: 1 throughout for cells of equal
+    /// mass.
+    pub fn relative_inverse_masses(&self) -> Vec<f64> {
+        let first = self.cell_body_mass[0];
+        (0..self.num_bodies())
+            .map(|b| first / self.body_mass(b))
+            .collect()
+    }
+
+    /// Every connector of cell `cell` at `positions`, with its pole (+1 north, -1 south): the
+    /// paper's connector bodies, or the twin's magnets.
+    pub fn connector_points(&self, positions: &[Vec2], cell: usize) -> Vec<(Vec2, f64)> {
+        match &self.hardware {
+            Some(twin) => twin.cell_magnets(positions, cell),
+            None => {
+                let bodies = cell * self.n..(cell + 1) * self.n;
+                positions[bodies.clone()]
+                    .iter()
+                    .zip(&self.charges[bodies])
+                    .filter(|(_, &c)| c != 0.0)
+                    .map(|(p, &c)| (*p, c))
+                    .collect()
+            }
+        }
+    }
+
     pub fn num_cells(&self) -> usize {
         self.cells.len()
     }
@@ -215,11 +266,25 @@ impl ChainModel {
     }
 
     /// The map `M` from a membrane body's hinge towards the next body, `x_{k+1} - x_k`, to the
-    /// body's touching point relative to its centre: one body radius out, normal to the hinge.
-    /// Half a rotation by `-(pi/2 + pi/n)`, row-major ([`super::constraints`]).
+    /// body's touching point relative to its centre: one body radius out, normal to the hinge
+    /// (the twin's: half the link's gap farther, where its link is pinned). Half a rotation by
+    /// `-(pi/2 + pi/n)`, row-major ([`super::constraints`]).
     pub fn touching_lever(&self) -> [[f64; 2]; 2] {
         let (sin, cos) = (-(PI / 2.0 + PI / self.n as f64)).sin_cos();
-        [[0.5 * cos, -0.5 * sin], [0.5 * sin, 0.5 * cos]]
+        let half = match self.cfg.hardware_parameters() {
+            None => 0.5,
+            Some(hw) => 0.5 * (1.0 + 0.5e-3 * hw.pivot_gap_mm / self.body_radius),
+        };
+        [[half * cos, -half * sin], [half * sin, half * cos]]
+    }
+
+    /// Distance between a pivot's two bodies' centres in the straight chain, m: one body diameter,
+    /// or for the twin one diameter and the link's gap.
+    pub fn pivot_body_distance(&self) -> f64 {
+        match self.cfg.hardware_parameters() {
+            None => 2.0 * self.body_radius,
+            Some(hw) => 2.0 * self.body_radius + 1e-3 * hw.pivot_gap_mm,
+        }
     }
 
     /// The touching point of membrane body `k` at `positions`: where a pivot holds it, simulation m.
@@ -241,24 +306,50 @@ impl ChainModel {
         &self,
         positions: &[Vec2],
         velocities: &[Vec2],
-        neighbours: &mut NeighbourList,
+        neighbours: &mut ForceNeighbours,
         forces: &mut [Vec2],
     ) {
         self.add_damping(positions, velocities, forces);
         self.add_static_forces(positions, neighbours, forces);
     }
 
-    /// Adds the forces that do not depend on velocities, pressure and connectors, to `forces`:
-    /// what the constraints must balance at rest.
+    /// Adds the forces that do not depend on velocities, pressure and connectors (the twin's
+    /// magnets), to `forces`: what the constraints must balance at rest, but for the twin's
+    /// bending, which every backend takes up implicitly ([`super::bending`]).
     pub fn add_static_forces(
         &self,
         positions: &[Vec2],
-        neighbours: &mut NeighbourList,
+        neighbours: &mut ForceNeighbours,
         forces: &mut [Vec2],
     ) {
-        self.add_pressure(positions, forces);
-        if self.magnet_force_n > 0.0 && self.num_cells() > 1 {
-            self.add_connector_forces(positions, neighbours, forces);
+        let magnets = self.magnet_force_n > 0.0 && self.num_cells() > 1;
+        let Some(twin) = &self.hardware else {
+            self.add_pressure(positions, forces);
+            if magnets {
+                self.add_connector_forces(positions, &mut neighbours.connectors, forces);
+            }
+            return;
+        };
+        if magnets {
+            let law = (
+                self.magnet_force_n,
+                self.cfg.interaction_radius,
+                self.cfg.same_poles_repel,
+            );
+            twin.add_magnet_forces(positions, law, &mut neighbours.connectors, forces);
+        }
+        if self.num_cells() > 1 {
+            twin.add_wall_forces(positions, self.n, &mut neighbours.walls, forces);
+        }
+    }
+
+    /// The distance at which two membrane bodies that are neither hinged nor pivoted collide,
+    /// m: one body diameter, or for the twin the diameter less what two walls pressed together
+    /// give way ([`HardwareChain::contact_diameter`]).
+    pub fn contact_diameter(&self) -> f64 {
+        match &self.hardware {
+            None => 2.0 * self.body_radius,
+            Some(twin) => twin.contact_diameter,
         }
     }
 
@@ -287,40 +378,6 @@ impl ChainModel {
             let k_of_a = self.pressure_per_area_gradient(i, polygon_area(ring));
             let cell_forces = &mut forces[i * n..(i + 1) * n];
             for_each_area_gradient(ring, |k, gradient| cell_forces[k] += gradient * k_of_a);
-        }
-    }
-
-    fn add_damping(&self, positions: &[Vec2], velocities: &[Vec2], forces: &mut [Vec2]) {
-        let drag = self.body_mass * self.cfg.drag_rate;
-        for (f, v) in forces.iter_mut().zip(velocities) {
-            *f -= v * drag;
-        }
-        let relative = self.body_mass * self.cfg.relative_damping_rate;
-        let motions: Vec<RigidVelocity> = (0..self.num_cells())
-            .map(|i| {
-                RigidVelocity::of(
-                    self.cell_bodies(positions, i),
-                    self.cell_bodies(velocities, i),
-                )
-            })
-            .collect();
-        for (i, rigid) in motions.iter().enumerate() {
-            for b in i * self.n..(i + 1) * self.n {
-                forces[b] -= (velocities[b] - rigid.velocity_at(positions[b])) * relative;
-            }
-        }
-        // The pivots: a rotational damper between neighbouring cells, as a torque on each cell
-        // spread over its membrane bodies.
-        let inertia_rate = self.cfg.pivot_damping_rate * self.body_mass;
-        for (i, pair) in motions.windows(2).enumerate() {
-            let spin = pair[0].angular_velocity - pair[1].angular_velocity;
-            for (cell, sign) in [(i, -1.0), (i + 1, 1.0)] {
-                let rigid = &motions[cell];
-                for b in cell * self.n..(cell + 1) * self.n {
-                    let r = positions[b] - rigid.centre;
-                    forces[b] += Vec2::new(-r.y, r.x) * (sign * spin * inertia_rate);
-                }
-            }
         }
     }
 
@@ -361,41 +418,6 @@ impl ChainModel {
             forces[a] += f;
             forces[b] -= f;
         }
-    }
-}
-
-/// The rigid-body part of the velocities of a set of points (a cell's membrane, or a chain's cell
-/// centres): the velocity of their centroid and the angular velocity about it that fit their
-/// velocities best (least squares). Damping the rest of a cell's motion leaves translation and
-/// rotation of cells free, so a chain folds at the rate its magnets set while the membrane's own
-/// vibrations die out.
-pub(crate) struct RigidVelocity {
-    centre: Vec2,
-    velocity: Vec2,
-    angular_velocity: f64,
-}
-
-impl RigidVelocity {
-    pub(crate) fn of(positions: &[Vec2], velocities: &[Vec2]) -> Self {
-        let n = positions.len().max(1) as f64;
-        let centre = positions.iter().sum::<Vec2>() / n;
-        let velocity = velocities.iter().sum::<Vec2>() / n;
-        let (mut spin, mut inertia) = (0.0, 0.0);
-        for (p, v) in positions.iter().zip(velocities) {
-            let r = p - centre;
-            spin += r.perp(&(v - velocity));
-            inertia += r.norm_squared();
-        }
-        Self {
-            centre,
-            velocity,
-            angular_velocity: if inertia > 0.0 { spin / inertia } else { 0.0 },
-        }
-    }
-
-    pub(crate) fn velocity_at(&self, p: Vec2) -> Vec2 {
-        let r = p - self.centre;
-        self.velocity + self.angular_velocity * Vec2::new(-r.y, r.x)
     }
 }
 

@@ -1,8 +1,10 @@
 //! Every parameter of the forward simulator, in one serde struct with documented units and defaults.
-use serde::{Deserialize, Serialize};
+use serde::de::{self, Deserializer};
+use serde::{Deserialize, Serialize, Serializer};
 
+use super::hardware::HardwareConfig;
 use super::safe::MAX_RETRY_SUBSTEPS;
-use super::{SimError, SimSetting};
+use super::{Model, SimError, SimSetting};
 
 /// Most substeps per step a configuration may ask for: four times what the automatic retry of
 /// an unstable fold goes to ([`MAX_RETRY_SUBSTEPS`]).
@@ -26,12 +28,24 @@ pub const MAX_STEP_WORK: usize = 16 * 16 * 100 * 4 * 32;
 /// Membrane resolution the paper's constants refer to (Supp. 1.1: "a hundred rigid bodies").
 pub const REFERENCE_MEMBRANE_BODIES: usize = 100;
 
-/// Simulation parameters. Lengths are in simulation metres (the paper's simulator works with cells
-/// a few units across and forces in N); [`SimConfig::hardware_cell_diameter_m`] maps them to the
-/// 55 mm hardware cells for fabrication output.
+/// Simulation parameters. With the paper's model, lengths are in simulation metres (the paper's
+/// simulator works with cells a few units across and forces in N) and
+/// [`SimConfig::hardware_cell_diameter_m`] maps them to the 55 mm hardware cells for fabrication
+/// output; with the hardware twin everything is SI at the hardware's scale. A configuration read
+/// from JSON takes the defaults of its `model` ([`SimConfig::for_model`]) for the fields it does
+/// not give.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
+#[serde(remote = "Self", default, deny_unknown_fields)]
 pub struct SimConfig {
+    /// The cell model (default `"paper"`; `"hardware"`: the fabricated cells' twin, whose
+    /// parameters are [`SimConfig::hardware`] and whose defaults for the other fields are
+    /// [`SimConfig::hardware_twin`]'s). Not written for the paper's model.
+    #[serde(skip_serializing_if = "Model::is_paper")]
+    pub model: Model,
+    /// The twin's physical parameters: present with the hardware model (every field written),
+    /// absent with the paper's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hardware: Option<HardwareConfig>,
     /// Number of rigid bodies in each cell membrane; a multiple of 4, at least 16 (default 100).
     pub membrane_bodies: usize,
     /// Radius of the ring of membrane body centres, simulation m (default 2.0).
@@ -39,7 +53,8 @@ pub struct SimConfig {
     /// Diameter of a hardware cell, m, used only to scale output for fabrication (default 0.055).
     pub hardware_cell_diameter_m: f64,
     /// Areal density of a membrane body, kg/m^2 (default 5.0): heavy enough that the stiffest
-    /// preset stays stable at the default time step, light enough to fold in 2000 steps.
+    /// preset stays stable at the default time step, light enough to fold in 2000 steps. Paper
+    /// model only: the twin's masses come from its rings' geometry.
     pub body_density: f64,
     /// Time step of one simulation step, s (default 1/60, the Box2D step of the paper's simulator;
     /// at least [`MIN_DT_S`]).
@@ -69,11 +84,14 @@ pub struct SimConfig {
     pub until_settled: bool,
     /// Most steps a run may take with `until_settled`, folding and measuring (default 20000).
     pub max_steps: usize,
-    /// Range of a magnetic connector, simulation m (default 0.5, a quarter of the cell radius).
+    /// Range of a magnetic connector, simulation m (default 0.5, a quarter of the cell radius;
+    /// the twin's 0.015 m, where its magnets' force has fallen below 0.1 % of the holding force
+    /// and is cut off, shifted to end at zero).
     pub interaction_radius: f64,
     /// Distance below which the connector force stops growing, in body diameters (default 1.43,
     /// the paper's simulator's `9 R / N` at N = 100): the force between two connectors is
     /// `magnet_force_n` at this distance and closer, and falls as the inverse square beyond it.
+    /// Paper model only: the twin's magnets hold at their own contact distance.
     pub connector_clamp_diameters: f64,
     /// Whether like poles repel (default true); otherwise they do not act on each other.
     pub same_poles_repel: bool,
@@ -118,6 +136,8 @@ pub struct SimConfig {
 impl Default for SimConfig {
     fn default() -> Self {
         Self {
+            model: Model::Paper,
+            hardware: None,
             membrane_bodies: REFERENCE_MEMBRANE_BODIES,
             cell_radius: 2.0,
             hardware_cell_diameter_m: 0.055,
@@ -146,7 +166,84 @@ impl Default for SimConfig {
     }
 }
 
+impl Serialize for SimConfig {
+    fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
+        SimConfig::serialize(self, serializer)
+    }
+}
+
+impl<'de> Deserialize<'de> for SimConfig {
+    /// The fields given, on the defaults of the `model` given ([`SimConfig::for_model`]).
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let value = serde_json::Value::deserialize(deserializer)?;
+        SimConfig::from_value(value).map_err(de::Error::custom)
+    }
+}
+
 impl SimConfig {
+    /// The hardware twin's defaults: 48 membrane bodies, whose discs are the 3.5 mm wall (48
+    /// discs of a ring of radius 25.75 mm are 3.37 mm across); SI units; steps of 1/480 s in 16
+    /// substeps, at which the stiffest triple's fold has converged to 0.3 deg (the magnets'
+    /// steep force at contact and the stiff rings need them); no drag or pivot damping, which
+    /// the ground's friction takes the place of; settle bounds of 1 % of the cell radius per
+    /// second and 1 % of it; contact counted within 0.42 mm, the paper model's tolerance at the
+    /// hardware's scale.
+    pub fn hardware_twin() -> Self {
+        Self {
+            model: Model::Hardware,
+            hardware: Some(HardwareConfig::default()),
+            membrane_bodies: 48,
+            cell_radius: 0.02575,
+            dt: 1.0 / 480.0,
+            substeps: 16,
+            contact_tolerance_body_radii: 0.25,
+            interaction_radius: 0.015,
+            drag_rate: 0.0,
+            relative_damping_rate: 50.0,
+            pivot_damping_rate: 0.0,
+            settle_speed: 2.5e-4,
+            settle_distance: 2.5e-4,
+            ..Self::default()
+        }
+    }
+
+    /// The defaults of `model`'s chains.
+    pub fn for_model(model: Model) -> Self {
+        match model {
+            Model::Paper => Self::default(),
+            Model::Hardware => Self::hardware_twin(),
+        }
+    }
+
+    /// Reads a configuration from JSON: the fields given on the defaults of its `model`.
+    fn from_value(value: serde_json::Value) -> Result<Self, serde_json::Error> {
+        let serde_json::Value::Object(given) = value else {
+            return SimConfig::deserialize(value);
+        };
+        let model = match given.get("model") {
+            Some(m) => Model::deserialize(m)?,
+            None => Model::Paper,
+        };
+        let serde_json::Value::Object(mut fields) = serde_json::to_value(Self::for_model(model))?
+        else {
+            unreachable!("a configuration serializes to an object")
+        };
+        fields.extend(given);
+        let mut cfg = SimConfig::deserialize(serde_json::Value::Object(fields))?;
+        if cfg.model == Model::Hardware && cfg.hardware.is_none() {
+            cfg.hardware = Some(HardwareConfig::default());
+        }
+        Ok(cfg)
+    }
+
+    /// The twin's parameters, for a configuration of the hardware model.
+    pub fn hardware_parameters(&self) -> Option<&HardwareConfig> {
+        match self.model {
+            Model::Paper => None,
+            Model::Hardware => self.hardware.as_ref(),
+        }
+    }
+
     /// Radius of one membrane body, chosen so that hinged neighbours just touch, simulation m.
     pub fn body_radius(&self) -> f64 {
         self.cell_radius * (std::f64::consts::PI / self.membrane_bodies as f64).sin()
@@ -158,9 +255,13 @@ impl SimConfig {
     }
 
     /// Distance between neighbouring cell centres in the straight chain, simulation m: the cells'
-    /// outer radii touch.
+    /// outer radii touch, or for the twin stand the link's gap apart
+    /// ([`HardwareConfig::pivot_gap_mm`]).
     pub fn rest_pitch(&self) -> f64 {
-        2.0 * self.cell_outer_radius()
+        match self.hardware_parameters() {
+            None => 2.0 * self.cell_outer_radius(),
+            Some(hw) => 2.0 * self.cell_outer_radius() + 1e-3 * hw.pivot_gap_mm,
+        }
     }
 
     /// Per-body forces (pressure, connectors) are scaled by this so that a cell's softness and a
@@ -196,6 +297,7 @@ impl SimConfig {
         /// peak is too short to measure: the measurement takes energy growing above the fold's
         /// peak for instability, and could not tell a sound chain from an unstable one.
         const MIN_FOLD_S: f64 = 1.0;
+        self.validate_model()?;
         let n = self.membrane_bodies;
         if n < 16 || n % 4 != 0 || n > MAX_MEMBRANE_BODIES {
             return Err(format!(
@@ -330,6 +432,19 @@ impl SimConfig {
             )));
         }
         Ok(())
+    }
+
+    /// The hardware parameters belong to the hardware model, and must be usable.
+    fn validate_model(&self) -> Result<(), String> {
+        match (self.model, &self.hardware) {
+            (Model::Paper, Some(_)) => Err(
+                "hardware parameters are given for the paper model: set \"model\": \"hardware\""
+                    .into(),
+            ),
+            (Model::Hardware, None) => Err("the hardware model needs its parameters".into()),
+            (Model::Hardware, Some(hw)) => hw.validate(),
+            (Model::Paper, None) => Ok(()),
+        }
     }
 
     /// The coarse start must be a setting of its own that this configuration can run.

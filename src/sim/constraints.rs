@@ -13,6 +13,7 @@
 //! `J J^T` is banded with a half-bandwidth of about 4, so one Newton step of the whole set is a
 //! banded Cholesky solve, linear in the number of bodies (`Projection`). Gauss-Seidel passes over
 //! single hinges, by contrast, take about n^2 passes to straighten out a ring of n bodies.
+use super::banded::BandedCholesky;
 use super::chain::{ChainModel, Vec2};
 
 /// One scalar constraint: a hinge's length, or one coordinate of a pivot's two touching points.
@@ -45,6 +46,9 @@ pub struct EqualityConstraints {
     values: Vec<f64>,
     factor: BandedCholesky,
     solution: Vec<f64>,
+    /// Every body's inverse mass relative to the first body's: the Newton step moves each body
+    /// in proportion (all 1 for the paper's cells, which weigh the same).
+    weights: Vec<f64>,
 }
 
 impl EqualityConstraints {
@@ -86,6 +90,7 @@ impl EqualityConstraints {
             values: vec![0.0; rows.len()],
             factor: BandedCholesky::default(),
             solution: vec![0.0; rows.len()],
+            weights: model.relative_inverse_masses(),
             rows,
         };
         constraints.find_couplings();
@@ -171,20 +176,19 @@ impl EqualityConstraints {
         }
     }
 
-    /// Factors `J J^T` at the gradients last evaluated.
+    /// Factors `J W J^T` at the gradients last evaluated, `W` the relative inverse masses.
     fn factor(&mut self) {
         self.factor.reset(self.rows.len(), self.band);
         for &(r, s, i, j) in &self.couplings {
-            let value = self.entries[r][i as usize]
-                .1
-                .dot(&self.entries[s][j as usize].1);
+            let (body, gradient) = self.entries[r][i as usize];
+            let value = gradient.dot(&self.entries[s][j as usize].1) * self.weights[body];
             self.factor.add(r, s, value);
         }
         self.factor.factor();
     }
 
     /// One Newton step towards every constraint at once: moves the bodies by the smallest
-    /// displacement (equal masses) that zeroes the constraints' linearization at `x`. Returns the
+    /// mass-weighted displacement that zeroes the constraints' linearization at `x`. Returns the
     /// largest constraint error before the step, simulation m.
     pub fn project(&mut self, x: &mut [Vec2]) -> f64 {
         self.evaluate(x);
@@ -222,21 +226,22 @@ impl EqualityConstraints {
         for r in 0..self.rows.len() {
             let y = self.solution[r];
             for &(body, g) in &self.entries[r][..self.entry_count[r] as usize] {
-                x[body] -= g * y;
+                x[body] -= g * (y * self.weights[body]);
             }
         }
     }
 
     /// The constraint forces that best balance `forces` (per body, N) at `x`, in the least-squares
-    /// sense: `J^T lambda` with `J J^T lambda = -J forces`. Added to `forces`, they leave the part
-    /// of the applied forces the constraints cannot hold.
+    /// sense weighted by the inverse masses `W`: `J^T lambda` with `J W J^T lambda = -J W
+    /// forces`. Added to `forces`, they leave the part of the applied forces the constraints
+    /// cannot hold.
     pub fn balance(&mut self, x: &[Vec2], forces: &[Vec2]) -> Vec<Vec2> {
         self.evaluate(x);
         self.factor();
         for r in 0..self.rows.len() {
             self.solution[r] = -self.entries[r][..self.entry_count[r] as usize]
                 .iter()
-                .map(|&(body, g)| g.dot(&forces[body]))
+                .map(|&(body, g)| g.dot(&(forces[body] * self.weights[body])))
                 .sum::<f64>();
         }
         self.factor.solve(&mut self.solution);
@@ -261,155 +266,5 @@ impl EqualityConstraints {
             }
         }
         (hinge, pivot)
-    }
-}
-
-/// Cholesky factorization `A = L L^T` of a symmetric positive definite band matrix, stored by
-/// rows: `L[i][band - (i - j)]` for `i - band <= j <= i`.
-///
-/// The solve uses `L` scaled by its diagonal, so that each unknown of a sweep waits on its
-/// neighbour's through one multiply and subtract instead of a multiply, two adds and a division:
-/// the sweeps are chains of dependent rows, and their latency is most of the fast backend's time.
-#[derive(Default)]
-struct BandedCholesky {
-    size: usize,
-    band: usize,
-    l: Vec<f64>,
-    /// `1 / L[i][i]`.
-    inverse_diagonal: Vec<f64>,
-    /// Row `i` of `L` divided by `L[i][i]`, laid out like `l`: the forward sweep's coefficients.
-    forward: Vec<f64>,
-    /// Column `j` of `L` below the diagonal divided by `L[j][j]`, by columns:
-    /// `L[j + m][j] / L[j][j]` at `j * (band + 1) + m`, the backward sweep's coefficients.
-    backward: Vec<f64>,
-}
-
-impl BandedCholesky {
-    fn reset(&mut self, size: usize, band: usize) {
-        self.size = size;
-        self.band = band;
-        self.l.clear();
-        self.l.resize(size * (band + 1), 0.0);
-    }
-
-    /// Adds `value` at (i, j), `j <= i`, of the matrix before factoring.
-    fn add(&mut self, i: usize, j: usize, value: f64) {
-        let k = i * (self.band + 1) + self.band + j - i;
-        self.l[k] += value;
-    }
-
-    fn factor(&mut self) {
-        let w = self.band + 1;
-        for i in 0..self.size {
-            let first = i.saturating_sub(self.band);
-            for j in first..=i {
-                // Row i and row j of L over the columns both have, before column j.
-                let from = first.max(j.saturating_sub(self.band));
-                let row_i = &self.l[i * w + self.band + from - i..i * w + self.band + j - i];
-                let row_j = &self.l[j * w + self.band + from - j..j * w + self.band];
-                let dot: f64 = row_i.iter().zip(row_j).map(|(a, b)| a * b).sum();
-                let k = i * w + self.band + j - i;
-                let s = self.l[k] - dot;
-                self.l[k] = if i == j {
-                    // A hinge system is positive definite; a vanishing pivot means two hinges
-                    // along one line carry no independent direction, kept finite here.
-                    s.max(1e-12).sqrt()
-                } else {
-                    s / self.l[j * w + self.band]
-                };
-            }
-        }
-        self.scale_for_solves();
-    }
-
-    /// The copies of `L` scaled by its diagonal that [`BandedCholesky::solve`] sweeps over.
-    fn scale_for_solves(&mut self) {
-        let (b, w) = (self.band, self.band + 1);
-        self.inverse_diagonal.clear();
-        self.inverse_diagonal
-            .extend(self.l.chunks_exact(w).map(|row| 1.0 / row[b]));
-        self.forward.resize(self.l.len(), 0.0);
-        for ((scaled, row), inv) in self
-            .forward
-            .chunks_exact_mut(w)
-            .zip(self.l.chunks_exact(w))
-            .zip(&self.inverse_diagonal)
-        {
-            for (s, l) in scaled.iter_mut().zip(row) {
-                *s = l * inv;
-            }
-        }
-        self.backward.clear();
-        self.backward.resize(self.l.len(), 0.0);
-        for i in 0..self.size {
-            for j in i.saturating_sub(b)..i {
-                self.backward[j * w + i - j] = self.l[i * w + b + j - i] * self.inverse_diagonal[j];
-            }
-        }
-    }
-
-    /// Solves `A y = rhs` in place: `L z = rhs`, then `L^T y = z`, each unknown from its
-    /// farthest neighbour in the band to its nearest, the one it waits on.
-    fn solve(&self, y: &mut [f64]) {
-        let (b, w) = (self.band, self.band + 1);
-        for i in 0..self.size {
-            let first = i.saturating_sub(b);
-            let row = &self.forward[i * w + b + first - i..i * w + b];
-            let mut z = y[i] * self.inverse_diagonal[i];
-            for (l, y) in row.iter().zip(&y[first..i]) {
-                z -= l * y;
-            }
-            y[i] = z;
-        }
-        for j in (0..self.size).rev() {
-            let last = (j + b).min(self.size - 1);
-            let column = &self.backward[j * w + 1..j * w + 1 + last - j];
-            let mut x = y[j] * self.inverse_diagonal[j];
-            for (l, y) in column.iter().zip(&y[j + 1..=last]).rev() {
-                x -= l * y;
-            }
-            y[j] = x;
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The scaled sweeps solve the band system they factored: `A y` gives back the right-hand
-    /// side, for a diagonally dominant band matrix of the joints' half-bandwidth and for a
-    /// narrower one.
-    #[test]
-    fn the_solve_inverts_the_band_matrix() {
-        for (size, band) in [(37, 4), (9, 1)] {
-            let entry = |i: usize, j: usize| {
-                if i == j {
-                    10.0 + (i % 3) as f64
-                } else {
-                    ((i * 7 + j * 3) % 5) as f64 * 0.3 - 0.6
-                }
-            };
-            let mut cholesky = BandedCholesky::default();
-            cholesky.reset(size, band);
-            for i in 0..size {
-                for j in i.saturating_sub(band)..=i {
-                    cholesky.add(i, j, entry(i, j));
-                }
-            }
-            cholesky.factor();
-            let rhs: Vec<f64> = (0..size).map(|i| (i as f64 * 0.7).sin()).collect();
-            let mut y = rhs.clone();
-            cholesky.solve(&mut y);
-            for (i, expected) in rhs.iter().enumerate() {
-                let row: f64 = (i.saturating_sub(band)..=(i + band).min(size - 1))
-                    .map(|j| entry(i.max(j), i.min(j)) * y[j])
-                    .sum();
-                assert!(
-                    (row - expected).abs() < 1e-12,
-                    "row {i}: {row} against {expected}"
-                );
-            }
-        }
     }
 }

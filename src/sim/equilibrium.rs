@@ -4,9 +4,10 @@
 //! (contacts only pushing) can hold.
 use serde::{Deserialize, Serialize};
 
+use super::bending;
 use super::chain::{ChainModel, Vec2};
 use super::constraints::EqualityConstraints;
-use super::neighbours::NeighbourList;
+use super::neighbours::ForceNeighbours;
 
 /// Two bodies count as touching when their centres are closer than a diameter plus this
 /// fraction of it: the reference's soft contacts and rounding leave gaps of a fraction of that.
@@ -41,7 +42,8 @@ pub fn residual(model: &ChainModel, positions: &[Vec2]) -> Residual {
 /// The residual and the net force on every body that the constraints cannot hold, N.
 pub fn residual_and_net_forces(model: &ChainModel, positions: &[Vec2]) -> (Residual, Vec<Vec2>) {
     let mut applied = vec![Vec2::zeros(); positions.len()];
-    model.add_static_forces(positions, &mut NeighbourList::default(), &mut applied);
+    model.add_static_forces(positions, &mut ForceNeighbours::default(), &mut applied);
+    bending::add_forces(model, positions, &mut applied);
     let mut equality = EqualityConstraints::new(model);
     let (hinge_error_m, pivot_gap_m) = equality.errors(positions);
     let diameter = 2.0 * model.body_radius;

@@ -1,5 +1,6 @@
 //! Geometric measurements of a chain, from membrane body positions only (backend independent).
-use super::chain::{polygon_area, ChainModel, RigidVelocity, Vec2};
+use super::chain::{polygon_area, ChainModel, Vec2};
+use super::damping::RigidVelocity;
 use crate::shape::kabsch;
 
 /// Centre of every cell: the centroid of its membrane bodies.
@@ -95,17 +96,16 @@ pub fn turning_deg(centres: &[Vec2]) -> Vec<f64> {
 }
 
 /// The widest opening of any hinge or pivot: distance between the two body centres minus one
-/// body diameter (hinged bodies touch at rest), with the cell it belongs to.
+/// body diameter (hinged bodies touch at rest; a twin's pivot's bodies stand the link's gap
+/// farther apart), with the cell it belongs to.
 pub fn widest_hinge_gap(model: &ChainModel, positions: &[Vec2]) -> (f64, usize) {
-    model
-        .hinges()
-        .chain(model.pivots())
-        .map(|(a, b)| {
-            (
-                (positions[a] - positions[b]).norm() - 2.0 * model.body_radius,
-                a / model.n,
-            )
-        })
+    let diameter = 2.0 * model.body_radius;
+    let pivot_rest = model.pivot_body_distance();
+    let hinges = model.hinges().map(|h| (h, diameter));
+    let pivots = model.pivots().map(|p| (p, pivot_rest));
+    hinges
+        .chain(pivots)
+        .map(|((a, b), rest)| ((positions[a] - positions[b]).norm() - rest, a / model.n))
         .fold(
             (f64::NEG_INFINITY, 0),
             |best, x| if x.0 > best.0 { x } else { best },
@@ -150,10 +150,16 @@ fn inside_polygon(p: Vec2, ring: &[Vec2]) -> bool {
 
 /// Translational kinetic energy of all bodies, J, and the largest body speed, simulation m/s.
 pub fn kinetic_energy_and_max_speed(model: &ChainModel, velocities: &[Vec2]) -> (f64, f64) {
-    velocities.iter().fold((0.0, 0.0), |(ke, vmax), v| {
-        let s2 = v.norm_squared();
-        (ke + 0.5 * model.body_mass * s2, f64::max(vmax, s2.sqrt()))
-    })
+    velocities
+        .iter()
+        .enumerate()
+        .fold((0.0, 0.0), |(ke, vmax), (b, v)| {
+            let s2 = v.norm_squared();
+            (
+                ke + 0.5 * model.body_mass(b) * s2,
+                f64::max(vmax, s2.sqrt()),
+            )
+        })
 }
 
 /// How far the chain's shape has changed from `before` to `after` (cell centres, simulation m):

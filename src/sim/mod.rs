@@ -4,13 +4,19 @@
 //! damping); a [`ForwardSim`] backend integrates it; [`fold`] runs the paper's protocol on any
 //! backend and measures the result; [`with_safe_settings`] repeats an unstable fold with more
 //! substeps.
+mod banded;
+pub mod bending;
 pub mod cell;
 pub mod chain;
 pub mod config;
 pub mod constraints;
+mod damping;
 pub mod deflection;
 pub mod equilibrium;
+pub mod friction;
+pub mod hardware;
 pub mod measure;
+pub mod model;
 pub mod neighbours;
 pub mod protocol;
 pub mod rapier_backend;
@@ -19,6 +25,8 @@ pub mod safe;
 pub mod sequence;
 pub mod setting;
 mod settling;
+pub mod spread;
+pub mod twin;
 pub mod xpbd_backend;
 
 pub use cell::{CellType, FoldDirection, Pole, QuadrantPoles, SoftnessPreset};
@@ -26,6 +34,8 @@ pub use chain::{ChainModel, Vec2};
 pub use config::{
     SimConfig, MAX_CONTACT_TOLERANCE_BODY_RADII, MAX_STEP_WORK, MAX_SUBSTEPS, MIN_DT_S,
 };
+pub use hardware::HardwareConfig;
+pub use model::Model;
 pub use protocol::{
     continue_fold, continue_fold_with_frames, fold, fold_with_frames, FoldOutcome, FoldReport,
     SettlingSample,
@@ -35,6 +45,7 @@ pub use sequence::{
     Cell, CellSpec, Sequence, Softness, DEFAULT_MAGNET_FORCE_N, MAX_CELLS, MAX_MAGNET_FORCE_N,
 };
 pub use setting::SimSetting;
+pub use spread::HardwareSpread;
 
 use serde::{Deserialize, Serialize};
 

@@ -5,6 +5,14 @@
 //! the pairs, is deterministic.
 use super::chain::Vec2;
 
+/// The pair lists a chain's forces keep between steps: its connectors' (the paper's connector
+/// bodies or the twin's magnets), and the bodies of the twin's walls that may press on each other.
+#[derive(Clone, Debug, Default)]
+pub struct ForceNeighbours {
+    pub connectors: NeighbourList,
+    pub walls: NeighbourList,
+}
+
 /// Body pairs that may be within reach.
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourList {

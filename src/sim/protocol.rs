@@ -5,6 +5,7 @@ use std::ops::ControlFlow;
 use serde::{Deserialize, Serialize};
 
 use super::chain::{resample_membranes, ChainModel, Vec2};
+use super::hardware::HardwareCell;
 use super::measure;
 use super::safe::SafeSettings;
 use super::sequence::{Cell, Sequence};
@@ -73,6 +74,14 @@ pub struct FoldReport<'a> {
     pub safe_settings: Option<SafeSettings>,
     /// The cells as simulated, with the pressure constant each softness maps to.
     pub resolved_cells: &'a [Cell],
+    /// The hardware twin's cells as fabricated: each ring's bending stiffness, mass and PDMS
+    /// ring (absent for the paper's model).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub hardware_cells: Option<Vec<HardwareCell>>,
+    /// Units of the lengths and speeds below: the paper model's simulation metres (cell radius
+    /// 2), or for the twin SI metres at the hardware's scale (absent for the paper's model).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub length_unit: Option<&'static str>,
     #[serde(flatten)]
     pub outcome: &'a FoldOutcome,
     pub wall_s: f64,
@@ -96,6 +105,16 @@ impl<'a> FoldReport<'a> {
             sequence,
             safe_settings,
             resolved_cells,
+            hardware_cells: sequence.sim.hardware_parameters().map(|hw| {
+                resolved_cells
+                    .iter()
+                    .map(|c| hw.cell(c.softness_m_per_n, &sequence.sim))
+                    .collect()
+            }),
+            length_unit: sequence
+                .sim
+                .hardware_parameters()
+                .map(|_| "m (SI, the fabricated cells' scale)"),
             outcome,
             wall_s,
         }
@@ -326,7 +345,7 @@ fn fold_stage(
 /// up and down), so it never counts as energy growing after the fold: a chain that hardly moves
 /// can stop folding with a peak no higher than that jitter.
 fn resting_energy_j(model: &ChainModel) -> f64 {
-    0.5 * model.body_mass * model.num_bodies() as f64 * model.cfg.settle_speed.powi(2)
+    0.5 * model.total_mass() * model.cfg.settle_speed.powi(2)
 }
 
 /// A fold in progress: the integrator and what is recorded at every step.

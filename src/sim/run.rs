@@ -66,10 +66,13 @@ pub struct Simulated {
     pub wall_s: f64,
 }
 
-/// result.json: the input's name, the measurements and every parameter.
+/// result.json: the input's name, the measurements and every parameter; for a design folded
+/// again, how it lands on the design's target (`design_score`).
 #[derive(Serialize)]
-struct SimulationReport<'a> {
+struct SimulationReport<'a, S: Serialize> {
     input: &'a Path,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    design_score: Option<S>,
     #[serde(flatten)]
     fold: FoldReport<'a>,
 }
@@ -102,8 +105,18 @@ pub fn simulate(
 impl Simulated {
     /// result.json of this fold, read from `input`: pretty JSON, newline-terminated.
     pub fn report_json(&self, input: &Path) -> Result<String, serde_json::Error> {
+        self.report_json_scored(input, None::<()>)
+    }
+
+    /// [`Self::report_json`] with a design's `design_score` when given.
+    pub fn report_json_scored<S: Serialize>(
+        &self,
+        input: &Path,
+        design_score: Option<S>,
+    ) -> Result<String, serde_json::Error> {
         crate::output::pretty_json(&SimulationReport {
             input,
+            design_score,
             fold: self.fold_report(),
         })
     }

@@ -9,7 +9,8 @@ use super::cell::{
     softness_for_pressure_constant, CellType, SoftnessPreset,
 };
 use super::config::SimConfig;
-use super::SimError;
+use super::hardware::check_hardware_softness;
+use super::{Model, SimError};
 #[cfg(doc)]
 use crate::design::report::DesignReport;
 use crate::design::report::{DESIGN_FIELDS, PREDICTION_FIELDS};
@@ -22,9 +23,15 @@ pub enum Softness {
 }
 
 impl Softness {
+    /// The softness of the paper model's cells, m/N.
     pub fn metres_per_newton(self) -> f64 {
+        self.metres_per_newton_in(Model::Paper)
+    }
+
+    /// The softness in `model`, m/N: a preset is Table S1's value of that model's cells.
+    pub fn metres_per_newton_in(self, model: Model) -> f64 {
         match self {
-            Softness::Preset(p) => p.paper_softness_m_per_n(),
+            Softness::Preset(p) => model.preset_softness_m_per_n(p),
             Softness::MetresPerNewton(s) => s,
         }
     }
@@ -125,16 +132,44 @@ fn default_magnet_force_n() -> f64 {
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Cell {
     pub cell_type: CellType,
-    /// Pressure constant C, N per membrane body at the reference resolution.
+    /// Pressure constant C, N per membrane body at the reference resolution; 0 for the hardware
+    /// twin's cells, which hold no gas (and then not written).
+    #[serde(default, skip_serializing_if = "holds_no_gas")]
     pub pressure_constant: f64,
     /// Softness of the cell, m/N.
     pub softness_m_per_n: f64,
 }
 
+fn holds_no_gas(pressure_constant: &f64) -> bool {
+    *pressure_constant == 0.0
+}
+
+impl Cell {
+    /// Its coordinate in a fold table of `model` ([`Model::coordinate_for_softness`]): the
+    /// pressure constant of a paper cell as simulated, the ring stiffness of a twin's cell.
+    pub fn table_coordinate(&self, model: Model) -> f64 {
+        match model {
+            Model::Paper => self.pressure_constant,
+            Model::Hardware => 1.0 / self.softness_m_per_n,
+        }
+    }
+}
+
 impl CellSpec {
-    /// Resolves the softness into a pressure constant; `index` names the cell in errors.
+    /// Resolves the softness into a pressure constant of the paper's model; `index` names the
+    /// cell in errors.
     pub fn resolve(&self, index: usize) -> Result<Cell, SimError> {
+        self.resolve_for(index, Model::Paper)
+    }
+
+    /// Resolves the cell for `model`: a paper cell's softness into its pressure constant, a
+    /// twin's softness checked against the fabricable range (a twin's cell has no pressure
+    /// constant). `index` names the cell in errors.
+    pub fn resolve_for(&self, index: usize, model: Model) -> Result<Cell, SimError> {
         let bad = |why: String| SimError::InvalidSequence(format!("cell {index}: {why}"));
+        if model == Model::Hardware {
+            return self.resolve_hardware(index);
+        }
         let (pressure_constant, softness_m_per_n) = match (self.softness, self.pressure_constant) {
             (Some(_), Some(_)) => {
                 return Err(bad(
@@ -177,17 +212,45 @@ impl CellSpec {
             softness_m_per_n,
         })
     }
+
+    fn resolve_hardware(&self, index: usize) -> Result<Cell, SimError> {
+        let bad = |why: String| SimError::InvalidSequence(format!("cell {index}: {why}"));
+        let softness = match (self.softness, self.pressure_constant) {
+            (_, Some(_)) => return Err(bad(
+                "the hardware model's cells hold no gas: give a softness, not a pressure_constant"
+                    .into(),
+            )),
+            (None, None) => return Err(bad("needs a softness".into())),
+            (Some(s), None) => s.metres_per_newton_in(Model::Hardware),
+        };
+        if !(softness.is_finite() && softness > 0.0) {
+            return Err(bad(format!(
+                "softness must be a positive number of m/N, got {softness}"
+            )));
+        }
+        check_hardware_softness(softness).map_err(|e| match e {
+            SimError::InvalidSequence(why) => bad(why),
+            other => other,
+        })?;
+        Ok(Cell {
+            cell_type: self.cell_type,
+            pressure_constant: 0.0,
+            softness_m_per_n: softness,
+        })
+    }
 }
 
 impl Sequence {
     /// Parses `SEQ.json` text, or a `design.json` ([`DesignReport`], marked by its
     /// `softfold_design` field) or `prediction.json` (marked by `softfold_prediction`), whose
     /// sequence and simulation parameters it takes; the message of an error names the problem.
-    /// A key given twice in one object is an error.
+    /// A key given twice in one object is an error. A `SEQ.json` may name its cell model at the
+    /// top (`"model": "hardware"`) as well as in `sim`.
     pub fn from_json(text: &str) -> Result<Self, SimError> {
         let invalid = |e: serde_json::Error| SimError::InvalidSequence(e.to_string());
         crate::input::check_unique_keys(text).map_err(invalid)?;
-        let value: serde_json::Value = serde_json::from_str(text).map_err(invalid)?;
+        let mut value: serde_json::Value = serde_json::from_str(text).map_err(invalid)?;
+        move_model_into_sim(&mut value)?;
         let Some(object) = value.as_object() else {
             return Err(SimError::InvalidSequence(
                 "a sequence is a JSON object ({\"cells\": [...], ...})".into(),
@@ -217,6 +280,44 @@ impl Sequence {
         serde_json::from_value(serde_json::Value::Object(sequence)).map_err(invalid)
     }
 
+    /// The same chain of cells as `model`'s: every softness, presets included, is the same cell
+    /// in `model` by Table S1's correspondence, and the simulation parameters are `model`'s
+    /// defaults with this sequence's protocol (`until_settled`, `max_steps`). Unchanged when
+    /// it is `model`'s already. A cell given by its pressure constant is a paper cell of the
+    /// softness that constant has.
+    pub fn for_model(&self, model: Model) -> Result<Self, SimError> {
+        let from = self.sim.model;
+        if from == model {
+            return Ok(self.clone());
+        }
+        let cells = self
+            .cells
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let softness = c.resolve_for(i, from)?.softness_m_per_n;
+                let softness = match c.softness {
+                    Some(Softness::Preset(p)) => Softness::Preset(p),
+                    _ => Softness::MetresPerNewton(model.softness_from(from, softness)),
+                };
+                Ok(CellSpec {
+                    cell_type: c.cell_type,
+                    softness: Some(softness),
+                    pressure_constant: None,
+                })
+            })
+            .collect::<Result<Vec<_>, SimError>>()?;
+        Ok(Self {
+            cells,
+            sim: SimConfig {
+                until_settled: self.sim.until_settled,
+                max_steps: self.sim.max_steps,
+                ..SimConfig::for_model(model)
+            },
+            ..self.clone()
+        })
+    }
+
     /// Checks the sequence and resolves every cell.
     pub fn resolve(&self) -> Result<Vec<Cell>, SimError> {
         if self.cells.is_empty() {
@@ -240,8 +341,34 @@ impl Sequence {
         self.cells
             .iter()
             .enumerate()
-            .map(|(i, c)| c.resolve(i))
+            .map(|(i, c)| c.resolve_for(i, self.sim.model))
             .collect()
+    }
+}
+
+/// A `SEQ.json`'s top-level `"model"` moved into its `sim`, where the simulation parameters
+/// take their defaults from it; the two must agree when both are given.
+fn move_model_into_sim(value: &mut serde_json::Value) -> Result<(), SimError> {
+    let Some(object) = value.as_object_mut() else {
+        return Ok(());
+    };
+    let Some(model) = object.remove("model") else {
+        return Ok(());
+    };
+    let sim = object
+        .entry("sim")
+        .or_insert_with(|| serde_json::Value::Object(Default::default()));
+    let Some(sim) = sim.as_object_mut() else {
+        return Ok(());
+    };
+    match sim.get("model") {
+        Some(inner) if *inner != model => Err(SimError::InvalidSequence(format!(
+            "model {model} at the top and {inner} in sim disagree"
+        ))),
+        _ => {
+            sim.insert("model".into(), model);
+            Ok(())
+        }
     }
 }
 

@@ -13,9 +13,12 @@
 //! a banded linear solve, so a ring's hinges hold to rounding after two or three passes instead
 //! of the n^2 Gauss-Seidel passes a ring of n single hinges would need), then pushes touching
 //! bodies apart.
+use super::bending::BendingSolver;
 use super::chain::{for_each_area_gradient, polygon_area, ChainModel, Vec2};
 use super::constraints::EqualityConstraints;
-use super::neighbours::NeighbourList;
+use super::deflection::Press;
+use super::friction::GroundFriction;
+use super::neighbours::{ForceNeighbours, NeighbourList};
 use super::ForwardSim;
 
 /// Margin of the contact pair list, in body diameters: it holds every pair closer than one
@@ -49,8 +52,16 @@ pub struct XpbdSim<'a> {
     /// Pressure impulse of each cell over the current substep, times the substep: the
     /// displacement along the area gradient it gives a body of unit mass, m^2 kg... per m.
     pressure_impulse: Vec<f64>,
-    connectors: NeighbourList,
+    connectors: ForceNeighbours,
     contacts: ContactList,
+    /// Every body's inverse mass relative to the first's, by which contacts share their pushes.
+    weights: Vec<f64>,
+    /// The twin's rings' bending and ground friction, solved in every pass (absent for the
+    /// paper's cells, whose pressure is solved there instead).
+    bending: Option<BendingSolver>,
+    friction: Option<GroundFriction>,
+    /// The deflection test's wall and plate, when the chain is pressed.
+    press: Option<Press>,
 }
 
 impl<'a> XpbdSim<'a> {
@@ -67,11 +78,41 @@ impl<'a> XpbdSim<'a> {
             forces: vec![Vec2::zeros(); count],
             area_gradient: vec![Vec2::zeros(); n],
             pressure_impulse: vec![0.0; model.num_cells()],
-            connectors: NeighbourList::default(),
+            connectors: ForceNeighbours::default(),
             contacts: ContactList::default(),
+            weights: model.relative_inverse_masses(),
+            bending: BendingSolver::new(model, model.cfg.substep_dt()),
+            friction: model.cfg.hardware_parameters().map(|hw| {
+                GroundFriction::new(
+                    hw.friction_coefficient,
+                    hw.gravity_m_per_s2,
+                    hw.friction_regularisation_m_per_s,
+                    model.cfg.substep_dt(),
+                    count,
+                )
+            }),
+            press: None,
         };
         sim.make_start_admissible();
         sim
+    }
+
+    /// The chain between the deflection test's wall and plate ([`super::deflection`]).
+    pub(crate) fn with_press(mut self, press: Press) -> Self {
+        self.press = Some(press);
+        self
+    }
+
+    /// Sets the load on the press's plate, N towards the wall.
+    pub(crate) fn press_force(&mut self, force: f64) {
+        if let Some(press) = &mut self.press {
+            press.set_force(force);
+        }
+    }
+
+    /// The press's plate surface, m (NaN without a press).
+    pub(crate) fn plate_x(&self) -> f64 {
+        self.press.as_ref().map_or(f64::NAN, |p| p.plate)
     }
 
     /// Moves the bodies of a start state that breaks the model's constraints (another backend's
@@ -82,7 +123,7 @@ impl<'a> XpbdSim<'a> {
     /// overlap beside it and are separated here too. The straight chain is admissible already
     /// and is left as it is, to the bit.
     fn make_start_admissible(&mut self) {
-        let diameter = 2.0 * self.model.body_radius;
+        let diameter = self.model.contact_diameter();
         let tolerance = ADMISSIBLE_TOLERANCE_DIAMETERS * diameter;
         // Its own contact list, so that a fold from an admissible start begins as without it.
         let mut contacts = ContactList::default();
@@ -95,7 +136,7 @@ impl<'a> XpbdSim<'a> {
             }
             self.equality.project(&mut self.positions);
             for &(a, b) in contacts.neighbours.pairs() {
-                separate(&mut self.positions, a, b, diameter, 0.0);
+                separate(&mut self.positions, &self.weights, (a, b), diameter, 0.0);
             }
         }
         self.previous.copy_from_slice(&self.positions);
@@ -113,9 +154,14 @@ impl<'a> XpbdSim<'a> {
             &mut self.connectors,
             &mut self.forces,
         );
-        let m = model.body_mass;
-        for (v, f) in self.velocities.iter_mut().zip(&self.forces) {
-            *v += f * (h / m);
+        if let Some(press) = &mut self.press {
+            press.add_forces(&self.positions, &mut self.forces);
+        }
+        for (b, (v, f)) in self.velocities.iter_mut().zip(&self.forces).enumerate() {
+            *v += f * (h / model.body_mass(b));
+        }
+        if self.bending.is_some() {
+            return;
         }
         for i in 0..model.num_cells() {
             let area = polygon_area(model.cell_bodies(&self.positions, i));
@@ -133,9 +179,9 @@ impl<'a> XpbdSim<'a> {
     fn correct_pressure(&mut self, h: f64) {
         let model = self.model;
         let n = model.n;
-        let m = model.body_mass;
         let g = &mut self.area_gradient;
         for i in 0..model.num_cells() {
+            let m = model.cell_body_mass[i];
             let ring = &mut self.positions[i * n..(i + 1) * n];
             let area = polygon_area(ring);
             for_each_area_gradient(ring, |k, gradient| g[k] = gradient);
@@ -159,14 +205,26 @@ impl<'a> XpbdSim<'a> {
             *x += *v * h;
         }
         let model = self.model;
-        let diameter = 2.0 * model.body_radius;
+        let diameter = model.contact_diameter();
         self.contacts.update(model, &self.positions, diameter);
         // Equal masses share every correction half and half, which keeps momentum. Contacts are
         // projected plainly, so they never push bodies further apart than touching.
         // The error bound of the substep's later passes, above which they refactor.
         let mut diverging_error = f64::INFINITY;
+        if let Some(bending) = &mut self.bending {
+            bending.start_substep();
+        }
+        if let Some(friction) = &mut self.friction {
+            friction.start_substep();
+        }
+        if let Some(press) = &mut self.press {
+            press.predict(h);
+        }
         for pass in 0..model.cfg.constraint_passes {
-            self.correct_pressure(h);
+            match &mut self.bending {
+                Some(bending) => bending.project(&mut self.positions, pass == 0 && first_substep),
+                None => self.correct_pressure(h),
+            }
             let error = if pass == 0 && first_substep {
                 self.equality.project(&mut self.positions)
             } else {
@@ -178,8 +236,17 @@ impl<'a> XpbdSim<'a> {
             }
             let contacts = &mut self.contacts;
             for (&(a, b), push) in contacts.neighbours.pairs().iter().zip(&mut contacts.push) {
-                *push = separate(&mut self.positions, a, b, diameter, *push);
+                *push = separate(&mut self.positions, &self.weights, (a, b), diameter, *push);
             }
+            if let Some(friction) = &mut self.friction {
+                friction.project(&mut self.positions, &self.previous);
+            }
+            if let Some(press) = &mut self.press {
+                press.project(&mut self.positions, |b| model.body_mass(b));
+            }
+        }
+        if let Some(press) = &mut self.press {
+            press.finish(h);
         }
         let rate = 1.0 / h;
         for ((v, x), p) in self
@@ -193,10 +260,17 @@ impl<'a> XpbdSim<'a> {
     }
 }
 
-/// Moves bodies `a` and `b` symmetrically along their line towards `rest` apart, given how far
-/// the contact has pushed them apart so far in this substep (`pushed`, m): a contact closes a gap
-/// only by taking back its own push, so it never pulls. Returns the push after the move.
-fn separate(positions: &mut [Vec2], a: u32, b: u32, rest: f64, pushed: f64) -> f64 {
+/// Moves bodies `a` and `b` along their line towards `rest` apart, each in proportion to its
+/// inverse mass `weights` (half and half for equal masses), given how far the contact has pushed
+/// them apart so far in this substep (`pushed`, m): a contact closes a gap only by taking back its
+/// own push, so it never pulls. Returns the push after the move.
+fn separate(
+    positions: &mut [Vec2],
+    weights: &[f64],
+    (a, b): (u32, u32),
+    rest: f64,
+    pushed: f64,
+) -> f64 {
     let (a, b) = (a as usize, b as usize);
     let d = positions[b] - positions[a];
     let length = d.norm();
@@ -204,9 +278,10 @@ fn separate(positions: &mut [Vec2], a: u32, b: u32, rest: f64, pushed: f64) -> f
         return pushed;
     }
     let next = (pushed + rest - length).max(0.0);
-    let correction = d * (0.5 * (pushed - next) / length);
-    positions[a] += correction;
-    positions[b] -= correction;
+    let correction = d * ((pushed - next) / length);
+    let total = weights[a] + weights[b];
+    positions[a] += correction * (weights[a] / total);
+    positions[b] -= correction * (weights[b] / total);
     next
 }
 

@@ -5,7 +5,8 @@
 //! benchmark chains until the folds stop changing, and checks that the two backends agree;
 //! `stability` runs hard cases on each backend; `equilibrium` folds two chains to rest at every
 //! setting a design could verify with, time beside error; `corpus` designs every target of the design
-//! corpus and reports the success rate.
+//! corpus and reports the success rate; `twin` sets a fold on the hardware twin against one on
+//! the paper model.
 use anyhow::Result;
 
 mod accuracy;
@@ -16,8 +17,9 @@ mod corpus_row;
 mod equilibrium;
 mod speed;
 mod stability;
+mod twin;
 
-/// `softfold bench [speed|accuracy|convergence|stability|equilibrium|corpus]`; without a subcommand, `speed` with the flags given.
+/// `softfold bench [speed|accuracy|convergence|stability|equilibrium|corpus|twin]`; without a subcommand, `speed` with the flags given.
 #[derive(clap::Args)]
 #[command(args_conflicts_with_subcommands = true)]
 pub struct Args {
@@ -46,6 +48,9 @@ enum BenchCommand {
     /// silhouettes, strokes) with the design defaults: a table of cells, errors, entropy and
     /// time, and the success rate.
     Corpus(corpus::CorpusArgs),
+    /// A fold on the hardware twin against one on the paper model: three cells of three
+    /// presets at 1.5 N, at one shared setting and until settled at each model's defaults.
+    Twin(twin::TwinArgs),
 }
 
 pub fn run(args: Args) -> Result<()> {
@@ -57,6 +62,7 @@ pub fn run(args: Args) -> Result<()> {
         Some(BenchCommand::Stability(a)) => stability::run(a),
         Some(BenchCommand::Equilibrium(a)) => equilibrium::run(a),
         Some(BenchCommand::Corpus(a)) => corpus::run(a),
+        Some(BenchCommand::Twin(a)) => twin::run(a),
     }
 }
 

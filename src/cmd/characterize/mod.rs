@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result};
 
-use super::choice::BackendArg;
+use super::choice::{BackendArg, ModelArg};
 use super::output::{check_destinations, check_outputs, write_json};
 use super::progress;
 use super::workers;
@@ -14,9 +14,10 @@ use softfold::characterize::generate::{generate_table, TableGrid};
 use softfold::characterize::TABLE_SPREAD_FORCES_N;
 use softfold::numeric::log_spaced;
 use softfold::sim::cell::SoftnessPreset;
-use softfold::sim::Backend;
+use softfold::sim::{Backend, Model, SimConfig};
 
 mod deflection;
+mod hardware;
 mod pair;
 mod triple;
 
@@ -35,6 +36,10 @@ pub struct Args {
     /// Integrator (fast: converged at the defaults; rapier needs 16 to 32 substeps).
     #[arg(long, value_enum, default_value = "fast", global = true)]
     backend: BackendArg,
+    /// Cell model: the paper's simulator, or the twin of the fabricated cells (its rings
+    /// against Table S1's hardware column, its pairs and triples over the noise model's runs).
+    #[arg(long, value_enum, default_value = "paper", global = true)]
+    model: ModelArg,
 }
 
 #[derive(clap::Subcommand)]
@@ -73,9 +78,10 @@ struct DeflectionArgs {
 
 #[derive(clap::Args, Clone)]
 struct GridArgs {
-    /// Magnet forces between two connectors in contact, N.
-    #[arg(long, value_delimiter = ',', default_value = "0.5,1,1.5,2,2.5,3")]
-    forces: Vec<f64>,
+    /// Magnet forces between two connectors in contact, N [default: 0.5,1,1.5,2,2.5,3; with
+    /// --model hardware 1.5 for pairs (the hardware's magnets), 0.5,1,1.5,2,3 for triples].
+    #[arg(long, value_delimiter = ',')]
+    forces: Option<Vec<f64>>,
     /// Softness levels per cell: 5 = the paper's presets; otherwise log-spaced from max_stiff to max_soft.
     #[arg(long, default_value_t = 5)]
     levels: usize,
@@ -94,28 +100,47 @@ struct TableArgs {
     /// Pressure-constant levels per cell, log-spaced from max_soft to max_stiff.
     #[arg(long, default_value_t = 8)]
     levels: usize,
-    /// Where to write the table.
-    #[arg(long, default_value = "data/fold_table.json")]
-    out: PathBuf,
+    /// Where to write the table [default: data/fold_table.json; with --model hardware
+    /// data/hardware_fold_table.json].
+    #[arg(long)]
+    out: Option<PathBuf>,
 }
 
 #[derive(clap::Args)]
 struct AllArgs {
-    /// Directory for the JSON files and pictures.
-    #[arg(long, default_value = "out/characterize")]
-    dir: PathBuf,
+    /// Directory for the JSON files and pictures [default: out/characterize; with --model
+    /// hardware out/characterize-hardware].
+    #[arg(long)]
+    dir: Option<PathBuf>,
+}
+
+/// The paper model's default magnet forces of the pair and triple sweeps, N.
+const PAPER_FORCES_N: [f64; 6] = [0.5, 1.0, 1.5, 2.0, 2.5, 3.0];
+
+impl GridArgs {
+    /// The forces given, or the paper model's defaults.
+    fn paper_forces(&self) -> Vec<f64> {
+        self.forces.clone().unwrap_or(PAPER_FORCES_N.to_vec())
+    }
 }
 
 pub fn run(args: Args) -> Result<()> {
     let pool = workers::pool(args.jobs)?;
     let backend = Backend::from(args.backend);
-    pool.install(|| match args.sweep {
-        Sweep::Deflection(a) => deflection(&a.out, &a.png),
-        Sweep::Pair(a) => pair(&a, backend),
-        Sweep::Triple(a) => triple(&a, backend),
-        Sweep::Table(a) => table(&a, backend),
-        Sweep::All(a) => all(&a, backend),
-        Sweep::Study(a) => study(&a),
+    let model = Model::from(args.model);
+    pool.install(|| match (args.sweep, model) {
+        (Sweep::Deflection(a), Model::Paper) => deflection(&a.out, &a.png),
+        (Sweep::Deflection(a), Model::Hardware) => hardware::deflection(&a.out, &a.png),
+        (Sweep::Pair(a), Model::Paper) => pair(&a, backend),
+        (Sweep::Pair(a), Model::Hardware) => hardware::pair(&a, backend),
+        (Sweep::Triple(a), Model::Paper) => triple(&a, backend),
+        (Sweep::Triple(a), Model::Hardware) => hardware::triple(&a, backend),
+        (Sweep::Table(a), model) => table(&a, backend, model),
+        (Sweep::All(a), model) => all(&a, backend, model),
+        (Sweep::Study(a), Model::Paper) => study(&a),
+        (Sweep::Study(_), Model::Hardware) => {
+            anyhow::bail!("the study of free parameters is the paper model's")
+        }
     })
 }
 
@@ -165,40 +190,64 @@ fn study(args: &StudyArgs) -> Result<()> {
     Ok(())
 }
 
-fn all(args: &AllArgs, backend: Backend) -> Result<()> {
+fn all(args: &AllArgs, backend: Backend, model: Model) -> Result<()> {
     let started = Instant::now();
-    let file = |name: &str| Some(args.dir.join(name));
-    let path = |name: &str| args.dir.join(name);
+    let dir = args.dir.clone().unwrap_or_else(|| match model {
+        Model::Paper => PathBuf::from("out/characterize"),
+        Model::Hardware => PathBuf::from("out/characterize-hardware"),
+    });
+    let file = |name: &str| Some(dir.join(name));
+    let path = |name: &str| dir.join(name);
+    let figures = match model {
+        Model::Paper => ["s1.png", "fig4.png", "s3.png"],
+        Model::Hardware => ["s1d.png", "fig4d.png", "s3c.png"],
+    };
     check_outputs(
         ["deflection.json", "pair.json", "triple.json"]
             .map(path)
             .iter()
             .map(PathBuf::as_path),
-        ["s1.png", "fig4.png", "s3.png"]
-            .map(path)
-            .iter()
-            .map(PathBuf::as_path),
+        figures.map(path).iter().map(PathBuf::as_path),
     )?;
-    deflection(&file("deflection.json"), &file("s1.png"))?;
     let grid = GridArgs {
-        forces: vec![0.5, 1.0, 1.5, 2.0, 2.5, 3.0],
+        forces: None,
         levels: 5,
         out: file("pair.json"),
         png: file("fig4.png"),
     };
-    pair(&grid, backend)?;
-    triple(
-        &GridArgs {
-            out: file("triple.json"),
-            png: file("s3.png"),
-            ..grid
-        },
-        backend,
-    )?;
+    let triple_grid = GridArgs {
+        out: file("triple.json"),
+        png: file("s3.png"),
+        ..grid.clone()
+    };
+    match model {
+        Model::Paper => {
+            deflection(&file("deflection.json"), &file("s1.png"))?;
+            pair(&grid, backend)?;
+            triple(&triple_grid, backend)?;
+        }
+        Model::Hardware => {
+            hardware::deflection(&file("deflection.json"), &file("s1d.png"))?;
+            hardware::pair(
+                &GridArgs {
+                    png: file("fig4d.png"),
+                    ..grid
+                },
+                backend,
+            )?;
+            hardware::triple(
+                &GridArgs {
+                    png: file("s3c.png"),
+                    ..triple_grid
+                },
+                backend,
+            )?;
+        }
+    }
     eprintln!(
         "all sweeps done in {:.0} s; results in {}",
         started.elapsed().as_secs_f64(),
-        args.dir.display()
+        dir.display()
     );
     Ok(())
 }
@@ -228,12 +277,25 @@ fn check_forces(forces: &[f64]) -> Result<()> {
     Ok(())
 }
 
-fn table(args: &TableArgs, backend: Backend) -> Result<()> {
-    check_outputs([args.out.as_path()], [])?;
-    let grid = TableGrid::fabricable(&args.forces, args.levels)?;
+fn table(args: &TableArgs, backend: Backend, model: Model) -> Result<()> {
+    let out = args.out.clone().unwrap_or_else(|| match model {
+        Model::Paper => PathBuf::from("data/fold_table.json"),
+        Model::Hardware => PathBuf::from("data/hardware_fold_table.json"),
+    });
+    check_outputs([out.as_path()], [])?;
+    let mut grid = TableGrid::fabricable(&args.forces, args.levels)?;
+    let cfg = match model {
+        Model::Paper => TableGrid::sim_config(),
+        Model::Hardware => {
+            grid.pressure_constants = hardware::table_coordinates(args.levels)?;
+            SimConfig {
+                until_settled: true,
+                ..SimConfig::hardware_twin()
+            }
+        }
+    };
     let bar = progress::bar(grid.runs() as u64, "table");
     let started = Instant::now();
-    let cfg = TableGrid::sim_config();
     let table = generate_table(&grid, &cfg, backend, &|| bar.inc(1))?;
     bar.finish_and_clear();
     eprintln!(
@@ -241,7 +303,7 @@ fn table(args: &TableArgs, backend: Backend) -> Result<()> {
         grid.runs(),
         started.elapsed().as_secs_f64()
     );
-    write_json(&args.out, &table)
+    write_json(&out, &table)
 }
 
 fn min_max(values: impl Iterator<Item = f64>) -> (f64, f64) {

@@ -35,11 +35,12 @@ struct PairReport {
 
 pub(super) fn pair(args: &GridArgs, backend: Backend) -> Result<()> {
     check_outputs(args.out.as_deref(), args.png.as_deref())?;
-    check_forces(&args.forces)?;
+    let magnet_forces = args.paper_forces();
+    check_forces(&magnet_forces)?;
     let levels = softness_levels(args.levels)?;
     let cfg = SimConfig::default();
     let mut models = Vec::new();
-    for &force in &args.forces {
+    for &force in &magnet_forces {
         for &s1 in &levels {
             for &s2 in &levels {
                 let c = [
@@ -55,7 +56,7 @@ pub(super) fn pair(args: &GridArgs, backend: Backend) -> Result<()> {
     bar.finish_and_clear();
     let k = levels.len();
     let mut forces = Vec::new();
-    for (fi, &force) in args.forces.iter().enumerate() {
+    for (fi, &force) in magnet_forces.iter().enumerate() {
         let grid = (0..k)
             .map(|i| {
                 (0..k)

@@ -29,12 +29,13 @@ struct TripleReport {
 
 pub(super) fn triple(args: &GridArgs, backend: Backend) -> Result<()> {
     check_outputs(args.out.as_deref(), args.png.as_deref())?;
-    check_forces(&args.forces)?;
+    let forces = args.paper_forces();
+    check_forces(&forces)?;
     let levels = softness_levels(args.levels)?;
     let cfg = SimConfig::default();
     let mut models = Vec::new();
     for after in [FoldDirection::Up, FoldDirection::Down] {
-        for &force in &args.forces {
+        for &force in &forces {
             for &s in &levels {
                 let c = pressure_constant_for_softness(s)?;
                 models.push(chain(&[c, c, c], &[FoldDirection::Up, after], force, &cfg)?);
@@ -67,7 +68,7 @@ pub(super) fn triple(args: &GridArgs, backend: Backend) -> Result<()> {
         .collect();
     let widest = ranges
         .iter()
-        .zip(&args.forces)
+        .zip(&forces)
         .max_by(|a, b| a.0.total_cmp(b.0))
         .map_or(f64::NAN, |x| *x.1);
     eprintln!(
@@ -77,14 +78,14 @@ pub(super) fn triple(args: &GridArgs, backend: Backend) -> Result<()> {
             .map(|s| format!("{s:.1e}"))
             .collect::<Vec<_>>()
     );
-    for (f, r) in args.forces.iter().zip(&same) {
+    for (f, r) in forces.iter().zip(&same) {
         eprintln!(
             "{f:>6.2} N: {}",
             r.iter().map(|a| format!("{a:6.1}")).collect::<String>()
         );
     }
     eprintln!("alpha (deg), opposite folds:");
-    for (f, r) in args.forces.iter().zip(&opposite) {
+    for (f, r) in forces.iter().zip(&opposite) {
         eprintln!(
             "{f:>6.2} N: {}",
             r.iter().map(|a| format!("{a:6.1}")).collect::<String>()
@@ -93,10 +94,7 @@ pub(super) fn triple(args: &GridArgs, backend: Backend) -> Result<()> {
     let (lo, hi) = min_max(same.iter().flatten().copied());
     eprintln!("alpha from {lo:.1} to {hi:.1} deg (paper: 87 to 148); widest range at {widest} N");
     if let Some(path) = &args.png {
-        write_figure(
-            path,
-            &triple_figure(&levels, &args.forces, &same, &opposite),
-        )?;
+        write_figure(path, &triple_figure(&levels, &forces, &same, &opposite))?;
     }
     if let Some(path) = &args.out {
         let report = TripleReport {
@@ -104,7 +102,7 @@ pub(super) fn triple(args: &GridArgs, backend: Backend) -> Result<()> {
             seed: None,
             sim: cfg,
             softness_levels_m_per_n: levels,
-            magnet_forces_n: args.forces.clone(),
+            magnet_forces_n: forces.clone(),
             alpha_same_deg: same,
             alpha_opposite_deg: opposite,
             widest_range_force_n: widest,

@@ -258,7 +258,7 @@ fn chain_report<'a>(
                 settled: laid.verified.as_ref().map(|v| v.outcome.settled),
                 steps: laid.verified.as_ref().map(|v| v.outcome.steps),
             },
-            fabrication: fabrication(&laid.sequence.resolve()?),
+            fabrication: fabrication(&laid.sequence.resolve()?, laid.sequence.sim.model),
         }),
     };
     let whole = &shapes.whole;

@@ -1,0 +1,260 @@
+//! The twin's ring bending: the elastic energy of each cell's membrane, and its implicit solve in
+//! the fast backend's constraint passes.
+//!
+//! Every body `k` of a ring is a hinge of the discrete elastica: with `phi_k` the membrane's
+//! turning at it (the angle from the hinge before it to the hinge after it), the ring's energy is
+//! `E = sum EI / (2 l) (phi_k - 2 pi / N)^2`, `l` the hinge length: zero on the round ring, its
+//! rest shape. Rapier takes each term as a stiff spring of `EI / l` per radian on the hinge's
+//! joint.
+//!
+//! A hinge at N = 48 is so stiff in bending that explicit forces would need substeps of tens of
+//! microseconds. The fast backend takes bending as the compliant constraints `phi_k = 2 pi / N`
+//! of compliance `l / EI` (XPBD): in every pass, each ring's `(J W J^T + alpha) d lambda =
+//! -(C + alpha lambda)`, `alpha = l / (EI h^2)`, `x += W J^T d lambda`, one banded solve per
+//! ring (a body's turning shares bodies with its neighbours' up to two away), factored once per
+//! step and reused by the passes after, like the joints ([`super::constraints`]). A turning
+//! constraint moves bodies across their hinges, so it hardly stretches them and the joint solve
+//! in the same pass hardly undoes it; a curvature constraint on positions (the discrete
+//! Laplacian of the round ring) had stretched the hinges, and the stiffest ring then took 16
+//! substeps and passes to converge.
+use super::banded::BandedCholesky;
+use super::chain::{ChainModel, Vec2};
+
+/// The rest turning of a ring of `n` bodies at each body, rad.
+fn rest_turning(n: usize) -> f64 {
+    2.0 * std::f64::consts::PI / n as f64
+}
+
+/// The turning at body `z` between the hinge from `before` and the one to `next`, rad, and its
+/// gradient with respect to the three bodies.
+fn turning(before: Vec2, z: Vec2, next: Vec2) -> (f64, [Vec2; 3]) {
+    let (e1, e2) = (z - before, next - z);
+    let perp = |e: Vec2| Vec2::new(-e.y, e.x) / e.norm_squared();
+    let (g1, g2) = (perp(e1), perp(e2));
+    (e1.perp(&e2).atan2(e1.dot(&e2)), [g1, -g1 - g2, g2])
+}
+
+/// The hinge stiffness of a ring of bending stiffness `ei` (N m^2): `EI / l`, N m per radian.
+pub fn hinge_stiffness(model: &ChainModel, ei: f64) -> f64 {
+    ei / (2.0 * model.body_radius)
+}
+
+/// Calls `each(k, turning error, gradient)` for every body of `ring`.
+fn for_each_turning(ring: &[Vec2], mut each: impl FnMut(usize, f64, [Vec2; 3])) {
+    let n = ring.len();
+    let rest = rest_turning(n);
+    for k in 0..n {
+        let (phi, gradient) = turning(ring[(k + n - 1) % n], ring[k], ring[(k + 1) % n]);
+        each(k, phi - rest, gradient);
+    }
+}
+
+/// Adds the bending forces of every twin's ring at `positions` to `forces`,
+/// `-EI / l (phi_k - 2 pi / N) grad phi_k`: what the rings push with, for the equilibrium
+/// residual (the backends take bending implicitly). Nothing for the paper's cells.
+pub fn add_forces(model: &ChainModel, positions: &[Vec2], forces: &mut [Vec2]) {
+    let Some(twin) = &model.hardware else {
+        return;
+    };
+    let n = model.n;
+    for (i, cell) in twin.cells.iter().enumerate() {
+        let stiffness = hinge_stiffness(model, cell.bending_stiffness_n_m2);
+        let cell_forces = &mut forces[i * n..(i + 1) * n];
+        for_each_turning(model.cell_bodies(positions, i), |k, error, gradient| {
+            for (d, g) in gradient.iter().enumerate() {
+                cell_forces[(k + n + d - 1) % n] -= g * (stiffness * error);
+            }
+        });
+    }
+}
+
+/// The elastic energy of every twin's ring at `positions`, J.
+pub fn energy(model: &ChainModel, positions: &[Vec2]) -> f64 {
+    let Some(twin) = &model.hardware else {
+        return 0.0;
+    };
+    let mut total = 0.0;
+    for (i, cell) in twin.cells.iter().enumerate() {
+        let stiffness = hinge_stiffness(model, cell.bending_stiffness_n_m2);
+        for_each_turning(model.cell_bodies(positions, i), |_, error, _| {
+            total += 0.5 * stiffness * error * error;
+        });
+    }
+    total
+}
+
+/// The fast backend's bending solve: each ring's factored system and its accumulated multipliers
+/// over the current substep.
+pub struct BendingSolver {
+    n: usize,
+    /// Position of each body's turning in the banded order.
+    order: Vec<usize>,
+    cells: Vec<RingSystem>,
+    /// Scratch: every body's turning error and gradient, the right-hand side.
+    errors: Vec<f64>,
+    gradients: Vec<[Vec2; 3]>,
+    rhs: Vec<f64>,
+}
+
+/// One ring's system and its multipliers.
+struct RingSystem {
+    factor: BandedCholesky,
+    /// `l / (EI h^2)`.
+    alpha: f64,
+    inverse_mass: f64,
+    lambda: Vec<f64>,
+}
+
+/// Half-bandwidth of a ring's system in [`banded_order`]: turnings two bodies apart share a body.
+const RING_BAND: usize = 4;
+
+impl BendingSolver {
+    /// The solver of `model`'s rings at substeps of `h` s; `None` for the paper's cells.
+    pub fn new(model: &ChainModel, h: f64) -> Option<Self> {
+        let twin = model.hardware.as_ref()?;
+        let n = model.n;
+        let cells = twin
+            .cells
+            .iter()
+            .enumerate()
+            .map(|(i, cell)| RingSystem {
+                factor: BandedCholesky::default(),
+                alpha: 1.0 / (hinge_stiffness(model, cell.bending_stiffness_n_m2) * h * h),
+                inverse_mass: 1.0 / model.cell_body_mass[i],
+                lambda: vec![0.0; n],
+            })
+            .collect();
+        Some(Self {
+            n,
+            order: banded_order(n),
+            cells,
+            errors: vec![0.0; n],
+            gradients: vec![[Vec2::zeros(); 3]; n],
+            rhs: vec![0.0; n],
+        })
+    }
+
+    /// Zeroes the multipliers for a new substep.
+    pub fn start_substep(&mut self) {
+        for cell in &mut self.cells {
+            cell.lambda.iter_mut().for_each(|l| *l = 0.0);
+        }
+    }
+
+    /// One pass: every ring moved by one XPBD step of its bending constraints, its system
+    /// factored afresh at `positions` when `refactor` (once per step).
+    pub fn project(&mut self, positions: &mut [Vec2], refactor: bool) {
+        let n = self.n;
+        for (i, cell) in self.cells.iter_mut().enumerate() {
+            let ring = &mut positions[i * n..(i + 1) * n];
+            let (errors, gradients) = (&mut self.errors, &mut self.gradients);
+            for_each_turning(ring, |k, error, gradient| {
+                errors[k] = error;
+                gradients[k] = gradient;
+            });
+            if refactor {
+                cell.factor = ring_factor(gradients, &self.order, cell.inverse_mass, cell.alpha);
+            }
+            for k in 0..n {
+                self.rhs[self.order[k]] = -(self.errors[k] + cell.alpha * cell.lambda[k]);
+            }
+            cell.factor.solve(&mut self.rhs);
+            for k in 0..n {
+                let step = self.rhs[self.order[k]];
+                cell.lambda[k] += step;
+                for (d, g) in self.gradients[k].iter().enumerate() {
+                    ring[(k + n + d - 1) % n] += g * (step * cell.inverse_mass);
+                }
+            }
+        }
+    }
+}
+
+/// A ring's `J W J^T + alpha I` at the turning gradients `gradients` (body `k`'s over bodies
+/// `k - 1, k, k + 1`), in `order`, factored; `W` is `inverse_mass` throughout.
+fn ring_factor(
+    gradients: &[[Vec2; 3]],
+    order: &[usize],
+    inverse_mass: f64,
+    alpha: f64,
+) -> BandedCholesky {
+    let n = gradients.len();
+    let mut factor = BandedCholesky::default();
+    factor.reset(n, RING_BAND);
+    for k in 0..n {
+        for offset in 0..=2 {
+            // Turnings k and j = k + offset share bodies k + offset - 1 ..= k + 1.
+            let j = (k + offset) % n;
+            let shared: f64 = (offset..3)
+                .map(|d| gradients[k][d].dot(&gradients[j][d - offset]))
+                .sum();
+            let value = shared * inverse_mass + if offset == 0 { alpha } else { 0.0 };
+            let (r, c) = (order[k].max(order[j]), order[k].min(order[j]));
+            factor.add(r, c, value);
+        }
+    }
+    factor.factor();
+    factor
+}
+
+/// Each body's place in an order that makes a ring's cyclic band a plain band: from body `n/2`
+/// outwards both ways, so that bodies two apart on the ring are at most four apart.
+fn banded_order(n: usize) -> Vec<usize> {
+    let half = n / 2;
+    let mut order = vec![0; n];
+    for offset in 1..half {
+        order[half - offset] = 2 * offset - 1;
+        order[half + offset] = 2 * offset;
+    }
+    order[0] = n - 1;
+    order
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A round ring has no turning error wherever it is and however it is turned; the turning's
+    /// gradient is its change under small moves.
+    #[test]
+    fn a_round_ring_is_at_rest_and_the_gradient_is_the_turning_change() {
+        let n = 48;
+        let ring: Vec<Vec2> = (0..n)
+            .map(|k| {
+                let theta = 2.0 * std::f64::consts::PI * k as f64 / n as f64 + 0.3;
+                Vec2::new(3.0, -1.0) + 0.5 * Vec2::new(theta.cos(), theta.sin())
+            })
+            .collect();
+        for_each_turning(&ring, |_, error, _| assert!(error.abs() < 1e-12));
+        let (a, b, c) = (
+            Vec2::new(0.0, 0.0),
+            Vec2::new(1.0, 0.1),
+            Vec2::new(1.8, 0.7),
+        );
+        let (phi, gradient) = turning(a, b, c);
+        let moves = [
+            Vec2::new(1e-7, -2e-7),
+            Vec2::new(3e-7, 1e-7),
+            Vec2::new(-1e-7, 2e-7),
+        ];
+        let (moved, _) = turning(a + moves[0], b + moves[1], c + moves[2]);
+        let predicted: f64 = gradient.iter().zip(&moves).map(|(g, m)| g.dot(m)).sum();
+        assert!((moved - phi - predicted).abs() < 1e-12);
+    }
+
+    /// The banded order keeps ring neighbours within two places, and bodies two apart within
+    /// four: the half-bandwidth of a ring's system.
+    #[test]
+    fn the_ring_order_is_banded() {
+        for n in [16, 48, 100] {
+            let order = banded_order(n);
+            let mut seen = order.clone();
+            seen.sort();
+            assert_eq!(seen, (0..n).collect::<Vec<_>>());
+            for k in 0..n {
+                assert!(order[k].abs_diff(order[(k + 1) % n]) <= 2);
+                assert!(order[k].abs_diff(order[(k + 2) % n]) <= RING_BAND);
+            }
+        }
+    }
+}
