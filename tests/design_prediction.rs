@@ -206,3 +206,31 @@ fn bench_corpus_predicts_without_simulating() {
     let unsure = format!("{} of the 1 predictions lie within", u64::from(near));
     assert!(stdout.contains(&unsure), "{stdout}");
 }
+
+/// The widest turn any cell of `prediction` can reach, deg.
+fn widest_reach_deg(prediction: &Value) -> f64 {
+    prediction["turning"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|t| t["reachable_deg"].as_array().unwrap().clone())
+        .map(|end| end.as_f64().expect("reachable_deg holds numbers").abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn a_hardware_prediction_reads_the_twins_fold_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let paper = predict("L", &dir.path().join("paper"), &[]);
+    let twin = predict("L", &dir.path().join("twin"), &["--model", "hardware"]);
+    // The paper model's prediction.json is as it was before the twin: no `model` field.
+    assert!(paper["sim"].get("model").is_none());
+    assert_eq!(twin["sim"]["model"], "hardware");
+    // The twin's cells turn less far than the paper model's (79 against 82 deg at most): a
+    // prediction that read the paper's table would reach as far.
+    let (paper_reach, twin_reach) = (widest_reach_deg(&paper), widest_reach_deg(&twin));
+    assert!(
+        (paper_reach - twin_reach).abs() > 0.5,
+        "paper {paper_reach:.2} deg, twin {twin_reach:.2} deg"
+    );
+}

@@ -315,6 +315,7 @@ def design(
     seed: Optional[int] = None,
     robustness: int = 0,
     config: Optional[Mapping[str, Any]] = None,
+    model: Optional[str] = None,
     backend: str = "fast",
     jobs: Optional[int] = None,
     name: Optional[str] = None,
@@ -334,6 +335,9 @@ def design(
         design --robustness K``; 0: none (the fold table's estimate is always made).
     config: design parameters (design.json's ``parameters``: any field, the rest default; unknown
         fields are an error); cells, softness and seed override it.
+    model: the cells designed for, "paper" (the paper's simulator, default) or "hardware" (the
+        twin of the fabricated cells, with its own fold table), as ``softfold design --model``;
+        None keeps config's ``sim.model``.
     backend: the verification's integrator, "fast" (default) or "rapier".
     jobs: worker threads (default: all cores); the result does not depend on it.
     progress: called as progress(stage, done, total) while the design runs: "search" in
@@ -349,6 +353,7 @@ def design(
         _softfold.design(
             _target(target, name, closed),
             config=_config(config),
+            model=model,
             cells=cells,
             softness=softness,
             seed=seed,
@@ -367,6 +372,7 @@ def predict(
     softness: Optional[str] = None,
     seed: Optional[int] = None,
     config: Optional[Mapping[str, Any]] = None,
+    model: Optional[str] = None,
     jobs: Optional[int] = None,
     name: Optional[str] = None,
     closed: bool = False,
@@ -379,6 +385,7 @@ def predict(
         _softfold.predict(
             _target(target, name, closed),
             config=_config(config),
+            model=model,
             cells=cells,
             softness=softness,
             seed=seed,

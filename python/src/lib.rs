@@ -97,14 +97,14 @@ impl Target {
 }
 
 /// The design parameters of a call: `config` (JSON of design.json's `parameters`, any field,
-/// the rest default) with `cells`, `softness` and `seed` over it, as `softfold design` takes them.
+/// the rest default) for `model`'s cells, with `cells`, `softness` and `seed` over it, as
+/// `softfold design` takes them.
 fn design_config(
     config: Option<&str>,
-    cells: Option<usize>,
-    softness: Option<&str>,
-    seed: Option<u64>,
+    model: Option<&str>,
+    (cells, softness, seed): (Option<usize>, Option<&str>, Option<u64>),
 ) -> PyResult<DesignConfig> {
-    let cfg = match config {
+    let mut cfg = match config {
         Some(text) => DesignConfig::from_json(text)
             .map_err(|e| value_error(format!("not a design configuration: {e}")))?,
         None => DesignConfig::default(),
@@ -112,17 +112,23 @@ fn design_config(
     let softness = softness
         .map(|s| parse_name::<SoftnessMode>("softness", s, "\"continuous\" or \"presets\""))
         .transpose()?;
+    if let Some(model) = model {
+        cfg.sim = cfg
+            .sim
+            .with_model(parse_name("model", model, "\"paper\" or \"hardware\"")?);
+    }
     Ok(cfg.overridden(cells, softness, seed))
 }
 
 /// Designs a chain for `target`; returns design.json as JSON.
 #[pyfunction]
-#[pyo3(signature = (target, *, config=None, cells=None, softness=None, seed=None, robustness=0, backend="fast", jobs=None, progress=None))]
+#[pyo3(signature = (target, *, config=None, model=None, cells=None, softness=None, seed=None, robustness=0, backend="fast", jobs=None, progress=None))]
 #[allow(clippy::too_many_arguments)]
 fn design(
     py: Python<'_>,
     target: &Target,
     config: Option<&str>,
+    model: Option<&str>,
     cells: Option<usize>,
     softness: Option<&str>,
     seed: Option<u64>,
@@ -132,12 +138,12 @@ fn design(
     progress: Option<Py<PyAny>>,
 ) -> PyResult<String> {
     let started = Instant::now();
-    let cfg = design_config(config, cells, softness, seed)?;
+    let cfg = design_config(config, model, (cells, softness, seed))?;
     let job = DesignJob::new(cfg, robustness, self::backend(backend)?).map_err(value_error)?;
     let pool = pool(jobs)?;
     let target = &target.inner;
     let designed = run_interruptible(py, progress, |progress: &Progress| {
-        let model = FoldModel::builtin()?;
+        let model = FoldModel::builtin_for(job.cfg.sim.model)?;
         let reporter = progress.reporter();
         let run = pool.install(|| job.design(target, model, &reporter))?;
         pool.install(|| job.perturb(run, target, &reporter))
@@ -149,12 +155,13 @@ fn design(
 
 /// The fold table's best design of `target`, without simulating: prediction.json as JSON.
 #[pyfunction]
-#[pyo3(signature = (target, *, config=None, cells=None, softness=None, seed=None, jobs=None, progress=None))]
+#[pyo3(signature = (target, *, config=None, model=None, cells=None, softness=None, seed=None, jobs=None, progress=None))]
 #[allow(clippy::too_many_arguments)]
 fn predict(
     py: Python<'_>,
     target: &Target,
     config: Option<&str>,
+    model: Option<&str>,
     cells: Option<usize>,
     softness: Option<&str>,
     seed: Option<u64>,
@@ -162,12 +169,12 @@ fn predict(
     progress: Option<Py<PyAny>>,
 ) -> PyResult<String> {
     let started = Instant::now();
-    let cfg = design_config(config, cells, softness, seed)?;
+    let cfg = design_config(config, model, (cells, softness, seed))?;
     cfg.validate().map_err(value_error)?;
     let pool = pool(jobs)?;
     let target = &target.inner;
     let prediction = run_interruptible(py, progress, |progress: &Progress| {
-        let model = FoldModel::builtin()?;
+        let model = FoldModel::builtin_for(cfg.sim.model)?;
         pool.install(|| predict_design(target, &cfg, model, &progress.reporter()))
     })?
     .map_err(value_error)?;

@@ -91,6 +91,17 @@ def test_prediction_equals_the_cli_prediction_json(cli, tmp_path):
     assert prediction.within_tolerances == prediction.report["within_tolerances"]
 
 
+def test_a_hardware_prediction_equals_the_cli_one(cli, tmp_path):
+    # The twin's own fold table predicts it: not the paper model's design of L.
+    prediction = softfold.predict("L", model="hardware")
+    cli("design", "L", "--predict-only", "--model", "hardware", "--out", str(tmp_path))
+    assert without_timing(prediction.to_json()) == without_timing(
+        (tmp_path / "prediction.json").read_text()
+    )
+    assert prediction.report["parameters"]["sim"]["model"] == "hardware"
+    assert prediction.to_json() != softfold.predict("L").to_json()
+
+
 @pytest.mark.parametrize(
     "call, message",
     [
@@ -106,6 +117,7 @@ def test_prediction_equals_the_cli_prediction_json(cli, tmp_path):
         (lambda: softfold.simulate("/no/such/seq.json"), "/no/such/seq.json"),
         (lambda: softfold.entropy(np.zeros((4, 2)), bins_deg=0.0), "bins_deg"),
         (lambda: softfold.predict("L", jobs=0), "jobs must be"),
+        (lambda: softfold.predict("L", model="wood"), "model must be"),
     ],
 )
 def test_bad_input_raises_value_error_with_the_librarys_message(call, message):

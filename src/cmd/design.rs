@@ -20,7 +20,7 @@ use softfold::design::{
     CancelFlag, DesignConfig, DesignError, DesignWarning, Reporter, SoftnessMode,
 };
 use softfold::shape::Shapes;
-use softfold::sim::{Backend, Model, SimConfig};
+use softfold::sim::{Backend, Model};
 
 #[derive(clap::Args)]
 pub struct Args {
@@ -89,7 +89,7 @@ pub fn run(args: Args) -> Result<()> {
         args.seed,
     );
     if let Some(model) = args.model.map(Model::from) {
-        cfg.sim = for_model(&cfg.sim, model);
+        cfg.sim = cfg.sim.with_model(model);
     }
     let job =
         DesignJob::new(cfg, args.robustness, Backend::from(args.backend)).map_err(with_flags)?;
@@ -186,19 +186,6 @@ pub(crate) fn with_remedy(w: &DesignWarning) -> String {
 pub(crate) fn print_warnings(warnings: &[DesignWarning]) {
     for w in warnings {
         eprintln!("warning: {}", with_remedy(w));
-    }
-}
-
-/// `sim` for `model`'s cells: unchanged when it is `model`'s, else `model`'s defaults with
-/// `sim`'s protocol (`until_settled`, `max_steps`).
-fn for_model(sim: &SimConfig, model: Model) -> SimConfig {
-    if sim.model == model {
-        return sim.clone();
-    }
-    SimConfig {
-        until_settled: sim.until_settled,
-        max_steps: sim.max_steps,
-        ..SimConfig::for_model(model)
     }
 }
 

@@ -65,7 +65,7 @@ impl DesignJob {
     ) {
         let started = Instant::now();
         let reporter = Reporter::new(|p| send(DesignEvent::Progress(p.clone())), cancel.clone());
-        let outcome = FoldModel::builtin()
+        let outcome = FoldModel::builtin_for(self.cfg.sim.model)
             .map_err(|e| ApiError::Internal(e.to_string()))
             .and_then(|model| {
                 pool.install(|| design(&self.target.target, &self.cfg, model, BACKEND, &reporter))

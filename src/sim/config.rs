@@ -215,6 +215,20 @@ impl SimConfig {
         }
     }
 
+    /// This configuration for `model`'s cells: unchanged when it is `model`'s, else `model`'s
+    /// defaults with this one's protocol (`until_settled`, `max_steps`). What `--model` (and
+    /// Python's `model=`) does to a design's `sim`.
+    pub fn with_model(&self, model: Model) -> Self {
+        if self.model == model {
+            return self.clone();
+        }
+        SimConfig {
+            until_settled: self.until_settled,
+            max_steps: self.max_steps,
+            ..SimConfig::for_model(model)
+        }
+    }
+
     /// Reads a configuration from JSON: the fields given on the defaults of its `model`.
     fn from_value(value: serde_json::Value) -> Result<Self, serde_json::Error> {
         let serde_json::Value::Object(given) = value else {
