@@ -132,8 +132,12 @@ try {
   // A design of P: live progress, counts matching the fields, no silence over 8 s.
   await page.evaluate(() => {
     window.progressLog = [];
-    new MutationObserver(() => window.progressLog.push([performance.now(), document.querySelector('#stage').textContent]))
-      .observe(document.querySelector('#stage'), { childList: true, characterData: true, subtree: true });
+    // Every text the stage was given, not only the last of a batch: events that arrive in one
+    // network chunk are shown in one task, and the observer runs once after it.
+    new MutationObserver((records) => {
+      const now = performance.now();
+      for (const r of records) for (const n of r.addedNodes) window.progressLog.push([now, n.textContent]);
+    }).observe(document.querySelector('#stage'), { childList: true });
   });
   const started = Date.now();
   await page.click('#design-button');
