@@ -281,13 +281,8 @@ fn shape_scores(
                     ..p.clone()
                 })
                 .collect();
-            let refs: Vec<&Chain> = chains
-                .iter()
-                .filter(|(c, _)| c.shape == k)
-                .map(|(c, _)| c)
-                .collect();
             let own_refs: Vec<&Placed> = own.iter().collect();
-            score_union(&own_refs, &part.target, score::mean_pitch(&refs), cfg)
+            score_union(&own_refs, &part.target, cfg)
         })
         .collect()
 }

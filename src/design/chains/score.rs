@@ -5,6 +5,7 @@ use serde::Serialize;
 use crate::shape::{disc_coverage, hausdorff_farthest, Target};
 
 use super::super::ceiling::Uncovered;
+use super::super::layout::Layout;
 use super::super::placement::Placement;
 use super::super::verify::{shape_score, ShapeScore};
 use super::super::{DesignConfig, DesignError};
@@ -16,8 +17,8 @@ use super::Chain;
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct AssemblyScore {
     pub cells: usize,
-    /// The pitch the errors are counted in: the chains' layout pitches, weighted by their cells,
-    /// target units.
+    /// The pitch the errors are counted in: the chains' layout pitches at the assembly's scale,
+    /// weighted by their cells, target units.
     pub pitch_target: f64,
     pub hausdorff_pitch: f64,
     /// Where the Hausdorff distance is attained, in the target's source frame.
@@ -50,10 +51,14 @@ pub struct Placed {
     pub centres_whole: Vec<[f64; 2]>,
     /// Its cells' outer radius, target units.
     pub radius: f64,
+    /// Its layout's pitch scaled as its cells were, target units: the unit its errors are in.
+    pub pitch: f64,
 }
 
 /// `chain` placed on its own target at `scale` target units per simulation metre (its turn and
 /// shift searched as a fold's are, its scale fixed), and moved by `offset` into the whole's frame.
+/// Its errors are counted in its layout's pitch scaled with its cells: a chain drawn larger than
+/// its own design drew it has a longer pitch, as its cells are larger.
 pub fn place_at(chain: &Chain, scale: f64, offset: [f64; 2]) -> Result<Placed, DesignError> {
     let (world, own_scale) = chain.folded_world();
     let centre = crate::shape::centroid(&world);
@@ -72,13 +77,12 @@ pub fn place_at(chain: &Chain, scale: f64, offset: [f64; 2]) -> Result<Placed, D
         scale_range: (1.0, 1.0),
         ..chain.cfg.placement()
     };
-    let score = shape_score(
-        &world,
-        radius,
-        placement,
-        chain.fold.layout(),
-        &chain.target,
-    )?;
+    let own = chain.fold.layout();
+    let layout = Layout {
+        pitch: own.pitch * factor,
+        ..own.clone()
+    };
+    let score = shape_score(&world, radius, placement, &layout, &chain.target)?;
     let centres_whole = score
         .centers_target
         .iter()
@@ -91,17 +95,14 @@ pub fn place_at(chain: &Chain, scale: f64, offset: [f64; 2]) -> Result<Placed, D
         score,
         centres_whole,
         radius,
+        pitch: layout.pitch,
     })
 }
 
-/// The union of `placed` chains (all of one cell radius) against `whole`, errors in `pitch`
-/// target units.
-pub fn score_union(
-    placed: &[&Placed],
-    whole: &Target,
-    pitch: f64,
-    cfg: &DesignConfig,
-) -> AssemblyScore {
+/// The union of `placed` chains (all of one cell radius) against `whole`, errors in their
+/// pitches weighted by their cells.
+pub fn score_union(placed: &[&Placed], whole: &Target, cfg: &DesignConfig) -> AssemblyScore {
+    let pitch = mean_pitch(placed);
     let centres: Vec<[f64; 2]> = placed
         .iter()
         .flat_map(|p| p.centres_whole.iter().copied())
@@ -143,11 +144,11 @@ fn deepest_overlap(placed: &[&Placed], pitch: f64) -> Option<ChainOverlap> {
     deepest
 }
 
-/// The chains' layout pitches weighted by their cells, target units.
-pub fn mean_pitch(chains: &[&Chain]) -> f64 {
-    let (sum, cells) = chains.iter().fold((0.0, 0usize), |(s, n), c| {
-        let layout = c.fold.layout();
-        (s + layout.pitch * layout.cells() as f64, n + layout.cells())
+/// The placed chains' pitches weighted by their cells, target units.
+fn mean_pitch(placed: &[&Placed]) -> f64 {
+    let (sum, cells) = placed.iter().fold((0.0, 0usize), |(s, n), p| {
+        let cells = p.centres_whole.len();
+        (s + p.pitch * cells as f64, n + cells)
     });
     sum / cells.max(1) as f64
 }
@@ -176,7 +177,6 @@ pub fn at_best_common_scale(
     cfg: &DesignConfig,
 ) -> Result<(f64, Vec<Placed>, AssemblyScore), DesignError> {
     let refs: Vec<&Chain> = chains.iter().map(|(c, _)| *c).collect();
-    let pitch = mean_pitch(&refs);
     let mut candidates = candidate_scales(&refs);
     candidates.sort_by(f64::total_cmp);
     candidates.dedup();
@@ -197,7 +197,7 @@ pub fn at_best_common_scale(
             .map(|(c, offset)| place_at(c, scale, *offset))
             .collect::<Result<Vec<_>, _>>()?;
         let refs: Vec<&Placed> = placed.iter().collect();
-        let score = score_union(&refs, whole, pitch, cfg);
+        let score = score_union(&refs, whole, cfg);
         let k = key(&score, &placed);
         let ahead = best.as_ref().is_none_or(|(b, ..)| {
             (k.0, k.1)
@@ -250,5 +250,56 @@ impl Chain {
             .map(|&p| self.target.from_source(p))
             .collect();
         (world, self.fold.scale())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::laid::lay;
+    use super::super::ChainFold;
+    use super::*;
+    use crate::shape::{Frame, Mask, SourceKind};
+
+    /// Two cells laid along a bar 2 long and 1 wide (predicted, not simulated).
+    fn laid_bar() -> Chain {
+        let frame = Frame {
+            origin: [-1.0, 2.0],
+            pixel_size: 0.02,
+        };
+        let mask = Mask::from_fn(200, 200, |c, r| {
+            let p = frame.pixel_centre(c as f64, r as f64);
+            (0.0..=2.0).contains(&p[0]) && (-0.5..=0.5).contains(&p[1])
+        });
+        let target = Target::from_mask("bar", SourceKind::Mask, mask, frame).unwrap();
+        let cfg = DesignConfig::default();
+        let laid = lay(&target, 1.0, 1.5, &cfg, None).unwrap();
+        Chain {
+            shape: 0,
+            target,
+            cfg,
+            fold: ChainFold::Laid(Box::new(laid)),
+        }
+    }
+
+    /// Drawn at twice its own scale, a chain's cells are twice as large and as far apart, and
+    /// its errors are counted in a pitch twice as long: the union of that one chain scores as
+    /// the chain does.
+    #[test]
+    fn a_chain_drawn_larger_counts_its_errors_in_a_longer_pitch() {
+        let chain = laid_bar();
+        let own = chain.fold.scale();
+        let at_own = place_at(&chain, own, [0.0; 2]).unwrap();
+        let twice = place_at(&chain, 2.0 * own, [0.0; 2]).unwrap();
+        assert!((at_own.pitch - chain.fold.layout().pitch).abs() < 1e-12);
+        assert!((twice.pitch - 2.0 * at_own.pitch).abs() < 1e-9);
+        assert!((twice.radius - 2.0 * at_own.radius).abs() < 1e-9);
+        let union = score_union(&[&twice], &chain.target, &chain.cfg);
+        assert_eq!(union.pitch_target, twice.pitch);
+        assert!(
+            (union.hausdorff_pitch - twice.score.hausdorff_pitch).abs() < 1e-9,
+            "union {} against the chain's own {}",
+            union.hausdorff_pitch,
+            twice.score.hausdorff_pitch
+        );
     }
 }
