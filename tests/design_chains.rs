@@ -277,3 +277,29 @@ fn chains_flags_are_checked() {
         assert!(!out.exists(), "nothing written");
     }
 }
+
+/// An i: its dot is a stub of centreline far shorter than a cell, which one chain cannot fold
+/// and which had refused the whole target; it gets one cell laid on it, the stem a chain.
+#[test]
+fn an_i_has_its_dot_laid_as_one_cell() {
+    let dir = tempfile::tempdir().unwrap();
+    let i = png(dir.path(), "i.png", |x, y| {
+        (70..92).contains(&x) && ((8..34).contains(&y) || (44..112).contains(&y))
+    });
+    let out = dir.path().join("i");
+    succeed(&[
+        "design",
+        i.to_str().unwrap(),
+        "--predict-only",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let p = read(&out.join("prediction.json"));
+    let chains = p["chains"].as_array().unwrap();
+    assert_eq!(chains.len(), 2);
+    let laid: Vec<&Value> = chains.iter().filter(|c| !c["laid"].is_null()).collect();
+    assert_eq!(laid.len(), 1, "the dot alone is laid");
+    assert_eq!(laid[0]["cells"].as_array().unwrap().len(), 1);
+    let v = &p["verification"];
+    assert!(num(&v["hausdorff_pitch"]) <= 0.75 && num(&v["iou"]) >= 0.7);
+}

@@ -174,13 +174,15 @@ fn refused(chains: usize, e: &DesignError) -> Rung {
     }
 }
 
-/// The shape as one chain, predicted; a blob, whose centreline is a point (the dot of an i), has
-/// a cell laid on it.
+/// The shape as one chain, predicted; a blob too short for a chain of three cells (the dot of an
+/// i, whose centreline is a point or a stub) has one or two cells laid on it, as a short piece
+/// has.
 fn one_chain(context: &Context, shape: usize, target: &Target) -> Result<Rung, DesignError> {
     let cfg = context.cfg;
+    let graph = target.centreline_graph();
     let short = target
         .stroke_width()
-        .filter(|_| target.centreline_graph().edges.is_empty());
+        .filter(|&width| graph.edges.is_empty() || is_short(graph.total_length(), width));
     let fold = match short {
         Some(width) => ChainFold::Laid(Box::new(lay(
             target,
