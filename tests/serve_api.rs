@@ -341,14 +341,7 @@ fn one_job_at_a_time_and_a_dropped_design_stops() {
     let request = json!({ "target": { "builtin": "E" } });
     let mut stream =
         BufReader::new(server.send("POST", "/api/designs", request.to_string().as_bytes()));
-    let mut line = String::new();
-    while !line.starts_with("event: progress") {
-        line.clear();
-        assert!(
-            stream.read_line(&mut line).unwrap() > 0,
-            "the design ended early"
-        );
-    }
+    read_until(&mut stream, |line| line.starts_with("event: progress"));
 
     let answer = server.post_json("/api/designs", &json!({ "target": { "builtin": "arc" } }));
     assert_eq!(answer.status, 409, "{}", answer.body);
@@ -366,20 +359,37 @@ fn one_job_at_a_time_and_a_dropped_design_stops() {
     );
 
     // Dropped in the screening, inside its folds.
-    while !line.contains("\"stage\":\"screening\"") || line.contains("\"steps\":0,") {
+    read_until(&mut stream, |line| {
+        line.contains("\"stage\":\"screening\"") && !line.contains("\"steps\":0,")
+    });
+    drop(stream);
+    eprintln!(
+        "the design stopped {:.1} s after its client left",
+        free_again(&server).as_secs_f64()
+    );
+}
+
+/// The next line of a design's stream that `wanted` says is.
+fn read_until(stream: &mut BufReader<TcpStream>, wanted: impl Fn(&str) -> bool) -> String {
+    let mut line = String::new();
+    while !wanted(&line) {
         line.clear();
         assert!(
             stream.read_line(&mut line).unwrap() > 0,
             "the design ended early"
         );
     }
-    drop(stream);
+    line
+}
+
+/// How long the server, just left by a design's client, takes to fold again: at most 3 s.
+fn free_again(server: &Server) -> Duration {
     let dropped = Instant::now();
     loop {
         let answer = server.post_json("/api/simulations", &short_fold());
         if answer.status == 200 {
             assert!(answer.json()["steps"].as_u64().unwrap() > 0);
-            break;
+            return dropped.elapsed();
         }
         assert_eq!(answer.status, 409, "{}", answer.body);
         assert!(
@@ -388,10 +398,6 @@ fn one_job_at_a_time_and_a_dropped_design_stops() {
         );
         std::thread::sleep(Duration::from_millis(200));
     }
-    eprintln!(
-        "the design stopped {:.1} s after its client left",
-        dropped.elapsed().as_secs_f64()
-    );
 }
 
 #[test]
@@ -476,4 +482,160 @@ fn a_preview_shows_the_cells_before_the_design() {
         "{}",
         answer.error()
     );
+}
+
+/// Every `timing` object of a design.json taken out: the only thing two runs may differ in.
+fn without_timing(mut value: Value) -> Value {
+    fn strip(v: &mut Value) {
+        match v {
+            Value::Object(map) => {
+                map.remove("timing");
+                map.values_mut().for_each(strip);
+            }
+            Value::Array(items) => items.iter_mut().for_each(strip),
+            _ => {}
+        }
+    }
+    strip(&mut value);
+    value
+}
+
+/// A picture of two bars, a shape each (as tests/design_chains.rs draws them).
+fn two_bars_png(path: &std::path::Path) -> Vec<u8> {
+    let img = image::GrayImage::from_fn(160, 120, |x, y| {
+        let bar = (10..100).contains(&x) && (10..30).contains(&y)
+            || (40..130).contains(&x) && (80..100).contains(&y);
+        image::Luma([if bar { 0 } else { 255 }])
+    });
+    img.save(path).unwrap();
+    std::fs::read(path).unwrap()
+}
+
+/// An uploaded picture of two shapes is designed as `softfold design` designs it: two chains,
+/// one per shape, reported chain by chain in the progress; its design.json is the CLI's for the
+/// same picture and seed (timing aside), shown with the assembly's overlay and plan.
+#[test]
+fn a_picture_of_two_shapes_is_designed_as_the_cli_designs_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = two_bars_png(&dir.path().join("two.png"));
+    let mut parameters = small_search(8);
+    parameters["seed"] = json!(3);
+    std::fs::write(dir.path().join("small.json"), parameters.to_string()).unwrap();
+    let cli = Command::new(env!("CARGO_BIN_EXE_softfold"))
+        .current_dir(dir.path())
+        .args([
+            "design",
+            "two.png",
+            "--config",
+            "small.json",
+            "--out",
+            "cli",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        cli.status.success(),
+        "{}",
+        String::from_utf8_lossy(&cli.stderr)
+    );
+    let cli_design: Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("cli/design.json")).unwrap())
+            .unwrap();
+
+    let server = Server::start();
+    let mut request = upload("two.png", &png);
+    request["parameters"] = parameters;
+    let answer = server.post_json("/api/designs", &request);
+    assert_eq!(answer.status, 200, "{}", answer.body);
+    let events = answer.events();
+    // Which chain each stage is about: both shapes predicted, then both designed and verified.
+    let designing: Vec<&Value> = events
+        .iter()
+        .filter(|(name, p)| name == "progress" && p["stage"] == "verification")
+        .map(|(_, p)| &p["chain"])
+        .collect();
+    for shape in [1, 2] {
+        assert!(
+            designing.iter().any(|c| c["shape"] == shape
+                && c["shapes"] == 2
+                && c["designed"] == true
+                && c["piece"] == format!("two.png#{shape}")),
+            "{designing:?}"
+        );
+    }
+    let (name, result) = events.last().unwrap();
+    assert_eq!(name, "result", "{result}");
+    let design = &result["design"];
+    assert_eq!(design["chains"].as_array().unwrap().len(), 2);
+    assert!(design["verification"]["within_tolerances"].is_boolean());
+    assert_eq!(
+        without_timing(design.clone()),
+        without_timing(cli_design),
+        "the page's design.json is the CLI's"
+    );
+    assert_eq!(result["sequences"].as_array().unwrap().len(), 2);
+    for (sequence, chain) in result["sequences"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(design["chains"].as_array().unwrap())
+    {
+        assert_eq!(sequence["cells"], chain["cells"]);
+    }
+    let (overlay, plan) = (
+        result["overlay_svg"].as_str().unwrap(),
+        result["assembly_svg"].as_str().unwrap(),
+    );
+    assert!(overlay.starts_with("<svg") && plan.starts_with("<svg"));
+    // Each chain in its colour, as the legend says.
+    let legend = result["legend"].as_array().unwrap();
+    let chains = legend.iter().find(|e| e["swatch"] == "chains").unwrap();
+    let colours = chains["colours"].as_array().unwrap();
+    assert_eq!(colours.len(), 2);
+    for colour in colours {
+        let colour = colour.as_str().unwrap();
+        assert!(
+            overlay.contains(colour) && plan.contains(colour),
+            "{colour}"
+        );
+    }
+    assert!(result["warnings"].is_array());
+    assert!(
+        !answer.body.contains("softfold-serve-"),
+        "names the temporary file"
+    );
+}
+
+/// The several-chain target `EPFL` is a built-in of the page; what a design of several chains
+/// refuses is refused before it starts, and such a design stops when its client goes.
+#[test]
+fn several_chains_are_refused_up_front_and_stop_when_their_client_goes() {
+    let server = Server::start();
+    let targets = server.request("GET", "/api/targets", b"").json();
+    assert!(
+        targets
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|t| t["name"] == "EPFL"),
+        "{targets}"
+    );
+    let too_many = json!({ "target": { "builtin": "L" }, "chains": 33 });
+    let answer = server.post_json("/api/designs", &too_many);
+    assert_eq!(answer.status, 422, "{}", answer.body);
+    assert!(answer.error().contains("1 to 32"), "{}", answer.error());
+    let hardware = json!({
+        "target": { "builtin": "EPFL" }, "parameters": { "sim": { "model": "hardware" } }
+    });
+    let answer = server.post_json("/api/designs", &hardware);
+    assert_eq!(answer.status, 422, "{}", answer.body);
+    assert!(answer.error().contains("paper model"), "{}", answer.error());
+
+    let request = json!({ "target": { "builtin": "EPFL" }, "chains": 4 });
+    let mut stream =
+        BufReader::new(server.send("POST", "/api/designs", request.to_string().as_bytes()));
+    let line = read_until(&mut stream, |line| line.contains("\"chain\":{"));
+    assert!(line.contains("\"shapes\":4"), "{line}");
+    drop(stream);
+    free_again(&server);
 }

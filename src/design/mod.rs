@@ -67,7 +67,7 @@ use estimate::{estimate, Judged, SuccessEstimate};
 use folder::{Folder, Simulator};
 use layout::Layout;
 pub use layout::{cell_counts, plan_layouts, plan_layouts_of};
-pub use progress::{CancelFlag, Progress, Reporter, Stage};
+pub use progress::{CancelFlag, ChainStep, Progress, Reporter, Stage};
 use screen_setting::{choose_screening, ScreenPick};
 use screening::{screen_and_correct, ScreeningCheck};
 use searched::{layout_report, placed_prediction, searched, Searched};

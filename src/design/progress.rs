@@ -80,6 +80,26 @@ pub struct Progress {
     pub elapsed_s: f64,
     /// Seconds the stage should take still, at its rate so far (absent before anything is done).
     pub remaining_s: Option<f64>,
+    /// In a design of several chains ([`super::chains`]), which chain the stage is about; absent
+    /// in a design of one chain.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub chain: Option<ChainStep>,
+}
+
+/// Which chain of a design of several chains is predicted or designed: chains are predicted and
+/// designed one after another, each count of chains a shape tries in turn.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ChainStep {
+    /// The shape, from 1, of `shapes` (the target's, left to right).
+    pub shape: usize,
+    pub shapes: usize,
+    /// The piece of the shape the chain is for: the shape's name, or `SHAPE/K` for a piece of it.
+    pub piece: String,
+    /// The chain, from 1, of the `chains` the shape is tried with.
+    pub chain: usize,
+    pub chains: usize,
+    /// Whether it is designed and verified (true), or predicted by the fold table (false).
+    pub designed: bool,
 }
 
 /// Asks a running design to stop; clones share one flag, so any thread may set it.
@@ -103,6 +123,8 @@ pub struct Reporter<'a> {
     /// Steps of the stage's folds, finished or running.
     steps: AtomicUsize,
     state: Mutex<StageState>,
+    /// The chain being designed, in a design of several chains.
+    chain: Mutex<Option<ChainStep>>,
 }
 
 /// The counts of the stage under way.
@@ -157,6 +179,7 @@ impl<'a> Reporter<'a> {
             cancel,
             steps: AtomicUsize::new(0),
             state: Mutex::new(StageState::new(Stage::Search, 0, 0, 0)),
+            chain: Mutex::new(None),
         }
     }
 
@@ -193,6 +216,11 @@ impl<'a> Reporter<'a> {
         };
         *state = StageState::new(stage, total, forces, prior);
         self.report(&mut state);
+    }
+
+    /// The chain the next stages are about, in a design of several chains.
+    pub(crate) fn at_chain(&self, chain: ChainStep) {
+        *self.chain.lock().unwrap_or_else(|e| e.into_inner()) = Some(chain);
     }
 
     /// The magnet force now searched or screened: `index` (from 0) of the design's, `force_n` N.
@@ -261,6 +289,7 @@ impl<'a> Reporter<'a> {
             expected_steps,
             elapsed_s,
             remaining_s: (fraction > 0.0).then(|| elapsed_s * (1.0 - fraction) / fraction),
+            chain: self.chain.lock().unwrap_or_else(|e| e.into_inner()).clone(),
         }
     }
 }

@@ -12,7 +12,7 @@ use axum::Json;
 use futures_util::stream::{self, Stream};
 use serde::de::DeserializeOwned;
 use softfold::design::{CancelFlag, DesignConfig};
-use softfold::shape::BUILTIN_TARGETS;
+use softfold::shape::{BUILTIN_SHAPES, BUILTIN_TARGETS};
 use tokio::sync::mpsc;
 
 use super::design_job::{DesignEvent, DesignJob, DesignRequest};
@@ -22,11 +22,14 @@ use super::preview::{Preview, PreviewRequest};
 use super::simulate_job::FoldJob;
 use super::AppState;
 
-/// `GET /api/targets`: the built-in targets, as `softfold targets` lists them.
+/// `GET /api/targets`: the built-in targets, as `softfold targets` lists them, those of several
+/// shapes (`EPFL`) last.
 pub async fn targets() -> Json<serde_json::Value> {
     let list: Vec<_> = BUILTIN_TARGETS
         .iter()
-        .map(|(name, description, _)| serde_json::json!({ "name": name, "description": description }))
+        .map(|&(name, description, _)| (name, description))
+        .chain(BUILTIN_SHAPES.iter().copied())
+        .map(|(name, description)| serde_json::json!({ "name": name, "description": description }))
         .collect();
     Json(list.into())
 }
@@ -39,6 +42,7 @@ pub async fn defaults() -> Json<DesignConfig> {
 /// `GET /api/limits`: the ranges the API accepts for the fields the page offers, so that the
 /// page checks them as the API does.
 pub async fn limits() -> Json<serde_json::Value> {
+    use softfold::design::chains::MAX_CHAINS;
     use softfold::design::{MAX_GENERATIONS, MAX_POPULATION, MIN_CELLS, MIN_POPULATION};
     use softfold::sim::cell::calibrated_softness_range;
     use softfold::sim::{SoftnessPreset, MAX_CELLS, MAX_MAGNET_FORCE_N};
@@ -53,6 +57,7 @@ pub async fn limits() -> Json<serde_json::Value> {
             "max_cells": range(MIN_CELLS as f64, MAX_CELLS as f64),
             "population": range(MIN_POPULATION as f64, MAX_POPULATION as f64),
             "generations": range(0.0, MAX_GENERATIONS as f64),
+            "chains": range(1.0, MAX_CHAINS as f64),
             // A seed is any u64; the page's numbers are exact up to 2^53 - 1.
             "seed": range(0.0, 9_007_199_254_740_991.0),
         },

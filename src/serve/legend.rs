@@ -1,11 +1,13 @@
 //! The legend of a design's overlay (`softfold::design::overlay`): an entry for every kind of
-//! mark the overlay of this run draws, in the overlay's own colours.
+//! mark the overlay of this run draws, in the overlay's own colours; and of the overlay and plan
+//! of several chains.
 use serde::Serialize;
+use softfold::design::chains::Assembly;
 use softfold::design::turning::beyond_range;
 use softfold::design::DesignRun;
 use softfold::render::{
-    Rgb, BEYOND_RANGE_ORANGE, CELL_FILL, HAUSDORFF_VIOLET, MEMBRANE_GREY, NORTH_RED, PATH_GREEN,
-    SOUTH_BLUE, TARGET_FILL, UNCOVERED_BLACK,
+    Rgb, BEYOND_RANGE_ORANGE, CELL_FILL, CHAIN_COLOURS, CHAIN_INKS, HAUSDORFF_VIOLET,
+    MEMBRANE_GREY, NORTH_RED, PATH_GREEN, SOUTH_BLUE, TARGET_FILL, UNCOVERED_BLACK,
 };
 
 /// How the page draws an entry's swatch.
@@ -20,6 +22,8 @@ pub enum Swatch {
     Cross,
     Ring,
     Number,
+    /// A cell of each chain's colour.
+    Chains,
 }
 
 #[derive(Debug, Serialize)]
@@ -33,11 +37,6 @@ pub struct LegendEntry {
 /// The entries for `run`'s overlay, in drawing order; `warning_marks` adds the page's numbered
 /// warning marks.
 pub fn legend(run: &DesignRun, warning_marks: bool) -> Vec<LegendEntry> {
-    let entry = |swatch, colours: &[Rgb], label| LegendEntry {
-        swatch,
-        colours: colours.iter().map(|&c| css(c)).collect(),
-        label,
-    };
     let mut entries = vec![
         entry(
             Swatch::Area,
@@ -79,16 +78,64 @@ pub fn legend(run: &DesignRun, warning_marks: bool) -> Vec<LegendEntry> {
             "a cell asked to turn more than its folds reach",
         ));
     }
-    if warning_marks {
-        entries.push(entry(
-            Swatch::Number,
-            &[UNCOVERED_BLACK],
-            "the place a warning below speaks of, by its number",
-        ));
-    }
+    entries.extend(warning_marks.then(warning_entry));
     entries
+}
+
+fn entry(swatch: Swatch, colours: &[Rgb], label: &'static str) -> LegendEntry {
+    LegendEntry {
+        swatch,
+        colours: colours.iter().map(|&c| css(c)).collect(),
+        label,
+    }
+}
+
+/// The page's numbered warning marks.
+fn warning_entry() -> LegendEntry {
+    entry(
+        Swatch::Number,
+        &[UNCOVERED_BLACK],
+        "the place a warning below speaks of, by its number",
+    )
 }
 
 fn css(Rgb(r, g, b): Rgb) -> String {
     format!("#{r:02x}{g:02x}{b:02x}")
+}
+
+/// The entries for the overlay and the plan of a design of several chains
+/// (`softfold::design::chains::pictures`); `warning_marks` adds the page's numbered warning marks.
+pub fn chains_legend(assembly: &Assembly, warning_marks: bool) -> Vec<LegendEntry> {
+    let chains = assembly.chains.len().min(CHAIN_COLOURS.len());
+    let mut entries = vec![
+        entry(
+            Swatch::Area,
+            &[TARGET_FILL],
+            "target, as the design sees it: every shape",
+        ),
+        entry(
+            Swatch::Chains,
+            &CHAIN_COLOURS[..chains],
+            "each chain's folded cells (full simulation) in its own colour, where the assembly lays it",
+        ),
+        entry(
+            Swatch::Number,
+            &CHAIN_INKS[..chains.min(CHAIN_INKS.len())],
+            "a chain's number, beside its first cell (the plan fills that cell)",
+        ),
+        entry(
+            Swatch::Circle,
+            &[HAUSDORFF_VIOLET],
+            "where the chains are farthest from the target: the circle's radius is that distance",
+        ),
+    ];
+    if assembly.score.deepest_uncovered.is_some() {
+        entries.push(entry(
+            Swatch::Cross,
+            &[UNCOVERED_BLACK],
+            "the part of the target farthest outside every cell: a gap",
+        ));
+    }
+    entries.extend(warning_marks.then(warning_entry));
+    entries
 }

@@ -2,6 +2,7 @@
 //! docs/serve.md. Designs and folds run on blocking threads, one at a time (two cores), and stop
 //! when their page goes away.
 mod api;
+mod chains_result;
 mod design_job;
 mod error;
 pub mod guard;

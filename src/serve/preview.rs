@@ -24,13 +24,15 @@ pub struct PreviewRequest {
 pub struct Preview {
     /// The target's name, as design.json will name it.
     pub name: String,
+    /// Its separate shapes (a picture of several, or `EPFL`), each a chain at least.
+    pub shapes: usize,
     /// The picture: region, centreline (green) and cells (grey circles).
     pub svg: String,
     /// Cells drawn: the count one cell per stroke width puts along the path (a drawn stroke,
-    /// which has no width: `max_cells`).
+    /// which has no width: `max_cells`), over every shape.
     pub cells: usize,
-    /// The cell counts the design tries, fewest and most; absent when the target needs more
-    /// cells than allowed.
+    /// The cell counts the design tries, fewest and most (over every shape, a chain each);
+    /// absent when a shape needs more cells than allowed.
     pub tried: Option<[usize; 2]>,
     /// `max_cells` of the request.
     pub max_cells: usize,
@@ -38,7 +40,7 @@ pub struct Preview {
     pub stroke_width: Option<f64>,
     /// Distance between neighbouring cells, target units (canvas px for a drawn stroke).
     pub pitch: f64,
-    /// Length of the chain's path, target units.
+    /// Length of the chain's path (every shape's), target units.
     pub path_length: f64,
 }
 
@@ -46,29 +48,43 @@ impl PreviewRequest {
     pub fn preview(self) -> Result<Preview, ApiError> {
         let cfg = self.parameters;
         let named = self.target.load()?;
-        let target = &named.target;
         let refuse = |e: DesignError| ApiError::Unprocessable(named.message(e));
         cfg.validate().map_err(refuse)?;
-        let tried = match cell_counts(target, cfg.max_cells) {
-            Ok(counts) => Some([counts[0], counts[counts.len() - 1]]),
-            Err(DesignError::TooManyCells { .. }) => None,
-            Err(e) => return Err(refuse(e)),
-        };
         let shape = |e| refuse(DesignError::Shape(e));
-        let stroke_width = target.stroke_width();
-        let (centres, pitch) = match stroke_width {
-            Some(width) => (target.chain_points_pitch(width).map_err(shape)?, width),
-            None => target.chain_points_n(cfg.max_cells).map_err(shape)?,
-        };
-        let path_length = target.chain_path().map_err(shape)?.length();
+        let parts = &named.shapes.parts;
+        let mut tried = Some([0, 0]);
+        let mut centres = Vec::new();
+        let mut pitches = Vec::new();
+        let mut path_length = 0.0;
+        for part in parts {
+            let target = &part.target;
+            tried = match (tried, cell_counts(target, cfg.max_cells)) {
+                (Some([lo, hi]), Ok(counts)) => {
+                    Some([lo + counts[0], hi + counts[counts.len() - 1]])
+                }
+                (_, Ok(_) | Err(DesignError::TooManyCells { .. })) => None,
+                (_, Err(e)) => return Err(refuse(e)),
+            };
+            let (points, pitch) = match target.stroke_width() {
+                Some(width) => (target.chain_points_pitch(width).map_err(shape)?, width),
+                None => target.chain_points_n(cfg.max_cells).map_err(shape)?,
+            };
+            centres.extend(points.into_iter().map(|p| part.to_whole(p)));
+            pitches.push(pitch);
+            path_length += target.chain_path().map_err(shape)?.length();
+        }
+        // The shapes of one picture share its stroke width; EPFL's letters are drawn alike.
+        let pitch = pitches.iter().sum::<f64>() / pitches.len().max(1) as f64;
+        let whole = named.target();
         let cell_radius = pitch * cfg.sim.cell_outer_radius() / cfg.sim.rest_pitch();
         Ok(Preview {
-            svg: target_preview_svg(target, &centres, cell_radius, PREVIEW_WIDTH_PX),
+            svg: target_preview_svg(whole, &centres, cell_radius, PREVIEW_WIDTH_PX),
             name: named.name.clone(),
+            shapes: parts.len(),
             cells: centres.len(),
             tried,
             max_cells: cfg.max_cells,
-            stroke_width,
+            stroke_width: whole.stroke_width(),
             pitch,
             path_length,
         })

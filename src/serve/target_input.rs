@@ -1,10 +1,10 @@
 //! A design's target as the page sends it: a built-in's name, a drawn polyline, or an uploaded
-//! PNG, SVG or JSON polyline file.
+//! PNG, SVG or JSON polyline file; a built-in or a picture may be of several shapes (`EPFL`).
 use std::path::Path;
 
 use base64::Engine;
 use serde::Deserialize;
-use softfold::shape::{builtin_names, PolylineFile, Target};
+use softfold::shape::{builtin_names, PolylineFile, Shapes, Target, BUILTIN_SHAPES};
 
 use super::error::ApiError;
 
@@ -65,18 +65,52 @@ impl<'de> Deserialize<'de> for TargetInput {
     }
 }
 
-/// A loaded target and the name to show for it (an upload's own file name, not the temporary
-/// file it was read from).
+/// A loaded target, of one shape or several, and the name to show for it (an upload's own file
+/// name, not the temporary file it was read from).
 pub struct NamedTarget {
-    pub target: Target,
+    pub shapes: Shapes,
     pub name: String,
 }
 
 impl NamedTarget {
+    fn new(shapes: Shapes, name: &str) -> Self {
+        Self {
+            shapes,
+            name: name.to_string(),
+        }
+    }
+
+    /// The whole target: its one shape, or every shape in one frame.
+    pub fn target(&self) -> &Target {
+        &self.shapes.whole
+    }
+
+    /// `text` naming the target as the user knows it: the library names the shapes and pieces
+    /// of an upload after its temporary file (`/tmp/.../x.png#2/1`).
+    pub fn renamed(&self, text: &str) -> String {
+        text.replace(self.target().name(), &self.name)
+    }
+
     /// `error`'s message naming the target as the user knows it.
     pub fn message(&self, error: impl std::fmt::Display) -> String {
-        error.to_string().replace(self.target.name(), &self.name)
+        self.renamed(&error.to_string())
     }
+
+    /// Every string of `value` naming the target as the user knows it.
+    pub fn rename_all(&self, value: &mut serde_json::Value) {
+        use serde_json::Value;
+        match value {
+            Value::String(s) => *s = self.renamed(s),
+            Value::Array(items) => items.iter_mut().for_each(|v| self.rename_all(v)),
+            Value::Object(map) => map.values_mut().for_each(|v| self.rename_all(v)),
+            _ => {}
+        }
+    }
+}
+
+/// Whether `name` is a built-in target, of one shape or several.
+fn is_builtin(name: &str) -> bool {
+    builtin_names().contains(&name) || BUILTIN_SHAPES.iter().any(|&(n, _)| n == name)
 }
 
 impl TargetInput {
@@ -84,19 +118,23 @@ impl TargetInput {
         let unprocessable = |e: softfold::shape::ShapeError| ApiError::Unprocessable(e.to_string());
         match self {
             // Only built-ins: `Target::load` would also read any path on the server's disk.
-            TargetInput::Builtin(name) if builtin_names().contains(&name.as_str()) => {
-                let target = Target::load(&name).map_err(unprocessable)?;
-                Ok(NamedTarget { target, name })
+            TargetInput::Builtin(name) if is_builtin(&name) => {
+                let shapes = Shapes::load(&name).map_err(unprocessable)?;
+                Ok(NamedTarget::new(shapes, &name))
             }
             TargetInput::Builtin(name) => Err(ApiError::Unprocessable(format!(
                 "unknown built-in target `{name}` (built-ins: {})",
-                builtin_names().join(", ")
+                builtin_names()
+                    .into_iter()
+                    .chain(BUILTIN_SHAPES.iter().map(|&(n, _)| n))
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ))),
             TargetInput::Polyline(file) => {
-                let name = "drawn stroke".to_string();
-                let target = Target::from_polyline(&name, file.points, file.closed)
-                    .map_err(unprocessable)?;
-                Ok(NamedTarget { target, name })
+                let name = "drawn stroke";
+                let target =
+                    Target::from_polyline(name, file.points, file.closed).map_err(unprocessable)?;
+                Ok(NamedTarget::new(Shapes::one(target), name))
             }
             TargetInput::File(UploadedFile { name, base64 }) => {
                 load_file(&safe_file_name(&name), &base64)
@@ -126,10 +164,7 @@ fn load_file(name: &str, base64: &str) -> Result<NamedTarget, ApiError> {
             })?;
             let target = Target::from_polyline(name, file.points, file.closed)
                 .map_err(|e| ApiError::Unprocessable(e.to_string()))?;
-            Ok(NamedTarget {
-                target,
-                name: name.to_string(),
-            })
+            Ok(NamedTarget::new(Shapes::one(target), name))
         }
         Some("png" | "svg") => load_via_temp_file(name, &bytes),
         _ => Err(ApiError::Unprocessable(format!(
@@ -150,12 +185,9 @@ fn load_via_temp_file(name: &str, bytes: &[u8]) -> Result<NamedTarget, ApiError>
     let path = dir.path().join(name);
     std::fs::write(&path, bytes).map_err(internal)?;
     let spec = path.to_string_lossy().into_owned();
-    let target = Target::load(&spec)
+    let shapes = Shapes::load(&spec)
         .map_err(|e| ApiError::Unprocessable(e.to_string().replace(&spec, name)))?;
-    Ok(NamedTarget {
-        target,
-        name: name.to_string(),
-    })
+    Ok(NamedTarget::new(shapes, name))
 }
 
 /// Longest uploaded file name kept, bytes: the rest of a longer one is cut (before its

@@ -1,7 +1,8 @@
 // The page of `softfold serve` in headless Chromium, as a user meets it (docs/serve.md): the
 // target's preview and source, the form's checks, a design of P with its live progress, the
 // result (legend, warnings, frames, Play), a reload, a failed design after it, Cancel, Escape and
-// reload freeing the server, the Simulate tab, and the page at phone width.
+// reload freeing the server, a picture of two shapes designed a chain each, the Simulate tab, and
+// the page at phone width.
 // Usage: node test.mjs URL [SCREENSHOT.png]   (the screenshot only when a path is given)
 import { readFile } from 'node:fs/promises';
 import { mkdtempSync, rmSync } from 'node:fs';
@@ -250,6 +251,53 @@ try {
   await page.click('#simulate-button');
   await page.waitForSelector('#sim-picture svg', { timeout: 120_000 });
   check('the sequence folds', await page.isHidden('#error'), await errorText(page));
+
+  // A picture of two shapes: a chain each, said chain by chain in the progress; the assembly's
+  // overlay and plan, its scores, a row per chain and per cell, and a chain's own sequence to fold.
+  await page.click('.tab[data-tab=design]');
+  const twoBars = Buffer.from(await page.evaluate(() => {
+    const c = document.createElement('canvas');
+    c.width = 160; c.height = 120;
+    const g = c.getContext('2d');
+    g.fillStyle = '#fff'; g.fillRect(0, 0, 160, 120);
+    g.fillStyle = '#000'; g.fillRect(10, 10, 90, 20); g.fillRect(40, 80, 90, 20);
+    return c.toDataURL('image/png').split(',')[1];
+  }), 'base64');
+  await page.fill('#cells', '8');
+  await openSearchSize(page);
+  await page.fill('#population', '8');
+  await page.fill('#generations', '3');
+  await page.setInputFiles('#file', { name: 'two.png', mimeType: 'image/png', buffer: twoBars });
+  await page.waitForFunction(() => document.querySelector('#preview-text').textContent.startsWith('two.png: 2 shapes'));
+  check('the preview of two shapes says a chain each', /a chain each/.test(await text(page, '#preview-text')), await text(page, '#preview-text'));
+  await page.evaluate(() => {
+    window.chainLog = [];
+    new MutationObserver((records) => {
+      for (const r of records) for (const n of r.addedNodes) window.chainLog.push(n.textContent);
+    }).observe(document.querySelector('#stage'), { childList: true });
+  });
+  const startedTwo = Date.now();
+  await page.click('#design-button');
+  await page.waitForSelector('#plan-figure:not([hidden]) #plan svg', { timeout: 120_000 });
+  console.log(`design of two shapes: ${((Date.now() - startedTwo) / 1000).toFixed(1)} s`);
+  check('two shapes are designed', await page.isHidden('#error'), await errorText(page));
+  const chainLog = await page.evaluate(() => window.chainLog);
+  check('the progress says which chain', chainLog.some((s) => /^shape 2 of 2 \(two\.png#2\), chain 1 of 1 designed: verification/.test(s)), chainLog.at(-1));
+  const assembly = await download(page);
+  check('its design.json has two chains', assembly.chains && assembly.chains.length === 2, JSON.stringify(Object.keys(assembly)));
+  for (const key of ['hausdorff_pitch', 'iou']) {
+    const shownScore = await text(page, `#scores tr[data-key=${key}] td.value`);
+    check(`the assembly's ${key} is design.json's`, shownScore === assembly.verification[key].toFixed(3), shownScore);
+  }
+  check('a row per chain', (await page.locator('#chains-table tbody tr').count()) === 2);
+  const allCells = assembly.chains.reduce((n, c) => n + c.cells.length, 0);
+  check('a row per cell of every chain', (await page.locator('#cells-table tbody tr').count()) === allCells, `${allCells} cells`);
+  check('the fold frames give way to the plan', await page.isHidden('#frames-figure') && await page.isHidden('#download-seq'));
+  const chainColours = await page.$eval('#legend li[data-swatch=chains]', (li) => li.querySelectorAll('circle').length);
+  check('the legend shows each chain\'s colour', chainColours === 2, `${chainColours}`);
+  await page.click('#chains-table tbody tr:nth-child(2) button');
+  const simulated = await page.locator('#sequence-table tbody tr').count();
+  check('a chain\'s own sequence goes to Simulate', simulated === assembly.chains[1].cells.length, `${simulated} rows`);
 
   // The Simulate tab's checks name the cell as the page numbers it.
   await page.reload();

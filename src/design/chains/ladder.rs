@@ -10,7 +10,7 @@ use crate::sim::{Backend, FoldDirection};
 
 use super::super::predict::{near_tolerance, predict};
 use super::super::turning::BEYOND_RANGE_WARNING_DEG;
-use super::super::{design, DesignConfig, DesignError, Reporter};
+use super::super::{design, ChainStep, DesignConfig, DesignError, Reporter};
 use super::laid::{is_short, lay};
 use super::score::{at_best_common_scale, better, AssemblyScore};
 use super::{Chain, ChainFold};
@@ -22,6 +22,29 @@ pub(super) struct Context<'a> {
     pub model: &'a FoldModel,
     pub simulate: Option<Backend>,
     pub progress: &'a Reporter<'a>,
+    /// Shapes of the target, for the progress's [`ChainStep`].
+    pub shapes: usize,
+}
+
+impl Context<'_> {
+    /// Tells the progress that chain `chain` (from 0) of `chains` for `piece` of shape `shape`
+    /// (from 0) is predicted or designed next.
+    fn at_chain(
+        &self,
+        shape: usize,
+        piece: &Target,
+        (chain, chains): (usize, usize),
+        designed: bool,
+    ) {
+        self.progress.at_chain(ChainStep {
+            shape: shape + 1,
+            shapes: self.shapes,
+            piece: piece.name().to_string(),
+            chain: chain + 1,
+            chains,
+            designed,
+        });
+    }
 }
 
 /// One chain count tried for a shape.
@@ -191,12 +214,15 @@ fn one_chain(context: &Context, shape: usize, target: &Target) -> Result<Rung, D
             cfg,
             None,
         )?)),
-        None => ChainFold::Predicted(Box::new(predict(
-            target,
-            cfg,
-            context.model,
-            context.progress,
-        )?)),
+        None => {
+            context.at_chain(shape, target, (0, 1), false);
+            ChainFold::Predicted(Box::new(predict(
+                target,
+                cfg,
+                context.model,
+                context.progress,
+            )?))
+        }
     };
     let chain = Chain {
         shape,
@@ -257,7 +283,8 @@ fn cut(
         };
         let Ok(predicted) = targets
             .into_iter()
-            .map(|t| piece_chain(context, shape, t, width, &cfg))
+            .enumerate()
+            .map(|(k, t)| piece_chain(context, (shape, (k, chains)), t, width, &cfg))
             .collect::<Result<Vec<Chain>, DesignError>>()
         else {
             continue;
@@ -291,9 +318,10 @@ fn cut(
 }
 
 /// A piece's chain, predicted by the fold table, or laid when too short for three cells.
+/// `(shape, (k, chains))`: the piece is the `k`-th (from 0) of `chains` cut from `shape`.
 fn piece_chain(
     context: &Context,
-    shape: usize,
+    (shape, piece): (usize, (usize, usize)),
     target: Target,
     width: f64,
     cfg: &DesignConfig,
@@ -302,6 +330,7 @@ fn piece_chain(
     let fold = if is_short(target.centreline_graph().total_length(), width) {
         ChainFold::Laid(Box::new(lay(&target, width, force, cfg, None)?))
     } else {
+        context.at_chain(shape, &target, piece, false);
         ChainFold::Predicted(Box::new(predict(
             &target,
             cfg,
@@ -325,7 +354,9 @@ fn realize(
 ) -> Result<Vec<Chain>, DesignError> {
     predicted
         .iter()
-        .map(|c| {
+        .enumerate()
+        .map(|(k, c)| {
+            context.at_chain(c.shape, &c.target, (k, predicted.len()), true);
             let fold = match &c.fold {
                 ChainFold::Laid(laid) => ChainFold::Laid(Box::new(lay(
                     &c.target,

@@ -184,13 +184,13 @@ fn assemble(
     progress: &Reporter,
 ) -> Result<Assembly, DesignError> {
     let started = Instant::now();
-    cfg.validate()?;
-    let max_chains = check_chains(max_chains, shapes.parts.len())?;
+    let max_chains = check(cfg, max_chains, shapes)?;
     let context = ladder::Context {
         cfg,
         model,
         simulate,
         progress,
+        shapes: shapes.parts.len(),
     };
     let chosen = ladder::climb(&context, shapes, max_chains)?;
     let mut chains: Vec<(Chain, [f64; 2])> = Vec::new();
@@ -241,6 +241,20 @@ fn assemble(
         warnings,
         total_s: started.elapsed().as_secs_f64(),
     })
+}
+
+/// Refuses what [`design_chains`] would refuse before any work: invalid parameters, a cell model
+/// other than the paper's (the chains' fold table and cuts are the paper model's), a count of
+/// chains out of range. Returns the most chains, at least one per shape.
+pub fn check(cfg: &DesignConfig, max_chains: usize, shapes: &Shapes) -> Result<usize, DesignError> {
+    cfg.validate()?;
+    if !cfg.sim.model.is_paper() {
+        return Err(DesignError::InvalidConfig(
+            "a design of several chains is the paper model's; the hardware twin designs one chain"
+                .into(),
+        ));
+    }
+    check_chains(max_chains, shapes.parts.len())
 }
 
 /// The most chains, at least one per shape: fewer are raised to the number of shapes.

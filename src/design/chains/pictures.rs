@@ -23,11 +23,9 @@ pub fn assembly_pictures(
     assembly: &Assembly,
     shapes: &Shapes,
 ) -> Result<Vec<Vec<u8>>, DesignError> {
-    let pitch = assembly.score.pitch_target;
-    let bounds = |p: &Picture| p.bounds(0.3 * pitch);
     let mut files = Vec::new();
     for picture in [overlay(assembly, shapes)?, plan(assembly, shapes)] {
-        let b = bounds(&picture);
+        let b = bounds(assembly, &picture);
         files.push(render::to_svg(&picture, b, PICTURE_WIDTH_PX).into_bytes());
         files.push(render::encode_png(&render::rasterize(
             &picture,
@@ -39,6 +37,22 @@ pub fn assembly_pictures(
         files.push(animation(assembly, shapes)?);
     }
     Ok(files)
+}
+
+/// The overlay and the plan as SVG, `width_px` wide (a page's; the files are
+/// [`assembly_pictures`]).
+pub fn assembly_svgs(
+    assembly: &Assembly,
+    shapes: &Shapes,
+    width_px: u32,
+) -> Result<[String; 2], DesignError> {
+    let svg = |picture: Picture| render::to_svg(&picture, bounds(assembly, &picture), width_px);
+    Ok([svg(overlay(assembly, shapes)?), svg(plan(assembly, shapes))])
+}
+
+/// A picture's frame: its contents and a margin of 0.3 pitch.
+fn bounds(assembly: &Assembly, picture: &Picture) -> render::Bounds {
+    picture.bounds(0.3 * assembly.score.pitch_target)
 }
 
 /// The colours of chain `k`: its cells' fill and its ink.

@@ -215,6 +215,10 @@ function previewWords(p) {
       + `whatever its size; drawn here are ${p.cells} cells, about ${Math.round(p.pitch)} px apart on the canvas.`;
   }
   const width = `stroke width ${fmt(p.stroke_width, 1)} units`;
+  if (p.shapes > 1) {
+    const tried = p.tried ? `; one chain each, the design tries ${p.tried[0]} to ${p.tried[1]} cells in all` : '; a shape needs more cells than Cells (most): Chains (most) may cut it';
+    return `${p.name}: ${p.shapes} shapes, a chain each at least (Chains (most) allows more); ${p.cells} cells along their centrelines (green), one per ${width}${tried}.`;
+  }
   if (p.tried) {
     return `${p.name}: ${p.cells} cells along its centreline (green), one per ${width}; the design tries ${p.tried[0]} to ${p.tried[1]} cells.`;
   }
@@ -246,6 +250,7 @@ function parametersOfForm() {
     generations: integerField('generations', l.generations),
   };
 }
+const chainsOfForm = () => integerField('chains', limits.design.chains);
 
 // Server-sent events from a fetch body (EventSource cannot POST).
 async function readEvents(response, onEvent) {
@@ -275,6 +280,9 @@ async function readEvents(response, onEvent) {
 // force, then the folds and simulation steps of screening and verification.
 function showProgress(p) {
   const bar = $('progress-bar');
+  // A design of several chains: which one, of which shape, and whether it is predicted or designed.
+  const c = p.chain;
+  const chain = c ? `shape ${c.shape} of ${c.shapes} (${c.piece}), chain ${c.chain} of ${c.chains} ${c.designed ? 'designed' : 'predicted by the fold table'}: ` : '';
   const at = p.magnet_force_n ? ` at ${p.magnet_force_n} N` : '';
   const left = p.remaining_s == null ? '' : `, about ${Math.ceil(p.remaining_s)} s left`;
   const time = `${Math.floor(p.elapsed_s)} s${left}`;
@@ -283,10 +291,10 @@ function showProgress(p) {
     const generation = p.done - (Math.max(p.force || 1, 1) - 1) * per;
     const force = p.forces > 1 && p.force ? ` (magnet force ${p.force} of ${p.forces})` : '';
     bar.value = p.done / Math.max(p.total, 1);
-    $('stage').textContent = `search${at}${force}: generation ${Math.max(generation, 0)} of ${per}; ${time}`;
+    $('stage').textContent = `${chain}search${at}${force}: generation ${Math.max(generation, 0)} of ${per}; ${time}`;
   } else {
     bar.value = p.steps / Math.max(p.expected_steps, 1);
-    $('stage').textContent = `${p.stage}${at}: ${p.done} of ${p.total} folds done, ${p.steps} of about ${p.expected_steps} simulation steps; ${time}`;
+    $('stage').textContent = `${chain}${p.stage}${at}: ${p.done} of ${p.total} folds done, ${p.steps} of about ${p.expected_steps} simulation steps; ${time}`;
   }
 }
 
@@ -314,8 +322,10 @@ $('design-form').addEventListener('submit', async (e) => {
   clearError();
   let target;
   let parameters;
+  let chains;
   try {
     parameters = parametersOfForm();
+    chains = chainsOfForm();
     target = await targetOfForm();
   } catch (err) {
     if (err instanceof FieldError) return refuse(err);
@@ -328,7 +338,7 @@ $('design-form').addEventListener('submit', async (e) => {
   let finished = false;
   const failed = (message) => { showError(message); markStale(target); };
   try {
-    const response = await startDesign(JSON.stringify({ target, parameters }), designing.signal);
+    const response = await startDesign(JSON.stringify({ target, parameters, chains }), designing.signal);
     if (!response.ok) throw new Error(await failure(response));
     await readEvents(response, (name, data) => {
       if (name === 'progress') showProgress(data);
@@ -379,6 +389,7 @@ function swatch(entry) {
     circle: () => { svgElement('circle', { cx: 11, cy: 11, r: 8, fill: 'none', stroke: a, 'stroke-width': 1.2 }, svg); svgElement('circle', { cx: 11, cy: 11, r: 2, fill: a }, svg); },
     cross: () => svgElement('path', { d: 'M5 5L17 17M17 5L5 17', stroke: a, 'stroke-width': 2.2 }, svg),
     ring: () => svgElement('circle', { cx: 11, cy: 11, r: 8, fill: 'none', stroke: a, 'stroke-width': 2 }, svg),
+    chains: () => entry.colours.slice(0, 4).forEach((c, i) => svgElement('circle', { cx: 5 + 4 * i, cy: 11, r: 4, fill: c, stroke: '#777', 'stroke-width': 0.5 }, svg)),
     number: () => { svgElement('circle', { cx: 11, cy: 11, r: 9, fill: '#fff', stroke: a, 'stroke-width': 1.5 }, svg); svgElement('text', { x: 11, y: 15, 'text-anchor': 'middle', 'font-size': 11, 'font-weight': 'bold', fill: a }, svg).textContent = '1'; },
   };
   (draw[entry.swatch] || draw.area)();
@@ -399,14 +410,17 @@ function markWarnings(svg, warnings) {
   });
 }
 
-function showDesign(result, at) {
+// What a design and a design of several chains show alike: the title, the overlay with its
+// legend and warning marks, the warnings, design.json.
+function showCommon(result, at, title) {
   shown = { result, at };
   const d = result.design;
+  const several = Boolean(d.chains);
   $('design-result').hidden = false;
   $('design-result').classList.remove('stale');
   $('stale').hidden = true;
   $('restored').hidden = true;
-  $('result-title').textContent = `Design of ${d.target.name}: ${d.cells.length} cells, magnets of ${d.magnet_force_n} N (${clock(at)})`;
+  $('result-title').textContent = `${title} (${clock(at)})`;
   $('overlay').innerHTML = result.overlay_svg;
   markWarnings($('overlay').querySelector('svg'), result.warnings);
   const legend = $('legend');
@@ -417,22 +431,6 @@ function showDesign(result, at) {
     li.appendChild(swatch(entry));
     li.appendChild(document.createElement('span')).textContent = entry.label;
   }
-  frames($('design-slider'), $('design-frame'), $('design-frame-no'), result.frames_svg, $('play'));
-
-  const v = d.verification;
-  const p = d.parameters;
-  const scores = $('scores').tBodies[0];
-  scores.innerHTML = '';
-  const judged = (key, label, value, ok, tolerance) => {
-    const tr = row(scores, [label, fmt(value), tolerance, ok ? 'within' : 'outside'], ['', 'value', '', ok ? 'pass' : 'fail']);
-    tr.dataset.key = key;
-  };
-  judged('hausdorff_pitch', 'Hausdorff distance (pitch: cell spacings)', v.hausdorff_pitch, v.hausdorff_pitch <= p.hausdorff_tolerance_pitch, `≤ ${p.hausdorff_tolerance_pitch}`);
-  judged('iou', 'IoU with the target region', v.iou, v.iou >= p.iou_tolerance, `≥ ${p.iou_tolerance}`);
-  row(scores, ['RMSD (pitch)', fmt(v.rmsd_pitch), '', ''], ['', 'value']).dataset.key = 'rmsd_pitch';
-  row(scores, ['curvature entropy (bits)', fmt(v.entropy_bits), '', ''], ['', 'value']).dataset.key = 'entropy_bits';
-  row(scores, ['time (s)', `${fmt(d.timing.total_s, 1)} (search ${fmt(d.timing.search_s, 1)}, screening ${fmt(d.timing.screening_s, 1)}, verification ${fmt(d.timing.verification_s, 1)})`, '', '']);
-
   const warnings = $('warnings');
   warnings.innerHTML = '';
   for (const w of result.warnings) {
@@ -440,17 +438,92 @@ function showDesign(result, at) {
     li.dataset.kind = w.kind;
     li.textContent = w.text;
   }
-
-  const cells = $('cells-table').tBodies[0];
-  cells.innerHTML = '';
-  const labels = [...$('cells-table').tHead.rows[0].cells].map((th) => th.textContent);
-  d.fabrication.forEach((f, i) => {
-    const mm = (m) => fmt(m * 1000, 2);
-    row(cells, [i + 1, f.type, f.poles.upper_front, f.poles.upper_back, f.poles.lower_back, f.poles.lower_front,
-      fmt(d.cells[i].softness, 5), f.preset, fmt(f.ring.wall_thickness_mm, 2), `${mm(f.ring.inner_radius_m)} / ${mm(f.ring.outer_radius_m)}`], [], labels);
-  });
+  $('plan-figure').hidden = !several;
+  $('frames-figure').hidden = several;
+  $('chains-box').hidden = !several;
+  $('download-seq').hidden = several;
+  $('to-simulate').hidden = several;
   downloadLink($('download-design'), d);
+  const scores = $('scores').tBodies[0];
+  scores.innerHTML = '';
+  $('cells-table').tBodies[0].innerHTML = '';
+  return scores;
+}
+
+// A score against a tolerance, as a row of the scores table.
+function judged(scores, key, label, value, ok, tolerance) {
+  const tr = row(scores, [label, fmt(value), tolerance, ok ? 'within' : 'outside'], ['', 'value', '', ok ? 'pass' : 'fail']);
+  tr.dataset.key = key;
+  return tr;
+}
+function judgedFit(scores, v, p, prefix = '') {
+  judged(scores, 'hausdorff_pitch', `${prefix}Hausdorff distance (pitch: cell spacings)`, v.hausdorff_pitch, v.hausdorff_pitch <= p.hausdorff_tolerance_pitch, `≤ ${p.hausdorff_tolerance_pitch}`);
+  judged(scores, 'iou', `${prefix}IoU with the target region`, v.iou, v.iou >= p.iou_tolerance, `≥ ${p.iou_tolerance}`);
+}
+
+// The cells of a chain, what to build, numbered `prefix` + their index from 1.
+function cellRows(chain, prefix = '') {
+  const cells = $('cells-table').tBodies[0];
+  const labels = [...$('cells-table').tHead.rows[0].cells].map((th) => th.textContent);
+  chain.fabrication.forEach((f, i) => {
+    const mm = (m) => fmt(m * 1000, 2);
+    row(cells, [`${prefix}${i + 1}`, f.type, f.poles.upper_front, f.poles.upper_back, f.poles.lower_back, f.poles.lower_front,
+      fmt(chain.cells[i].softness, 5), f.preset, fmt(f.ring.wall_thickness_mm, 2), `${mm(f.ring.inner_radius_m)} / ${mm(f.ring.outer_radius_m)}`], [], labels);
+  });
+}
+
+function showDesign(result, at) {
+  const d = result.design;
+  if (d.chains) return showAssembly(result, at);
+  const scores = showCommon(result, at, `Design of ${d.target.name}: ${d.cells.length} cells, magnets of ${d.magnet_force_n} N`);
+  $('scores-title').textContent = 'Scores (verified by full simulation)';
+  frames($('design-slider'), $('design-frame'), $('design-frame-no'), result.frames_svg, $('play'));
+  const v = d.verification;
+  judgedFit(scores, v, d.parameters);
+  row(scores, ['RMSD (pitch)', fmt(v.rmsd_pitch), '', ''], ['', 'value']).dataset.key = 'rmsd_pitch';
+  row(scores, ['curvature entropy (bits)', fmt(v.entropy_bits), '', ''], ['', 'value']).dataset.key = 'entropy_bits';
+  row(scores, ['time (s)', `${fmt(d.timing.total_s, 1)} (search ${fmt(d.timing.search_s, 1)}, screening ${fmt(d.timing.screening_s, 1)}, verification ${fmt(d.timing.verification_s, 1)})`, '', '']);
+  cellRows(d);
   downloadLink($('download-seq'), result.sequence);
+}
+
+// A design of several chains (docs/serve.md): the assembly's overlay and plan, its scores
+// against the whole target, each shape's and each chain's, and every chain's cells.
+function showAssembly(result, at) {
+  const d = result.design;
+  const cells = d.chains.reduce((n, c) => n + c.cells.length, 0);
+  const scores = showCommon(result, at, `Design of ${d.target.name}: ${d.chains.length} chains (at most ${d.chains_max}), ${cells} cells`);
+  $('scores-title').textContent = 'Scores of the assembly (every chain verified by full simulation, laid where the assembly lays it)';
+  $('plan').innerHTML = result.assembly_svg;
+  const v = d.verification;
+  const p = d.parameters;
+  judgedFit(scores, v, p, 'assembly: ');
+  const gap = v.deepest_uncovered;
+  row(scores, ['deepest gap: the target farthest outside every cell (pitch)', gap ? fmt(gap.depth_pitch) : 'none', '', ''], ['', 'value']).dataset.key = 'gap';
+  const overlap = v.overlap;
+  row(scores, ['deepest overlap between two chains (pitch)', overlap ? `${fmt(overlap.depth_pitch)} (chains ${overlap.chains[0] + 1} and ${overlap.chains[1] + 1})` : 'none', '', ''], ['', 'value']).dataset.key = 'overlap';
+  for (const s of d.shapes) {
+    const n = s.chains.length;
+    judgedFit(scores, s.verification, p, `shape ${s.name} (${n} chain${n === 1 ? '' : 's'}): `);
+  }
+  row(scores, ['time (s)', fmt(d.timing.total_s, 1), '', '']);
+
+  const table = $('chains-table').tBodies[0];
+  table.innerHTML = '';
+  const labels = [...$('chains-table').tHead.rows[0].cells].map((th) => th.textContent);
+  const pair = (s) => `${fmt(s.hausdorff_pitch, 2)} / ${fmt(s.iou, 2)}`;
+  d.chains.forEach((c, k) => {
+    const placed = c.placed.score;
+    const ok = placed.hausdorff_pitch <= p.hausdorff_tolerance_pitch && placed.iou >= p.iou_tolerance;
+    const piece = c.piece === c.shape ? c.shape : `${c.shape} (${c.piece})`;
+    const tr = row(table, [k + 1, c.laid ? `${piece}, laid: too short to fold` : piece, c.cells.length, c.magnet_force_n,
+      pair(c.verification), pair(placed), ok ? 'within' : 'outside', ''], ['', '', '', '', '', '', ok ? 'pass' : 'fail'], labels);
+    const simulate = tr.cells[7].appendChild(document.createElement('button'));
+    simulate.type = 'button';
+    simulate.textContent = 'Edit and simulate';
+    simulate.onclick = () => { setSequence(result.sequences[k]); document.querySelector('.tab[data-tab=simulate]').click(); };
+    cellRows(c, `${k + 1}.`);
+  });
 }
 
 // The last result, kept across reloads (IndexedDB: a result with its frames can pass
