@@ -15,16 +15,20 @@ class Target:
 
     @staticmethod
     def load(spec: str) -> Target:
-        """A built-in target by name, or a .png, .svg or .json polyline file."""
+        """A built-in target by name, or a .png, .svg or .json polyline file; a picture of
+        several shapes (or the built-in ``EPFL``) is split into them."""
     @staticmethod
     def from_pixels(name: str, width: int, height: int, pixels: bytes) -> Target:
         """A boolean image, width x height, row-major from the top row; a non-zero byte is the
-        shape (the target of the image saved as a black-on-white PNG)."""
+        shape (the target of the image saved as a black-on-white PNG), of one shape or several."""
     @staticmethod
     def from_points(name: str, points: Sequence[Tuple[float, float]], closed: bool) -> Target:
         """A polyline of (x, y) points, y up."""
     @property
     def name(self) -> str: ...
+    @property
+    def shapes(self) -> int:
+        """Its separate shapes, each designed a chain at least."""
 
 def design(
     target: Target,
@@ -35,11 +39,13 @@ def design(
     softness: Optional[str] = None,
     seed: Optional[int] = None,
     robustness: int = 0,
+    chains: int = 1,
     backend: str = "fast",
     jobs: Optional[int] = None,
     progress: Optional[Progress] = None,
 ) -> str:
-    """Designs a chain for `target`; returns design.json (config: JSON of its ``parameters``)."""
+    """Designs a chain for `target`, or at most `chains` (at least one per shape); returns
+    design.json, of several chains if more than one (config: JSON of its ``parameters``)."""
 
 def predict(
     target: Target,
@@ -49,10 +55,12 @@ def predict(
     cells: Optional[int] = None,
     softness: Optional[str] = None,
     seed: Optional[int] = None,
+    chains: int = 1,
     jobs: Optional[int] = None,
     progress: Optional[Progress] = None,
 ) -> str:
-    """The fold table's best design of `target`, not simulated; returns prediction.json."""
+    """The fold table's best design of `target` (or of at most `chains` chains), not simulated;
+    returns prediction.json."""
 
 def simulate(
     input: str,

@@ -257,6 +257,70 @@ class Prediction(_Sequenced):
         )
 
 
+class Assembly(_Report):
+    """Several chains designed (or predicted) for one target, as ``softfold design TARGET
+    --chains K`` makes them: the design.json (or prediction.json) of several chains
+    (docs/formats.md), every chain's own design in ``chains``, where the assembly lays it, and
+    the assembly's verification against the whole target."""
+
+    @property
+    def predicted_only(self) -> bool:
+        """Whether nothing was simulated: every chain is the fold table's prediction."""
+        return "softfold_prediction" in self.report
+
+    @property
+    def chains(self) -> List[Dict[str, Any]]:
+        """Every chain: its own design (``cells``, ``magnet_force_n``, ``verification``,
+        ``fabrication``, ...), its ``shape`` and ``piece``, its ``pose`` (absent in a prediction)
+        and where the assembly lays it (``placed``)."""
+        return list(self.report["chains"])
+
+    def sequences(self) -> List[Dict[str, Any]]:
+        """Every chain's cell sequence as a SEQ.json dict, for ``simulate``."""
+        return [{k: c[k] for k in _SEQUENCE_KEYS if k in c} for c in self.report["chains"]]
+
+    @property
+    def cells(self) -> int:
+        """Cells of every chain together."""
+        return sum(len(c["cells"]) for c in self.report["chains"])
+
+    @property
+    def iou(self) -> float:
+        """IoU of every chain's cells, laid as the assembly lays them, with the whole target."""
+        return self.report["verification"]["iou"]
+
+    @property
+    def hausdorff_pitch(self) -> float:
+        """Hausdorff distance of the assembly from the whole target, in cell pitches."""
+        return self.report["verification"]["hausdorff_pitch"]
+
+    @property
+    def within_tolerances(self) -> bool:
+        return self.report["verification"]["within_tolerances"]
+
+    @property
+    def warnings(self) -> List[Dict[str, Any]]:
+        """The assembly's warnings (each chain's own are in its ``warnings``)."""
+        return list(self.report["warnings"])
+
+    @property
+    def seed(self) -> int:
+        return self.report["seed"]
+
+    def __repr__(self) -> str:
+        how = "predicted, not simulated" if self.predicted_only else "verified"
+        return (
+            f"<Assembly of {self.report['target']['name']!r}: {len(self.report['chains'])} chains, "
+            f"{self.cells} cells, IoU {self.iou:.3f}, Hausdorff {self.hausdorff_pitch:.3f} pitch "
+            f"({how})>"
+        )
+
+
+def _several(text: str, single: Callable[[str], _Report]) -> Any:
+    """The report `text` as an Assembly if it is of several chains, else as `single` reads it."""
+    return Assembly(text) if "chains_max" in json.loads(text) else single(text)
+
+
 class Fold(_Report):
     """A folded sequence: result.json's content and its measurements as numpy arrays."""
 
@@ -314,6 +378,7 @@ def design(
     softness: Optional[str] = None,
     seed: Optional[int] = None,
     robustness: int = 0,
+    chains: int = 1,
     config: Optional[Mapping[str, Any]] = None,
     model: Optional[str] = None,
     backend: str = "fast",
@@ -321,7 +386,7 @@ def design(
     name: Optional[str] = None,
     closed: bool = False,
     progress: Optional[Progress] = None,
-) -> Design:
+) -> Union[Design, Assembly]:
     """Designs a chain of cells that folds into `target`, verified by full simulation.
 
     target: a built-in name (see ``targets()``), a .png, .svg or .json polyline path, a 2-D boolean
@@ -333,6 +398,11 @@ def design(
     robustness: K fabricated copies simulated, drawn from the fabrication spread (config's
         ``spread``: softness per cell, magnet force, release bends, damping), as ``softfold
         design --robustness K``; 0: none (the fold table's estimate is always made).
+    chains: the most chains, as ``softfold design --chains K``: 1 (default) designs one chain;
+        more may cut the target where one chain cannot fold it, using the fewest that meet both
+        tolerances. A target of several shapes (``"EPFL"``, a picture of separate shapes) gets a
+        chain per shape at least. A design of several chains is an Assembly (no robustness
+        copies; the paper's cells only).
     config: design parameters (design.json's ``parameters``: any field, the rest default; unknown
         fields are an error); cells, softness and seed override it.
     model: the cells designed for, "paper" (the paper's simulator, default) or "hardware" (the
@@ -345,24 +415,24 @@ def design(
         while folds run), then "robustness" in copies; an exception it raises stops the design
         and is raised.
 
-    Returns a Design whose ``to_json()`` is the design.json ``softfold design`` writes for the same
-    inputs and seed (timing aside). Raises ValueError on bad input; Ctrl-C stops the design
-    within a simulation step and raises KeyboardInterrupt.
+    Returns a Design (an Assembly for several chains) whose ``to_json()`` is the design.json
+    ``softfold design`` writes for the same inputs and seed (timing aside). Raises ValueError on
+    bad input; Ctrl-C stops the design within a simulation step and raises KeyboardInterrupt.
     """
-    return Design(
-        _softfold.design(
-            _target(target, name, closed),
-            config=_config(config),
-            model=model,
-            cells=cells,
-            softness=softness,
-            seed=seed,
-            robustness=robustness,
-            backend=backend,
-            jobs=jobs,
-            progress=progress,
-        )
+    text = _softfold.design(
+        _target(target, name, closed),
+        config=_config(config),
+        model=model,
+        cells=cells,
+        softness=softness,
+        seed=seed,
+        robustness=robustness,
+        chains=chains,
+        backend=backend,
+        jobs=jobs,
+        progress=progress,
     )
+    return _several(text, Design)
 
 
 def predict(
@@ -371,28 +441,31 @@ def predict(
     cells: Optional[int] = None,
     softness: Optional[str] = None,
     seed: Optional[int] = None,
+    chains: int = 1,
     config: Optional[Mapping[str, Any]] = None,
     model: Optional[str] = None,
     jobs: Optional[int] = None,
     name: Optional[str] = None,
     closed: bool = False,
     progress: Optional[Progress] = None,
-) -> Prediction:
+) -> Union[Prediction, Assembly]:
     """The fold table's best design of `target` and its verdict, in about a second and without
     simulating (``softfold design --predict-only``); the keywords are ``design``'s. Its
-    ``to_json()`` is that command's prediction.json; ``simulate(prediction)`` folds it."""
-    return Prediction(
-        _softfold.predict(
-            _target(target, name, closed),
-            config=_config(config),
-            model=model,
-            cells=cells,
-            softness=softness,
-            seed=seed,
-            jobs=jobs,
-            progress=progress,
-        )
+    ``to_json()`` is that command's prediction.json; ``simulate(prediction)`` folds it. Several
+    chains (``chains`` above 1, or a target of several shapes) give an Assembly of predictions,
+    the command's prediction.json of several chains."""
+    text = _softfold.predict(
+        _target(target, name, closed),
+        config=_config(config),
+        model=model,
+        cells=cells,
+        softness=softness,
+        seed=seed,
+        chains=chains,
+        jobs=jobs,
+        progress=progress,
     )
+    return _several(text, Prediction)
 
 
 SequenceLike = Union[str, "os.PathLike[str]", Mapping[str, Any], Design, Prediction]

@@ -10,12 +10,16 @@ use pyo3::prelude::*;
 use softfold::characterize::generate::{assemble_table, generate_table, table_fold, TableGrid};
 use softfold::characterize::table::TripleFold;
 use softfold::characterize::FoldModel;
+use softfold::design::chains::report::AssemblyReport;
+use softfold::design::chains::{design_chains, predict_chains, Assembly};
 use softfold::design::job::DesignJob;
 use softfold::design::predict::predict as predict_design;
 use softfold::design::report::prediction_json;
-use softfold::design::{DesignConfig, SoftnessMode};
+use softfold::design::{DesignConfig, DesignError, Reporter, SoftnessMode};
 use softfold::output::pretty_json;
-use softfold::shape::{curvature_entropy, turning_angles, BUILTIN_TARGETS, MIN_BIN_WIDTH_DEG};
+use softfold::shape::{
+    curvature_entropy, turning_angles, Shapes, BUILTIN_SHAPES, BUILTIN_TARGETS, MIN_BIN_WIDTH_DEG,
+};
 use softfold::sim::run::{planned_steps, simulate as fold_sequence, SimOverrides};
 use softfold::sim::{fold, Backend, Sequence};
 
@@ -57,28 +61,48 @@ fn pool(jobs: Option<usize>) -> PyResult<rayon::ThreadPool> {
     pool.build().map_err(value_error)
 }
 
-/// A target shape, loaded and checked: a built-in name, a file, a boolean image or points.
+/// A target, loaded and checked: a built-in name, a file, a boolean image or points; a built-in
+/// or a picture may be of several shapes (`EPFL`), designed a chain per shape at least.
 #[pyclass(frozen, module = "softfold._softfold")]
 struct Target {
-    inner: softfold::shape::Target,
+    inner: Shapes,
+}
+
+impl Target {
+    fn one(target: softfold::shape::Target) -> Self {
+        Self {
+            inner: Shapes::one(target),
+        }
+    }
+
+    /// Its one shape, or every shape in one frame.
+    fn whole(&self) -> &softfold::shape::Target {
+        &self.inner.whole
+    }
+
+    /// Whether a design of it with at most `chains` chains is of several chains, as `softfold
+    /// design` decides: a target of several shapes, or more than one chain asked for.
+    fn several(&self, chains: usize) -> bool {
+        !self.inner.is_single() || chains != 1
+    }
 }
 
 #[pymethods]
 impl Target {
-    /// A built-in target by name, or a .png, .svg or .json polyline file.
+    /// A built-in target by name, or a .png, .svg or .json polyline file; a picture of several
+    /// shapes is split into them.
     #[staticmethod]
     fn load(spec: &str) -> PyResult<Self> {
-        let inner = softfold::shape::Target::load(spec).map_err(value_error)?;
+        let inner = Shapes::load(spec).map_err(value_error)?;
         Ok(Self { inner })
     }
 
     /// A boolean image, `width` x `height`, row-major from the top row; a non-zero byte is the
-    /// shape.
+    /// shape (of one shape or several).
     #[staticmethod]
     fn from_pixels(name: &str, width: usize, height: usize, pixels: &[u8]) -> PyResult<Self> {
         let bits: Vec<bool> = pixels.iter().map(|&p| p != 0).collect();
-        let inner = softfold::shape::Target::from_pixels(name, (width, height), &bits)
-            .map_err(value_error)?;
+        let inner = Shapes::from_pixels(name, (width, height), &bits).map_err(value_error)?;
         Ok(Self { inner })
     }
 
@@ -87,12 +111,18 @@ impl Target {
     fn from_points(name: &str, points: Vec<[f64; 2]>, closed: bool) -> PyResult<Self> {
         let inner =
             softfold::shape::Target::from_polyline(name, points, closed).map_err(value_error)?;
-        Ok(Self { inner })
+        Ok(Self::one(inner))
     }
 
     #[getter]
     fn name(&self) -> &str {
-        self.inner.name()
+        self.whole().name()
+    }
+
+    /// Its separate shapes.
+    #[getter]
+    fn shapes(&self) -> usize {
+        self.inner.parts.len()
     }
 }
 
@@ -120,9 +150,10 @@ fn design_config(
     Ok(cfg.overridden(cells, softness, seed))
 }
 
-/// Designs a chain for `target`; returns design.json as JSON.
+/// Designs a chain for `target`, or at most `chains` chains (at least one per shape); returns
+/// design.json as JSON.
 #[pyfunction]
-#[pyo3(signature = (target, *, config=None, model=None, cells=None, softness=None, seed=None, robustness=0, backend="fast", jobs=None, progress=None))]
+#[pyo3(signature = (target, *, config=None, model=None, cells=None, softness=None, seed=None, robustness=0, chains=1, backend="fast", jobs=None, progress=None))]
 #[allow(clippy::too_many_arguments)]
 fn design(
     py: Python<'_>,
@@ -133,15 +164,29 @@ fn design(
     softness: Option<&str>,
     seed: Option<u64>,
     robustness: usize,
+    chains: usize,
     backend: &str,
     jobs: Option<usize>,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<String> {
     let started = Instant::now();
     let cfg = design_config(config, model, (cells, softness, seed))?;
-    let job = DesignJob::new(cfg, robustness, self::backend(backend)?).map_err(value_error)?;
+    let backend = self::backend(backend)?;
+    let job = DesignJob::new(cfg, robustness, backend).map_err(value_error)?;
     let pool = pool(jobs)?;
-    let target = &target.inner;
+    if target.several(chains) {
+        if robustness > 0 {
+            return Err(value_error("robustness copies one chain; it does not apply to a design of several chains (chains above 1, or a target of several shapes)"));
+        }
+        let several = Several {
+            shapes: &target.inner,
+            cfg: &job.cfg,
+            chains,
+            backend: Some(backend),
+        };
+        return several.run(py, &pool, progress);
+    }
+    let target = target.whole();
     let designed = run_interruptible(py, progress, |progress: &Progress| {
         let model = FoldModel::builtin_for(job.cfg.sim.model)?;
         let reporter = progress.reporter();
@@ -153,9 +198,10 @@ fn design(
         .map_err(value_error)
 }
 
-/// The fold table's best design of `target`, without simulating: prediction.json as JSON.
+/// The fold table's best design of `target` (or of at most `chains` chains), without simulating:
+/// prediction.json as JSON.
 #[pyfunction]
-#[pyo3(signature = (target, *, config=None, model=None, cells=None, softness=None, seed=None, jobs=None, progress=None))]
+#[pyo3(signature = (target, *, config=None, model=None, cells=None, softness=None, seed=None, chains=1, jobs=None, progress=None))]
 #[allow(clippy::too_many_arguments)]
 fn predict(
     py: Python<'_>,
@@ -165,6 +211,7 @@ fn predict(
     cells: Option<usize>,
     softness: Option<&str>,
     seed: Option<u64>,
+    chains: usize,
     jobs: Option<usize>,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<String> {
@@ -172,13 +219,61 @@ fn predict(
     let cfg = design_config(config, model, (cells, softness, seed))?;
     cfg.validate().map_err(value_error)?;
     let pool = pool(jobs)?;
-    let target = &target.inner;
+    if target.several(chains) {
+        let several = Several {
+            shapes: &target.inner,
+            cfg: &cfg,
+            chains,
+            backend: None,
+        };
+        return several.run(py, &pool, progress);
+    }
+    let target = target.whole();
     let prediction = run_interruptible(py, progress, |progress: &Progress| {
         let model = FoldModel::builtin_for(cfg.sim.model)?;
         pool.install(|| predict_design(target, &cfg, model, &progress.reporter()))
     })?
     .map_err(value_error)?;
     prediction_json(&prediction, target, &cfg, started.elapsed().as_secs_f64()).map_err(value_error)
+}
+
+/// A design (or, without a backend, a prediction) of several chains, as `softfold design
+/// --chains K` makes it.
+struct Several<'a> {
+    shapes: &'a Shapes,
+    cfg: &'a DesignConfig,
+    chains: usize,
+    /// The verification's integrator; none for a prediction.
+    backend: Option<Backend>,
+}
+
+impl Several<'_> {
+    /// design.json (or prediction.json) of the chains, as the command writes it.
+    fn run(
+        &self,
+        py: Python<'_>,
+        pool: &rayon::ThreadPool,
+        progress: Option<Py<PyAny>>,
+    ) -> PyResult<String> {
+        let assembly = run_interruptible(py, progress, |progress: &Progress| {
+            let model = FoldModel::builtin_for(self.cfg.sim.model)?;
+            pool.install(|| self.assemble(model, &progress.reporter()))
+        })?
+        .map_err(value_error)?;
+        // A prediction's report names no backend.
+        let backend = self.backend.unwrap_or(Backend::Fast);
+        let report =
+            AssemblyReport::new(&assembly, self.shapes, self.cfg, backend).map_err(value_error)?;
+        pretty_json(&report).map_err(value_error)
+    }
+
+    fn assemble(&self, model: &FoldModel, reporter: &Reporter) -> Result<Assembly, DesignError> {
+        let (shapes, cfg, k) = (self.shapes, self.cfg, self.chains);
+        match self.backend {
+            Some(backend) => design_chains(shapes, cfg, k, model, backend, reporter),
+            None => predict_chains(shapes, cfg, k, model, reporter),
+        }
+    }
 }
 
 /// A sequence from SEQ.json, design.json or prediction.json: the file at `input`, or `text`
@@ -249,12 +344,13 @@ fn simulate(
     folded.report_json(Path::new(input)).map_err(value_error)
 }
 
-/// The built-in targets: (name, description) pairs.
+/// The built-in targets: (name, description) pairs, those of several shapes (`EPFL`) last.
 #[pyfunction]
 fn targets() -> Vec<(&'static str, &'static str)> {
     BUILTIN_TARGETS
         .iter()
         .map(|&(name, description, _)| (name, description))
+        .chain(BUILTIN_SHAPES.iter().copied())
         .collect()
 }
 

@@ -44,9 +44,10 @@ def test_points_are_the_target_of_their_json_polyline(cli, tmp_path):
     assert from_array.centers_target.shape == (from_array.cells, 2)
 
 
-def test_a_boolean_image_of_two_shapes_is_refused():
+def test_a_boolean_image_of_two_shapes_is_a_chain_each():
     image = np.zeros((40, 40), dtype=bool)
     image[5:15, 5:35] = True
     image[25:35, 5:35] = True
-    with pytest.raises(ValueError, match="2 separate shapes|shapes"):
-        softfold.predict(image)
+    prediction = softfold.predict(image)
+    assert isinstance(prediction, softfold.Assembly)
+    assert [c["shape"] for c in prediction.chains] == ["image#1", "image#2"]

@@ -5,7 +5,7 @@ use super::builtin::EPFL_LETTERS;
 use super::error::ShapeError;
 use super::graph::{CentrelineGraph, GraphEdge};
 use super::mask::{Frame, Mask};
-use super::raster::{fill_pinholes, ShapeCount};
+use super::raster::{fill_pinholes, pixels_region, ShapeCount};
 use super::source::Source;
 use super::target::{Region, SourceKind, Target};
 
@@ -51,6 +51,18 @@ impl Shapes {
                 Ok(Shapes::one(Target::from_polyline(spec, points, closed)?))
             }
         }
+    }
+
+    /// A boolean image (as [`Target::from_pixels`] takes it) of one shape or several: the target
+    /// of the image saved as a black-on-white PNG, split into its shapes as [`Shapes::load`]
+    /// splits that PNG.
+    pub fn from_pixels(
+        name: &str,
+        size: (usize, usize),
+        pixels: &[bool],
+    ) -> Result<Shapes, ShapeError> {
+        let (mask, frame) = pixels_region(name, size, pixels, ShapeCount::Several)?;
+        Shapes::of_mask(name, SourceKind::Mask, mask, frame)
     }
 
     /// A target of one shape.

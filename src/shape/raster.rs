@@ -94,11 +94,13 @@ fn image_region(
 }
 
 /// The region of a boolean image (`width` x `height`, row-major, row 0 at the top; true is the
-/// shape): what [`png_region`] finds in the image saved as a black-on-white PNG.
+/// shape): what [`png_region`] finds in the image saved as a black-on-white PNG, of one shape or
+/// of as many as `count` allows.
 pub(crate) fn pixels_region(
     name: &str,
     (width, height): (usize, usize),
     pixels: &[bool],
+    count: ShapeCount,
 ) -> Result<(Mask, Frame), ShapeError> {
     let over = |detail: String| ShapeError::OverLimit {
         name: name.to_string(),
@@ -122,7 +124,7 @@ pub(crate) fn pixels_region(
     let img = image::GrayImage::from_raw(w, h, grey).ok_or_else(|| ShapeError::EmptyImage {
         name: name.to_string(),
     })?;
-    image_region(name, &image::DynamicImage::ImageLuma8(img), ShapeCount::One)
+    image_region(name, &image::DynamicImage::ImageLuma8(img), count)
 }
 
 /// Grey level (composited over white, so that transparent pixels read as light background) and

@@ -100,7 +100,7 @@ impl Target {
         size: (usize, usize),
         pixels: &[bool],
     ) -> Result<Target, ShapeError> {
-        let (mask, frame) = pixels_region(name, size, pixels)?;
+        let (mask, frame) = pixels_region(name, size, pixels, ShapeCount::One)?;
         Target::from_mask(name, SourceKind::Mask, mask, frame)
     }
 
