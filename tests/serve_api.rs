@@ -587,6 +587,17 @@ fn a_picture_of_two_shapes_is_designed_as_the_cli_designs_it() {
         result["assembly_svg"].as_str().unwrap(),
     );
     assert!(overlay.starts_with("<svg") && plan.starts_with("<svg"));
+    // The fold of both chains at once, frame by frame, all framed alike.
+    let frames = result["frames_svg"].as_array().unwrap();
+    assert!(frames.len() > 2, "{} frames", frames.len());
+    let view_box = |svg: &Value| {
+        let svg = svg.as_str().unwrap();
+        svg.split("viewBox=\"")
+            .nth(1)
+            .map(|v| v.split('"').next().unwrap().to_string())
+    };
+    assert!(view_box(&frames[0]).is_some());
+    assert!(frames.iter().all(|f| view_box(f) == view_box(&frames[0])));
     // Each chain in its colour, as the legend says.
     let legend = result["legend"].as_array().unwrap();
     let chains = legend.iter().find(|e| e["swatch"] == "chains").unwrap();

@@ -1,8 +1,9 @@
 //! The result of a design of several chains for the page: design.json as `softfold design
 //! --chains K` writes it, its warnings in words, every chain's SEQ.json, and the two pictures of
 //! `softfold::design::chains::pictures` (the overlay, chains coloured and numbered; the plan,
-//! where each chain goes with its first cell marked).
-use softfold::design::chains::pictures::assembly_svgs;
+//! where each chain goes with its first cell marked), and every chain's fold into its place
+//! frame by frame (fold.gif's frames).
+use softfold::design::chains::pictures::{assembly_frame_svgs, assembly_svgs};
 use softfold::design::chains::report::AssemblyReport;
 use softfold::design::chains::Assembly;
 use softfold::design::DesignConfig;
@@ -32,6 +33,8 @@ pub fn chains_result(
     target.rename_all(&mut design);
     let [overlay, plan] =
         assembly_svgs(assembly, shapes, PICTURE_WIDTH_PX).map_err(|e| internal(&e))?;
+    let frames =
+        assembly_frame_svgs(assembly, shapes, PICTURE_WIDTH_PX).map_err(|e| internal(&e))?;
     let mut warnings = assembly_warnings(assembly, target.target());
     for w in &mut warnings {
         w.text = target.renamed(&w.text);
@@ -48,6 +51,7 @@ pub fn chains_result(
         "sequences": sequences,
         "overlay_svg": overlay,
         "assembly_svg": plan,
+        "frames_svg": frames,
         "legend": chains_legend(assembly, marked),
     }))
 }

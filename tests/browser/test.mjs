@@ -292,7 +292,8 @@ try {
   check('a row per chain', (await page.locator('#chains-table tbody tr').count()) === 2);
   const allCells = assembly.chains.reduce((n, c) => n + c.cells.length, 0);
   check('a row per cell of every chain', (await page.locator('#cells-table tbody tr').count()) === allCells, `${allCells} cells`);
-  check('the fold frames give way to the plan', await page.isHidden('#frames-figure') && await page.isHidden('#download-seq'));
+  const chainFrames = Number(await page.getAttribute('#design-slider', 'max'));
+  check('the plan shows beside the fold of both chains', await page.isVisible('#plan svg') && chainFrames > 1 && await page.isHidden('#download-seq'), `${chainFrames + 1} frames`);
   const chainColours = await page.$eval('#legend li[data-swatch=chains]', (li) => li.querySelectorAll('circle').length);
   check('the legend shows each chain\'s colour', chainColours === 2, `${chainColours}`);
   await page.click('#chains-table tbody tr:nth-child(2) button');

@@ -187,9 +187,40 @@ fn final_positions(c: &AssembledChain) -> Option<&[Vec2]> {
     }
 }
 
+/// Every chain folding from straight into its place on the target, as the frames of fold.gif in
+/// SVG, `width_px` wide and all framed alike (for a page's slider); none in a prediction.
+pub fn assembly_frame_svgs(
+    assembly: &Assembly,
+    shapes: &Shapes,
+    width_px: u32,
+) -> Result<Vec<String>, DesignError> {
+    let pictures = fold_pictures(assembly, shapes)?;
+    let margin = 0.5 * assembly.score.pitch_target;
+    let Some(bounds) = pictures
+        .iter()
+        .map(|p| p.bounds(margin))
+        .reduce(render::union_bounds)
+    else {
+        return Ok(Vec::new());
+    };
+    Ok(pictures
+        .iter()
+        .map(|p| render::to_svg(p, bounds, width_px))
+        .collect())
+}
+
+/// fold.gif: [`fold_pictures`] animated.
+fn animation(assembly: &Assembly, shapes: &Shapes) -> Result<Vec<u8>, DesignError> {
+    Ok(render::animate(
+        &fold_pictures(assembly, shapes)?,
+        0.5 * assembly.score.pitch_target,
+        ANIMATION_WIDTH_PX,
+    )?)
+}
+
 /// Every chain folding from straight into its place on the target, all at once: each frame of a
 /// chain moved by its pose, a chain that settled early held at rest.
-fn animation(assembly: &Assembly, shapes: &Shapes) -> Result<Vec<u8>, DesignError> {
+fn fold_pictures(assembly: &Assembly, shapes: &Shapes) -> Result<Vec<Picture>, DesignError> {
     let mut chains = Vec::new();
     for c in &assembly.chains {
         let frames = match &c.chain.fold {
@@ -205,7 +236,7 @@ fn animation(assembly: &Assembly, shapes: &Shapes) -> Result<Vec<u8>, DesignErro
     }
     let length = chains.iter().map(|(_, f, _)| f.len()).max().unwrap_or(0);
     let scale = assembly.scale;
-    let pictures: Vec<Picture> = (0..length)
+    Ok((0..length)
         .map(|i| {
             let mut picture = backdrop(shapes);
             for (k, (model, frames, pose)) in chains.iter().enumerate() {
@@ -223,10 +254,5 @@ fn animation(assembly: &Assembly, shapes: &Shapes) -> Result<Vec<u8>, DesignErro
             }
             picture
         })
-        .collect();
-    Ok(render::animate(
-        &pictures,
-        0.5 * assembly.score.pitch_target,
-        ANIMATION_WIDTH_PX,
-    )?)
+        .collect())
 }

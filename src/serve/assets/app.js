@@ -439,7 +439,6 @@ function showCommon(result, at, title) {
     li.textContent = w.text;
   }
   $('plan-figure').hidden = !several;
-  $('frames-figure').hidden = several;
   $('chains-box').hidden = !several;
   $('download-seq').hidden = several;
   $('to-simulate').hidden = several;
@@ -472,12 +471,20 @@ function cellRows(chain, prefix = '') {
   });
 }
 
+// The fold frame by frame, every chain at once for several; none in a result kept from before
+// the page showed the fold of several chains.
+function showFrames(result) {
+  const svgs = result.frames_svg || [];
+  $('frames-figure').hidden = svgs.length === 0;
+  frames($('design-slider'), $('design-frame'), $('design-frame-no'), svgs, $('play'));
+}
+
 function showDesign(result, at) {
   const d = result.design;
   if (d.chains) return showAssembly(result, at);
   const scores = showCommon(result, at, `Design of ${d.target.name}: ${d.cells.length} cells, magnets of ${d.magnet_force_n} N`);
   $('scores-title').textContent = 'Scores (verified by full simulation)';
-  frames($('design-slider'), $('design-frame'), $('design-frame-no'), result.frames_svg, $('play'));
+  showFrames(result);
   const v = d.verification;
   judgedFit(scores, v, d.parameters);
   row(scores, ['RMSD (pitch)', fmt(v.rmsd_pitch), '', ''], ['', 'value']).dataset.key = 'rmsd_pitch';
@@ -495,6 +502,7 @@ function showAssembly(result, at) {
   const scores = showCommon(result, at, `Design of ${d.target.name}: ${d.chains.length} chains (at most ${d.chains_max}), ${cells} cells`);
   $('scores-title').textContent = 'Scores of the assembly (every chain verified by full simulation, laid where the assembly lays it)';
   $('plan').innerHTML = result.assembly_svg;
+  showFrames(result);
   const v = d.verification;
   const p = d.parameters;
   judgedFit(scores, v, p, 'assembly: ');
