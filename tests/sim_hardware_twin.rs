@@ -3,10 +3,11 @@
 //! ground friction is Coulomb's and takes energy out, its walls do not pass through each other,
 //! and its runs do not depend on the number of threads.
 use softfold::characterize::hardware::{fold_runs, measure_ring};
+use softfold::sim::bending;
 use softfold::sim::friction::kept;
 use softfold::sim::{
     fold, Backend, CellSpec, CellType, FoldOutcome, HardwareSpread, Sequence, SimConfig, Softness,
-    SoftnessPreset,
+    SoftnessPreset, Vec2,
 };
 
 /// The hardware's magnets: 150 g of holding force.
@@ -118,12 +119,7 @@ fn ground_friction_dissipates_and_holds() {
     let (mu, g, h, v0) = (0.1, 9.80665, 1e-4, 0.05);
     let (mut v, mut travelled, mut steps) = (v0, 0.0, 0);
     while v > 1e-4 && steps < 100_000 {
-        let next = kept(
-            softfold::sim::Vec2::new(v * h, 0.0),
-            mu * g * h * h,
-            1e-5 * h,
-        )
-        .x / h;
+        let next = kept(Vec2::new(v * h, 0.0), mu * g * h * h, 1e-5 * h).x / h;
         assert!(
             next < v && next >= 0.0,
             "friction gave energy: {v} -> {next}"
@@ -142,17 +138,17 @@ fn ground_friction_dissipates_and_holds() {
     held.sim.hardware.as_mut().unwrap().friction_coefficient = 1.0;
     let model = held.model().unwrap();
     let n = model.n;
-    let start: Vec<softfold::sim::Vec2> = model
+    let start: Vec<Vec2> = model
         .initial_positions()
         .chunks(n)
-        .map(|ring| ring.iter().sum::<softfold::sim::Vec2>() / n as f64)
+        .map(|ring| ring.iter().sum::<Vec2>() / n as f64)
         .collect();
     let outcome = fold(&model, Backend::Fast, &mut |_, _| {}).unwrap();
     let moved = outcome
         .centers
         .iter()
         .zip(&start)
-        .map(|(c, s)| (softfold::sim::Vec2::new(c[0], c[1]) - s).norm())
+        .map(|(c, s)| (Vec2::new(c[0], c[1]) - s).norm())
         .fold(0.0, f64::max);
     eprintln!(
         "held pair: cells moved {moved} m, alpha {:?}",
@@ -162,6 +158,81 @@ fn ground_friction_dissipates_and_holds() {
     // travel tens of millimetres towards each other.
     assert!(moved < 1e-3, "a cell moved {moved} m");
     assert_eq!(outcome.contact_fraction, vec![0.0]);
+}
+
+/// Energy and angular momentum: two max_soft cells pressed together at 2 N, with friction and
+/// damping off, keep what energy they have (kinetic, the rings' bending, the magnets' and the
+/// walls' potential) but for what their walls' inelastic collisions take, and, released at
+/// rest, never start to spin. (The fast backend's projections once took their directions at
+/// the predicted positions: such a pair spun up to 8 turns a second within 2 s and gained
+/// 0.03 J, more than its magnets hold.)
+#[test]
+fn pressed_cells_neither_gain_energy_nor_spin() {
+    let mut pair = chain(2, SoftnessPreset::MaxSoft);
+    pair.magnet_force_n = 2.0;
+    pair.sim.relative_damping_rate = 0.0;
+    pair.sim.hardware.as_mut().unwrap().friction_coefficient = 0.0;
+    let model = pair.model().unwrap();
+    let twin = model.hardware.as_ref().unwrap();
+    let law = (
+        model.magnet_force_n,
+        model.cfg.interaction_radius,
+        model.cfg.same_poles_repel,
+    );
+    let mass = |b: usize| model.body_mass(b);
+    let energy = |x: &[Vec2], v: &[Vec2]| {
+        let kinetic: f64 = (0..x.len())
+            .map(|b| 0.5 * mass(b) * v[b].norm_squared())
+            .sum();
+        kinetic + bending::energy(&model, x) + twin.potential_energy(x, model.n, law)
+    };
+    let spin = |x: &[Vec2], v: &[Vec2]| {
+        let total: f64 = (0..x.len()).map(mass).sum();
+        let centre = (0..x.len()).map(|b| x[b] * mass(b)).sum::<Vec2>() / total;
+        let (mut momentum, mut inertia) = (0.0, 0.0);
+        for b in 0..x.len() {
+            momentum += mass(b) * (x[b] - centre).perp(&v[b]);
+            inertia += mass(b) * (x[b] - centre).norm_squared();
+        }
+        momentum / inertia
+    };
+    let mut sim = Backend::Fast.start(&model);
+    for _ in 0..200 {
+        sim.step();
+    }
+    let (x, v) = (sim.positions(), sim.velocities());
+    let pressed = energy(x, v);
+    assert!(pressed < 0.0, "the magnets hold the pair: {pressed} J");
+    let (mut highest, mut fastest_spin) = (f64::NEG_INFINITY, 0.0_f64);
+    for _ in 0..400 {
+        sim.step();
+        let (x, v) = (sim.positions(), sim.velocities());
+        highest = highest.max(energy(x, v));
+        fastest_spin = fastest_spin.max(spin(x, v).abs());
+    }
+    eprintln!("pressed {pressed} J, highest after {highest} J, fastest spin {fastest_spin} rad/s");
+    assert!(
+        highest <= pressed + 1e-3 * pressed.abs(),
+        "energy rose from {pressed} J to {highest} J"
+    );
+    assert!(
+        fastest_spin < 1e-3,
+        "the pair spins at {fastest_spin} rad/s"
+    );
+}
+
+/// Three max_soft cells pulled hard (2 N, beyond the hardware's 1.5) fold and come to rest on
+/// the bench's friction, as a chain does: their kinetic energy once stayed at 0.01 J.
+#[test]
+fn a_soft_triple_pulled_hard_comes_to_rest() {
+    let mut triple = chain(3, SoftnessPreset::MaxSoft);
+    triple.magnet_force_n = 2.0;
+    let outcome = folded(&triple);
+    eprintln!(
+        "max_soft triple at 2 N: alpha {:?} deg after {} steps",
+        outcome.alpha_deg, outcome.steps
+    );
+    assert!(outcome.alpha_deg[0] < 150.0, "{:?}", outcome.alpha_deg);
 }
 
 /// The noise model's runs (fabrication and release spread) come out bit-identical on one

@@ -31,7 +31,13 @@ fn turning(before: Vec2, z: Vec2, next: Vec2) -> (f64, [Vec2; 3]) {
     let (e1, e2) = (z - before, next - z);
     let perp = |e: Vec2| Vec2::new(-e.y, e.x) / e.norm_squared();
     let (g1, g2) = (perp(e1), perp(e2));
-    (e1.perp(&e2).atan2(e1.dot(&e2)), [g1, -g1 - g2, g2])
+    (turning_angle(before, z, next), [g1, -g1 - g2, g2])
+}
+
+/// The turning at body `z` between the hinge from `before` and the one to `next`, rad.
+fn turning_angle(before: Vec2, z: Vec2, next: Vec2) -> f64 {
+    let (e1, e2) = (z - before, next - z);
+    e1.perp(&e2).atan2(e1.dot(&e2))
 }
 
 /// The hinge stiffness of a ring of bending stiffness `ei` (N m^2): `EI / l`, N m per radian.
@@ -90,9 +96,7 @@ pub struct BendingSolver {
     /// Position of each body's turning in the banded order.
     order: Vec<usize>,
     cells: Vec<RingSystem>,
-    /// Scratch: every body's turning error and gradient, the right-hand side.
-    errors: Vec<f64>,
-    gradients: Vec<[Vec2; 3]>,
+    /// Scratch: the right-hand side.
     rhs: Vec<f64>,
 }
 
@@ -103,6 +107,8 @@ struct RingSystem {
     alpha: f64,
     inverse_mass: f64,
     lambda: Vec<f64>,
+    /// Every body's turning gradient at the substep's start.
+    gradients: Vec<[Vec2; 3]>,
 }
 
 /// Half-bandwidth of a ring's system in [`banded_order`]: turnings two bodies apart share a body.
@@ -122,47 +128,52 @@ impl BendingSolver {
                 alpha: 1.0 / (hinge_stiffness(model, cell.bending_stiffness_n_m2) * h * h),
                 inverse_mass: 1.0 / model.cell_body_mass[i],
                 lambda: vec![0.0; n],
+                gradients: vec![[Vec2::zeros(); 3]; n],
             })
             .collect();
         Some(Self {
             n,
             order: banded_order(n),
             cells,
-            errors: vec![0.0; n],
-            gradients: vec![[Vec2::zeros(); 3]; n],
             rhs: vec![0.0; n],
         })
     }
 
-    /// Zeroes the multipliers for a new substep.
-    pub fn start_substep(&mut self) {
-        for cell in &mut self.cells {
+    /// Zeroes the multipliers for a new substep and takes the turnings' gradients at its start,
+    /// `start`: the passes move bodies along them only (SHAKE's directions, which keep the
+    /// rings' angular momentum, [`super::constraints::EqualityConstraints::start_substep_at`]).
+    pub fn start_substep(&mut self, start: &[Vec2]) {
+        let n = self.n;
+        for (i, cell) in self.cells.iter_mut().enumerate() {
             cell.lambda.iter_mut().for_each(|l| *l = 0.0);
+            let gradients = &mut cell.gradients;
+            for_each_turning(&start[i * n..(i + 1) * n], |k, _, gradient| {
+                gradients[k] = gradient;
+            });
         }
     }
 
-    /// One pass: every ring moved by one XPBD step of its bending constraints, its system
-    /// factored afresh at `positions` when `refactor` (once per step).
+    /// One pass: every ring moved by one XPBD step of its bending constraints along the
+    /// gradients at the substep's start, its system factored afresh there when `refactor`
+    /// (once per step).
     pub fn project(&mut self, positions: &mut [Vec2], refactor: bool) {
         let n = self.n;
+        let rest = rest_turning(n);
         for (i, cell) in self.cells.iter_mut().enumerate() {
             let ring = &mut positions[i * n..(i + 1) * n];
-            let (errors, gradients) = (&mut self.errors, &mut self.gradients);
-            for_each_turning(ring, |k, error, gradient| {
-                errors[k] = error;
-                gradients[k] = gradient;
-            });
             if refactor {
-                cell.factor = ring_factor(gradients, &self.order, cell.inverse_mass, cell.alpha);
+                cell.factor =
+                    ring_factor(&cell.gradients, &self.order, cell.inverse_mass, cell.alpha);
             }
             for k in 0..n {
-                self.rhs[self.order[k]] = -(self.errors[k] + cell.alpha * cell.lambda[k]);
+                let error = turning_angle(ring[(k + n - 1) % n], ring[k], ring[(k + 1) % n]) - rest;
+                self.rhs[self.order[k]] = -(error + cell.alpha * cell.lambda[k]);
             }
             cell.factor.solve(&mut self.rhs);
             for k in 0..n {
                 let step = self.rhs[self.order[k]];
                 cell.lambda[k] += step;
-                for (d, g) in self.gradients[k].iter().enumerate() {
+                for (d, g) in cell.gradients[k].iter().enumerate() {
                     ring[(k + n + d - 1) % n] += g * (step * cell.inverse_mass);
                 }
             }

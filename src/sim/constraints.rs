@@ -143,25 +143,46 @@ impl EqualityConstraints {
 
     /// Values and gradients of every row at `x`.
     fn evaluate(&mut self, x: &[Vec2]) {
+        self.evaluate_gradients(x);
+        self.evaluate_values(x);
+    }
+
+    /// The touching point of the hinge from body `a` to `a1`, `x_a + M (x_a1 - x_a)`.
+    fn touching_point(&self, x: &[Vec2], a: usize, a1: usize) -> Vec2 {
         let m = self.lever;
-        let apply =
-            |v: Vec2| Vec2::new(m[0][0] * v.x + m[0][1] * v.y, m[1][0] * v.x + m[1][1] * v.y);
+        let v = x[a1] - x[a];
+        x[a] + Vec2::new(m[0][0] * v.x + m[0][1] * v.y, m[1][0] * v.x + m[1][1] * v.y)
+    }
+
+    /// Every row's value at `x`.
+    fn evaluate_values(&mut self, x: &[Vec2]) {
+        for (r, row) in self.rows.iter().enumerate() {
+            self.values[r] = match *row {
+                Row::Hinge { a, b } => (x[b] - x[a]).norm() - self.diameter,
+                Row::Pivot { a, b, axis } => {
+                    let p_a = self.touching_point(x, a, self.next_body(a));
+                    let p_b = self.touching_point(x, b, self.next_body(b));
+                    (p_a - p_b)[axis]
+                }
+            };
+        }
+    }
+
+    /// Every row's gradient at `x`.
+    fn evaluate_gradients(&mut self, x: &[Vec2]) {
+        let m = self.lever;
         for (r, row) in self.rows.iter().enumerate() {
             match *row {
                 Row::Hinge { a, b } => {
                     let d = x[b] - x[a];
                     let length = d.norm();
                     let u = if length > 0.0 { d / length } else { Vec2::x() };
-                    self.values[r] = length - self.diameter;
                     self.entries[r][0] = (a, -u);
                     self.entries[r][1] = (b, u);
                     self.entry_count[r] = 2;
                 }
                 Row::Pivot { a, b, axis } => {
                     let (a1, b1) = (self.next_body(a), self.next_body(b));
-                    let p_a = x[a] + apply(x[a1] - x[a]);
-                    let p_b = x[b] + apply(x[b1] - x[b]);
-                    self.values[r] = (p_a - p_b)[axis];
                     // d P / d x_k for the hinge's far body is row `axis` of M, for the body
                     // itself row `axis` of I - M.
                     let lever = Vec2::new(m[axis][0], m[axis][1]);
@@ -205,7 +226,29 @@ impl EqualityConstraints {
     /// factored state (a chain started from another model's rest state, pushed apart by its
     /// contacts) the quasi-Newton steps grow the error tenfold per pass instead of shrinking it.
     pub fn project_again(&mut self, x: &mut [Vec2], bound: f64) -> f64 {
-        self.evaluate(x);
+        self.evaluate_gradients(x);
+        self.project_along_start(x, bound)
+    }
+
+    /// Takes the constraints' directions of a substep at its start, `start` (SHAKE, Ryckaert,
+    /// Ciccotti and Berendsen 1977), factoring `J W J^T` there when `refactor`: the passes'
+    /// [`EqualityConstraints::project_along_start`] then move bodies only along them, which
+    /// keeps the chain's linear and angular momentum exactly, where directions taken at the
+    /// predicted positions turn a little with every pair that rotates in the substep and push
+    /// the chain round ([`super::xpbd_backend`]).
+    pub fn start_substep_at(&mut self, start: &[Vec2], refactor: bool) {
+        self.evaluate_gradients(start);
+        if refactor {
+            self.factor();
+        }
+    }
+
+    /// One quasi-Newton step towards every constraint at `x` along the directions of
+    /// [`EqualityConstraints::start_substep_at`], refactoring there when the largest error
+    /// exceeds `bound` (as [`EqualityConstraints::project_again`]). Returns the largest
+    /// constraint error before the step, simulation m.
+    pub fn project_along_start(&mut self, x: &mut [Vec2], bound: f64) -> f64 {
+        self.evaluate_values(x);
         let error = self.largest_error();
         if error > bound {
             self.factor();

@@ -170,6 +170,57 @@ impl HardwareChain {
         ((self.length / s).powi(4) - self.shift).max(0.0)
     }
 
+    /// The work the law does on two magnets of opposite poles whose points are `d` m apart as
+    /// they part to the connector range, J per N of holding force: the pair's potential,
+    /// `-integral of` [`Self::force_per_holding_force`] `from d to the range`, negated.
+    fn work_per_holding_force(&self, d: f64, range: f64) -> f64 {
+        let (l, s) = (self.length, d + self.separation_offset);
+        let cut = (range + self.separation_offset).max(l);
+        if s >= cut {
+            return 0.0;
+        }
+        let inside = (l - s).max(0.0) * (1.0 - self.shift);
+        let from = s.max(l);
+        let dipole = l.powi(4) / 3.0 * (from.powi(-3) - cut.powi(-3));
+        inside + dipole - self.shift * (cut - from)
+    }
+
+    /// The potential energy of the magnets (with `law` as [`Self::add_magnet_forces`]) and of
+    /// the walls pressed together ([`Self::add_wall_forces`]) at `positions` (`n` bodies per
+    /// membrane), J: what the forces this chain adds explicitly store. Over every pair, for
+    /// checks and diagnoses, not for the step.
+    pub fn potential_energy(
+        &self,
+        positions: &[Vec2],
+        n: usize,
+        (holding_force_n, range, repel): (f64, f64, bool),
+    ) -> f64 {
+        let pivot = |lo: usize, hi: usize| hi / n == lo / n + 1 && lo % n == 0 && hi % n == n / 2;
+        let reach = self.body_diameter;
+        let mut walls = 0.0;
+        for a in 0..positions.len() {
+            for b in a + 1..positions.len() {
+                let r = (positions[b] - positions[a]).norm();
+                if a / n != b / n && !pivot(a, b) && r < reach {
+                    walls += 0.5 * self.wall_stiffness * (reach - r).powi(2);
+                }
+            }
+        }
+        let points = self.magnet_positions(positions);
+        let per_cell = self.magnets_per_cell;
+        let mut magnets = 0.0;
+        for a in 0..points.len() {
+            for b in a + 1..points.len() {
+                let like = self.magnets[a].charge * self.magnets[b].charge;
+                if a / per_cell != b / per_cell && (like < 0.0 || repel) {
+                    let r = (points[a] - points[b]).norm();
+                    magnets += holding_force_n * like * self.work_per_holding_force(r, range);
+                }
+            }
+        }
+        walls + magnets
+    }
+
     /// Adds the magnets' forces, `holding_force_n` N at contact of two magnets, to `forces`,
     /// each magnet's force shared by its two bodies; magnets of one cell do not act on each
     /// other, like poles push only with `repel`.
@@ -236,6 +287,30 @@ mod tests {
         let north = magnets.iter().filter(|m| m.charge > 0.0).count();
         // Type A: upper front, lower front and upper back north.
         assert_eq!(north, 24);
+    }
+
+    /// The pair's potential is the law's work: its change over a small step is the force, and
+    /// it ends at the connector range.
+    #[test]
+    fn the_magnets_potential_is_the_work_of_their_law() {
+        let cfg = SimConfig::hardware_twin();
+        let twin = chain(&cfg);
+        let range = cfg.interaction_radius;
+        let touching = 2.0 * cfg.body_radius();
+        // Either side of where the magnets meet (the law's kink), at touching walls and between.
+        let meet = twin.contact_diameter;
+        for d in [meet - 1e-4, meet + 1e-5, touching, 0.5 * (touching + range)] {
+            let step = 1e-7;
+            let slope = (twin.work_per_holding_force(d - step, range)
+                - twin.work_per_holding_force(d + step, range))
+                / (2.0 * step);
+            let force = twin.force_per_holding_force(d);
+            assert!(
+                (slope - force).abs() < 1e-6 * force.max(1e-3),
+                "{d}: {slope} against {force}"
+            );
+        }
+        assert_eq!(twin.work_per_holding_force(range, range), 0.0);
     }
 
     /// The law holds with the holding force at the magnets' own contact, falls as the fourth

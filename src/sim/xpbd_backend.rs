@@ -13,6 +13,16 @@
 //! a banded linear solve, so a ring's hinges hold to rounding after two or three passes instead
 //! of the n^2 Gauss-Seidel passes a ring of n single hinges would need), then pushes touching
 //! bodies apart.
+//!
+//! The twin's projections (joints, contacts, bending) move bodies along the constraints'
+//! directions at the substep's start (SHAKE, Ryckaert, Ciccotti and Berendsen 1977), which keeps
+//! the chain's linear and angular momentum exactly. Directions at the predicted positions, as
+//! the paper model's projections take them, turn a little with every pair that rotates within
+//! the substep, and each projection then puts in angular momentum in proportion to the force
+//! it holds; the twin's contacts hold its magnets' pull at contact, a thousand times a body's
+//! weight, and a pair pressed at 2 N without friction spun up to 8 turns a second within 2 s
+//! (docs/experiments/2026-12-twin-energy.md). The paper model's forces are a hundred times
+//! weaker at its scale; its projections are kept as they were, its folds bit-identical.
 use super::bending::BendingSolver;
 use super::chain::{for_each_area_gradient, polygon_area, ChainModel, Vec2};
 use super::constraints::EqualityConstraints;
@@ -211,8 +221,15 @@ impl<'a> XpbdSim<'a> {
         // projected plainly, so they never push bodies further apart than touching.
         // The error bound of the substep's later passes, above which they refactor.
         let mut diverging_error = f64::INFINITY;
+        // The twin's contacts hold its magnets' pull, thousands of times its bodies' weight:
+        // there its projections move bodies along their directions at the substep's start.
+        let along_start = self.bending.is_some();
+        if along_start {
+            self.equality
+                .start_substep_at(&self.previous, first_substep);
+        }
         if let Some(bending) = &mut self.bending {
-            bending.start_substep();
+            bending.start_substep(&self.previous);
         }
         if let Some(friction) = &mut self.friction {
             friction.start_substep();
@@ -225,7 +242,10 @@ impl<'a> XpbdSim<'a> {
                 Some(bending) => bending.project(&mut self.positions, pass == 0 && first_substep),
                 None => self.correct_pressure(h),
             }
-            let error = if pass == 0 && first_substep {
+            let error = if along_start {
+                self.equality
+                    .project_along_start(&mut self.positions, diverging_error)
+            } else if pass == 0 && first_substep {
                 self.equality.project(&mut self.positions)
             } else {
                 self.equality
@@ -236,7 +256,19 @@ impl<'a> XpbdSim<'a> {
             }
             let contacts = &mut self.contacts;
             for (&(a, b), push) in contacts.neighbours.pairs().iter().zip(&mut contacts.push) {
-                *push = separate(&mut self.positions, &self.weights, (a, b), diameter, *push);
+                *push = if along_start {
+                    let normal = self.previous[b as usize] - self.previous[a as usize];
+                    separate_along(
+                        &mut self.positions,
+                        &self.weights,
+                        (a, b),
+                        normal,
+                        diameter,
+                        *push,
+                    )
+                } else {
+                    separate(&mut self.positions, &self.weights, (a, b), diameter, *push)
+                };
             }
             if let Some(friction) = &mut self.friction {
                 friction.project(&mut self.positions, &self.previous);
@@ -278,10 +310,42 @@ fn separate(
         return pushed;
     }
     let next = (pushed + rest - length).max(0.0);
-    let correction = d * ((pushed - next) / length);
+    move_apart(positions, weights, (a, b), d * ((next - pushed) / length));
+    next
+}
+
+/// Moves body `b` by `apart` and body `a` against it, each in proportion to its inverse mass.
+fn move_apart(positions: &mut [Vec2], weights: &[f64], (a, b): (usize, usize), apart: Vec2) {
     let total = weights[a] + weights[b];
-    positions[a] += correction * (weights[a] / total);
-    positions[b] -= correction * (weights[b] / total);
+    positions[a] -= apart * (weights[a] / total);
+    positions[b] += apart * (weights[b] / total);
+}
+
+/// Like [`separate`], but moving the bodies along `normal` (their line at the substep's start,
+/// SHAKE's direction) by the linearised step that brings them `rest` apart: the contact then
+/// pushes no pair round, whatever it turned in the substep. `pushed` is the push along it so far.
+fn separate_along(
+    positions: &mut [Vec2],
+    weights: &[f64],
+    (a, b): (u32, u32),
+    normal: Vec2,
+    rest: f64,
+    pushed: f64,
+) -> f64 {
+    let (a, b) = (a as usize, b as usize);
+    let d = positions[b] - positions[a];
+    let (length, normal_length) = (d.norm(), normal.norm());
+    if length == 0.0 || normal_length == 0.0 {
+        return pushed;
+    }
+    let n = normal / normal_length;
+    // Moving the two bodies apart along `n` by `s` lengthens their line by `s n . d / |d|`.
+    let rate = n.dot(&d) / length;
+    if rate <= 0.0 {
+        return pushed;
+    }
+    let next = (pushed + (rest - length) / rate).max(0.0);
+    move_apart(positions, weights, (a, b), n * (next - pushed));
     next
 }
 
