@@ -31,13 +31,16 @@ fn turning(before: Vec2, z: Vec2, next: Vec2) -> (f64, [Vec2; 3]) {
     let (e1, e2) = (z - before, next - z);
     let perp = |e: Vec2| Vec2::new(-e.y, e.x) / e.norm_squared();
     let (g1, g2) = (perp(e1), perp(e2));
-    (turning_angle(before, z, next), [g1, -g1 - g2, g2])
+    (e1.perp(&e2).atan2(e1.dot(&e2)), [g1, -g1 - g2, g2])
 }
 
-/// The turning at body `z` between the hinge from `before` and the one to `next`, rad.
-fn turning_angle(before: Vec2, z: Vec2, next: Vec2) -> f64 {
-    let (e1, e2) = (z - before, next - z);
-    e1.perp(&e2).atan2(e1.dot(&e2))
+/// The gradient `gradient` of body `k`'s turning times the positions of its three bodies in
+/// `ring`, rad.
+fn linear_turning(ring: &[Vec2], k: usize, gradient: &[Vec2; 3]) -> f64 {
+    let n = ring.len();
+    (0..3)
+        .map(|d| gradient[d].dot(&ring[(k + n + d - 1) % n]))
+        .sum()
 }
 
 /// The hinge stiffness of a ring of bending stiffness `ei` (N m^2): `EI / l`, N m per radian.
@@ -109,6 +112,10 @@ struct RingSystem {
     lambda: Vec<f64>,
     /// Every body's turning gradient at the substep's start.
     gradients: Vec<[Vec2; 3]>,
+    /// Every body's turning error at the substep's start less its gradient there times the
+    /// positions there: the error linearised about the start is this plus the gradient times
+    /// the positions, rad.
+    offsets: Vec<f64>,
 }
 
 /// Half-bandwidth of a ring's system in [`banded_order`]: turnings two bodies apart share a body.
@@ -129,6 +136,7 @@ impl BendingSolver {
                 inverse_mass: 1.0 / model.cell_body_mass[i],
                 lambda: vec![0.0; n],
                 gradients: vec![[Vec2::zeros(); 3]; n],
+                offsets: vec![0.0; n],
             })
             .collect();
         Some(Self {
@@ -139,16 +147,22 @@ impl BendingSolver {
         })
     }
 
-    /// Zeroes the multipliers for a new substep and takes the turnings' gradients at its start,
-    /// `start`: the passes move bodies along them only (SHAKE's directions, which keep the
-    /// rings' angular momentum, [`super::constraints::EqualityConstraints::start_substep_at`]).
+    /// Zeroes the multipliers for a new substep and linearises the turnings about its start,
+    /// `start`: the passes move bodies along the gradients there only (SHAKE's directions, which
+    /// keep the rings' angular momentum,
+    /// [`super::constraints::EqualityConstraints::start_substep_at`]) and take the turning
+    /// errors from the linearisation (bodies move a thousandth of a hinge in a substep, so it is
+    /// off by about a millionth of a radian, and exact at rest), one `atan2` per body and
+    /// substep instead of one per pass.
     pub fn start_substep(&mut self, start: &[Vec2]) {
         let n = self.n;
         for (i, cell) in self.cells.iter_mut().enumerate() {
             cell.lambda.iter_mut().for_each(|l| *l = 0.0);
-            let gradients = &mut cell.gradients;
-            for_each_turning(&start[i * n..(i + 1) * n], |k, _, gradient| {
+            let ring = &start[i * n..(i + 1) * n];
+            let (gradients, offsets) = (&mut cell.gradients, &mut cell.offsets);
+            for_each_turning(ring, |k, error, gradient| {
                 gradients[k] = gradient;
+                offsets[k] = error - linear_turning(ring, k, &gradient);
             });
         }
     }
@@ -158,7 +172,6 @@ impl BendingSolver {
     /// (once per step).
     pub fn project(&mut self, positions: &mut [Vec2], refactor: bool) {
         let n = self.n;
-        let rest = rest_turning(n);
         for (i, cell) in self.cells.iter_mut().enumerate() {
             let ring = &mut positions[i * n..(i + 1) * n];
             if refactor {
@@ -166,7 +179,7 @@ impl BendingSolver {
                     ring_factor(&cell.gradients, &self.order, cell.inverse_mass, cell.alpha);
             }
             for k in 0..n {
-                let error = turning_angle(ring[(k + n - 1) % n], ring[k], ring[(k + 1) % n]) - rest;
+                let error = cell.offsets[k] + linear_turning(ring, k, &cell.gradients[k]);
                 self.rhs[self.order[k]] = -(error + cell.alpha * cell.lambda[k]);
             }
             cell.factor.solve(&mut self.rhs);
