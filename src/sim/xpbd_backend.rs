@@ -21,8 +21,8 @@
 //! the substep, and each projection then puts in angular momentum in proportion to the force
 //! it holds; the twin's contacts hold its magnets' pull at contact, a thousand times a body's
 //! weight, and a pair pressed at 2 N without friction spun up to 8 turns a second within 2 s
-//! (docs/experiments/2026-12-twin-energy.md). The paper model's forces are a hundred times
-//! weaker at its scale; its projections are kept as they were, its folds bit-identical.
+//! (docs/experiments/2026-12-twin-energy.md). The paper model's projections are kept as they
+//! were (its chains settle; not measured for the same error), its folds bit-identical.
 use super::bending::BendingSolver;
 use super::chain::{for_each_area_gradient, polygon_area, ChainModel, Vec2};
 use super::constraints::EqualityConstraints;
