@@ -22,6 +22,11 @@ Progress = Callable[[str, int, int], Any]
 _SEQUENCE_KEYS = ("cells", "magnet_force_n", "sim", "initial_joint_angles_deg")
 
 
+def _sequence_of(design: Dict[str, Any]) -> Dict[str, Any]:
+    """The SEQ.json part of a design (or of one chain of several): its cells, force and sim."""
+    return {k: design[k] for k in _SEQUENCE_KEYS if k in design}
+
+
 def _target(target: Any, name: Optional[str], closed: bool) -> _softfold.Target:
     """A target from a built-in name, a path, a boolean image or an (n, 2) array of points."""
     if isinstance(target, (str, os.PathLike)):
@@ -82,7 +87,7 @@ class _Sequenced(_Report):
 
     def sequence(self) -> Dict[str, Any]:
         """The cell sequence as a SEQ.json dict (cells, magnet_force_n, sim)."""
-        return {k: self.report[k] for k in _SEQUENCE_KEYS if k in self.report}
+        return _sequence_of(self.report)
 
     @property
     def cells(self) -> int:
@@ -277,7 +282,7 @@ class Assembly(_Report):
 
     def sequences(self) -> List[Dict[str, Any]]:
         """Every chain's cell sequence as a SEQ.json dict, for ``simulate``."""
-        return [{k: c[k] for k in _SEQUENCE_KEYS if k in c} for c in self.report["chains"]]
+        return [_sequence_of(c) for c in self.report["chains"]]
 
     @property
     def cells(self) -> int:

@@ -18,7 +18,7 @@ use softfold::design::report::prediction_json;
 use softfold::design::{DesignConfig, DesignError, Reporter, SoftnessMode};
 use softfold::output::pretty_json;
 use softfold::shape::{
-    curvature_entropy, turning_angles, Shapes, BUILTIN_SHAPES, BUILTIN_TARGETS, MIN_BIN_WIDTH_DEG,
+    builtin_listing, curvature_entropy, turning_angles, Shapes, MIN_BIN_WIDTH_DEG,
 };
 use softfold::sim::run::{planned_steps, simulate as fold_sequence, SimOverrides};
 use softfold::sim::{fold, Backend, Sequence};
@@ -347,11 +347,7 @@ fn simulate(
 /// The built-in targets: (name, description) pairs, those of several shapes (`EPFL`) last.
 #[pyfunction]
 fn targets() -> Vec<(&'static str, &'static str)> {
-    BUILTIN_TARGETS
-        .iter()
-        .map(|&(name, description, _)| (name, description))
-        .chain(BUILTIN_SHAPES.iter().copied())
-        .collect()
+    builtin_listing()
 }
 
 /// Curvature entropy of cell centres: (bits, nats, turning angles in deg, [(bin centre deg,

@@ -11,7 +11,7 @@ use softfold::design::{cell_counts, plan_layouts_of, DesignConfig};
 use softfold::numeric::fixed;
 use softfold::render::plot::Canvas;
 use softfold::shape::{
-    turning_angles, CentrelineGraph, ChainPath, SourceKind, Target, BUILTIN_SHAPES, BUILTIN_TARGETS,
+    builtin_listing, turning_angles, CentrelineGraph, ChainPath, SourceKind, Target,
 };
 use softfold::sim::MAX_CELLS;
 
@@ -160,14 +160,9 @@ pub fn run(args: Args) -> Result<()> {
 }
 
 fn list(json: bool) -> Result<()> {
-    let listing: Vec<Listing> = BUILTIN_TARGETS
-        .iter()
-        .map(|&(name, description, _)| Listing { name, description })
-        .chain(
-            BUILTIN_SHAPES
-                .iter()
-                .map(|&(name, description)| Listing { name, description }),
-        )
+    let listing: Vec<Listing> = builtin_listing()
+        .into_iter()
+        .map(|(name, description)| Listing { name, description })
         .collect();
     if json {
         outln!("{}", serde_json::to_string_pretty(&listing)?);

@@ -12,7 +12,7 @@ use axum::Json;
 use futures_util::stream::{self, Stream};
 use serde::de::DeserializeOwned;
 use softfold::design::{CancelFlag, DesignConfig};
-use softfold::shape::{BUILTIN_SHAPES, BUILTIN_TARGETS};
+use softfold::shape::builtin_listing;
 use tokio::sync::mpsc;
 
 use super::design_job::{DesignEvent, DesignJob, DesignRequest};
@@ -25,10 +25,8 @@ use super::AppState;
 /// `GET /api/targets`: the built-in targets, as `softfold targets` lists them, those of several
 /// shapes (`EPFL`) last.
 pub async fn targets() -> Json<serde_json::Value> {
-    let list: Vec<_> = BUILTIN_TARGETS
-        .iter()
-        .map(|&(name, description, _)| (name, description))
-        .chain(BUILTIN_SHAPES.iter().copied())
+    let list: Vec<_> = builtin_listing()
+        .into_iter()
         .map(|(name, description)| serde_json::json!({ "name": name, "description": description }))
         .collect();
     Json(list.into())

@@ -4,7 +4,7 @@ use std::path::Path;
 
 use base64::Engine;
 use serde::Deserialize;
-use softfold::shape::{builtin_names, PolylineFile, Shapes, Target, BUILTIN_SHAPES};
+use softfold::shape::{builtin_listing, builtin_listing_names, PolylineFile, Shapes, Target};
 
 use super::error::ApiError;
 
@@ -110,7 +110,7 @@ impl NamedTarget {
 
 /// Whether `name` is a built-in target, of one shape or several.
 fn is_builtin(name: &str) -> bool {
-    builtin_names().contains(&name) || BUILTIN_SHAPES.iter().any(|&(n, _)| n == name)
+    builtin_listing().iter().any(|&(n, _)| n == name)
 }
 
 impl TargetInput {
@@ -124,11 +124,7 @@ impl TargetInput {
             }
             TargetInput::Builtin(name) => Err(ApiError::Unprocessable(format!(
                 "unknown built-in target `{name}` (built-ins: {})",
-                builtin_names()
-                    .into_iter()
-                    .chain(BUILTIN_SHAPES.iter().map(|&(n, _)| n))
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                builtin_listing_names()
             ))),
             TargetInput::Polyline(file) => {
                 let name = "drawn stroke";

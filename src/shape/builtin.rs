@@ -60,6 +60,24 @@ pub fn builtin_names() -> Vec<&'static str> {
     BUILTIN_TARGETS.iter().map(|&(name, _, _)| name).collect()
 }
 
+/// Every built-in target as (name, description): those of one shape, then those of several.
+pub fn builtin_listing() -> Vec<(&'static str, &'static str)> {
+    BUILTIN_TARGETS
+        .iter()
+        .map(|&(name, description, _)| (name, description))
+        .chain(BUILTIN_SHAPES.iter().copied())
+        .collect()
+}
+
+/// The names of [`builtin_listing`], comma-separated: what an unknown name is told to pick from.
+pub fn builtin_listing_names() -> String {
+    builtin_listing()
+        .iter()
+        .map(|&(name, _)| name)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// The SVG text of a built-in target (exact name).
 pub fn builtin_svg(name: &str) -> Option<&'static str> {
     BUILTIN_TARGETS

@@ -26,7 +26,10 @@ mod source;
 mod target;
 mod trails;
 
-pub use builtin::{builtin_names, builtin_svg, BUILTIN_SHAPES, BUILTIN_TARGETS};
+pub use builtin::{
+    builtin_listing, builtin_listing_names, builtin_names, builtin_svg, BUILTIN_SHAPES,
+    BUILTIN_TARGETS,
+};
 pub use complexity::{max_entropy_curves, uniform_distinct_angles, ComplexityPoint};
 pub use coverage::{disc_coverage, iou_discs, membrane_iou, DiscCoverage};
 pub use entropy::{curvature_entropy, turning_angles, Entropy, MIN_BIN_WIDTH_DEG};

@@ -2,7 +2,7 @@
 //! becomes one target or several ([`super::Shapes`]).
 use std::path::Path;
 
-use super::builtin::{builtin_names, builtin_svg, BUILTIN_SHAPES};
+use super::builtin::{builtin_listing_names, builtin_svg};
 use super::error::ShapeError;
 use super::mask::{Frame, Mask};
 use super::raster::{png_region, svg_region, ShapeCount};
@@ -22,7 +22,7 @@ pub(crate) enum Source {
 }
 
 impl Source {
-    /// A built-in target by name (see [`builtin_names`]) or a file by its extension: `.png`,
+    /// A built-in target by name (see [`super::builtin_listing`]) or a file by its extension: `.png`,
     /// `.svg` or `.json` (polyline); a picture of several shapes only when `count` allows it.
     pub(crate) fn load(spec: &str, count: ShapeCount) -> Result<Source, ShapeError> {
         let masked = |kind, (mask, frame)| Source::Mask { kind, mask, frame };
@@ -44,11 +44,7 @@ impl Source {
             } else {
                 ShapeError::UnknownTarget {
                     name: spec.to_string(),
-                    builtins: builtin_names()
-                        .into_iter()
-                        .chain(BUILTIN_SHAPES.iter().map(|&(name, _)| name))
-                        .collect::<Vec<_>>()
-                        .join(", "),
+                    builtins: builtin_listing_names(),
                 }
             });
         };

@@ -123,9 +123,8 @@ impl HardwareChain {
     ) {
         let reach = self.body_diameter;
         let bodies: Vec<u32> = (0..positions.len() as u32).collect();
-        let pivot = |lo: usize, hi: usize| hi / n == lo / n + 1 && lo % n == 0 && hi % n == n / 2;
         neighbours.update(&bodies, positions, reach, 0.5 * reach, |a, b| {
-            a / n != b / n && !pivot(a.min(b), a.max(b))
+            walls_touch(a, b, n)
         });
         for &(a, b) in neighbours.pairs() {
             let (a, b) = (a as usize, b as usize);
@@ -195,13 +194,12 @@ impl HardwareChain {
         n: usize,
         (holding_force_n, range, repel): (f64, f64, bool),
     ) -> f64 {
-        let pivot = |lo: usize, hi: usize| hi / n == lo / n + 1 && lo % n == 0 && hi % n == n / 2;
         let reach = self.body_diameter;
         let mut walls = 0.0;
         for a in 0..positions.len() {
             for b in a + 1..positions.len() {
                 let r = (positions[b] - positions[a]).norm();
-                if a / n != b / n && !pivot(a, b) && r < reach {
+                if walls_touch(a, b, n) && r < reach {
                     walls += 0.5 * self.wall_stiffness * (reach - r).powi(2);
                 }
             }
@@ -255,6 +253,15 @@ impl HardwareChain {
             }
         }
     }
+}
+
+/// Whether bodies `a` and `b` (`n` per membrane) are of different cells whose walls push when
+/// they touch: all but the two bodies a pivot joins (the first of a cell and the middle of the
+/// next), which the pivot holds apart.
+fn walls_touch(a: usize, b: usize, n: usize) -> bool {
+    let (lo, hi) = (a.min(b), a.max(b));
+    let pivot = hi / n == lo / n + 1 && lo % n == 0 && hi % n == n / 2;
+    lo / n != hi / n && !pivot
 }
 
 #[cfg(test)]
