@@ -88,24 +88,51 @@ impl BandedCholesky {
     /// Solves `A y = rhs` in place: `L z = rhs`, then `L^T y = z`, each unknown from its
     /// farthest neighbour in the band to its nearest, the one it waits on.
     pub(crate) fn solve(&self, y: &mut [f64]) {
+        solve_each(std::slice::from_ref(self), y);
+    }
+
+    /// Row `i` of the forward sweep of [`BandedCholesky::solve`] on `y`.
+    fn forward_row(&self, y: &mut [f64], i: usize) {
         let (b, w) = (self.band, self.band + 1);
-        for i in 0..self.size {
-            let first = i.saturating_sub(b);
-            let row = &self.forward[i * w + b + first - i..i * w + b];
-            let mut z = y[i] * self.inverse_diagonal[i];
-            for (l, y) in row.iter().zip(&y[first..i]) {
-                z -= l * y;
-            }
-            y[i] = z;
+        let first = i.saturating_sub(b);
+        let row = &self.forward[i * w + b + first - i..i * w + b];
+        let mut z = y[i] * self.inverse_diagonal[i];
+        for (l, y) in row.iter().zip(&y[first..i]) {
+            z -= l * y;
         }
-        for j in (0..self.size).rev() {
-            let last = (j + b).min(self.size - 1);
-            let column = &self.backward[j * w + 1..j * w + 1 + last - j];
-            let mut x = y[j] * self.inverse_diagonal[j];
-            for (l, y) in column.iter().zip(&y[j + 1..=last]).rev() {
-                x -= l * y;
-            }
-            y[j] = x;
+        y[i] = z;
+    }
+
+    /// Row `j` of the backward sweep of [`BandedCholesky::solve`] on `y`.
+    fn backward_row(&self, y: &mut [f64], j: usize) {
+        let (b, w) = (self.band, self.band + 1);
+        let last = (j + b).min(self.size - 1);
+        let column = &self.backward[j * w + 1..j * w + 1 + last - j];
+        let mut x = y[j] * self.inverse_diagonal[j];
+        for (l, y) in column.iter().zip(&y[j + 1..=last]).rev() {
+            x -= l * y;
+        }
+        y[j] = x;
+    }
+}
+
+/// [`BandedCholesky::solve`] of several factorizations of one size, each on its block of `ys`
+/// (the blocks one after another), row by row across them: the systems' sweeps are independent
+/// chains of dependent rows, so the processor overlaps their latencies instead of waiting on
+/// each in turn. Each system's result is its own solve's, to the bit.
+pub(crate) fn solve_each(factors: &[BandedCholesky], ys: &mut [f64]) {
+    let Some(size) = factors.first().map(|f| f.size) else {
+        return;
+    };
+    debug_assert!(factors.iter().all(|f| f.size == size) && ys.len() == size * factors.len());
+    for i in 0..size {
+        for (factor, y) in factors.iter().zip(ys.chunks_exact_mut(size)) {
+            factor.forward_row(y, i);
+        }
+    }
+    for j in (0..size).rev() {
+        for (factor, y) in factors.iter().zip(ys.chunks_exact_mut(size)) {
+            factor.backward_row(y, j);
         }
     }
 }
@@ -147,6 +174,34 @@ mod tests {
                     "row {i}: {row} against {expected}"
                 );
             }
+        }
+    }
+
+    /// Systems solved together give each one's own solve, to the bit.
+    #[test]
+    fn systems_solved_together_are_solved_each_as_alone() {
+        let (size, band) = (23, 4);
+        let factors: Vec<BandedCholesky> = (0..3)
+            .map(|c| {
+                let mut cholesky = BandedCholesky::default();
+                cholesky.reset(size, band);
+                for i in 0..size {
+                    for j in i.saturating_sub(band)..=i {
+                        let off = ((i * 5 + j * 7 + c * 3) % 11) as f64 * 0.1 - 0.5;
+                        cholesky.add(i, j, if i == j { 9.0 + c as f64 } else { off });
+                    }
+                }
+                cholesky.factor();
+                cholesky
+            })
+            .collect();
+        let rhs: Vec<f64> = (0..3 * size).map(|k| (k as f64 * 0.37).cos()).collect();
+        let mut together = rhs.clone();
+        solve_each(&factors, &mut together);
+        for (c, factor) in factors.iter().enumerate() {
+            let mut alone = rhs[c * size..(c + 1) * size].to_vec();
+            factor.solve(&mut alone);
+            assert_eq!(alone, together[c * size..(c + 1) * size]);
         }
     }
 }

@@ -17,7 +17,7 @@
 //! in the same pass hardly undoes it; a curvature constraint on positions (the discrete
 //! Laplacian of the round ring) had stretched the hinges, and the stiffest ring then took 16
 //! substeps and passes to converge.
-use super::banded::BandedCholesky;
+use super::banded::{solve_each, BandedCholesky};
 use super::chain::{ChainModel, Vec2};
 
 /// The rest turning of a ring of `n` bodies at each body, rad.
@@ -34,13 +34,19 @@ fn turning(before: Vec2, z: Vec2, next: Vec2) -> (f64, [Vec2; 3]) {
     (e1.perp(&e2).atan2(e1.dot(&e2)), [g1, -g1 - g2, g2])
 }
 
+/// The bodies of body `k`'s turning on a ring of `n`: the one before it, itself and the one
+/// after it.
+fn turning_bodies(k: usize, n: usize) -> [usize; 3] {
+    let before = if k == 0 { n - 1 } else { k - 1 };
+    let after = if k + 1 == n { 0 } else { k + 1 };
+    [before, k, after]
+}
+
 /// The gradient `gradient` of body `k`'s turning times the positions of its three bodies in
 /// `ring`, rad.
 fn linear_turning(ring: &[Vec2], k: usize, gradient: &[Vec2; 3]) -> f64 {
-    let n = ring.len();
-    (0..3)
-        .map(|d| gradient[d].dot(&ring[(k + n + d - 1) % n]))
-        .sum()
+    let bodies = turning_bodies(k, ring.len());
+    (0..3).map(|d| gradient[d].dot(&ring[bodies[d]])).sum()
 }
 
 /// The hinge stiffness of a ring of bending stiffness `ei` (N m^2): `EI / l`, N m per radian.
@@ -53,7 +59,8 @@ fn for_each_turning(ring: &[Vec2], mut each: impl FnMut(usize, f64, [Vec2; 3])) 
     let n = ring.len();
     let rest = rest_turning(n);
     for k in 0..n {
-        let (phi, gradient) = turning(ring[(k + n - 1) % n], ring[k], ring[(k + 1) % n]);
+        let [before, at, after] = turning_bodies(k, n);
+        let (phi, gradient) = turning(ring[before], ring[at], ring[after]);
         each(k, phi - rest, gradient);
     }
 }
@@ -70,8 +77,8 @@ pub fn add_forces(model: &ChainModel, positions: &[Vec2], forces: &mut [Vec2]) {
         let stiffness = hinge_stiffness(model, cell.bending_stiffness_n_m2);
         let cell_forces = &mut forces[i * n..(i + 1) * n];
         for_each_turning(model.cell_bodies(positions, i), |k, error, gradient| {
-            for (d, g) in gradient.iter().enumerate() {
-                cell_forces[(k + n + d - 1) % n] -= g * (stiffness * error);
+            for (b, g) in turning_bodies(k, n).into_iter().zip(&gradient) {
+                cell_forces[b] -= g * (stiffness * error);
             }
         });
     }
@@ -99,13 +106,14 @@ pub struct BendingSolver {
     /// Position of each body's turning in the banded order.
     order: Vec<usize>,
     cells: Vec<RingSystem>,
-    /// Scratch: the right-hand side.
+    /// Every ring's factored system, solved together ([`solve_each`]).
+    factors: Vec<BandedCholesky>,
+    /// Scratch: the right-hand sides, ring after ring.
     rhs: Vec<f64>,
 }
 
-/// One ring's system and its multipliers.
+/// One ring's multipliers and linearisation.
 struct RingSystem {
-    factor: BandedCholesky,
     /// `l / (EI h^2)`.
     alpha: f64,
     inverse_mass: f64,
@@ -126,12 +134,11 @@ impl BendingSolver {
     pub fn new(model: &ChainModel, h: f64) -> Option<Self> {
         let twin = model.hardware.as_ref()?;
         let n = model.n;
-        let cells = twin
+        let cells: Vec<RingSystem> = twin
             .cells
             .iter()
             .enumerate()
             .map(|(i, cell)| RingSystem {
-                factor: BandedCholesky::default(),
                 alpha: 1.0 / (hinge_stiffness(model, cell.bending_stiffness_n_m2) * h * h),
                 inverse_mass: 1.0 / model.cell_body_mass[i],
                 lambda: vec![0.0; n],
@@ -142,8 +149,9 @@ impl BendingSolver {
         Some(Self {
             n,
             order: banded_order(n),
+            factors: vec![BandedCholesky::default(); cells.len()],
+            rhs: vec![0.0; n * cells.len()],
             cells,
-            rhs: vec![0.0; n],
         })
     }
 
@@ -172,22 +180,33 @@ impl BendingSolver {
     /// (once per step).
     pub fn project(&mut self, positions: &mut [Vec2], refactor: bool) {
         let n = self.n;
-        for (i, cell) in self.cells.iter_mut().enumerate() {
-            let ring = &mut positions[i * n..(i + 1) * n];
+        for (((cell, factor), rhs), ring) in self
+            .cells
+            .iter()
+            .zip(&mut self.factors)
+            .zip(self.rhs.chunks_exact_mut(n))
+            .zip(positions.chunks_exact(n))
+        {
             if refactor {
-                cell.factor =
-                    ring_factor(&cell.gradients, &self.order, cell.inverse_mass, cell.alpha);
+                *factor = ring_factor(&cell.gradients, &self.order, cell.inverse_mass, cell.alpha);
             }
             for k in 0..n {
                 let error = cell.offsets[k] + linear_turning(ring, k, &cell.gradients[k]);
-                self.rhs[self.order[k]] = -(error + cell.alpha * cell.lambda[k]);
+                rhs[self.order[k]] = -(error + cell.alpha * cell.lambda[k]);
             }
-            cell.factor.solve(&mut self.rhs);
+        }
+        solve_each(&self.factors, &mut self.rhs);
+        for ((cell, rhs), ring) in self
+            .cells
+            .iter_mut()
+            .zip(self.rhs.chunks_exact(n))
+            .zip(positions.chunks_exact_mut(n))
+        {
             for k in 0..n {
-                let step = self.rhs[self.order[k]];
+                let step = rhs[self.order[k]];
                 cell.lambda[k] += step;
-                for (d, g) in cell.gradients[k].iter().enumerate() {
-                    ring[(k + n + d - 1) % n] += g * (step * cell.inverse_mass);
+                for (b, g) in turning_bodies(k, n).into_iter().zip(&cell.gradients[k]) {
+                    ring[b] += g * (step * cell.inverse_mass);
                 }
             }
         }

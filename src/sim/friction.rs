@@ -18,33 +18,55 @@ use super::chain::Vec2;
 /// and friction can take back `budget` m, regularised at `smooth` m (module docs). Never more
 /// than `free`, never less than `free - budget`.
 pub fn kept_length(free: f64, budget: f64, smooth: f64) -> f64 {
-    if free.is_nan() || free <= 0.0 || budget <= 0.0 {
-        return free.max(0.0);
-    }
+    kept_lengths([free], budget, smooth)[0]
+}
+
+/// Bodies whose Newton steps [`GroundFriction::project`] takes together.
+const GROUP: usize = 8;
+
+/// [`kept_length`] of several bodies at once: each body's Newton steps are the scalar ones, to
+/// the bit, but the bodies' steps are independent, so the processor overlaps their latencies
+/// (a square root and two divisions in each dependent step) instead of waiting on each in turn.
+/// A body that has converged keeps its root while the others go on.
+fn kept_lengths<const L: usize>(free: [f64; L], budget: f64, smooth: f64) -> [f64; L] {
+    let mut kept = free.map(|f| f.max(0.0));
+    let mut active = free.map(|f| !f.is_nan() && f > 0.0 && budget > 0.0);
     // f(s) = s + a s / sqrt(s^2 + d^2) - free is increasing and concave on s >= 0, negative at
     // the start below: Newton's steps from there rise monotonically to the root.
-    let mut s = (free - budget).max(0.0);
+    let mut s = free.map(|f| (f - budget).max(0.0));
     for _ in 0..50 {
-        let root = (s * s + smooth * smooth).sqrt();
-        let f = s + budget * s / root - free;
-        let slope = 1.0 + budget * smooth * smooth / (root * root * root);
-        let next = (s - f / slope).min(free);
-        if next - s <= 1e-14 * free {
-            return next;
+        if !active.contains(&true) {
+            return kept;
         }
-        s = next;
+        for l in 0..L {
+            let root = (s[l] * s[l] + smooth * smooth).sqrt();
+            let f = s[l] + budget * s[l] / root - free[l];
+            let slope = 1.0 + budget * smooth * smooth / (root * root * root);
+            let next = (s[l] - f / slope).min(free[l]);
+            let converged = next - s[l] <= 1e-14 * free[l];
+            if active[l] {
+                kept[l] = next;
+                active[l] = !converged;
+            }
+            s[l] = next;
+        }
     }
-    s
+    kept
 }
 
 /// The displacement `free` (m) a body keeps under friction `budget` (m) regularised at `smooth`
 /// (m), [`kept_length`] along it.
 pub fn kept(free: Vec2, budget: f64, smooth: f64) -> Vec2 {
     let length = free.norm();
+    along(free, kept_length(length, budget, smooth), length)
+}
+
+/// `free` of length `length` (m) shortened to `kept` m.
+fn along(free: Vec2, kept: f64, length: f64) -> Vec2 {
     if length == 0.0 {
         return free;
     }
-    free * (kept_length(length, budget, smooth) / length)
+    free * (kept / length)
 }
 
 /// The fast backend's friction over a substep: what it has taken back of every body's motion so
@@ -74,13 +96,27 @@ impl GroundFriction {
     }
 
     /// One pass: every body's motion since `previous` made what friction lets it keep of its
-    /// motion without friction.
+    /// motion without friction, [`kept`] along it, the bodies' lengths solved in groups
+    /// ([`kept_lengths`]).
     pub fn project(&mut self, positions: &mut [Vec2], previous: &[Vec2]) {
-        for ((x, p), taken) in positions.iter_mut().zip(previous).zip(&mut self.taken) {
-            let free = *x - p - *taken;
-            let next = kept(free, self.budget, self.smooth) - free;
-            *x += next - *taken;
-            *taken = next;
+        let (positions, previous, taken) = (
+            positions.chunks_mut(GROUP),
+            previous.chunks(GROUP),
+            self.taken.chunks_mut(GROUP),
+        );
+        for ((x, p), taken) in positions.zip(previous).zip(taken) {
+            let mut free = [Vec2::zeros(); GROUP];
+            let mut lengths = [0.0; GROUP];
+            for (l, ((x, p), taken)) in x.iter().zip(p).zip(taken.iter()).enumerate() {
+                free[l] = *x - p - *taken;
+                lengths[l] = free[l].norm();
+            }
+            let kept = kept_lengths(lengths, self.budget, self.smooth);
+            for (l, (x, taken)) in x.iter_mut().zip(taken.iter_mut()).enumerate() {
+                let next = along(free[l], kept[l], lengths[l]) - free[l];
+                *x += next - *taken;
+                *taken = next;
+            }
         }
     }
 }
@@ -118,6 +154,54 @@ mod tests {
             let s = kept_length(free, budget, smooth);
             assert!(s > last && s - last < 1e-6, "{free}: {s} after {last}");
             last = s;
+        }
+    }
+
+    /// The root of `s + a s / sqrt(s^2 + d^2) = free` by bisection on `[free - a, free]`: the
+    /// reference the Newton steps are checked against.
+    fn bisected_root(free: f64, budget: f64, smooth: f64) -> f64 {
+        let (mut lo, mut hi) = ((free - budget).max(0.0), free);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid + budget * mid / (mid * mid + smooth * smooth).sqrt() < free {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    }
+
+    /// The grouped solve finds every body's root (to 1e-12 of its motion, against bisection),
+    /// whatever the other bodies of its group are doing (stopped, near the static limit,
+    /// sliding, at rest, NaN), and gives each the scalar solve's root to the bit.
+    #[test]
+    fn grouped_friction_solve_is_each_bodys_own() {
+        let (budget, smooth) = (1.66e-8, 1.3e-9);
+        let motions: Vec<f64> = (0..64)
+            .map(|k| match k % 8 {
+                0 => 0.0,
+                1 => f64::NAN,
+                2 => budget * (0.01 + 0.013 * k as f64),
+                3 => budget * (1.0 + 1e-3 * (k as f64 - 32.0)),
+                _ => budget * (1.0 + 0.37 * k as f64),
+            })
+            .collect();
+        for group in motions.chunks_exact(GROUP) {
+            let free: [f64; GROUP] = group.try_into().unwrap();
+            let kept = kept_lengths(free, budget, smooth);
+            for (free, kept) in free.into_iter().zip(kept) {
+                if free.is_nan() {
+                    assert_eq!(kept, 0.0);
+                    continue;
+                }
+                assert_eq!(kept.to_bits(), kept_length(free, budget, smooth).to_bits());
+                let root = bisected_root(free, budget, smooth);
+                assert!(
+                    (kept - root).abs() <= 1e-12 * free,
+                    "{free}: {kept} against {root}"
+                );
+            }
         }
     }
 }
