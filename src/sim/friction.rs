@@ -12,46 +12,111 @@
 //! friction is then a continuous function of the state: a fold comes to the same rest whatever
 //! the order of floating-point sums, and its step is stable at any coefficient. A body held
 //! below the static limit creeps at most at about `eps`.
+//!
+//! The root is found by Newton's steps from below, started at the largest of the roots of the
+//! law's linear bounds (its tangents), a few steps for each body in each pass; the fast backend
+//! takes them for groups of bodies at once, whose latencies overlap ([`CoulombLaw`]).
 use super::chain::Vec2;
 
 /// The length of the displacement a body keeps, m, when it would move `free` m without friction
 /// and friction can take back `budget` m, regularised at `smooth` m (module docs). Never more
 /// than `free`, never less than `free - budget`.
 pub fn kept_length(free: f64, budget: f64, smooth: f64) -> f64 {
-    kept_lengths([free], budget, smooth)[0]
+    CoulombLaw::new(budget, smooth).kept_lengths([free])[0]
 }
 
 /// Bodies whose Newton steps [`GroundFriction::project`] takes together.
 const GROUP: usize = 8;
 
-/// [`kept_length`] of several bodies at once: each body's Newton steps are the scalar ones, to
-/// the bit, but the bodies' steps are independent, so the processor overlaps their latencies
-/// (a square root and two divisions in each dependent step) instead of waiting on each in turn.
-/// A body that has converged keeps its root while the others go on.
-fn kept_lengths<const L: usize>(free: [f64; L], budget: f64, smooth: f64) -> [f64; L] {
-    let mut kept = free.map(|f| f.max(0.0));
-    let mut active = free.map(|f| !f.is_nan() && f > 0.0 && budget > 0.0);
-    // f(s) = s + a s / sqrt(s^2 + d^2) - free is increasing and concave on s >= 0, negative at
-    // the start below: Newton's steps from there rise monotonically to the root.
-    let mut s = free.map(|f| (f - budget).max(0.0));
-    for _ in 0..50 {
-        if !active.contains(&true) {
-            return kept;
+/// Tangents of the friction's share `s / sqrt(s^2 + d^2)` whose roots bound a body's kept
+/// length from below: at 0 and at these multiples of `(a / d)^(1/3) d`, about where the kept
+/// length of a body at the static limit lies (the root for `free = a` is `(a d^2 / 2)^(1/3)`
+/// when `a >> d`).
+const TANGENT_POINTS: [f64; 4] = [0.25, 0.5, 1.0, 2.0];
+
+/// A body's kept length is taken as its root once Newton's last step predicts an error below
+/// this share of the free motion (as close as the steps themselves could tell).
+const ROOT_TOLERANCE: f64 = 1e-14;
+
+/// The implicit, regularised Coulomb law of one substep (module docs), with what its solve
+/// needs precomputed.
+#[derive(Clone, Debug)]
+struct CoulombLaw {
+    /// `a = mu g h^2`, m.
+    budget: f64,
+    /// `d^2 = (eps h)^2`, m^2.
+    smooth_squared: f64,
+    /// Each tangent's root at free motion `w` is `(w - offset) * scale`.
+    tangents: [(f64, f64); TANGENT_POINTS.len() + 1],
+}
+
+impl CoulombLaw {
+    fn new(budget: f64, smooth: f64) -> Self {
+        let smooth_squared = smooth * smooth;
+        let scale = smooth * (budget / smooth).cbrt();
+        let tangent = |at: f64| {
+            // s / sqrt(s^2 + d^2) is concave on s >= 0: below its tangent at `at`, so the root
+            // of s + a (share + slope (s - at)) = w is below the kept length.
+            let q = at * at + smooth_squared;
+            let (share, slope) = (at / q.sqrt(), smooth_squared / (q * q.sqrt()));
+            (budget * (share - slope * at), 1.0 / (1.0 + budget * slope))
+        };
+        let mut tangents = [tangent(0.0); TANGENT_POINTS.len() + 1];
+        for (t, at) in tangents[1..].iter_mut().zip(TANGENT_POINTS) {
+            *t = tangent(at * scale);
         }
-        for l in 0..L {
-            let root = (s[l] * s[l] + smooth * smooth).sqrt();
-            let f = s[l] + budget * s[l] / root - free[l];
-            let slope = 1.0 + budget * smooth * smooth / (root * root * root);
-            let next = (s[l] - f / slope).min(free[l]);
-            let converged = next - s[l] <= 1e-14 * free[l];
-            if active[l] {
-                kept[l] = next;
-                active[l] = !converged;
-            }
-            s[l] = next;
+        Self {
+            budget,
+            smooth_squared,
+            tangents,
         }
     }
-    kept
+
+    /// A start at most the kept length of a body that would move `free` m: the largest root of
+    /// the tangents' bounds and of the sliding bound `free - a`.
+    #[inline]
+    fn first_guess(&self, free: f64) -> f64 {
+        let mut guess = free - self.budget;
+        for &(offset, scale) in &self.tangents {
+            guess = guess.max((free - offset) * scale);
+        }
+        guess
+    }
+
+    /// [`kept_length`] of several bodies at once. `f(s) = s + a s / sqrt(s^2 + d^2) - free` is
+    /// increasing and concave on s >= 0, negative at the first guess: Newton's steps from there
+    /// rise monotonically to the root. Each step is one square root and one division (`f / f'`
+    /// over a common denominator), and the bodies' steps are independent, so the processor
+    /// overlaps their latencies instead of waiting on each in turn; a body whose step predicts an
+    /// error below [`ROOT_TOLERANCE`] (the step squared times `f''`'s bound `0.86 a / d^2`)
+    /// keeps its root while the others go on.
+    fn kept_lengths<const L: usize>(&self, free: [f64; L]) -> [f64; L] {
+        let (a, d2) = (self.budget, self.smooth_squared);
+        let (mut kept, mut active, mut s) = ([0.0; L], [false; L], [0.0; L]);
+        for l in 0..L {
+            kept[l] = free[l].max(0.0);
+            active[l] = !free[l].is_nan() && free[l] > 0.0 && a > 0.0;
+            s[l] = self.first_guess(free[l]);
+        }
+        for _ in 0..50 {
+            if !active.contains(&true) {
+                break;
+            }
+            for l in 0..L {
+                let q = s[l] * s[l] + d2;
+                let root = q.sqrt();
+                let step = q * ((s[l] - free[l]) * root + a * s[l]) / (q * root + a * d2);
+                let next = (s[l] - step).min(free[l]);
+                let converged = 0.5 * a * step * step <= ROOT_TOLERANCE * free[l] * d2;
+                if active[l] {
+                    kept[l] = next;
+                    active[l] = !converged;
+                }
+                s[l] = next;
+            }
+        }
+        kept
+    }
 }
 
 /// The displacement `free` (m) a body keeps under friction `budget` (m) regularised at `smooth`
@@ -72,10 +137,7 @@ fn along(free: Vec2, kept: f64, length: f64) -> Vec2 {
 /// The fast backend's friction over a substep: what it has taken back of every body's motion so
 /// far, so that each pass adjusts its own correction (like the contacts' pushes).
 pub struct GroundFriction {
-    /// `mu g h^2`, m.
-    budget: f64,
-    /// `eps h`, m.
-    smooth: f64,
+    law: CoulombLaw,
     taken: Vec<Vec2>,
 }
 
@@ -84,8 +146,7 @@ impl GroundFriction {
     /// `bodies` bodies and substeps of `h` s.
     pub fn new(coefficient: f64, gravity: f64, regularisation: f64, h: f64, bodies: usize) -> Self {
         Self {
-            budget: coefficient * gravity * h * h,
-            smooth: regularisation * h,
+            law: CoulombLaw::new(coefficient * gravity * h * h, regularisation * h),
             taken: vec![Vec2::zeros(); bodies],
         }
     }
@@ -97,26 +158,36 @@ impl GroundFriction {
 
     /// One pass: every body's motion since `previous` made what friction lets it keep of its
     /// motion without friction, [`kept`] along it, the bodies' lengths solved in groups
-    /// ([`kept_lengths`]).
+    /// ([`CoulombLaw::kept_lengths`]).
     pub fn project(&mut self, positions: &mut [Vec2], previous: &[Vec2]) {
-        let (positions, previous, taken) = (
-            positions.chunks_mut(GROUP),
-            previous.chunks(GROUP),
-            self.taken.chunks_mut(GROUP),
-        );
-        for ((x, p), taken) in positions.zip(previous).zip(taken) {
-            let mut free = [Vec2::zeros(); GROUP];
-            let mut lengths = [0.0; GROUP];
-            for (l, ((x, p), taken)) in x.iter().zip(p).zip(taken.iter()).enumerate() {
-                free[l] = *x - p - *taken;
-                lengths[l] = free[l].norm();
-            }
-            let kept = kept_lengths(lengths, self.budget, self.smooth);
-            for (l, (x, taken)) in x.iter_mut().zip(taken.iter_mut()).enumerate() {
-                let next = along(free[l], kept[l], lengths[l]) - free[l];
-                *x += next - *taken;
-                *taken = next;
-            }
+        let law = &self.law;
+        let mut x = positions.chunks_exact_mut(GROUP);
+        let mut p = previous.chunks_exact(GROUP);
+        let mut taken = self.taken.chunks_exact_mut(GROUP);
+        for ((x, p), taken) in (&mut x).zip(&mut p).zip(&mut taken) {
+            let x: &mut [Vec2; GROUP] = x.try_into().expect("a whole group");
+            law.project_group(x, p, taken);
+        }
+        law.project_group(x.into_remainder(), p.remainder(), taken.into_remainder());
+    }
+}
+
+impl CoulombLaw {
+    /// [`GroundFriction::project`] of at most [`GROUP`] bodies: positions `x`, positions at the
+    /// substep's start `p`, what friction has taken of their motion so far `taken`.
+    #[inline(always)]
+    fn project_group(&self, x: &mut [Vec2], p: &[Vec2], taken: &mut [Vec2]) {
+        let mut free = [Vec2::zeros(); GROUP];
+        let mut lengths = [0.0; GROUP];
+        for l in 0..x.len() {
+            free[l] = x[l] - p[l] - taken[l];
+            lengths[l] = free[l].norm();
+        }
+        let kept = self.kept_lengths(lengths);
+        for l in 0..x.len() {
+            let next = along(free[l], kept[l], lengths[l]) - free[l];
+            x[l] += next - taken[l];
+            taken[l] = next;
         }
     }
 }
@@ -174,34 +245,54 @@ mod tests {
 
     /// The grouped solve finds every body's root (to 1e-12 of its motion, against bisection),
     /// whatever the other bodies of its group are doing (stopped, near the static limit,
-    /// sliding, at rest, NaN), and gives each the scalar solve's root to the bit.
+    /// sliding, at rest, NaN), each as it would alone, to the bit; at the twin's default ratio
+    /// of budget to regularisation (about 13) and far from it both ways.
     #[test]
-    fn grouped_friction_solve_is_each_bodys_own() {
-        let (budget, smooth) = (1.66e-8, 1.3e-9);
-        let motions: Vec<f64> = (0..64)
-            .map(|k| match k % 8 {
-                0 => 0.0,
-                1 => f64::NAN,
-                2 => budget * (0.01 + 0.013 * k as f64),
-                3 => budget * (1.0 + 1e-3 * (k as f64 - 32.0)),
-                _ => budget * (1.0 + 0.37 * k as f64),
-            })
-            .collect();
-        for group in motions.chunks_exact(GROUP) {
-            let free: [f64; GROUP] = group.try_into().unwrap();
-            let kept = kept_lengths(free, budget, smooth);
-            for (free, kept) in free.into_iter().zip(kept) {
-                if free.is_nan() {
-                    assert_eq!(kept, 0.0);
-                    continue;
+    fn grouped_friction_solve_finds_each_bodys_root() {
+        for (budget, smooth) in [(1.66e-8, 1.3e-9), (1e-4, 1e-9), (1e-9, 1e-7)] {
+            let law = CoulombLaw::new(budget, smooth);
+            let motions: Vec<f64> = (0..256)
+                .map(|k| match k % 8 {
+                    0 => 0.0,
+                    1 => f64::NAN,
+                    2 => budget * 1e-3 * k as f64,
+                    3 | 4 => budget * (1.0 + 1e-3 * (k as f64 - 128.0)),
+                    5 => budget * 10f64.powf(k as f64 / 64.0 - 2.0),
+                    _ => budget * (1.0 + 0.37 * k as f64),
+                })
+                .collect();
+            for group in motions.chunks_exact(GROUP) {
+                let free: [f64; GROUP] = group.try_into().unwrap();
+                let kept = law.kept_lengths(free);
+                for (free, kept) in free.into_iter().zip(kept) {
+                    if free.is_nan() {
+                        assert_eq!(kept, 0.0);
+                        continue;
+                    }
+                    assert_eq!(kept.to_bits(), kept_length(free, budget, smooth).to_bits());
+                    let root = bisected_root(free, budget, smooth);
+                    assert!(
+                        (kept - root).abs() <= 1e-12 * free,
+                        "{budget} {smooth} {free}: {kept} against {root}"
+                    );
                 }
-                assert_eq!(kept.to_bits(), kept_length(free, budget, smooth).to_bits());
-                let root = bisected_root(free, budget, smooth);
-                assert!(
-                    (kept - root).abs() <= 1e-12 * free,
-                    "{free}: {kept} against {root}"
-                );
             }
+        }
+    }
+
+    /// The tangents' first guess never overshoots the root (so Newton's steps rise to it).
+    #[test]
+    fn the_first_guess_is_below_the_root() {
+        let (budget, smooth) = (1.66e-8, 1.3e-9);
+        let law = CoulombLaw::new(budget, smooth);
+        for k in 0..400 {
+            let free = budget * 10f64.powf(k as f64 / 100.0 - 2.0);
+            let guess = law.first_guess(free);
+            let root = bisected_root(free, budget, smooth);
+            assert!(
+                guess <= root * (1.0 + 1e-12),
+                "{free}: {guess} above {root}"
+            );
         }
     }
 }

@@ -2,7 +2,9 @@
 //! like-folding cells of each of three presets at 1.5 N, folded on the fast backend (a) for a
 //! fixed number of steps at one setting for both models (N = 48, the twin's 16 substeps), the
 //! cost of the twin's rings, magnets and friction per step; and (b) until settled at each model's
-//! own defaults, the cost of a fold as a design verifies it.
+//! own defaults, the cost of a fold as a design verifies it. Each is timed by the wall clock and
+//! by the folding thread's CPU time, the ratios from the CPU time where it is known: on a shared
+//! machine the wall times vary with the other jobs, the CPU times much less.
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -33,9 +35,20 @@ struct TwinRow {
     preset: &'static str,
     /// Median wall time of `steps` steps at the shared setting, s: paper, twin.
     same_setting_wall_s: [f64; 2],
+    /// Median CPU time of the folding thread over the same runs, s (absent off Linux).
+    same_setting_cpu_s: Option<[f64; 2]>,
     /// Steps to settle and median wall time at each model's defaults: paper, twin.
     settled_steps: [usize; 2],
     settled_wall_s: [f64; 2],
+    /// Median CPU time of the folding thread over the same runs, s (absent off Linux).
+    settled_cpu_s: Option<[f64; 2]>,
+}
+
+/// One fold's cost: the medians of its repeats and the steps of the last.
+struct Timed {
+    wall_s: f64,
+    cpu_s: Option<f64>,
+    steps: usize,
 }
 
 #[derive(Serialize)]
@@ -75,18 +88,58 @@ fn triple(preset: SoftnessPreset, sim: &SimConfig) -> Sequence {
     }
 }
 
-/// Median wall time of `repeats` folds of `sequence`, s, and the steps of the last.
-fn timed(sequence: &Sequence, repeats: usize) -> Result<(f64, usize)> {
+/// The CPU time the calling thread has run, s: what a fold costs on a shared machine, whose
+/// wall times vary with the other jobs (Linux's `/proc/thread-self/schedstat`; `None` elsewhere).
+fn thread_cpu_s() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = stat.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
+}
+
+/// The median of `values`.
+fn median(mut values: Vec<f64>) -> f64 {
+    values.sort_by(f64::total_cmp);
+    values[values.len() / 2]
+}
+
+/// Median wall and CPU time of `repeats` folds of `sequence` (each folded on this thread), s,
+/// and the steps of the last.
+fn timed(sequence: &Sequence, repeats: usize) -> Result<Timed> {
     let model = sequence.model()?;
-    let mut times = Vec::with_capacity(repeats);
+    let (mut wall, mut cpu) = (Vec::with_capacity(repeats), Vec::with_capacity(repeats));
     let mut steps = 0;
     for _ in 0..repeats {
-        let started = Instant::now();
+        let (started, cpu_started) = (Instant::now(), thread_cpu_s());
         steps = fold(&model, Backend::Fast, &mut |_, _| {})?.steps;
-        times.push(started.elapsed().as_secs_f64());
+        wall.push(started.elapsed().as_secs_f64());
+        if let (Some(start), Some(end)) = (cpu_started, thread_cpu_s()) {
+            cpu.push(end - start);
+        }
     }
-    times.sort_by(f64::total_cmp);
-    Ok((times[times.len() / 2], steps))
+    Ok(Timed {
+        wall_s: median(wall),
+        cpu_s: (cpu.len() == repeats).then(|| median(cpu)),
+        steps,
+    })
+}
+
+/// The pair's CPU times when both were measured.
+fn both(paper: &Timed, twin: &Timed) -> Option<[f64; 2]> {
+    Some([paper.cpu_s?, twin.cpu_s?])
+}
+
+/// A table cell: paper / twin CPU seconds, or wall seconds where CPU time is not known, and
+/// their ratio.
+fn cost_cells(paper: &Timed, twin: &Timed) -> String {
+    match both(paper, twin) {
+        Some([p, t]) => format!("{p:.3} / {t:.3} | {:.2}", t / p),
+        None => format!(
+            "{:.3} / {:.3} (wall) | {:.2}",
+            paper.wall_s,
+            twin.wall_s,
+            twin.wall_s / paper.wall_s
+        ),
+    }
 }
 
 pub fn run(args: TwinArgs) -> Result<()> {
@@ -109,26 +162,33 @@ pub fn run(args: TwinArgs) -> Result<()> {
     };
     let mut rows = Vec::new();
     eprintln!(
-        "| preset | {} steps, paper / twin (s) | ratio | settled at defaults, paper / twin (steps, s) | ratio |",
+        "| preset | {} steps, paper / twin (CPU s) | ratio | (wall s) | ratio | settled at defaults, paper / twin (steps) | paper / twin (CPU s) | ratio |",
         args.steps
     );
-    eprintln!("|---|---|---|---|---|");
+    eprintln!("|---|---|---|---|---|---|---|---|");
     for preset in PRESETS {
-        let (same_p, _) = timed(&triple(preset, &fixed(&paper)), args.repeats)?;
-        let (same_t, _) = timed(&triple(preset, &fixed(&twin)), args.repeats)?;
-        let (s_p, n_p) = timed(&triple(preset, &paper), args.repeats)?;
-        let (s_t, n_t) = timed(&triple(preset, &twin), args.repeats)?;
+        let same_p = timed(&triple(preset, &fixed(&paper)), args.repeats)?;
+        let same_t = timed(&triple(preset, &fixed(&twin)), args.repeats)?;
+        let settled_p = timed(&triple(preset, &paper), args.repeats)?;
+        let settled_t = timed(&triple(preset, &twin), args.repeats)?;
         eprintln!(
-            "| {} | {same_p:.2} / {same_t:.2} | {:.2} | {n_p}, {s_p:.2} / {n_t}, {s_t:.2} | {:.2} |",
+            "| {} | {} | {:.2} / {:.2} | {:.2} | {} / {} | {} |",
             preset.name(),
-            same_t / same_p,
-            s_t / s_p
+            cost_cells(&same_p, &same_t),
+            same_p.wall_s,
+            same_t.wall_s,
+            same_t.wall_s / same_p.wall_s,
+            settled_p.steps,
+            settled_t.steps,
+            cost_cells(&settled_p, &settled_t),
         );
         rows.push(TwinRow {
             preset: preset.name(),
-            same_setting_wall_s: [same_p, same_t],
-            settled_steps: [n_p, n_t],
-            settled_wall_s: [s_p, s_t],
+            same_setting_wall_s: [same_p.wall_s, same_t.wall_s],
+            same_setting_cpu_s: both(&same_p, &same_t),
+            settled_steps: [settled_p.steps, settled_t.steps],
+            settled_wall_s: [settled_p.wall_s, settled_t.wall_s],
+            settled_cpu_s: both(&settled_p, &settled_t),
         });
     }
     if let Some(out) = &args.out {
