@@ -1,6 +1,6 @@
 //! Progress bars on stderr for long work (hidden when stderr is not a terminal).
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use softfold::design::{Progress, Stage};
+use softfold::design::{ChainStep, Progress, Stage};
 
 /// A bar of `total` units labelled `label`.
 pub fn bar(total: u64, label: &str) -> ProgressBar {
@@ -38,6 +38,26 @@ pub fn show_design(bar: &ProgressBar, progress: &Progress) {
 
 /// The counts of `p` in words, as the page words them.
 pub fn describe(p: &Progress) -> String {
+    format!("{}{}", chain_words(p.chain.as_ref()), counts(p))
+}
+
+/// Which chain of a design of several chains `chain` is about, as a prefix; empty for one chain.
+fn chain_words(chain: Option<&ChainStep>) -> String {
+    chain.map_or(String::new(), |c| {
+        let how = if c.designed {
+            "designed"
+        } else {
+            "predicted by the fold table"
+        };
+        format!(
+            "shape {} of {} ({}), chain {} of {} {how}: ",
+            c.shape, c.shapes, c.piece, c.chain, c.chains
+        )
+    })
+}
+
+/// The stage's counts and time of `p`.
+fn counts(p: &Progress) -> String {
     let force = p
         .magnet_force_n
         .map_or(String::new(), |f| format!(" at {f:?} N"));
@@ -59,4 +79,26 @@ pub fn describe(p: &Progress) -> String {
         .remaining_s
         .map_or(String::new(), |s| format!(", about {s:.0} s left"));
     format!("{counts}; {:.0} s{left}", p.elapsed_s)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_chain_of_several_is_named_before_the_counts() {
+        let step = ChainStep {
+            shape: 2,
+            shapes: 4,
+            piece: "P".into(),
+            chain: 1,
+            chains: 1,
+            designed: true,
+        };
+        assert_eq!(
+            chain_words(Some(&step)),
+            "shape 2 of 4 (P), chain 1 of 1 designed: "
+        );
+        assert_eq!(chain_words(None), "");
+    }
 }
