@@ -91,9 +91,11 @@ impl BandedCholesky {
         solve_each(std::slice::from_ref(self), y);
     }
 
-    /// Row `i` of the forward sweep of [`BandedCholesky::solve`] on `y`.
-    fn forward_row(&self, y: &mut [f64], i: usize) {
-        let (b, w) = (self.band, self.band + 1);
+    /// Row `i` of the forward sweep of [`BandedCholesky::solve`] on `y`; `b` is the
+    /// half-bandwidth (a constant where the caller knows it, so that the row's loop unrolls).
+    #[inline(always)]
+    fn forward_row(&self, y: &mut [f64], i: usize, b: usize) {
+        let w = b + 1;
         let first = i.saturating_sub(b);
         let row = &self.forward[i * w + b + first - i..i * w + b];
         let mut z = y[i] * self.inverse_diagonal[i];
@@ -103,9 +105,10 @@ impl BandedCholesky {
         y[i] = z;
     }
 
-    /// Row `j` of the backward sweep of [`BandedCholesky::solve`] on `y`.
-    fn backward_row(&self, y: &mut [f64], j: usize) {
-        let (b, w) = (self.band, self.band + 1);
+    /// Row `j` of the backward sweep of [`BandedCholesky::solve`] on `y`, of half-bandwidth `b`.
+    #[inline(always)]
+    fn backward_row(&self, y: &mut [f64], j: usize, b: usize) {
+        let w = b + 1;
         let last = (j + b).min(self.size - 1);
         let column = &self.backward[j * w + 1..j * w + 1 + last - j];
         let mut x = y[j] * self.inverse_diagonal[j];
@@ -116,23 +119,41 @@ impl BandedCholesky {
     }
 }
 
-/// [`BandedCholesky::solve`] of several factorizations of one size, each on its block of `ys`
-/// (the blocks one after another), row by row across them: the systems' sweeps are independent
-/// chains of dependent rows, so the processor overlaps their latencies instead of waiting on
-/// each in turn. Each system's result is its own solve's, to the bit.
+/// [`BandedCholesky::solve`] of several factorizations of one size and half-bandwidth, each on
+/// its block of `ys` (the blocks one after another), row by row across them: the systems' sweeps
+/// are independent chains of dependent rows, so the processor overlaps their latencies instead
+/// of waiting on each in turn. Each system's result is its own solve's, to the bit.
 pub(crate) fn solve_each(factors: &[BandedCholesky], ys: &mut [f64]) {
+    let band = factors.first().map_or(0, |f| f.band);
+    sweep_each(factors, ys, band);
+}
+
+/// [`solve_each`] for factorizations of half-bandwidth `B`, known when compiling (the twin's
+/// rings): the rows' loops unroll. The same arithmetic, so the same results to the bit.
+pub(crate) fn solve_each_of_band<const B: usize>(factors: &[BandedCholesky], ys: &mut [f64]) {
+    assert!(
+        factors.iter().all(|f| f.band == B),
+        "every system of band {B}"
+    );
+    sweep_each(factors, ys, B);
+}
+
+#[inline(always)]
+fn sweep_each(factors: &[BandedCholesky], ys: &mut [f64], band: usize) {
     let Some(size) = factors.first().map(|f| f.size) else {
         return;
     };
-    debug_assert!(factors.iter().all(|f| f.size == size) && ys.len() == size * factors.len());
+    debug_assert!(factors
+        .iter()
+        .all(|f| f.size == size && f.band == band && ys.len() == size * factors.len()));
     for i in 0..size {
         for (factor, y) in factors.iter().zip(ys.chunks_exact_mut(size)) {
-            factor.forward_row(y, i);
+            factor.forward_row(y, i, band);
         }
     }
     for j in (0..size).rev() {
         for (factor, y) in factors.iter().zip(ys.chunks_exact_mut(size)) {
-            factor.backward_row(y, j);
+            factor.backward_row(y, j, band);
         }
     }
 }
@@ -177,7 +198,8 @@ mod tests {
         }
     }
 
-    /// Systems solved together give each one's own solve, to the bit.
+    /// Systems solved together, of a band known at run time or when compiling, give each one's
+    /// own solve, to the bit.
     #[test]
     fn systems_solved_together_are_solved_each_as_alone() {
         let (size, band) = (23, 4);
@@ -198,6 +220,9 @@ mod tests {
         let rhs: Vec<f64> = (0..3 * size).map(|k| (k as f64 * 0.37).cos()).collect();
         let mut together = rhs.clone();
         solve_each(&factors, &mut together);
+        let mut of_band = rhs.clone();
+        solve_each_of_band::<4>(&factors, &mut of_band);
+        assert_eq!(of_band, together);
         for (c, factor) in factors.iter().enumerate() {
             let mut alone = rhs[c * size..(c + 1) * size].to_vec();
             factor.solve(&mut alone);

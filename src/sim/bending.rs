@@ -17,7 +17,7 @@
 //! in the same pass hardly undoes it; a curvature constraint on positions (the discrete
 //! Laplacian of the round ring) had stretched the hinges, and the stiffest ring then took 16
 //! substeps and passes to converge.
-use super::banded::{solve_each, BandedCholesky};
+use super::banded::{solve_each_of_band, BandedCholesky};
 use super::chain::{ChainModel, Vec2};
 
 /// The rest turning of a ring of `n` bodies at each body, rad.
@@ -106,7 +106,7 @@ pub struct BendingSolver {
     /// Position of each body's turning in the banded order.
     order: Vec<usize>,
     cells: Vec<RingSystem>,
-    /// Every ring's factored system, solved together ([`solve_each`]).
+    /// Every ring's factored system, solved together ([`solve_each_of_band`]).
     factors: Vec<BandedCholesky>,
     /// Scratch: the right-hand sides, ring after ring.
     rhs: Vec<f64>,
@@ -195,7 +195,7 @@ impl BendingSolver {
                 rhs[self.order[k]] = -(error + cell.alpha * cell.lambda[k]);
             }
         }
-        solve_each(&self.factors, &mut self.rhs);
+        solve_each_of_band::<RING_BAND>(&self.factors, &mut self.rhs);
         for ((cell, rhs), ring) in self
             .cells
             .iter_mut()
