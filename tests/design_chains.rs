@@ -303,3 +303,42 @@ fn an_i_has_its_dot_laid_as_one_cell() {
     let v = &p["verification"];
     assert!(num(&v["hausdorff_pitch"]) <= 0.75 && num(&v["iou"]) >= 0.7);
 }
+
+/// A piece kept near the pitch of its shape's longest chain (`Target::with_design_pitch`): every
+/// layout its design plans lies within `DESIGN_PITCH_FREEDOM` of that pitch (here 1.4 stroke
+/// widths), where on its own the design tries pitches farther from it.
+#[test]
+fn a_piece_at_a_design_pitch_keeps_its_layouts_near_it() {
+    use softfold::design::layout::DESIGN_PITCH_FREEDOM;
+    use softfold::design::{plan_layouts, DesignConfig};
+    use softfold::shape::Target;
+    let dir = tempfile::tempdir().unwrap();
+    let bar = png(dir.path(), "bar.png", |x, y| {
+        (10..150).contains(&x) && (50..66).contains(&y)
+    });
+    let bar = Target::load(bar.to_str().unwrap()).unwrap();
+    let width = bar.stroke_width().unwrap();
+    let cfg = DesignConfig::default();
+    let pitches = |t: &Target| -> Vec<f64> {
+        plan_layouts(t, &cfg)
+            .unwrap()
+            .iter()
+            .map(|l| l.pitch)
+            .collect()
+    };
+    let free = pitches(&bar);
+    let pitch = 1.4 * width;
+    let off = |p: f64| (p / pitch).ln().abs();
+    let window = (1.0 + DESIGN_PITCH_FREEDOM).ln() + 1e-12;
+    assert!(free.iter().any(|&p| off(p) > window), "{free:?}");
+    let kept = pitches(&bar.clone().with_design_pitch(pitch));
+    assert!(!kept.is_empty());
+    assert!(
+        kept.iter().all(|&p| off(p) <= window),
+        "{kept:?} near {pitch}"
+    );
+    assert!(
+        kept.len() >= cfg.magnet_forces_n.len(),
+        "a layout per force"
+    );
+}

@@ -140,3 +140,65 @@ fn pieces_share_the_region_out() {
         );
     }
 }
+
+/// Distance from `p` to the segment `a`-`b`.
+fn to_segment(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let t = (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
+    (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
+}
+
+/// A stroke 20 pixels wide along the polyline `corners`, as a target.
+fn stroke_target(dir: &Path, name: &str, corners: &[[f64; 2]]) -> Target {
+    let path = png(dir, name, (300, 200), |x, y| {
+        let p = [x as f64, y as f64];
+        corners
+            .windows(2)
+            .any(|w| to_segment(p, w[0], w[1]) <= 10.0)
+    });
+    Target::load(path.to_str().unwrap()).unwrap()
+}
+
+/// A stroke with a 60 deg bend and no junction: a chain turns it, so it is one trail, but when
+/// two chains are asked for it is cut at the bend, one arm ending a stroke width from the other;
+/// a straight bar of the same length has no place to cut.
+#[test]
+fn a_bend_is_where_a_stroke_without_junctions_is_cut() {
+    let dir = tempfile::tempdir().unwrap();
+    let bend = [
+        30.0 + 120.0 * 60f64.to_radians().cos(),
+        40.0 + 120.0 * 60f64.to_radians().sin(),
+    ];
+    let bent = stroke_target(
+        dir.path(),
+        "bent.png",
+        &[bend, [150.0, 40.0], [270.0, 40.0]],
+    );
+    let width = bent.stroke_width().unwrap();
+    let rule = SplitRule {
+        width,
+        sharp_rad: 87f64.to_radians(),
+        max_length: 100.0 * width,
+    };
+    let one = split_centreline(bent.centreline_graph(), 1, &rule).expect("one chain");
+    let whole = one[0].graph.total_length();
+    let two = split_centreline(bent.centreline_graph(), 2, &rule).expect("cut at the bend");
+    assert_eq!(two.len(), 2);
+    let lengths: Vec<f64> = two.iter().map(|p| p.graph.total_length()).collect();
+    assert!(two.iter().all(|p| !p.doubles_back));
+    // The arms are equal: the longer keeps the bend, the shorter ends one width before it.
+    assert!(
+        (lengths[0] - 0.5 * whole).abs() < 0.5 * width,
+        "{lengths:?} of {whole}"
+    );
+    assert!(
+        (lengths[0] - lengths[1] - width).abs() < 0.5 * width,
+        "{lengths:?} of {whole}"
+    );
+    let straight = stroke_target(dir.path(), "bar.png", &[[30.0, 100.0], [270.0, 100.0]]);
+    let rule = SplitRule {
+        width: straight.stroke_width().unwrap(),
+        ..rule
+    };
+    assert!(split_centreline(straight.centreline_graph(), 2, &rule).is_none());
+}

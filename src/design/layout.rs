@@ -56,13 +56,16 @@ impl Layout {
 }
 
 /// Numbers of cells worth trying for `target`: around the count that puts one cell per stroke
-/// width along the chain path, never more than allowed.
+/// width (or per design pitch, [`Target::with_design_pitch`]) along the chain path, never more
+/// than allowed.
 pub fn cell_counts(target: &Target, max_cells: usize) -> Result<Vec<usize>, DesignError> {
     let Some(width) = target.stroke_width() else {
         // A polyline has no width: use the cells allowed, and a few fewer.
         return Ok((max_cells.saturating_sub(4).max(3)..=max_cells).collect());
     };
-    let natural = target.chain_points_pitch(width)?.len();
+    let natural = target
+        .chain_points_pitch(target.design_pitch().unwrap_or(width))?
+        .len();
     // Squeezing two extra cells' worth of path into the chain keeps the pitch within ~15% of the
     // stroke width; beyond that the cells would no longer cover the strokes.
     if natural > max_cells + 2 {
@@ -82,14 +85,16 @@ pub fn plan_layouts(target: &Target, cfg: &DesignConfig) -> Result<Vec<Layout>, 
     plan_layouts_of(target, cfg, &cell_counts(target, cfg.max_cells)?)
 }
 
-/// [`plan_layouts`] for the given cell counts.
+/// [`plan_layouts`] for the given cell counts; a target with a design pitch keeps only the
+/// layouts near it ([`DESIGN_PITCH_FREEDOM`]).
 pub fn plan_layouts_of(
     target: &Target,
     cfg: &DesignConfig,
     counts: &[usize],
 ) -> Result<Vec<Layout>, DesignError> {
     let trims = layout_trims(target)?;
-    cfg.magnet_forces_n
+    let layouts: Vec<Layout> = cfg
+        .magnet_forces_n
         .iter()
         .flat_map(|&force| {
             counts.iter().flat_map(move |&n| {
@@ -97,6 +102,41 @@ pub fn plan_layouts_of(
                     .iter()
                     .map(move |&trim| Layout::new(target, n, trim, force))
             })
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(match target.design_pitch() {
+        Some(pitch) => near_pitch(layouts, pitch),
+        None => layouts,
+    })
+}
+
+/// How far a piece's layout pitch may lie from its shape's design pitch, a fraction: the
+/// assembly draws every chain of a shape at one scale, so a chain laid at another pitch would
+/// be drawn too large or too small for its piece.
+pub const DESIGN_PITCH_FREEDOM: f64 = 0.1;
+
+/// The layouts whose pitch lies within [`DESIGN_PITCH_FREEDOM`] of `pitch`; where none of a
+/// magnet force's does, its nearest.
+fn near_pitch(layouts: Vec<Layout>, pitch: f64) -> Vec<Layout> {
+    let off = |l: &Layout| (l.pitch / pitch).ln().abs();
+    let within = (1.0 + DESIGN_PITCH_FREEDOM).ln();
+    let mut forces: Vec<f64> = layouts.iter().map(|l| l.magnet_force_n).collect();
+    forces.dedup();
+    forces
+        .into_iter()
+        .flat_map(|force| {
+            let of_force: Vec<&Layout> = layouts
+                .iter()
+                .filter(|l| l.magnet_force_n == force)
+                .collect();
+            let nearest = of_force
+                .iter()
+                .map(|l| off(l))
+                .fold(f64::INFINITY, f64::min);
+            of_force
+                .into_iter()
+                .filter(move |l| off(l) <= within.max(nearest))
+                .cloned()
         })
         .collect()
 }

@@ -75,6 +75,9 @@ pub struct Target {
     bbox: [[f64; 2]; 2],
     /// A raster region's pixels counted along its rows, for fast IoU measurements.
     row_counts: Option<RowCounts>,
+    /// The pitch a piece's chain is laid at (world units), so that the chains cut from one shape
+    /// have cells of one size: [`Target::with_design_pitch`].
+    design_pitch: Option<f64>,
 }
 
 impl Target {
@@ -221,7 +224,22 @@ impl Target {
             },
             region,
             graph,
+            design_pitch: None,
         }
+    }
+
+    /// This target to be laid at `pitch` (world units): the layouts of its design keep to
+    /// that pitch, as the other chains of its shape do.
+    pub fn with_design_pitch(self, pitch: f64) -> Target {
+        Target {
+            design_pitch: Some(pitch),
+            ..self
+        }
+    }
+
+    /// The pitch its layouts keep to, if it has one ([`Target::with_design_pitch`]).
+    pub fn design_pitch(&self) -> Option<f64> {
+        self.design_pitch
     }
 
     pub fn name(&self) -> &str {

@@ -5,12 +5,12 @@
 use serde::Serialize;
 
 use crate::characterize::FoldModel;
-use crate::shape::{split_centreline, Shapes, SplitRule, Target};
-use crate::sim::{Backend, FoldDirection};
+use crate::shape::{Shapes, Target};
+use crate::sim::Backend;
 
 use super::super::predict::{near_tolerance, predict};
-use super::super::turning::BEYOND_RANGE_WARNING_DEG;
 use super::super::{design, ChainStep, DesignConfig, DesignError, Reporter};
+use super::cut::{cut, Cut};
 use super::laid::{is_short, lay};
 use super::score::{at_best_common_scale, better, AssemblyScore};
 use super::{Chain, ChainFold};
@@ -29,7 +29,7 @@ pub(super) struct Context<'a> {
 impl Context<'_> {
     /// Tells the progress that chain `chain` (from 0) of `chains` for `piece` of shape `shape`
     /// (from 0) is predicted or designed next.
-    fn at_chain(
+    pub(super) fn at_chain(
         &self,
         shape: usize,
         piece: &Target,
@@ -142,7 +142,7 @@ fn step(
     let planned = if chains == 1 {
         one_chain(context, shape, target).map(Some)
     } else {
-        cut(context, shape, target, chains)
+        cut(context, shape, target, chains).map(|c| c.map(|c| cut_rung(chains, c)))
     };
     let mut rung = match planned {
         Ok(Some(rung)) => rung,
@@ -247,103 +247,26 @@ fn one_chain(context: &Context, shape: usize, target: &Target) -> Result<Rung, D
     })
 }
 
-/// The shape cut into `chains` pieces at each magnet force, each piece predicted (or laid), and
-/// the force whose chains' union the fold table predicts best; `None` when it cannot be cut so.
-fn cut(
-    context: &Context,
-    shape: usize,
-    target: &Target,
-    chains: usize,
-) -> Result<Option<Rung>, DesignError> {
-    let Some(width) = target.stroke_width() else {
-        return Ok(None);
-    };
-    let mut best: Option<Rung> = None;
-    for &force in &context.cfg.magnet_forces_n {
-        let cfg = DesignConfig {
-            magnet_forces_n: vec![force],
-            ..context.cfg.clone()
-        };
-        let (lo, hi) =
-            context
-                .model
-                .turning_range_deg(FoldDirection::Up, FoldDirection::Up, force)?;
-        let rule = SplitRule {
-            width,
-            sharp_rad: (lo.abs().max(hi.abs()) + BEYOND_RANGE_WARNING_DEG).to_radians(),
-            max_length: (cfg.max_cells + 1) as f64 * width,
-        };
-        let Some(pieces) = split_centreline(target.centreline_graph(), chains, &rule) else {
-            continue;
-        };
-        let doubling_back = pieces.iter().filter(|p| p.doubles_back).count();
-        let Some(targets) = target.split_along(pieces.into_iter().map(|p| p.graph).collect())
-        else {
-            continue;
-        };
-        let Ok(predicted) = targets
-            .into_iter()
-            .enumerate()
-            .map(|(k, t)| piece_chain(context, (shape, (k, chains)), t, width, &cfg))
-            .collect::<Result<Vec<Chain>, DesignError>>()
-        else {
-            continue;
-        };
-        let score = rung_score(&cfg, &predicted, target)?;
-        if best
-            .as_ref()
-            .and_then(|b| b.attempt.predicted.as_ref())
-            .is_none_or(|b| better(&score, b, &cfg))
-        {
-            let laid = predicted
-                .iter()
-                .filter(|c| matches!(c.fold, ChainFold::Laid(_)))
-                .count();
-            best = Some(Rung {
-                attempt: Attempt {
-                    chains,
-                    magnet_force_n: Some(force),
-                    doubling_back,
-                    laid,
-                    predicted: Some(score),
-                    verified: None,
-                    note: None,
-                },
-                predicted,
-                designed: None,
-            });
-        }
+/// A cut's rung: its chains predicted, none designed yet.
+fn cut_rung(chains: usize, cut: Cut) -> Rung {
+    let laid = cut
+        .chains
+        .iter()
+        .filter(|c| matches!(c.fold, ChainFold::Laid(_)))
+        .count();
+    Rung {
+        attempt: Attempt {
+            chains,
+            magnet_force_n: Some(cut.magnet_force_n),
+            doubling_back: cut.doubling_back,
+            laid,
+            predicted: Some(cut.score),
+            verified: None,
+            note: None,
+        },
+        predicted: cut.chains,
+        designed: None,
     }
-    Ok(best)
-}
-
-/// A piece's chain, predicted by the fold table, or laid when too short for three cells.
-/// `(shape, (k, chains))`: the piece is the `k`-th (from 0) of `chains` cut from `shape`.
-fn piece_chain(
-    context: &Context,
-    (shape, piece): (usize, (usize, usize)),
-    target: Target,
-    width: f64,
-    cfg: &DesignConfig,
-) -> Result<Chain, DesignError> {
-    let force = cfg.magnet_forces_n[0];
-    let fold = if is_short(target.centreline_graph().total_length(), width) {
-        ChainFold::Laid(Box::new(lay(&target, width, force, cfg, None)?))
-    } else {
-        context.at_chain(shape, &target, piece, false);
-        ChainFold::Predicted(Box::new(predict(
-            &target,
-            cfg,
-            context.model,
-            context.progress,
-        )?))
-    };
-    Ok(Chain {
-        shape,
-        target,
-        cfg: cfg.clone(),
-        fold,
-    })
 }
 
 /// The predicted chains designed and verified on `backend` (laid ones simulated).
@@ -380,7 +303,7 @@ fn realize(
 
 /// The union of a shape's chains against it: a single chain's own score, or several placed at
 /// their best common scale.
-fn rung_score(
+pub(super) fn rung_score(
     cfg: &DesignConfig,
     chains: &[Chain],
     target: &Target,

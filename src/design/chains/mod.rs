@@ -11,6 +11,7 @@
 //! the first designed count that meets both tolerances ends the ladder. All chains cut from one
 //! shape have one magnet force, the one their prediction prefers; separate shapes choose their
 //! own.
+mod cut;
 mod ladder;
 pub mod laid;
 pub mod pictures;

@@ -4,7 +4,7 @@ use super::super::graph::{CentrelineGraph, GraphEdge};
 use super::super::path::plan;
 use super::super::resample::path_length;
 use super::passes::trace;
-use super::{Group, Passes, SplitRule};
+use super::{Group, Passes, SplitRule, SHORT_PIECE_WIDTHS, TRAIL_END_GAP_WIDTHS};
 
 /// Cuts trails longer than one chain covers at their sharpest pass near their middle, while
 /// there are chains for the pieces.
@@ -32,6 +32,44 @@ pub(super) fn cut_long(
         };
         passes[node] = None;
         *groups = trace(graph, passes);
+    }
+}
+
+/// Cuts trails, while there are chains for more pieces, at the sharpest pass of all whose two
+/// sides each hold a chain of three cells after the cut's gap ([`SHORT_PIECE_WIDTHS`] plus
+/// [`TRAIL_END_GAP_WIDTHS`] stroke widths): where no trail is too long, the turn one chain
+/// folds worst is the place to end a chain.
+pub(super) fn cut_sharpest(
+    graph: &CentrelineGraph,
+    passes: &mut Passes,
+    groups: &mut Vec<Group>,
+    pieces: usize,
+    rule: &SplitRule,
+) {
+    let shortest = (SHORT_PIECE_WIDTHS + TRAIL_END_GAP_WIDTHS) * rule.width;
+    while groups.len() < pieces {
+        let mut nodes: Vec<usize> = (0..graph.nodes.len())
+            .filter(|&v| passes[v].is_some())
+            .collect();
+        nodes.sort_by(|&a, &b| {
+            pass_turn(passes, b)
+                .total_cmp(&pass_turn(passes, a))
+                .then(a.cmp(&b))
+        });
+        let cut = nodes.into_iter().find_map(|v| {
+            let mut cut = passes.clone();
+            cut[v] = None;
+            let traced = trace(graph, &cut);
+            let sides_hold_chains = traced
+                .iter()
+                .filter(|g| degree_in(graph, &g.edges(), v) > 0)
+                .all(|g| group_length(graph, &g.edges()) >= shortest);
+            (traced.len() > groups.len() && sides_hold_chains).then_some((cut, traced))
+        });
+        let Some((cut, traced)) = cut else {
+            return;
+        };
+        (*passes, *groups) = (cut, traced);
     }
 }
 

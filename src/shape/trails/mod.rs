@@ -14,8 +14,8 @@ mod passes;
 mod trim;
 
 use super::graph::CentrelineGraph;
-use groups::{cut_long, doubled_length, merge_cheapest, subgraph};
-use passes::{choices, pass_options, trace, with_corner_nodes};
+use groups::{cut_long, cut_sharpest, doubled_length, merge_cheapest, subgraph};
+use passes::{choices, pass_options, trace, with_bend_nodes, with_corner_nodes};
 use trim::trimmed;
 
 /// A trail ending on another piece is shortened until it lies this many stroke widths from it:
@@ -92,10 +92,22 @@ pub fn split_centreline(
         return None;
     }
     let graph = with_corner_nodes(graph, rule);
-    let options = pass_options(&graph, rule);
+    best_split(&graph, pieces, rule, false)
+        .or_else(|| best_split(&with_bend_nodes(&graph, rule), pieces, rule, true))
+}
+
+/// The least costly split of `graph` into `pieces` over every choice of passes; `at_bends`
+/// cuts trails at their sharpest passes while there are chains left ([`cut_sharpest`]).
+fn best_split(
+    graph: &CentrelineGraph,
+    pieces: usize,
+    rule: &SplitRule,
+    at_bends: bool,
+) -> Option<Vec<Piece>> {
+    let options = pass_options(graph, rule);
     let mut best: Option<(f64, Vec<Piece>)> = None;
     for passes in choices(&options) {
-        let Some((cost, split)) = split_of(&graph, passes, pieces, rule) else {
+        let Some((cost, split)) = split_of(graph, passes, pieces, rule, at_bends) else {
             continue;
         };
         if best.as_ref().is_none_or(|(c, _)| cost < *c) {
@@ -105,16 +117,21 @@ pub fn split_centreline(
     best.map(|(_, split)| split)
 }
 
-/// The pieces of one choice of passes, brought to `pieces` (long trails cut, or neighbours
-/// merged), trimmed at their ends, and what they cost ([`split_cost`]).
+/// The pieces of one choice of passes, brought to `pieces` (long trails cut, with `at_bends`
+/// trails cut at their sharpest passes too, or neighbours merged), trimmed at their ends, and
+/// what they cost ([`split_cost`]).
 pub(super) fn split_of(
     graph: &CentrelineGraph,
     mut passes: Passes,
     pieces: usize,
     rule: &SplitRule,
+    at_bends: bool,
 ) -> Option<(f64, Vec<Piece>)> {
     let mut groups = trace(graph, &passes);
     cut_long(graph, &mut passes, &mut groups, pieces, rule);
+    if at_bends {
+        cut_sharpest(graph, &mut passes, &mut groups, pieces, rule);
+    }
     while groups.len() > pieces {
         groups = merge_cheapest(graph, &groups)?;
     }

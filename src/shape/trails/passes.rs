@@ -14,9 +14,32 @@ pub(super) const CORNER_HALF_WINDOW_WIDTHS: f64 = 1.0;
 /// beyond the junction's blob, where the skeleton bends into the node.
 pub(super) const DIRECTION_REACH_WIDTHS: (f64, f64) = (0.5, 1.5);
 
+/// Least turning (rad, about 29 deg) over one stroke width either side at which a bend inside a
+/// stroke is a place to cut when chains are left over and nothing sharper is ([`with_bend_nodes`]).
+pub(super) const BEND_MIN_RAD: f64 = 0.5;
+
 /// The graph with a node at every corner inside a stroke that turns by more than
 /// `rule.sharp_rad` over one stroke width either side.
 pub(super) fn with_corner_nodes(graph: &CentrelineGraph, rule: &SplitRule) -> CentrelineGraph {
+    with_nodes_at(graph, |points| {
+        turning_peaks(points, rule.width, rule.sharp_rad)
+    })
+}
+
+/// The graph with a node at every bend inside a stroke that turns by more than
+/// [`BEND_MIN_RAD`] over one stroke width either side: where a smooth stroke (a C, a U) may be
+/// cut when more chains are asked for than its junctions and sharp corners give.
+pub(super) fn with_bend_nodes(graph: &CentrelineGraph, rule: &SplitRule) -> CentrelineGraph {
+    with_nodes_at(graph, |points| {
+        turning_peaks(points, rule.width, BEND_MIN_RAD)
+    })
+}
+
+/// The graph with every edge split at the points `at` picks (indices into its points).
+fn with_nodes_at(
+    graph: &CentrelineGraph,
+    at: impl Fn(&[[f64; 2]]) -> Vec<usize>,
+) -> CentrelineGraph {
     let mut out = CentrelineGraph {
         nodes: graph.nodes.clone(),
         edges: Vec::new(),
@@ -24,7 +47,7 @@ pub(super) fn with_corner_nodes(graph: &CentrelineGraph, rule: &SplitRule) -> Ce
     for edge in &graph.edges {
         let mut from = edge.from;
         let mut start = 0;
-        for k in sharp_corners(&edge.points, rule) {
+        for k in at(&edge.points) {
             let node = out.nodes.len();
             out.nodes.push(edge.points[k]);
             out.edges.push(GraphEdge {
@@ -43,10 +66,10 @@ pub(super) fn with_corner_nodes(graph: &CentrelineGraph, rule: &SplitRule) -> Ce
     out
 }
 
-/// Indices of the points of a stroke where it turns most sharply, beyond `rule.sharp_rad`, over
-/// one stroke width either side (local maxima at least two windows apart).
-pub(super) fn sharp_corners(points: &[[f64; 2]], rule: &SplitRule) -> Vec<usize> {
-    let window = CORNER_HALF_WINDOW_WIDTHS * rule.width;
+/// Indices of the points of a stroke where it turns most sharply, beyond `least` (rad), over
+/// one stroke `width` either side (local maxima at least two windows apart).
+pub(super) fn turning_peaks(points: &[[f64; 2]], width: f64, least: f64) -> Vec<usize> {
+    let window = CORNER_HALF_WINDOW_WIDTHS * width;
     let arc = arc_lengths(points);
     let total = *arc.last().unwrap_or(&0.0);
     let turning: Vec<f64> = (0..points.len())
@@ -59,9 +82,7 @@ pub(super) fn sharp_corners(points: &[[f64; 2]], rule: &SplitRule) -> Vec<usize>
             deflection(sub(points[i], before), sub(after, points[i]))
         })
         .collect();
-    let mut order: Vec<usize> = (0..points.len())
-        .filter(|&i| turning[i] > rule.sharp_rad)
-        .collect();
+    let mut order: Vec<usize> = (0..points.len()).filter(|&i| turning[i] > least).collect();
     order.sort_by(|&a, &b| turning[b].total_cmp(&turning[a]).then(a.cmp(&b)));
     let mut corners: Vec<usize> = Vec::new();
     for i in order {
