@@ -72,7 +72,12 @@ pub(super) fn cut(
         return Ok(best);
     }
     for (force, cfg, doubling_back, targets, own) in cuts {
-        if let Ok(near) = piece_chains(context, piece, &targets, width, &cfg, Some(&own)) {
+        // With no folded piece, every piece is at its own pitch already: nothing to redo.
+        let Some(longest) = longest_folded(&own) else {
+            continue;
+        };
+        let near = Some((own.as_slice(), longest));
+        if let Ok(near) = piece_chains(context, piece, &targets, width, &cfg, near) {
             consider(&mut best, (force, doubling_back), near, target, &cfg)?;
         }
     }
@@ -109,29 +114,32 @@ fn pieces_of(target: &Target, chains: usize, rule: &SplitRule) -> Option<(usize,
     Some((doubling_back, targets))
 }
 
-/// The chains of a shape's pieces (longest first): with no `own` chains, each at the pitch its
-/// design prefers; else those of `own` up to its first folded one kept, and the others kept near
-/// that one's pitch (each at its own when `own` has none folded).
+/// The first folded (not laid) chain of `chains` (the longest piece's, as pieces come longest
+/// first) and its layout's pitch; `None` when every chain is laid.
+fn longest_folded(chains: &[Chain]) -> Option<(usize, f64)> {
+    let first = chains
+        .iter()
+        .position(|c| !matches!(c.fold, ChainFold::Laid(_)))?;
+    Some((first, chains[first].fold.layout().pitch))
+}
+
+/// The chains of a shape's pieces (longest first): with no `near`, each at the pitch its design
+/// prefers; with `near = (own, (first, pitch))`, the chains of `own` up to its `first` folded
+/// one kept, and the others kept near that one's `pitch` ([`longest_folded`]).
 fn piece_chains(
     context: &Context,
     (shape, chains): (usize, usize),
     targets: &[Target],
     width: f64,
     cfg: &DesignConfig,
-    own: Option<&[Chain]>,
+    near: Option<(&[Chain], (usize, f64))>,
 ) -> Result<Vec<Chain>, DesignError> {
-    let longest = own.and_then(|own| {
-        let first = own
-            .iter()
-            .position(|c| !matches!(c.fold, ChainFold::Laid(_)))?;
-        Some((own, first, own[first].fold.layout().pitch))
-    });
     targets
         .iter()
         .enumerate()
-        .map(|(k, t)| match longest {
-            Some((own, first, _)) if k <= first => Ok(own[k].clone()),
-            Some((_, _, pitch)) => piece_chain(
+        .map(|(k, t)| match near {
+            Some((own, (first, _))) if k <= first => Ok(own[k].clone()),
+            Some((_, (_, pitch))) => piece_chain(
                 context,
                 (shape, (k, chains)),
                 t.clone().with_design_pitch(pitch),
