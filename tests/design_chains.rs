@@ -342,3 +342,45 @@ fn a_piece_at_a_design_pitch_keeps_its_layouts_near_it() {
         "a layout per force"
     );
 }
+
+/// Two separate bars, 16 and 10 pixels wide: each designed alone picks cells about its own
+/// width, and drawn at one scale (they are the same cells) one bar's cells are too large or too
+/// small, so their union misses. The shapes are then designed again near one pitch (the layout
+/// pitch of the chain that fits worst where the union lays it): the redesigned shape's chain
+/// keeps within `DESIGN_PITCH_FREEDOM` of it, and that union, kept, meets both tolerances.
+#[test]
+fn separate_shapes_whose_union_misses_are_designed_again_near_one_pitch() {
+    use softfold::design::layout::DESIGN_PITCH_FREEDOM;
+    let dir = tempfile::tempdir().unwrap();
+    let two = png(dir.path(), "two.png", |x, y| {
+        (10..100).contains(&x) && (10..26).contains(&y)
+            || (30..150).contains(&x) && (80..90).contains(&y)
+    });
+    let out = dir.path().join("prediction");
+    succeed(&[
+        "design",
+        two.to_str().unwrap(),
+        "--predict-only",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let p = read(&out.join("prediction.json"));
+    let one = &p["one_pitch"];
+    assert!(one.is_object(), "the own pitches' union missed: {p}");
+    let own = &one["own_pitches"];
+    assert!(!own["within_tolerances"].as_bool().unwrap());
+    assert!(one["kept"].as_bool().unwrap());
+    let misfit = |s: &Value| num(&s["hausdorff_pitch"]) + (1.0 - num(&s["iou"]));
+    assert!(misfit(&one["near_pitch"]) < misfit(own) - 0.2, "{one}");
+    assert!(one["near_pitch"]["within_tolerances"].as_bool().unwrap());
+    assert_eq!(&p["verification"], &one["near_pitch"], "the kept union");
+    let pitch = num(&one["pitch_target"]);
+    let chains = p["chains"].as_array().unwrap();
+    let window = (1.0 + DESIGN_PITCH_FREEDOM).ln() + 1e-12;
+    for chain in chains {
+        let own = num(&chain["target"]["pitch_target"]);
+        assert!((own / pitch).ln().abs() <= window, "{own} near {pitch}");
+    }
+    let redesigned = one["redesigned"].as_array().unwrap();
+    assert_eq!(redesigned.len(), 1, "the reference's shape is kept");
+}

@@ -156,6 +156,19 @@ fn print_summary(assembly: &Assembly, cfg: &DesignConfig, dir: &Path) {
             tried.join("; ")
         );
     }
+    if let Some(o) = &assembly.one_pitch {
+        eprintln!(
+            "  at their own pitches the shapes' union scored {:.3} / {:.3}; with {} designed again near chain {}'s pitch ({:.2} target units) {:.3} / {:.3}: {} kept",
+            o.own_pitches.hausdorff_pitch,
+            o.own_pitches.iou,
+            o.redesigned.join(", "),
+            o.from_chain + 1,
+            o.pitch_target,
+            o.near_pitch.hausdorff_pitch,
+            o.near_pitch.iou,
+            if o.kept { "the latter" } else { "the former" },
+        );
+    }
     let v = &assembly.score;
     eprintln!(
         "assembly: {} cells, Hausdorff {:.2} pitch, IoU {:.2}: {} (Hausdorff <= {} pitch, IoU >= {}); deepest overlap between chains {}",

@@ -68,7 +68,8 @@ pub(super) fn cut(
         consider(&mut best, (force, doubling_back), own.clone(), target, &cfg)?;
         cuts.push((force, cfg, doubling_back, targets, own));
     }
-    if best.as_ref().is_some_and(|b| b.score.within_tolerances) {
+    // A shape at a design pitch has its pieces at it already.
+    if target.design_pitch().is_some() || best.as_ref().is_some_and(|b| b.score.within_tolerances) {
         return Ok(best);
     }
     for (force, cfg, doubling_back, targets, own) in cuts {
@@ -105,12 +106,19 @@ fn consider(
     Ok(())
 }
 
-/// The shape's centreline cut into `chains` pieces by `rule`, as targets, with how many of them
-/// double back; `None` when it cannot be cut so.
+/// The shape's centreline cut into `chains` pieces by `rule`, as targets (at the shape's design
+/// pitch, if it has one), with how many of them double back; `None` when it cannot be cut so.
 fn pieces_of(target: &Target, chains: usize, rule: &SplitRule) -> Option<(usize, Vec<Target>)> {
     let pieces = split_centreline(target.centreline_graph(), chains, rule)?;
     let doubling_back = pieces.iter().filter(|p| p.doubles_back).count();
     let targets = target.split_along(pieces.into_iter().map(|p| p.graph).collect())?;
+    let targets = match target.design_pitch() {
+        Some(pitch) => targets
+            .into_iter()
+            .map(|t| t.with_design_pitch(pitch))
+            .collect(),
+        None => targets,
+    };
     Some((doubling_back, targets))
 }
 

@@ -87,6 +87,8 @@ struct Ladder {
     done: bool,
     /// No more chains can be cut from the shape.
     exhausted: bool,
+    /// Chains chosen before, kept instead of any count: the shape climbs no ladder.
+    kept: Option<Chosen>,
 }
 
 /// A shape's chosen chains and every count it tried.
@@ -94,16 +96,32 @@ pub(super) type Chosen = (Vec<Chain>, Vec<Attempt>);
 
 /// Climbs every shape's ladder, round by round while `max_chains` allows one more chain to a
 /// shape that has not met both tolerances; returns every shape's chosen chains and the counts
-/// it tried.
+/// it tried. A shape given chains in `kept` (by shape; missing ones are none) keeps them and
+/// climbs nothing.
 pub(super) fn climb(
     context: &Context,
     shapes: &Shapes,
     max_chains: usize,
+    mut kept: Vec<Option<Chosen>>,
 ) -> Result<Vec<Chosen>, DesignError> {
-    let mut ladders: Vec<Ladder> = shapes.parts.iter().map(|_| Ladder::default()).collect();
-    let mut budget = max_chains - shapes.parts.len();
+    kept.resize_with(shapes.parts.len(), || None);
+    let mut ladders: Vec<Ladder> = kept
+        .into_iter()
+        .map(|kept| Ladder {
+            done: kept.is_some(),
+            kept,
+            ..Ladder::default()
+        })
+        .collect();
+    let held: usize = ladders
+        .iter()
+        .map(|l| l.kept.as_ref().map_or(1, |(chains, _)| chains.len()))
+        .sum();
+    let mut budget = max_chains.saturating_sub(held);
     for (shape, ladder) in ladders.iter_mut().enumerate() {
-        step(context, shapes, shape, ladder, budget > 0)?;
+        if ladder.kept.is_none() {
+            step(context, shapes, shape, ladder, budget > 0)?;
+        }
     }
     loop {
         let mut climbed = false;
@@ -199,17 +217,18 @@ fn refused(chains: usize, e: &DesignError) -> Rung {
 
 /// The shape as one chain, predicted; a blob too short for a chain of three cells (the dot of an
 /// i, whose centreline is a point or a stub) has one or two cells laid on it, as a short piece
-/// has.
+/// has, of its design pitch if it has one, else of its stroke width.
 fn one_chain(context: &Context, shape: usize, target: &Target) -> Result<Rung, DesignError> {
     let cfg = context.cfg;
     let graph = target.centreline_graph();
     let short = target
         .stroke_width()
-        .filter(|&width| graph.edges.is_empty() || is_short(graph.total_length(), width));
+        .map(|width| target.design_pitch().unwrap_or(width))
+        .filter(|&pitch| graph.edges.is_empty() || is_short(graph.total_length(), pitch));
     let fold = match short {
-        Some(width) => ChainFold::Laid(Box::new(lay(
+        Some(pitch) => ChainFold::Laid(Box::new(lay(
             target,
-            width,
+            pitch,
             cfg.magnet_forces_n[0],
             cfg,
             None,
@@ -334,6 +353,9 @@ fn choose(
     shape: usize,
     mut ladder: Ladder,
 ) -> Result<Chosen, DesignError> {
+    if let Some(kept) = ladder.kept {
+        return Ok(kept);
+    }
     let cfg = context.cfg;
     let pick = |rungs: &[Rung], score: &dyn Fn(&Rung) -> Option<AssemblyScore>| {
         let scored: Vec<(usize, AssemblyScore)> = rungs

@@ -10,10 +10,12 @@
 //! ([`predict`](super::predict::predict)) and designed when the prediction does not clearly miss;
 //! the first designed count that meets both tolerances ends the ladder. All chains cut from one
 //! shape have one magnet force, the one their prediction prefers; separate shapes choose their
-//! own.
+//! own. Where separate shapes, each at the pitch its own design prefers, miss as a union, they
+//! are designed again near one pitch ([`one_pitch`]).
 mod cut;
 mod ladder;
 pub mod laid;
+pub mod one_pitch;
 pub mod pictures;
 pub mod read;
 pub mod report;
@@ -32,7 +34,8 @@ use super::warnings::{overlap_warning, tolerance_warning};
 use super::{DesignConfig, DesignError, DesignRun, DesignWarning, Reporter};
 pub use ladder::Attempt;
 use laid::Laid;
-use score::{at_best_common_scale, score_union, AssemblyScore, Placed};
+use one_pitch::OnePitch;
+use score::{AssemblyScore, Placed};
 
 /// Most chains an assembly may have.
 pub const MAX_CHAINS: usize = 32;
@@ -146,6 +149,9 @@ pub struct Assembly {
     pub score: AssemblyScore,
     /// Whether nothing was simulated: every chain is the fold table's prediction.
     pub predicted_only: bool,
+    /// The separate shapes designed again near one pitch, where their own pitches' union
+    /// missed; absent where it did not, or no shape lay beyond the pitch's freedom.
+    pub one_pitch: Option<OnePitch>,
     pub warnings: Vec<DesignWarning>,
     /// Seconds the whole took.
     pub total_s: f64,
@@ -193,20 +199,12 @@ fn assemble(
         progress,
         shapes: shapes.parts.len(),
     };
-    let chosen = ladder::climb(&context, shapes, max_chains)?;
-    let mut chains: Vec<(Chain, [f64; 2])> = Vec::new();
-    let mut attempts = Vec::new();
-    for (shape, (shape_chains, tried)) in chosen.into_iter().enumerate() {
-        let offset = shapes.parts[shape].offset;
-        chains.extend(shape_chains.into_iter().map(|c| (c, offset)));
-        attempts.push(tried);
-    }
-    let refs: Vec<(&Chain, [f64; 2])> = chains.iter().map(|(c, o)| (c, *o)).collect();
-    let (scale, placed, score) = at_best_common_scale(&refs, &shapes.whole, cfg)?;
-    let shape_scores = shape_scores(shapes, &chains, &placed, cfg);
-    let chains: Vec<AssembledChain> = chains
+    let (union, one_pitch) = one_pitch::designed(&context, shapes, max_chains)?;
+    let scale = union.scale;
+    let chains: Vec<AssembledChain> = union
+        .chains
         .into_iter()
-        .zip(placed)
+        .zip(union.placed)
         .map(|((chain, _), placed)| {
             let pose = pose_of(&chain, &placed, scale);
             AssembledChain {
@@ -219,8 +217,8 @@ fn assemble(
     let shapes_out = shapes
         .parts
         .iter()
-        .zip(attempts)
-        .zip(shape_scores)
+        .zip(union.attempts)
+        .zip(union.shape_scores)
         .enumerate()
         .map(|(k, ((part, attempts), score))| ShapeOutcome {
             name: part.target.name().to_string(),
@@ -231,14 +229,15 @@ fn assemble(
             score,
         })
         .collect();
-    let warnings = assembly_warnings(cfg, &score);
+    let warnings = assembly_warnings(cfg, &union.score);
     Ok(Assembly {
         chains,
         shapes: shapes_out,
         max_chains,
         scale,
-        score,
+        score: union.score,
         predicted_only: simulate.is_none(),
+        one_pitch,
         warnings,
         total_s: started.elapsed().as_secs_f64(),
     })
@@ -271,35 +270,6 @@ fn check_chains(max_chains: usize, shapes: usize) -> Result<usize, DesignError> 
         )));
     }
     Ok(max_chains.max(shapes))
-}
-
-/// Every shape's chains against the shape alone, where the assembly placed them.
-fn shape_scores(
-    shapes: &Shapes,
-    chains: &[(Chain, [f64; 2])],
-    placed: &[Placed],
-    cfg: &DesignConfig,
-) -> Vec<AssemblyScore> {
-    (0..shapes.parts.len())
-        .map(|k| {
-            let part = &shapes.parts[k];
-            let own: Vec<Placed> = chains
-                .iter()
-                .zip(placed)
-                .filter(|((c, _), _)| c.shape == k)
-                .map(|(_, p)| Placed {
-                    centres_whole: p
-                        .centres_whole
-                        .iter()
-                        .map(|q| [q[0] - part.offset[0], q[1] - part.offset[1]])
-                        .collect(),
-                    ..p.clone()
-                })
-                .collect();
-            let own_refs: Vec<&Placed> = own.iter().collect();
-            score_union(&own_refs, &part.target, cfg)
-        })
-        .collect()
 }
 
 /// The rigid motion from a chain's simulated centres, scaled by `scale`, to where it was placed.

@@ -12,6 +12,7 @@ use super::super::report::{
 };
 use super::super::verify::ShapeScore;
 use super::super::{DesignConfig, DesignError, DesignWarning};
+use super::one_pitch::OnePitch;
 use super::score::AssemblyScore;
 use super::{AssembledChain, Assembly, Attempt, ChainFold};
 
@@ -39,6 +40,9 @@ pub struct AssemblyReport<'a> {
     verification: &'a AssemblyScore,
     /// Every shape: its chains, their union against the shape alone, and every chain count tried.
     shapes: Vec<ShapeReport<'a>>,
+    /// The shapes designed again near one pitch, where their own pitches' union missed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    one_pitch: Option<&'a OnePitch>,
     warnings: &'a [DesignWarning],
     timing: Timing,
 }
@@ -208,6 +212,7 @@ impl<'a> AssemblyReport<'a> {
                     attempts: &s.attempts,
                 })
                 .collect(),
+            one_pitch: assembly.one_pitch.as_ref(),
             warnings: &assembly.warnings,
             timing: Timing {
                 total_s: assembly.total_s,

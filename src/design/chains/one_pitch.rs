@@ -1,0 +1,208 @@
+//! Separate shapes near one pitch. Their chains are the same cells, so the assembly draws them
+//! at one scale and counts its errors in their mean pitch; a shape designed at a pitch far from
+//! the others' is drawn too large or too small for it, and a shape on its bound at a pitch
+//! longer than the mean is pushed over it. So where the union of the shapes, each designed at
+//! the pitch its own design prefers, misses, they are designed again near one pitch, as the
+//! pieces of a cut shape are ([`crate::shape::Target::with_design_pitch`]), and the better
+//! assembly is kept.
+use serde::Serialize;
+
+use crate::shape::{ShapePart, Shapes};
+
+use super::super::layout::DESIGN_PITCH_FREEDOM;
+use super::super::{DesignConfig, DesignError};
+use super::ladder::{climb, Attempt, Chosen, Context};
+use super::score::{at_best_common_scale, score_union, AssemblyScore, Placed};
+use super::Chain;
+
+/// Every shape's chains placed at their best common scale.
+pub(super) struct Union {
+    /// Every chain, shape by shape, with its shape's offset into the whole's frame.
+    pub chains: Vec<(Chain, [f64; 2])>,
+    /// Every shape's counts tried.
+    pub attempts: Vec<Vec<Attempt>>,
+    pub scale: f64,
+    pub placed: Vec<Placed>,
+    pub score: AssemblyScore,
+    /// Every shape's chains against the shape alone, where the union lays them.
+    pub shape_scores: Vec<AssemblyScore>,
+}
+
+/// The shapes designed again near one pitch, where their own pitches' union missed.
+#[derive(Clone, Debug, Serialize)]
+pub struct OnePitch {
+    /// The pitch, target units: the layout pitch of the chain that fits worst where the union
+    /// at the shapes' own pitches lays it ([`reference`]).
+    pub pitch_target: f64,
+    /// That chain, by its index in the union at the shapes' own pitches (from 0).
+    pub from_chain: usize,
+    /// The shapes designed again (the others' chains all lay within
+    /// [`DESIGN_PITCH_FREEDOM`] of the pitch already), by name.
+    pub redesigned: Vec<String>,
+    /// The union with every shape at its own pitch.
+    pub own_pitches: AssemblyScore,
+    /// The union with those shapes designed again near the pitch.
+    pub near_pitch: AssemblyScore,
+    /// Whether the union near the pitch ranks before the other ([`ranks_before`]), and is the
+    /// assembly.
+    pub kept: bool,
+}
+
+/// Every shape's ladder climbed, at the pitch its own design prefers, and the chains placed;
+/// where that union misses both tolerances and the target has several shapes, the shapes whose
+/// chains lie beyond [`DESIGN_PITCH_FREEDOM`] of one pitch ([`reference`]) designed again near
+/// it, and the better union kept.
+pub(super) fn designed(
+    context: &Context,
+    shapes: &Shapes,
+    max_chains: usize,
+) -> Result<(Union, Option<OnePitch>), DesignError> {
+    let cfg = context.cfg;
+    let own = union_of(climb(context, shapes, max_chains, Vec::new())?, shapes, cfg)?;
+    if own.score.within_tolerances || shapes.parts.len() < 2 {
+        return Ok((own, None));
+    }
+    let from_chain = reference(&own, cfg);
+    let pitch = own.chains[from_chain].0.fold.layout().pitch;
+    let kept = kept_near(&own, shapes.parts.len(), pitch);
+    if kept.iter().all(Option::is_some) {
+        return Ok((own, None));
+    }
+    let near = Shapes {
+        whole: shapes.whole.clone(),
+        parts: shapes
+            .parts
+            .iter()
+            .map(|part| ShapePart {
+                target: part.target.clone().with_design_pitch(pitch),
+                ..part.clone()
+            })
+            .collect(),
+    };
+    let redesigned = shapes
+        .parts
+        .iter()
+        .zip(&kept)
+        .filter(|(_, k)| k.is_none())
+        .map(|(part, _)| part.target.name().to_string())
+        .collect();
+    let again = union_of(climb(context, &near, max_chains, kept)?, shapes, cfg)?;
+    let keep = ranks_before(&again, &own, cfg);
+    let report = OnePitch {
+        pitch_target: pitch,
+        from_chain,
+        redesigned,
+        own_pitches: own.score.clone(),
+        near_pitch: again.score.clone(),
+        kept: keep,
+    };
+    Ok((if keep { again } else { own }, Some(report)))
+}
+
+/// Whether union `a` ranks before `b`: fewer misses of both tolerances, counting the whole
+/// target's and every shape's alone (a union within that puts a shape outside is not better
+/// than one just outside with every shape within), then the whole's smaller misfit.
+fn ranks_before(a: &Union, b: &Union, cfg: &DesignConfig) -> bool {
+    let misses = |u: &Union| {
+        std::iter::once(&u.score)
+            .chain(&u.shape_scores)
+            .filter(|s| !s.within_tolerances)
+            .count()
+    };
+    let misfit = |u: &Union| cfg.misfit(0.0, u.score.hausdorff_pitch, u.score.iou);
+    misses(a)
+        .cmp(&misses(b))
+        .then(misfit(a).total_cmp(&misfit(b)))
+        .is_lt()
+}
+
+/// The chain whose pitch the shapes are designed again near: the one whose fit where the union
+/// lays it misses most, or lies nearest its bound (the largest misfit); the first such.
+fn reference(union: &Union, cfg: &DesignConfig) -> usize {
+    let misfit = |p: &Placed| cfg.misfit(0.0, p.score.hausdorff_pitch, p.score.iou);
+    (0..union.placed.len())
+        .reduce(|a, b| {
+            if misfit(&union.placed[b]) > misfit(&union.placed[a]) {
+                b
+            } else {
+                a
+            }
+        })
+        .expect("an assembly has chains")
+}
+
+/// Every shape's chosen chains and counts, kept where all its chains' layout pitches lie within
+/// [`DESIGN_PITCH_FREEDOM`] of `pitch`; none where the shape is to be designed again.
+fn kept_near(union: &Union, shapes: usize, pitch: f64) -> Vec<Option<Chosen>> {
+    let within =
+        |c: &Chain| (c.fold.layout().pitch / pitch).ln().abs() <= DESIGN_PITCH_FREEDOM.ln_1p();
+    (0..shapes)
+        .map(|k| {
+            let chains: Vec<Chain> = union
+                .chains
+                .iter()
+                .filter(|(c, _)| c.shape == k)
+                .map(|(c, _)| c.clone())
+                .collect();
+            chains
+                .iter()
+                .all(within)
+                .then(|| (chains, union.attempts[k].clone()))
+        })
+        .collect()
+}
+
+/// The shapes' chosen chains placed at their best common scale against the whole.
+fn union_of(
+    chosen: Vec<Chosen>,
+    shapes: &Shapes,
+    cfg: &DesignConfig,
+) -> Result<Union, DesignError> {
+    let mut chains: Vec<(Chain, [f64; 2])> = Vec::new();
+    let mut attempts = Vec::new();
+    for (shape, (shape_chains, tried)) in chosen.into_iter().enumerate() {
+        let offset = shapes.parts[shape].offset;
+        chains.extend(shape_chains.into_iter().map(|c| (c, offset)));
+        attempts.push(tried);
+    }
+    let refs: Vec<(&Chain, [f64; 2])> = chains.iter().map(|(c, o)| (c, *o)).collect();
+    let (scale, placed, score) = at_best_common_scale(&refs, &shapes.whole, cfg)?;
+    let shape_scores = shape_scores(shapes, &chains, &placed, cfg);
+    Ok(Union {
+        chains,
+        attempts,
+        scale,
+        placed,
+        score,
+        shape_scores,
+    })
+}
+
+/// Every shape's chains against the shape alone, where the assembly placed them.
+fn shape_scores(
+    shapes: &Shapes,
+    chains: &[(Chain, [f64; 2])],
+    placed: &[Placed],
+    cfg: &DesignConfig,
+) -> Vec<AssemblyScore> {
+    (0..shapes.parts.len())
+        .map(|k| {
+            let part = &shapes.parts[k];
+            let own: Vec<Placed> = chains
+                .iter()
+                .zip(placed)
+                .filter(|((c, _), _)| c.shape == k)
+                .map(|(_, p)| Placed {
+                    centres_whole: p
+                        .centres_whole
+                        .iter()
+                        .map(|q| [q[0] - part.offset[0], q[1] - part.offset[1]])
+                        .collect(),
+                    ..p.clone()
+                })
+                .collect();
+            let own_refs: Vec<&Placed> = own.iter().collect();
+            score_union(&own_refs, &part.target, cfg)
+        })
+        .collect()
+}
