@@ -141,10 +141,24 @@ impl EqualityConstraints {
         self.couplings = couplings;
     }
 
-    /// Values and gradients of every row at `x`.
+    /// Values and gradients of every row at `x`, in one sweep: a hinge's length serves both
+    /// (the same arithmetic as [`EqualityConstraints::evaluate_gradients`] and
+    /// [`EqualityConstraints::evaluate_values`] apart, so the same results to the bit).
     fn evaluate(&mut self, x: &[Vec2]) {
-        self.evaluate_gradients(x);
-        self.evaluate_values(x);
+        for r in 0..self.rows.len() {
+            match self.rows[r] {
+                Row::Hinge { a, b } => {
+                    let d = x[b] - x[a];
+                    let length = d.norm();
+                    self.set_hinge_gradient(r, (a, b), d, length);
+                    self.values[r] = length - self.diameter;
+                }
+                Row::Pivot { a, b, axis } => {
+                    self.set_pivot_gradient(r, (a, b), axis);
+                    self.values[r] = self.pivot_value(x, (a, b), axis);
+                }
+            }
+        }
     }
 
     /// The touching point of the hinge from body `a` to `a1`, `x_a + M (x_a1 - x_a)`.
@@ -154,47 +168,58 @@ impl EqualityConstraints {
         x[a] + Vec2::new(m[0][0] * v.x + m[0][1] * v.y, m[1][0] * v.x + m[1][1] * v.y)
     }
 
+    /// Coordinate `axis` of the gap between the touching points of pivot bodies `a` and `b`.
+    fn pivot_value(&self, x: &[Vec2], (a, b): (usize, usize), axis: usize) -> f64 {
+        let p_a = self.touching_point(x, a, self.next_body(a));
+        let p_b = self.touching_point(x, b, self.next_body(b));
+        (p_a - p_b)[axis]
+    }
+
     /// Every row's value at `x`.
     fn evaluate_values(&mut self, x: &[Vec2]) {
-        for (r, row) in self.rows.iter().enumerate() {
-            self.values[r] = match *row {
+        for r in 0..self.rows.len() {
+            self.values[r] = match self.rows[r] {
                 Row::Hinge { a, b } => (x[b] - x[a]).norm() - self.diameter,
-                Row::Pivot { a, b, axis } => {
-                    let p_a = self.touching_point(x, a, self.next_body(a));
-                    let p_b = self.touching_point(x, b, self.next_body(b));
-                    (p_a - p_b)[axis]
-                }
+                Row::Pivot { a, b, axis } => self.pivot_value(x, (a, b), axis),
             };
         }
     }
 
     /// Every row's gradient at `x`.
     fn evaluate_gradients(&mut self, x: &[Vec2]) {
-        let m = self.lever;
-        for (r, row) in self.rows.iter().enumerate() {
-            match *row {
+        for r in 0..self.rows.len() {
+            match self.rows[r] {
                 Row::Hinge { a, b } => {
                     let d = x[b] - x[a];
-                    let length = d.norm();
-                    let u = if length > 0.0 { d / length } else { Vec2::x() };
-                    self.entries[r][0] = (a, -u);
-                    self.entries[r][1] = (b, u);
-                    self.entry_count[r] = 2;
+                    self.set_hinge_gradient(r, (a, b), d, d.norm());
                 }
-                Row::Pivot { a, b, axis } => {
-                    let (a1, b1) = (self.next_body(a), self.next_body(b));
-                    // d P / d x_k for the hinge's far body is row `axis` of M, for the body
-                    // itself row `axis` of I - M.
-                    let lever = Vec2::new(m[axis][0], m[axis][1]);
-                    let own = Vec2::new(
-                        if axis == 0 { 1.0 } else { 0.0 },
-                        if axis == 1 { 1.0 } else { 0.0 },
-                    ) - lever;
-                    self.entries[r] = [(a, own), (a1, lever), (b, -own), (b1, -lever)];
-                    self.entry_count[r] = 4;
-                }
+                Row::Pivot { a, b, axis } => self.set_pivot_gradient(r, (a, b), axis),
             }
         }
+    }
+
+    /// Row `r`'s gradient, a hinge from body `a` to `b` along `d` of `length`.
+    fn set_hinge_gradient(&mut self, r: usize, (a, b): (usize, usize), d: Vec2, length: f64) {
+        let u = if length > 0.0 { d / length } else { Vec2::x() };
+        self.entries[r][0] = (a, -u);
+        self.entries[r][1] = (b, u);
+        self.entry_count[r] = 2;
+    }
+
+    /// Row `r`'s gradient, coordinate `axis` of pivot bodies `a` and `b` (constant: the
+    /// touching points are linear in the positions).
+    fn set_pivot_gradient(&mut self, r: usize, (a, b): (usize, usize), axis: usize) {
+        let m = self.lever;
+        let (a1, b1) = (self.next_body(a), self.next_body(b));
+        // d P / d x_k for the hinge's far body is row `axis` of M, for the body itself row
+        // `axis` of I - M.
+        let lever = Vec2::new(m[axis][0], m[axis][1]);
+        let own = Vec2::new(
+            if axis == 0 { 1.0 } else { 0.0 },
+            if axis == 1 { 1.0 } else { 0.0 },
+        ) - lever;
+        self.entries[r] = [(a, own), (a1, lever), (b, -own), (b1, -lever)];
+        self.entry_count[r] = 4;
     }
 
     /// Factors `J W J^T` at the gradients last evaluated, `W` the relative inverse masses.
@@ -226,8 +251,8 @@ impl EqualityConstraints {
     /// factored state (a chain started from another model's rest state, pushed apart by its
     /// contacts) the quasi-Newton steps grow the error tenfold per pass instead of shrinking it.
     pub fn project_again(&mut self, x: &mut [Vec2], bound: f64) -> f64 {
-        self.evaluate_gradients(x);
-        self.project_along_start(x, bound)
+        self.evaluate(x);
+        self.step_with_refactor_above(x, bound)
     }
 
     /// Takes the constraints' directions of a substep at its start, `start` (SHAKE, Ryckaert,
@@ -249,6 +274,12 @@ impl EqualityConstraints {
     /// constraint error before the step, simulation m.
     pub fn project_along_start(&mut self, x: &mut [Vec2], bound: f64) -> f64 {
         self.evaluate_values(x);
+        self.step_with_refactor_above(x, bound)
+    }
+
+    /// The Newton step of the rows last evaluated, `J W J^T` factored afresh first when their
+    /// largest error exceeds `bound`; returns that error.
+    fn step_with_refactor_above(&mut self, x: &mut [Vec2], bound: f64) -> f64 {
         let error = self.largest_error();
         if error > bound {
             self.factor();
