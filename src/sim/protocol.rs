@@ -1,5 +1,6 @@
 //! The paper's simulation protocol (Supp. 1.3): release the straight chain, fold for a number of
 //! steps, then average the measurements over a window; with stability checks at every step.
+use std::borrow::Cow;
 use std::ops::ControlFlow;
 
 use serde::{Deserialize, Serialize};
@@ -11,6 +12,28 @@ use super::safe::SafeSettings;
 use super::sequence::{Cell, Sequence};
 use super::settling::{SettleTracker, Window};
 use super::{Backend, ForwardSim, SimError, SimSetting};
+
+/// What the protocol's stages tell their observer after every step: the step and the body
+/// positions, given as [`StepPositions`] so that an observer that looks at few steps (frames of
+/// an animation) does not pay for resampling a coarse start's every step.
+type StepObserver<'a> = dyn FnMut(usize, &StepPositions) -> ControlFlow<()> + 'a;
+
+/// The body positions after a step, at the resolution of the fold being run: a coarse start's
+/// membranes are resampled to it only when asked for.
+pub(crate) struct StepPositions<'a> {
+    positions: &'a [Vec2],
+    /// Membrane bodies per cell of `positions`, and of the fold's model.
+    resample: Option<(usize, usize)>,
+}
+
+impl StepPositions<'_> {
+    fn get(&self) -> Cow<'_, [Vec2]> {
+        match self.resample {
+            None => Cow::Borrowed(self.positions),
+            Some((from, to)) => Cow::Owned(resample_membranes(self.positions, from, to)),
+        }
+    }
+}
 
 /// Kinetic energy and speed at one step, to show how the chain settles.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -178,10 +201,10 @@ fn frame_recorder<'a>(
     frames: &'a mut Vec<Vec<Vec2>>,
     frame_every: Option<usize>,
     on_step: &'a mut dyn FnMut(usize) -> ControlFlow<()>,
-) -> impl FnMut(usize, &[Vec2]) -> ControlFlow<()> + 'a {
+) -> impl FnMut(usize, &StepPositions) -> ControlFlow<()> + 'a {
     move |step, positions| {
         if frame_every.is_some_and(|every| step % every == 0) {
-            frames.push(positions.to_vec());
+            frames.push(positions.get().into_owned());
         }
         on_step(step)
     }
@@ -200,7 +223,7 @@ pub fn fold(
     observer: &mut dyn FnMut(usize, &[Vec2]),
 ) -> Result<FoldOutcome, SimError> {
     fold_observed(model, backend, &mut |step, positions| {
-        observer(step, positions);
+        observer(step, &positions.get());
         ControlFlow::Continue(())
     })
 }
@@ -209,7 +232,7 @@ pub fn fold(
 fn fold_observed(
     model: &ChainModel,
     backend: Backend,
-    observer: &mut dyn FnMut(usize, &[Vec2]) -> ControlFlow<()>,
+    observer: &mut StepObserver,
 ) -> Result<FoldOutcome, SimError> {
     let Some(coarse) = model.cfg.coarse_start else {
         return fold_stage(model, backend, Stage::default(), observer);
@@ -220,10 +243,11 @@ fn fold_observed(
         coarse.backend,
         Stage::default(),
         &mut |step, positions| {
-            observer(
-                step,
-                &resample_membranes(positions, coarse_model.n, model.n),
-            )
+            let resampled = StepPositions {
+                positions: positions.positions,
+                resample: Some((coarse_model.n, model.n)),
+            };
+            observer(step, &resampled)
         },
     )
     .map_err(|e| in_coarse_start(e, &coarse))?;
@@ -242,7 +266,7 @@ pub fn continue_fold(
     observer: &mut dyn FnMut(usize, &[Vec2]),
 ) -> Result<FoldOutcome, SimError> {
     continue_observed(model, backend, coarse, &mut |step, positions| {
-        observer(step, positions);
+        observer(step, &positions.get());
         ControlFlow::Continue(())
     })
 }
@@ -252,7 +276,7 @@ fn continue_observed(
     model: &ChainModel,
     backend: Backend,
     coarse: &FoldOutcome,
-    observer: &mut dyn FnMut(usize, &[Vec2]) -> ControlFlow<()>,
+    observer: &mut StepObserver,
 ) -> Result<FoldOutcome, SimError> {
     let start = resample_membranes(
         &coarse.final_positions,
@@ -302,7 +326,7 @@ fn fold_stage(
     model: &ChainModel,
     backend: Backend,
     stage: Stage,
-    observer: &mut dyn FnMut(usize, &[Vec2]) -> ControlFlow<()>,
+    observer: &mut StepObserver,
 ) -> Result<FoldOutcome, SimError> {
     let cfg = &model.cfg;
     let mut run = Run {
@@ -358,7 +382,7 @@ struct Run<'a> {
     step: usize,
     settling: Vec<SettlingSample>,
     settle: SettleTracker,
-    observer: &'a mut dyn FnMut(usize, &[Vec2]) -> ControlFlow<()>,
+    observer: &'a mut StepObserver<'a>,
 }
 
 impl Run<'_> {
@@ -392,7 +416,11 @@ impl Run<'_> {
                 max_cell_speed: cell_speed,
             });
         }
-        match (self.observer)(step, positions) {
+        let positions = StepPositions {
+            positions,
+            resample: None,
+        };
+        match (self.observer)(step, &positions) {
             ControlFlow::Continue(()) => Ok(ke),
             ControlFlow::Break(()) => Err(SimError::Cancelled { step }),
         }
