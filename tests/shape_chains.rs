@@ -120,11 +120,7 @@ fn epfl_is_the_four_letters_one_stroke_width_apart() {
 fn pieces_share_the_region_out() {
     let t = Target::load("tests/data/dejavu-sans-bold-Z.png").unwrap();
     let width = t.stroke_width().unwrap();
-    let rule = SplitRule {
-        width,
-        sharp_rad: 87f64.to_radians(),
-        max_length: 100.0 * width,
-    };
+    let rule = cut_at_sharp_corners(width);
     let pieces = split_centreline(t.centreline_graph(), 2, &rule).expect("the Z's corners cut it");
     let parts = t
         .split_along(pieces.iter().map(|p| p.graph.clone()).collect())
@@ -175,11 +171,7 @@ fn a_bend_is_where_a_stroke_without_junctions_is_cut() {
         &[bend, [150.0, 40.0], [270.0, 40.0]],
     );
     let width = bent.stroke_width().unwrap();
-    let rule = SplitRule {
-        width,
-        sharp_rad: 87f64.to_radians(),
-        max_length: 100.0 * width,
-    };
+    let rule = cut_at_sharp_corners(width);
     let one = split_centreline(bent.centreline_graph(), 1, &rule).expect("one chain");
     let whole = one[0].graph.total_length();
     let two = split_centreline(bent.centreline_graph(), 2, &rule).expect("cut at the bend");
@@ -196,9 +188,16 @@ fn a_bend_is_where_a_stroke_without_junctions_is_cut() {
         "{lengths:?} of {whole}"
     );
     let straight = stroke_target(dir.path(), "bar.png", &[[30.0, 100.0], [270.0, 100.0]]);
-    let rule = SplitRule {
-        width: straight.stroke_width().unwrap(),
-        ..rule
-    };
+    let rule = cut_at_sharp_corners(straight.stroke_width().unwrap());
     assert!(split_centreline(straight.centreline_graph(), 2, &rule).is_none());
+}
+
+/// Cuts at corners sharper than 87 deg, for a stroke `width` wide, with no length limit in
+/// practice.
+fn cut_at_sharp_corners(width: f64) -> SplitRule {
+    SplitRule {
+        width,
+        sharp_rad: 87f64.to_radians(),
+        max_length: 100.0 * width,
+    }
 }

@@ -115,11 +115,20 @@ pub fn plan_layouts_of(
 /// be drawn too large or too small for its piece.
 pub const DESIGN_PITCH_FREEDOM: f64 = 0.1;
 
+/// How far `pitch` lies from `design_pitch`, as the absolute log of their ratio, and the most it
+/// may: [`DESIGN_PITCH_FREEDOM`] either way.
+pub fn off_design_pitch(pitch: f64, design_pitch: f64) -> (f64, f64) {
+    (
+        (pitch / design_pitch).ln().abs(),
+        (1.0 + DESIGN_PITCH_FREEDOM).ln(),
+    )
+}
+
 /// The layouts whose pitch lies within [`DESIGN_PITCH_FREEDOM`] of `pitch`; where none of a
 /// magnet force's does, its nearest.
 fn near_pitch(layouts: Vec<Layout>, pitch: f64) -> Vec<Layout> {
-    let off = |l: &Layout| (l.pitch / pitch).ln().abs();
-    let within = (1.0 + DESIGN_PITCH_FREEDOM).ln();
+    let off = |l: &Layout| off_design_pitch(l.pitch, pitch).0;
+    let within = off_design_pitch(pitch, pitch).1;
     let mut forces: Vec<f64> = layouts.iter().map(|l| l.magnet_force_n).collect();
     forces.dedup();
     forces

@@ -28,9 +28,9 @@ use serde::{Deserialize, Serialize};
 
 use super::chain::{ChainModel, Vec2};
 use super::config::SimConfig;
-use super::protocol::check_stability;
 use super::rapier_backend::RapierSim;
 use super::sequence::Cell;
+use super::stability::check_stability;
 use super::xpbd_backend::XpbdSim;
 use super::{ForwardSim, SimError};
 

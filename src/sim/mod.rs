@@ -26,6 +26,7 @@ pub mod sequence;
 pub mod setting;
 mod settling;
 pub mod spread;
+mod stability;
 pub mod twin;
 pub mod xpbd_backend;
 

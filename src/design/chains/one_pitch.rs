@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use crate::shape::{ShapePart, Shapes};
 
-use super::super::layout::DESIGN_PITCH_FREEDOM;
+use super::super::layout::off_design_pitch;
 use super::super::{DesignConfig, DesignError};
 use super::ladder::{climb, Attempt, Chosen, Context};
 use super::score::{at_best_common_scale, score_union, AssemblyScore, Placed};
@@ -37,7 +37,8 @@ pub struct OnePitch {
     /// That chain, by its index in the union at the shapes' own pitches (from 0).
     pub from_chain: usize,
     /// The shapes designed again (the others' chains all lay within
-    /// [`DESIGN_PITCH_FREEDOM`] of the pitch already), by name.
+    /// [`DESIGN_PITCH_FREEDOM`](super::super::layout::DESIGN_PITCH_FREEDOM)
+    /// of the pitch already), by name.
     pub redesigned: Vec<String>,
     /// The union with every shape at its own pitch.
     pub own_pitches: AssemblyScore,
@@ -50,8 +51,8 @@ pub struct OnePitch {
 
 /// Every shape's ladder climbed, at the pitch its own design prefers, and the chains placed;
 /// where that union misses both tolerances and the target has several shapes, the shapes whose
-/// chains lie beyond [`DESIGN_PITCH_FREEDOM`] of one pitch ([`reference`]) designed again near
-/// it, and the better union kept.
+/// chains lie beyond [`DESIGN_PITCH_FREEDOM`](super::super::layout::DESIGN_PITCH_FREEDOM)
+/// of one pitch ([`reference`]) designed again near it, and the better union kept.
 pub(super) fn designed(
     context: &Context,
     shapes: &Shapes,
@@ -132,10 +133,13 @@ fn reference(union: &Union, cfg: &DesignConfig) -> usize {
 }
 
 /// Every shape's chosen chains and counts, kept where all its chains' layout pitches lie within
-/// [`DESIGN_PITCH_FREEDOM`] of `pitch`; none where the shape is to be designed again.
+/// [`DESIGN_PITCH_FREEDOM`](super::super::layout::DESIGN_PITCH_FREEDOM) of `pitch`;
+/// none where the shape is to be designed again.
 fn kept_near(union: &Union, shapes: usize, pitch: f64) -> Vec<Option<Chosen>> {
-    let within =
-        |c: &Chain| (c.fold.layout().pitch / pitch).ln().abs() <= DESIGN_PITCH_FREEDOM.ln_1p();
+    let within = |c: &Chain| {
+        let (off, most) = off_design_pitch(c.fold.layout().pitch, pitch);
+        off <= most
+    };
     (0..shapes)
         .map(|k| {
             let chains: Vec<Chain> = union
