@@ -48,8 +48,8 @@ fn points(v: &Value) -> Vec<[f64; 2]> {
 }
 
 /// Two bars of four cells: two chains, one per shape, each a full design within both tolerances
-/// and laid where it was designed; simulated again, each folds as designed, and its cells, moved
-/// by its pose, lie where the assembly lays them.
+/// and laid where it was designed; simulated again, each folds as designed, its cells, moved
+/// by its pose, lie where the assembly lays them, and their union scores as the design's.
 #[test]
 fn two_shapes_are_two_chains_and_fold_back_into_place() {
     let dir = tempfile::tempdir().unwrap();
@@ -120,7 +120,25 @@ fn two_shapes_are_two_chains_and_fold_back_into_place() {
             let d = (world[0] - p[0]).hypot(world[1] + p[1]);
             assert!(d < 1e-6 * scale, "cell {c:?} lands {d} from {p:?}");
         }
+        // Laid where the assembly lays it, the fold it was designed with keeps its pose.
+        let laid = &fold["pose"];
+        let close = |a: &Value, b: &Value| (num(a) - num(b)).abs() < 1e-9;
+        assert!(close(&laid["rotation_deg"], &pose["rotation_deg"]));
+        for i in 0..2 {
+            let (a, b) = (
+                &laid["translation_target"][i],
+                &pose["translation_target"][i],
+            );
+            assert!(close(a, b), "translation {a} against {b}");
+        }
     }
+    // Folded as designed and laid so, the chains' union scores as the design's verification.
+    let (v, designed) = (&s["verification"], &d["verification"]);
+    for key in ["hausdorff_pitch", "iou", "pitch_target"] {
+        assert!((num(&v[key]) - num(&designed[key])).abs() < 1e-9, "{key}");
+    }
+    assert_eq!(v["within_tolerances"], designed["within_tolerances"]);
+    assert_eq!(v["cells"], designed["cells"]);
 }
 
 /// The corpus's sans H walks two strokes twice as one chain. With up to three chains it is cut

@@ -11,6 +11,7 @@ for the same inputs and seed). Batches run one task per item on a Dask cluster.
 from ._softfold import __version__
 from .api import (
     Assembly,
+    AssemblyFold,
     Design,
     Entropy,
     Fold,
@@ -26,6 +27,7 @@ from .scale import characterize_table, design_many, simulate_many
 __all__ = [
     "__version__",
     "Assembly",
+    "AssemblyFold",
     "Design",
     "Entropy",
     "Fold",

@@ -71,9 +71,13 @@ def simulate(
     substeps: Optional[int] = None,
     until_settled: bool = False,
     backend: str = "fast",
+    jobs: Optional[int] = None,
     progress: Optional[Progress] = None,
 ) -> str:
-    """Folds the sequence in the file `input` (or `text`, named `input`); returns result.json."""
+    """Folds the sequence in the file `input` (or `text`, named `input`); returns result.json.
+    A design of several chains has every chain folded (on `jobs` threads), laid where the
+    assembly lays it and scored against the whole target: ``softfold simulate design.json``'s
+    report."""
 
 def resolved_cells(text: str) -> List[Tuple[str, float, float]]:
     """Every cell of a sequence as simulated: (magnet type, pressure constant N, softness m/N)."""

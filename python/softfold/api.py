@@ -364,6 +364,80 @@ class Fold(_Report):
         return f"<Fold of {len(self.report['centers'])} cells, {self.steps} steps, settled {self.settled}>"
 
 
+class AssemblyFold(_Report):
+    """Every chain of a design (or prediction) of several chains folded from the straight chain,
+    as ``softfold simulate design.json --out`` writes it: each chain's fold (``folds``, each a
+    Fold with its ``piece``, ``pose`` and ``centers_target`` where the assembly lays it), and the
+    union of the chains laid there scored against the whole target (``iou``, ``hausdorff_pitch``,
+    ``within_tolerances``; None, with the reason in ``not_scored``, when the design's target
+    cannot be loaded again by its name)."""
+
+    @property
+    def folds(self) -> List[Fold]:
+        """Every chain's fold: its entry of ``chains``, result.json's fields and where it lies."""
+        return [Fold(json.dumps(c, indent=2) + "\n") for c in self.report["chains"]]
+
+    @property
+    def pieces(self) -> List[str]:
+        """What each chain was designed for: a shape, or a piece of one (``SHAPE/K``)."""
+        return [c["piece"] for c in self.report["chains"]]
+
+    @property
+    def verification(self) -> Optional[Dict[str, Any]]:
+        """The assembly's score, as design.json's ``verification``; None when not scored."""
+        return self.report.get("verification")
+
+    @property
+    def not_scored(self) -> Optional[str]:
+        """Why the assembly is not scored; None when it is."""
+        return self.report.get("not_scored")
+
+    def _score(self, key: str) -> Any:
+        verification = self.verification
+        return None if verification is None else verification[key]
+
+    @property
+    def iou(self) -> Optional[float]:
+        """IoU of every folded chain's cells, laid where the assembly lays them, with the whole
+        target."""
+        return self._score("iou")
+
+    @property
+    def hausdorff_pitch(self) -> Optional[float]:
+        """Hausdorff distance of the folded assembly from the whole target, in cell pitches."""
+        return self._score("hausdorff_pitch")
+
+    @property
+    def within_tolerances(self) -> Optional[bool]:
+        return self._score("within_tolerances")
+
+    @property
+    def centers_target(self) -> List[np.ndarray]:
+        """Each chain's cell centres where the assembly lays it, in the whole target's source
+        frame (as design.json's ``placed.centers_target``), shape (n, 2); empty when not
+        scored."""
+        return [
+            np.array(c["centers_target"], dtype=np.float64)
+            for c in self.report["chains"]
+            if "centers_target" in c
+        ]
+
+    @property
+    def settled(self) -> bool:
+        """Whether every chain settled."""
+        return all(c["settled"] for c in self.report["chains"])
+
+    def __repr__(self) -> str:
+        chains = self.report["chains"]
+        cells = sum(len(c["centers"]) for c in chains)
+        score = (
+            f"not scored: {self.not_scored}"
+            if self.verification is None
+            else f"IoU {self.iou:.3f}, Hausdorff {self.hausdorff_pitch:.3f} pitch"
+        )
+        return f"<AssemblyFold of {len(chains)} chains, {cells} cells, {score}>"
+
+
 @dataclass(frozen=True)
 class Entropy:
     """Curvature entropy of a chain's turning angles (paper Supp. 3)."""
@@ -473,7 +547,7 @@ def predict(
     return _several(text, Prediction)
 
 
-SequenceLike = Union[str, "os.PathLike[str]", Mapping[str, Any], Design, Prediction]
+SequenceLike = Union[str, "os.PathLike[str]", Mapping[str, Any], Design, Prediction, Assembly]
 
 
 def _sequence_source(sequence: SequenceLike) -> Tuple[str, Optional[str]]:
@@ -483,11 +557,13 @@ def _sequence_source(sequence: SequenceLike) -> Tuple[str, Optional[str]]:
     if isinstance(sequence, _Sequenced):
         kind = "design" if isinstance(sequence, Design) else "prediction"
         return f"<{kind} of {sequence.report['target']['name']}>", sequence.to_json()
+    if isinstance(sequence, Assembly):
+        return f"<assembly of {sequence.report['target']['name']}>", sequence.to_json()
     if isinstance(sequence, Mapping):
         return "<sequence>", json.dumps(dict(sequence))
     raise ValueError(
-        "a sequence is a SEQ.json, design.json or prediction.json path, a SEQ.json dict, a "
-        f"Design or a Prediction; got {type(sequence).__name__}"
+        "a sequence is a SEQ.json, design.json or prediction.json path, a SEQ.json or design.json "
+        f"dict, a Design, a Prediction or an Assembly; got {type(sequence).__name__}"
     )
 
 
@@ -499,34 +575,42 @@ def simulate(
     substeps: Optional[int] = None,
     until_settled: bool = False,
     backend: str = "fast",
+    jobs: Optional[int] = None,
     progress: Optional[Progress] = None,
-) -> Fold:
+) -> Union[Fold, AssemblyFold]:
     """Folds a cell sequence from the straight chain and measures it (``softfold simulate``).
 
     sequence: a SEQ.json, design.json or prediction.json path, a SEQ.json dict (as
-        ``Design.sequence()`` gives), a Design or a Prediction.
-    steps, membrane_bodies, substeps, until_settled: override the sequence's ``sim`` as the
-        command's --steps, --membrane-bodies, --substeps and --until-settled do.
+        ``Design.sequence()`` gives), a Design or a Prediction; or a design of several chains:
+        an Assembly, its design.json (or prediction.json) as a path or a dict, whose chains are
+        all folded, laid where the assembly lays them and scored as one union against the whole
+        target, as ``softfold simulate design.json`` does.
+    steps, membrane_bodies, substeps, until_settled: override the sequence's ``sim`` (every
+        chain's) as the command's --steps, --membrane-bodies, --substeps and --until-settled do.
     backend: "fast" (default) or "rapier".
-    progress: called as progress("fold", step, planned steps) about a hundred times.
+    jobs: worker threads folding the chains of several at once (default: all cores); a single
+        chain folds on one. The result does not depend on it.
+    progress: called as progress("fold", step, planned steps) about a hundred times (the steps
+        of all chains counted together).
 
-    Returns a Fold whose ``to_json()`` is the command's result.json for a path (timing aside;
-    its ``input`` names the path, or the object for one given in memory). Raises ValueError on
-    bad input or an unstable fold; Ctrl-C interrupts the call.
+    Returns a Fold (an AssemblyFold for several chains) whose ``to_json()`` is the command's
+    result.json for a path (timing aside; its ``input`` names the path, or the object for one
+    given in memory). Raises ValueError on bad input or an unstable fold; Ctrl-C interrupts the
+    call.
     """
     input_name, text = _sequence_source(sequence)
-    return Fold(
-        _softfold.simulate(
-            input_name,
-            text,
-            steps=steps,
-            membrane_bodies=membrane_bodies,
-            substeps=substeps,
-            until_settled=until_settled,
-            backend=backend,
-            progress=progress,
-        )
+    result = _softfold.simulate(
+        input_name,
+        text,
+        steps=steps,
+        membrane_bodies=membrane_bodies,
+        substeps=substeps,
+        until_settled=until_settled,
+        backend=backend,
+        jobs=jobs,
+        progress=progress,
     )
+    return AssemblyFold(result) if "chains" in json.loads(result) else Fold(result)
 
 
 def targets() -> Dict[str, str]:

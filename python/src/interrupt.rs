@@ -58,14 +58,14 @@ impl Progress {
         )
     }
 
-    /// A fold's step callback: reports `stage` every `every` steps of `planned`, and breaks the
-    /// fold once the call is cancelled.
+    /// A fold's step callback (or the folds', their steps counted together): reports `stage`
+    /// every `every` steps of `planned`, and breaks the fold once the call is cancelled.
     pub fn on_step<'a>(
         &'a self,
         stage: &'a str,
         every: usize,
         planned: usize,
-    ) -> impl FnMut(usize) -> ControlFlow<()> + 'a {
+    ) -> impl Fn(usize) -> ControlFlow<()> + Sync + 'a {
         move |step| {
             let go_on = match step % every {
                 0 => self.report(stage, step, planned),

@@ -10,6 +10,7 @@ use pyo3::prelude::*;
 use softfold::characterize::generate::{assemble_table, generate_table, table_fold, TableGrid};
 use softfold::characterize::table::TripleFold;
 use softfold::characterize::FoldModel;
+use softfold::design::chains::refold::{ChainsToFold, FoldSettings};
 use softfold::design::chains::report::AssemblyReport;
 use softfold::design::chains::{design_chains, predict_chains, Assembly};
 use softfold::design::job::DesignJob;
@@ -49,16 +50,22 @@ fn backend(name: &str) -> PyResult<Backend> {
 
 /// A thread pool of `jobs` threads (default: one per core).
 fn pool(jobs: Option<usize>) -> PyResult<rayon::ThreadPool> {
+    check_jobs(jobs)?;
     let mut pool = rayon::ThreadPoolBuilder::new();
     if let Some(jobs) = jobs {
-        if !(1..=MAX_JOBS).contains(&jobs) {
-            return Err(value_error(format!(
-                "jobs must be from 1 to {MAX_JOBS}, got {jobs}"
-            )));
-        }
         pool = pool.num_threads(jobs);
     }
     pool.build().map_err(value_error)
+}
+
+/// Refuses a count of worker threads out of range.
+fn check_jobs(jobs: Option<usize>) -> PyResult<()> {
+    match jobs {
+        Some(jobs) if !(1..=MAX_JOBS).contains(&jobs) => Err(value_error(format!(
+            "jobs must be from 1 to {MAX_JOBS}, got {jobs}"
+        ))),
+        _ => Ok(()),
+    }
 }
 
 /// A target, loaded and checked: a built-in name, a file, a boolean image or points; a built-in
@@ -276,14 +283,23 @@ impl Several<'_> {
     }
 }
 
+/// The text of SEQ.json, design.json or prediction.json: the file at `input`, or `text`.
+fn read_input(input: &str, text: Option<&str>) -> PyResult<String> {
+    match text {
+        Some(text) => Ok(text.to_string()),
+        None => softfold::input::read_text(Path::new(input)).map_err(value_error),
+    }
+}
+
 /// A sequence from SEQ.json, design.json or prediction.json: the file at `input`, or `text`
 /// named `input`.
 fn read_sequence(input: &str, text: Option<&str>) -> PyResult<Sequence> {
-    let text = match text {
-        Some(text) => text.to_string(),
-        None => softfold::input::read_text(Path::new(input)).map_err(value_error)?,
-    };
-    Sequence::from_json(&text).map_err(|e| value_error(format!("{input}: {e}")))
+    let text = read_input(input, text)?;
+    parse_sequence(input, &text)
+}
+
+fn parse_sequence(input: &str, text: &str) -> PyResult<Sequence> {
+    Sequence::from_json(text).map_err(|e| value_error(format!("{input}: {e}")))
 }
 
 /// Every cell of a sequence (the text of SEQ.json, design.json or prediction.json) as
@@ -306,9 +322,11 @@ fn resolved_cells(text: &str) -> PyResult<Vec<(String, f64, f64)>> {
 }
 
 /// Folds a sequence (SEQ.json, design.json or prediction.json: the file `input`, or `text`)
-/// from the straight chain; returns result.json as JSON, whose `input` is `input`.
+/// from the straight chain; returns result.json as JSON, whose `input` is `input`. A design of
+/// several chains has every chain folded (on `jobs` threads), laid where the assembly lays it and
+/// scored, as `softfold simulate design.json` writes it.
 #[pyfunction]
-#[pyo3(signature = (input, text=None, *, steps=None, membrane_bodies=None, substeps=None, until_settled=false, backend="fast", progress=None))]
+#[pyo3(signature = (input, text=None, *, steps=None, membrane_bodies=None, substeps=None, until_settled=false, backend="fast", jobs=None, progress=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate(
     py: Python<'_>,
@@ -319,17 +337,28 @@ fn simulate(
     substeps: Option<usize>,
     until_settled: bool,
     backend: &str,
+    jobs: Option<usize>,
     progress: Option<Py<PyAny>>,
 ) -> PyResult<String> {
-    let sequence = read_sequence(input, text)?;
+    let text = read_input(input, text)?;
     let overrides = SimOverrides {
         fold_steps: steps,
         membrane_bodies,
         substeps,
         until_settled,
     };
-    let sequence = overrides.apply(sequence);
+    let chains = ChainsToFold::read(&text).map_err(|e| value_error(format!("{input}: {e}")))?;
+    if let Some(chains) = chains {
+        let settings = FoldSettings {
+            overrides,
+            backend: self::backend(backend)?,
+            frames: None,
+        };
+        return simulate_chains(py, (input, chains), &settings, pool(jobs)?, progress);
+    }
+    let sequence = overrides.apply(parse_sequence(input, &text)?);
     let backend = self::backend(backend)?;
+    check_jobs(jobs)?;
     let planned = planned_steps(&sequence.model().map_err(value_error)?);
     let every = (planned / FOLD_REPORTS).max(1);
     let folded = run_interruptible(py, progress, |progress: &Progress| {
@@ -339,6 +368,26 @@ fn simulate(
             None,
             &mut progress.on_step("fold", every, planned),
         )
+    })?
+    .map_err(value_error)?;
+    folded.report_json(Path::new(input)).map_err(value_error)
+}
+
+/// Every chain of a design of several chains folded on `pool`, as [`simulate`] folds them.
+fn simulate_chains(
+    py: Python<'_>,
+    (input, chains): (&str, ChainsToFold),
+    settings: &FoldSettings,
+    pool: rayon::ThreadPool,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<String> {
+    let planned = chains
+        .planned_steps(&settings.overrides)
+        .map_err(value_error)?;
+    let every = (planned / FOLD_REPORTS).max(1);
+    let folded = run_interruptible(py, progress, |progress: &Progress| {
+        let on_steps = progress.on_step("fold", every, planned);
+        pool.install(|| chains.fold(settings, &on_steps))
     })?
     .map_err(value_error)?;
     folded.report_json(Path::new(input)).map_err(value_error)

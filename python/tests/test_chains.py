@@ -1,6 +1,6 @@
 """Several chains from Python: a picture of two shapes designed a chain each equals the command
 line's design.json of several chains, as a path and as a boolean image, and `chains=K` is
-`--chains K`."""
+`--chains K`; simulating the design folds every chain as `softfold simulate design.json` does."""
 import json
 
 import numpy as np
@@ -19,11 +19,11 @@ def two_bars() -> np.ndarray:
 
 
 def without_timing(text: str):
-    """A report of several chains without its timing blocks, the assembly's and every chain's."""
+    """A report of several chains without its timing, the assembly's and every chain's."""
 
     def strip(value):
         if isinstance(value, dict):
-            return {k: strip(v) for k, v in value.items() if k != "timing"}
+            return {k: strip(v) for k, v in value.items() if k not in ("timing", "wall_s")}
         if isinstance(value, list):
             return [strip(v) for v in value]
         return value
@@ -91,3 +91,63 @@ def test_what_several_chains_refuse_is_a_value_error():
     with pytest.raises(ValueError, match="paper model"):
         softfold.predict("EPFL", model="hardware")
     assert "EPFL" in softfold.targets()
+
+
+@pytest.fixture(scope="module")
+def two_design(two_png, cli, tmp_path_factory):
+    """The command line's small design of the two bars (a chain each, of at most 8 cells)."""
+    work = tmp_path_factory.mktemp("two-design")
+    small = work / "small.json"
+    small.write_text(json.dumps(dict(SMALL, max_cells=8)))
+    cli("design", str(two_png), "--config", str(small), "--out", str(work / "cli"))
+    return work / "cli" / "design.json"
+
+
+def test_an_assembly_folds_as_the_cli_folds_it(two_design, cli, tmp_path):
+    written = tmp_path / "sim.json"
+    cli("simulate", str(two_design), "--out", str(written))
+    stages = []
+    folded = softfold.simulate(
+        str(two_design), jobs=2, progress=lambda *report: stages.append(report)
+    )
+    assert isinstance(folded, softfold.AssemblyFold)
+    assert without_timing(folded.to_json()) == without_timing(written.read_text())
+    design = softfold.Assembly(two_design.read_text())
+    # Every chain folded, each into its own cells, and laid where the assembly lays it.
+    assert len(folded.folds) == len(design.chains) == 2
+    assert folded.pieces == [c["piece"] for c in design.chains]
+    for fold, chain, centres in zip(folded.folds, design.chains, folded.centers_target):
+        assert fold.settled and fold.centers.shape == (len(chain["cells"]), 2)
+        assert fold.steps == chain["verification"]["steps"], "folds as designed"
+        assert np.abs(centres - np.array(chain["placed"]["centers_target"])).max() < 1e-6
+    # Folded as designed, the assembly scores as the design's verification did.
+    assert folded.not_scored is None
+    assert folded.iou == pytest.approx(design.iou, abs=1e-9)
+    assert folded.hausdorff_pitch == pytest.approx(design.hausdorff_pitch, abs=1e-9)
+    assert folded.within_tolerances == design.within_tolerances
+    assert [s[0] for s in stages] and {s[0] for s in stages} == {"fold"}
+    # The Assembly object and its dict fold alike, named for what they are; one job alike too.
+    from_object = without_timing(softfold.simulate(design, jobs=1).to_json())
+    from_dict = without_timing(softfold.simulate(design.report).to_json())
+    assert from_object.pop("input") == "<assembly of " + design.report["target"]["name"] + ">"
+    assert from_dict.pop("input") == "<sequence>"
+    expected = without_timing(folded.to_json())
+    expected.pop("input")
+    assert from_object == expected and from_dict == expected
+
+
+def test_a_prediction_of_two_unnamed_shapes_folds_unscored():
+    # A boolean image is named "image", which names no target to load again and score against.
+    prediction = softfold.predict(two_bars(), config=dict(SMALL, max_cells=8))
+    folded = softfold.simulate(prediction, membrane_bodies=32, substeps=1)
+    assert len(folded.folds) == 2 and folded.iou is None
+    assert "cannot be loaded" in folded.not_scored and folded.centers_target == []
+
+
+def test_a_chain_missing_its_cells_is_a_value_error(two_design):
+    design = json.loads(two_design.read_text())
+    del design["chains"][1]["cells"]
+    with pytest.raises(ValueError, match="chain 2: .*missing field `cells`"):
+        softfold.simulate(design)
+    with pytest.raises(ValueError, match="jobs must be"):
+        softfold.simulate(two_design, jobs=0)

@@ -7,7 +7,7 @@ use anyhow::{Context, Result};
 use super::choice::{BackendArg, ModelArg};
 use super::output::{check_destinations, write_all};
 use super::progress;
-use softfold::design::chains::read::read_chains;
+use softfold::design::chains::refold::ChainsToFold;
 use softfold::design::refold::score_refold;
 use softfold::render;
 use softfold::sim::run::{planned_steps, simulate, SimOverrides, Simulated};
@@ -29,7 +29,7 @@ pub struct Args {
     png: Option<PathBuf>,
     /// Write an animated GIF of the fold here.
     #[arg(long)]
-    anim: Option<PathBuf>,
+    pub(super) anim: Option<PathBuf>,
     /// Fold steps before measuring (overrides the sequence's `sim.fold_steps`; not used with
     /// `--until-settled`).
     #[arg(long)]
@@ -57,7 +57,7 @@ pub struct Args {
 }
 
 /// Folds `sequence` with a progress bar, keeping frames for the animation if one is asked for.
-pub(super) fn fold_with_progress(sequence: Sequence, args: &Args) -> Result<Simulated, SimError> {
+fn fold_with_progress(sequence: Sequence, args: &Args) -> Result<Simulated, SimError> {
     let planned = planned_steps(&sequence.model()?);
     let bar = progress::bar(
         planned as u64,
@@ -76,7 +76,7 @@ pub(super) fn fold_with_progress(sequence: Sequence, args: &Args) -> Result<Simu
 }
 
 /// Frames kept for the animation.
-const ANIMATION_FRAMES: usize = 48;
+pub(super) const ANIMATION_FRAMES: usize = 48;
 /// Width of the pictures, px.
 const PICTURE_WIDTH_PX: u32 = 1000;
 
@@ -84,12 +84,12 @@ pub fn run(args: Args) -> Result<()> {
     let text = softfold::input::read_text(&args.seq)?;
     let name = || format!("{}", args.seq.display());
     let outputs = || output_paths(&args).into_iter().map(|(path, _)| path);
-    if let Some(chains) = read_chains(&text).with_context(name)? {
+    if let Some(chains) = ChainsToFold::read(&text).with_context(name)? {
         anyhow::ensure!(
             args.model.is_none(),
             "--model folds a SEQ.json or a design of one chain; {} has {} chains",
             name(),
-            chains.len()
+            chains.chains().len()
         );
         check_destinations(outputs(), &[&args.seq])?;
         return super::simulate_chains::run(&args, chains);
@@ -183,14 +183,18 @@ fn on_model(sequence: Sequence, model: Option<ModelArg>) -> Result<Sequence, Sim
 }
 
 /// `sequence` with the simulation parameters `args` override.
-pub(super) fn with_overrides(sequence: Sequence, args: &Args) -> Sequence {
-    let overrides = SimOverrides {
+fn with_overrides(sequence: Sequence, args: &Args) -> Sequence {
+    overrides(args).apply(sequence)
+}
+
+/// The simulation parameters `args` override.
+pub(super) fn overrides(args: &Args) -> SimOverrides {
+    SimOverrides {
         fold_steps: args.steps,
         membrane_bodies: args.membrane_bodies,
         substeps: args.substeps,
         until_settled: args.until_settled,
-    };
-    overrides.apply(sequence)
+    }
 }
 
 pub(super) fn print_summary(model: &ChainModel, outcome: &FoldOutcome, wall_s: f64) {

@@ -1,44 +1,74 @@
 //! `softfold simulate design.json` of a design of several chains: every chain folded from
 //! straight in turn, each measured; the pictures show them where the assembly lays them (side by
 //! side, for a prediction, which has no poses).
+use std::ops::ControlFlow;
 use std::path::Path;
 
 use anyhow::Result;
-use serde::Serialize;
 
-use super::output::{json_bytes, write_all};
-use super::simulate::{
-    fold_with_progress, output_paths, print_summary, with_overrides, Args, Output,
-};
+use super::output::write_all;
+use super::progress;
+use super::simulate::{output_paths, overrides, print_summary, Args, Output, ANIMATION_FRAMES};
 use softfold::design::chains::read::ChainSequence;
+use softfold::design::chains::refold::{ChainsToFold, FoldSettings, FoldedAssembly};
+use softfold::design::chains::score::AssemblyScore;
 use softfold::render::{self, Picture, CHAIN_COLOURS};
 use softfold::shape::RigidMotion;
 use softfold::sim::run::Simulated;
-use softfold::sim::{FoldReport, Vec2};
+use softfold::sim::Vec2;
 
 /// Width of the pictures, px.
 const PICTURE_WIDTH_PX: u32 = 1000;
 
-/// Everything `--out` records of a design of several chains.
-#[derive(Serialize)]
-struct ChainsReport<'a> {
-    input: &'a Path,
-    chains: Vec<ChainFold<'a>>,
+/// Folds every chain of `chains` (read from `args.seq`) at once and writes what `args` asks for.
+pub fn run(args: &Args, chains: ChainsToFold) -> Result<()> {
+    let settings = FoldSettings {
+        overrides: overrides(args),
+        backend: args.backend.into(),
+        frames: args.anim.is_some().then_some(ANIMATION_FRAMES),
+    };
+    let count = chains.chains().len();
+    let bar = progress::bar(
+        chains.planned_steps(&settings.overrides)? as u64,
+        &format!("folding {count} chains"),
+    );
+    let assembly = chains.fold(&settings, &|done| {
+        bar.set_position(done as u64);
+        ControlFlow::Continue(())
+    });
+    bar.finish_and_clear();
+    let assembly = assembly?;
+    print_chains(&assembly);
+    let (chains, folded) = (&assembly.chains, &assembly.folded);
+    let places = places(&assembly);
+    let last: Vec<&[Vec2]> = folded
+        .iter()
+        .map(|f| f.outcome.final_positions.as_slice())
+        .collect();
+    let picture = assembly_picture(folded, &last, &places);
+    let bounds =
+        picture.bounds(0.5 * chains[0].scale_target_per_m * folded[0].model.cfg.cell_radius);
+    let files = output_paths(args)
+        .into_iter()
+        .map(|(path, output)| {
+            let bytes = match output {
+                Output::Report => assembly.report_json(&args.seq)?.into_bytes(),
+                Output::Svg => render::to_svg(&picture, bounds, PICTURE_WIDTH_PX).into_bytes(),
+                Output::Png => {
+                    render::encode_png(&render::rasterize(&picture, bounds, PICTURE_WIDTH_PX))?
+                }
+                Output::Animation => animation(folded, &places)?,
+            };
+            Ok((path, bytes))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let files: Vec<(&Path, &[u8])> = files.iter().map(|(p, b)| (*p, b.as_slice())).collect();
+    write_all(&files)
 }
 
-#[derive(Serialize)]
-struct ChainFold<'a> {
-    piece: &'a str,
-    #[serde(flatten)]
-    fold: FoldReport<'a>,
-}
-
-/// Folds every chain of `chains` (read from `args.seq`) and writes what `args` asks for.
-pub fn run(args: &Args, chains: Vec<ChainSequence>) -> Result<()> {
-    let mut folded = Vec::new();
-    for (k, chain) in chains.iter().enumerate() {
-        let sequence = with_overrides(chain.sequence.clone(), args);
-        let fold = fold_with_progress(sequence, args)?;
+/// Every chain's fold on stderr, then the assembly's score.
+fn print_chains(assembly: &FoldedAssembly) {
+    for (k, (chain, fold)) in assembly.chains.iter().zip(&assembly.folded).enumerate() {
         if let Some(safe) = &fold.safe_settings {
             eprintln!(
                 "warning: chain {}: {}; re-run with {} substeps (recorded as safe_settings)",
@@ -49,48 +79,40 @@ pub fn run(args: &Args, chains: Vec<ChainSequence>) -> Result<()> {
         }
         eprintln!("chain {} ({}):", k + 1, chain.piece);
         print_summary(&fold.model, &fold.outcome, fold.wall_s);
-        folded.push(fold);
     }
-    let report = ChainsReport {
-        input: &args.seq,
-        chains: chains
-            .iter()
-            .zip(&folded)
-            .map(|(c, f)| ChainFold {
-                piece: &c.piece,
-                fold: f.fold_report(),
-            })
-            .collect(),
-    };
-    let places = places(&chains, &folded);
-    let last: Vec<&[Vec2]> = folded
-        .iter()
-        .map(|f| f.outcome.final_positions.as_slice())
-        .collect();
-    let picture = assembly_picture(&folded, &last, &places);
-    let bounds =
-        picture.bounds(0.5 * chains[0].scale_target_per_m * folded[0].model.cfg.cell_radius);
-    let files = output_paths(args)
-        .into_iter()
-        .map(|(path, output)| {
-            let bytes = match output {
-                Output::Report => json_bytes(&report)?,
-                Output::Svg => render::to_svg(&picture, bounds, PICTURE_WIDTH_PX).into_bytes(),
-                Output::Png => {
-                    render::encode_png(&render::rasterize(&picture, bounds, PICTURE_WIDTH_PX))?
-                }
-                Output::Animation => animation(&folded, &places)?,
-            };
-            Ok((path, bytes))
-        })
-        .collect::<Result<Vec<_>>>()?;
-    let files: Vec<(&Path, &[u8])> = files.iter().map(|(p, b)| (*p, b.as_slice())).collect();
-    write_all(&files)
+    match &assembly.laid {
+        Ok(laid) => eprintln!("{}", describe(&laid.score)),
+        Err(why) => eprintln!("note: the assembly is not scored: {why}"),
+    }
 }
 
-/// Where each chain is drawn: its pose at the assembly's scale, or, when a chain has none, every
-/// chain side by side, a cell's width apart.
-fn places(chains: &[ChainSequence], folded: &[Simulated]) -> Vec<(RigidMotion, f64)> {
+/// The assembly's score in words.
+fn describe(score: &AssemblyScore) -> String {
+    format!(
+        "assembly ({} cells, every chain laid where the design lays it): Hausdorff {:.2} pitch, IoU {:.2} ({} both tolerances)",
+        score.cells,
+        score.hausdorff_pitch,
+        score.iou,
+        if score.within_tolerances { "within" } else { "NOT within" }
+    )
+}
+
+/// Where each chain is drawn: where the assembly lays it at its scale, or, when it cannot be
+/// laid, every chain side by side, a cell's width apart.
+fn places(assembly: &FoldedAssembly) -> Vec<(RigidMotion, f64)> {
+    if let Ok(laid) = &assembly.laid {
+        return laid
+            .chains
+            .iter()
+            .zip(&assembly.chains)
+            .map(|(l, c)| (l.motion, c.scale_target_per_m))
+            .collect();
+    }
+    side_by_side(&assembly.chains, &assembly.folded)
+}
+
+/// Every chain at its pose, or, when a chain has none, side by side, a cell's width apart.
+fn side_by_side(chains: &[ChainSequence], folded: &[Simulated]) -> Vec<(RigidMotion, f64)> {
     if chains.iter().all(|c| c.pose.is_some()) {
         return chains
             .iter()

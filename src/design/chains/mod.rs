@@ -18,6 +18,7 @@ pub mod laid;
 pub mod one_pitch;
 pub mod pictures;
 pub mod read;
+pub mod refold;
 pub mod report;
 pub mod score;
 

@@ -16,6 +16,8 @@ pub struct ChainSequence {
     pub pose: Option<RigidMotion>,
     /// Target units per simulation metre of every chain of the assembly.
     pub scale_target_per_m: f64,
+    /// Where the assembly lays its cells, in the whole target's source frame (`placed`).
+    pub placed_target: Option<Vec<[f64; 2]>>,
 }
 
 #[derive(Deserialize)]
@@ -34,6 +36,13 @@ struct Entry {
     piece: String,
     #[serde(default)]
     pose: Option<FilePose>,
+    #[serde(default)]
+    placed: Option<FilePlaced>,
+}
+
+#[derive(Deserialize)]
+struct FilePlaced {
+    centers_target: Vec<[f64; 2]>,
 }
 
 #[derive(Deserialize)]
@@ -95,6 +104,7 @@ pub fn read_chains(text: &str) -> Result<Option<Vec<ChainSequence>>, SimError> {
                 sequence,
                 pose,
                 scale_target_per_m: scale,
+                placed_target: entry.placed.map(|p| p.centers_target),
             })
         })
         .collect::<Result<Vec<_>, _>>()

@@ -89,13 +89,13 @@ struct ChainReport<'a> {
 /// `p_target = R(rotation) * (scale_target_per_m * p_simulated) + translation`, in the whole
 /// target's world frame (y up; source coordinates are (x, -y) for PNG and SVG targets).
 #[derive(Serialize)]
-struct Pose {
+pub(super) struct Pose {
     rotation_deg: f64,
     translation_target: [f64; 2],
 }
 
 impl Pose {
-    fn of(motion: &RigidMotion) -> Self {
+    pub(super) fn of(motion: &RigidMotion) -> Self {
         let (s, c) = motion.angle.sin_cos();
         let [fx, fy] = motion.from;
         Self {

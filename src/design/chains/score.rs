@@ -102,12 +102,38 @@ pub fn place_at(chain: &Chain, scale: f64, offset: [f64; 2]) -> Result<Placed, D
 /// The union of `placed` chains (all of one cell radius) against `whole`, errors in their
 /// pitches weighted by their cells.
 pub fn score_union(placed: &[&Placed], whole: &Target, cfg: &DesignConfig) -> AssemblyScore {
-    let pitch = mean_pitch(placed);
-    let centres: Vec<[f64; 2]> = placed
+    let cells: Vec<ChainCells> = placed
         .iter()
-        .flat_map(|p| p.centres_whole.iter().copied())
+        .map(|p| ChainCells {
+            centres_whole: &p.centres_whole,
+            radius: p.radius,
+        })
         .collect();
-    let radius = placed.first().map_or(0.0, |p| p.radius);
+    score_cells(&cells, mean_pitch(placed), whole, cfg)
+}
+
+/// One chain's cells where an assembly lays them.
+#[derive(Clone, Copy, Debug)]
+pub struct ChainCells<'a> {
+    /// Its cell centres in the whole target's world frame.
+    pub centres_whole: &'a [[f64; 2]],
+    /// Its cells' outer radius, target units.
+    pub radius: f64,
+}
+
+/// The union of `chains` (all of the first one's cell radius) against `whole`, errors in
+/// `pitch` (target units).
+pub fn score_cells(
+    chains: &[ChainCells],
+    pitch: f64,
+    whole: &Target,
+    cfg: &DesignConfig,
+) -> AssemblyScore {
+    let centres: Vec<[f64; 2]> = chains
+        .iter()
+        .flat_map(|c| c.centres_whole.iter().copied())
+        .collect();
+    let radius = chains.first().map_or(0.0, |c| c.radius);
     let (hausdorff, farthest) = hausdorff_farthest(&centres, &whole.centreline_polylines());
     let coverage = disc_coverage(&centres, radius, whole, true);
     let hausdorff_pitch = hausdorff / pitch;
@@ -118,18 +144,18 @@ pub fn score_union(placed: &[&Placed], whole: &Target, cfg: &DesignConfig) -> As
         hausdorff_farthest_target: whole.to_source(farthest),
         iou: coverage.iou,
         deepest_uncovered: Uncovered::of(&coverage, pitch, whole),
-        overlap: deepest_overlap(placed, pitch),
+        overlap: deepest_overlap(chains, pitch),
         within_tolerances: cfg.within_tolerance(hausdorff_pitch, coverage.iou),
     }
 }
 
 /// The deepest overlap between cells of two different chains, pitches.
-fn deepest_overlap(placed: &[&Placed], pitch: f64) -> Option<ChainOverlap> {
+fn deepest_overlap(chains: &[ChainCells], pitch: f64) -> Option<ChainOverlap> {
     let mut deepest: Option<ChainOverlap> = None;
-    for (a, pa) in placed.iter().enumerate() {
-        for (b, pb) in placed.iter().enumerate().skip(a + 1) {
-            for p in &pa.centres_whole {
-                for q in &pb.centres_whole {
+    for (a, pa) in chains.iter().enumerate() {
+        for (b, pb) in chains.iter().enumerate().skip(a + 1) {
+            for p in pa.centres_whole {
+                for q in pb.centres_whole {
                     let depth = (pa.radius + pb.radius - (p[0] - q[0]).hypot(p[1] - q[1])) / pitch;
                     if depth > 0.0 && deepest.is_none_or(|d| depth > d.depth_pitch) {
                         deepest = Some(ChainOverlap {
