@@ -7,8 +7,6 @@ use std::time::Instant;
 
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use softfold::characterize::generate::{assemble_table, generate_table, table_fold, TableGrid};
-use softfold::characterize::table::TripleFold;
 use softfold::characterize::FoldModel;
 use softfold::design::chains::refold::{ChainsToFold, FoldSettings};
 use softfold::design::chains::report::AssemblyReport;
@@ -22,9 +20,10 @@ use softfold::shape::{
     builtin_listing, curvature_entropy, turning_angles, Shapes, MIN_BIN_WIDTH_DEG,
 };
 use softfold::sim::run::{planned_steps, simulate as fold_sequence, SimOverrides};
-use softfold::sim::{fold, Backend, Sequence};
+use softfold::sim::{Backend, Sequence};
 
 mod interrupt;
+mod table;
 
 use interrupt::{run_interruptible, Progress};
 
@@ -430,90 +429,6 @@ fn entropy(
     ))
 }
 
-/// The grid of `softfold characterize table --forces F --levels L`.
-fn table_grid(forces: &[f64], levels: usize) -> PyResult<TableGrid> {
-    TableGrid::fabricable(forces, levels).map_err(value_error)
-}
-
-/// Number of three-cell folds of the table.
-#[pyfunction]
-fn table_runs(forces: Vec<f64>, levels: usize) -> PyResult<usize> {
-    Ok(table_grid(&forces, levels)?.runs())
-}
-
-/// One fold of the table, `index` in its order: (turning deg, pitch before m, pitch after m).
-#[pyfunction]
-#[pyo3(signature = (forces, levels, index, *, backend="fast"))]
-fn table_fold_at(
-    py: Python<'_>,
-    forces: Vec<f64>,
-    levels: usize,
-    index: usize,
-    backend: &str,
-) -> PyResult<(f64, f64, f64)> {
-    let grid = table_grid(&forces, levels)?;
-    let backend = self::backend(backend)?;
-    let model = grid
-        .model(index, &TableGrid::sim_config())
-        .map_err(value_error)?;
-    let outcome = run_interruptible(py, None, |_: &Progress| {
-        fold(&model, backend, &mut |_, _| {})
-    })?
-    .map_err(value_error)?;
-    let f = table_fold(&outcome);
-    Ok((f.turning_deg, f.pitch_before_m, f.pitch_after_m))
-}
-
-/// The table of these folds (in the table's order) as `softfold characterize table` writes it.
-#[pyfunction]
-#[pyo3(signature = (forces, levels, folds, *, backend="fast"))]
-fn table_assemble(
-    forces: Vec<f64>,
-    levels: usize,
-    folds: Vec<(f64, f64, f64)>,
-    backend: &str,
-) -> PyResult<String> {
-    let grid = table_grid(&forces, levels)?;
-    let folds = folds
-        .into_iter()
-        .map(|(turning_deg, pitch_before_m, pitch_after_m)| TripleFold {
-            turning_deg,
-            pitch_before_m,
-            pitch_after_m,
-        })
-        .collect();
-    let table = assemble_table(
-        &grid,
-        &TableGrid::sim_config(),
-        self::backend(backend)?,
-        folds,
-    )
-    .map_err(value_error)?;
-    pretty_json(&table).map_err(value_error)
-}
-
-/// The whole table on this machine's threads, as `softfold characterize table` makes it.
-#[pyfunction]
-#[pyo3(signature = (forces, levels, *, backend="fast", jobs=None, progress=None))]
-fn table(
-    py: Python<'_>,
-    forces: Vec<f64>,
-    levels: usize,
-    backend: &str,
-    jobs: Option<usize>,
-    progress: Option<Py<PyAny>>,
-) -> PyResult<String> {
-    let grid = table_grid(&forces, levels)?;
-    let backend = self::backend(backend)?;
-    let pool = pool(jobs)?;
-    let table = run_interruptible(py, progress, |progress: &Progress| {
-        let on_fold = progress.counter("table", grid.runs());
-        pool.install(|| generate_table(&grid, &TableGrid::sim_config(), backend, &on_fold))
-    })?
-    .map_err(value_error)?;
-    pretty_json(&table).map_err(value_error)
-}
-
 #[pymodule]
 fn _softfold(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
@@ -524,9 +439,9 @@ fn _softfold(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(resolved_cells, m)?)?;
     m.add_function(wrap_pyfunction!(targets, m)?)?;
     m.add_function(wrap_pyfunction!(entropy, m)?)?;
-    m.add_function(wrap_pyfunction!(table_runs, m)?)?;
-    m.add_function(wrap_pyfunction!(table_fold_at, m)?)?;
-    m.add_function(wrap_pyfunction!(table_assemble, m)?)?;
-    m.add_function(wrap_pyfunction!(table, m)?)?;
+    m.add_function(wrap_pyfunction!(table::table_runs, m)?)?;
+    m.add_function(wrap_pyfunction!(table::table_fold_at, m)?)?;
+    m.add_function(wrap_pyfunction!(table::table_assemble, m)?)?;
+    m.add_function(wrap_pyfunction!(table::table, m)?)?;
     Ok(())
 }
