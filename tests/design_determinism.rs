@@ -4,7 +4,6 @@ use std::path::Path;
 use std::process::Command;
 
 use serde_json::Value;
-use sha2::{Digest, Sha256};
 
 /// A search of one magnet force without correction rounds: every stage still folds its
 /// candidates on the worker threads, in under half the time of the defaults' search.
@@ -39,13 +38,6 @@ fn design_json(out: &Path, jobs: &str, extra: &[&str]) -> String {
     serde_json::to_string(&value).unwrap()
 }
 
-fn sha256_hex(text: &str) -> String {
-    Sha256::digest(text.as_bytes())
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
-}
-
 /// Names of the top-level fields that differ, for a readable failure.
 fn differing_fields(a: &str, b: &str) -> Vec<String> {
     let (a, b): (Value, Value) = (
@@ -68,9 +60,8 @@ fn same_seed_gives_the_same_design_with_one_or_two_threads() {
     let robust = ["--robustness", "2"];
     let one = design_json(&dir.path().join("j1"), "1", &robust);
     let two = design_json(&dir.path().join("j2"), "2", &robust);
-    assert_eq!(
-        sha256_hex(&one),
-        sha256_hex(&two),
+    assert!(
+        one == two,
         "design.json differs between --jobs 1 and --jobs 2 in {:?}",
         differing_fields(&one, &two)
     );
