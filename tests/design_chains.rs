@@ -402,3 +402,54 @@ fn separate_shapes_whose_union_misses_are_designed_again_near_one_pitch() {
     let redesigned = one["redesigned"].as_array().unwrap();
     assert_eq!(redesigned.len(), 1, "the reference's shape is kept");
 }
+
+/// The same two bars designed and simulated (one magnet force, no correction rounds): before
+/// simulating the redesign near one pitch, the fold table predicts both unions, and the shapes
+/// are designed again because the one near the pitch is predicted to miss fewer tolerances; the
+/// simulated union near the pitch is the assembly.
+#[test]
+fn a_simulated_redesign_near_one_pitch_is_asked_of_the_fold_table_first() {
+    let dir = tempfile::tempdir().unwrap();
+    let two = png(dir.path(), "two.png", |x, y| {
+        (10..100).contains(&x) && (10..26).contains(&y)
+            || (30..150).contains(&x) && (80..90).contains(&y)
+    });
+    let config = dir.path().join("small.json");
+    std::fs::write(
+        &config,
+        r#"{"magnet_forces_n": [1.5], "refine_rounds": 0, "verify_refine_rounds": 0}"#,
+    )
+    .unwrap();
+    let out = dir.path().join("design");
+    succeed(&[
+        "design",
+        two.to_str().unwrap(),
+        "--config",
+        config.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let d = read(&out.join("design.json"));
+    let one = &d["one_pitch"];
+    let predicted = &one["predicted"];
+    assert!(
+        !predicted["own_pitches"]["within_tolerances"]
+            .as_bool()
+            .unwrap(),
+        "{one}"
+    );
+    assert!(predicted["near_pitch"]["within_tolerances"]
+        .as_bool()
+        .unwrap());
+    assert!(predicted["fewer_misses_near"].as_bool().unwrap());
+    assert!(!one["own_pitches"]["within_tolerances"].as_bool().unwrap());
+    assert!(one["kept"].as_bool().unwrap());
+    assert_eq!(
+        &d["verification"], &one["near_pitch"],
+        "the simulated union kept"
+    );
+    assert_ne!(
+        &one["near_pitch"], &predicted["near_pitch"],
+        "simulated, not the prediction"
+    );
+}

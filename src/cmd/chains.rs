@@ -10,8 +10,10 @@ use super::output::{check_destinations, json_bytes, write_each};
 use super::stdout::outln;
 use super::{progress, workers};
 use softfold::characterize::FoldModel;
+use softfold::design::chains::one_pitch::OnePitch;
 use softfold::design::chains::pictures::assembly_pictures;
 use softfold::design::chains::report::AssemblyReport;
+use softfold::design::chains::score::AssemblyScore;
 use softfold::design::chains::{design_chains, predict_chains, Assembly, ChainFold};
 use softfold::design::{CancelFlag, DesignConfig, DesignWarning, Reporter};
 use softfold::shape::Shapes;
@@ -157,17 +159,7 @@ fn print_summary(assembly: &Assembly, cfg: &DesignConfig, dir: &Path) {
         );
     }
     if let Some(o) = &assembly.one_pitch {
-        eprintln!(
-            "  at their own pitches the shapes' union scored {:.3} / {:.3}; with {} designed again near chain {}'s pitch ({:.2} target units) {:.3} / {:.3}: {} kept",
-            o.own_pitches.hausdorff_pitch,
-            o.own_pitches.iou,
-            o.redesigned.join(", "),
-            o.from_chain + 1,
-            o.pitch_target,
-            o.near_pitch.hausdorff_pitch,
-            o.near_pitch.iou,
-            if o.kept { "the latter" } else { "the former" },
-        );
+        eprintln!("  {}", one_pitch_line(o));
     }
     let v = &assembly.score;
     eprintln!(
@@ -190,4 +182,36 @@ fn print_summary(assembly: &Assembly, cfg: &DesignConfig, dir: &Path) {
         assembly.total_s,
         dir.display()
     );
+}
+
+/// What the separate shapes designed again near one pitch gave, or why they were not.
+fn one_pitch_line(o: &OnePitch) -> String {
+    let scores = |s: &AssemblyScore| format!("{:.3} / {:.3}", s.hausdorff_pitch, s.iou);
+    let names = o.redesigned.join(", ");
+    let at = format!(
+        "near chain {}'s pitch ({:.2} target units)",
+        o.from_chain + 1,
+        o.pitch_target
+    );
+    let predicted = o.predicted.as_ref().map(|p| {
+        format!(
+            "the fold table predicted {} against {} at their own pitches",
+            scores(&p.near_pitch),
+            scores(&p.own_pitches)
+        )
+    });
+    match &o.near_pitch {
+        Some(n) => format!(
+            "at their own pitches the shapes' union scored {}; with {names} designed again {at} {}{}: {} kept",
+            scores(&o.own_pitches),
+            scores(n),
+            predicted.map(|p| format!(" ({p})")).unwrap_or_default(),
+            if o.kept { "the latter" } else { "the former" },
+        ),
+        None => format!(
+            "at their own pitches the shapes' union scored {}; {names} not designed again {at}: {}, no fewer misses",
+            scores(&o.own_pitches),
+            predicted.unwrap_or_default(),
+        ),
+    }
 }

@@ -4,7 +4,10 @@
 //! longer than the mean is pushed over it. So where the union of the shapes, each designed at
 //! the pitch its own design prefers, misses, they are designed again near one pitch, as the
 //! pieces of a cut shape are ([`crate::shape::Target::with_design_pitch`]), and the better
-//! assembly is kept.
+//! assembly is kept. A design that simulates its chains asks the fold table first: the shapes
+//! are designed again only where the table predicts fewer misses of a tolerance near the pitch
+//! (the whole's or a shape's alone) than at their own pitches, since a redesign simulates every
+//! chain of the shapes again and a smaller predicted misfit alone is within the table's error.
 use serde::Serialize;
 
 use crate::shape::{ShapePart, Shapes};
@@ -42,11 +45,27 @@ pub struct OnePitch {
     pub redesigned: Vec<String>,
     /// The union with every shape at its own pitch.
     pub own_pitches: AssemblyScore,
-    /// The union with those shapes designed again near the pitch.
-    pub near_pitch: AssemblyScore,
+    /// The fold table's prediction of both unions, which decides whether the shapes are designed
+    /// again; absent when nothing is simulated (the unions above are predictions already).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub predicted: Option<PredictedUnions>,
+    /// The union with those shapes designed again near the pitch; absent where the prediction
+    /// ranked it after the other, so that they were not.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub near_pitch: Option<AssemblyScore>,
     /// Whether the union near the pitch ranks before the other ([`ranks_before`]), and is the
     /// assembly.
     pub kept: bool,
+}
+
+/// The fold table's prediction of the two unions a simulated design chooses between.
+#[derive(Clone, Debug, Serialize)]
+pub struct PredictedUnions {
+    pub own_pitches: AssemblyScore,
+    pub near_pitch: AssemblyScore,
+    /// Whether the union near the pitch misses fewer tolerances (the whole's and every shape's
+    /// alone), so that the shapes are designed again.
+    pub fewer_misses_near: bool,
 }
 
 /// Every shape's ladder climbed, at the pitch its own design prefers, and the chains placed;
@@ -69,7 +88,40 @@ pub(super) fn designed(
     if kept.iter().all(Option::is_some) {
         return Ok((own, None));
     }
-    let near = Shapes {
+    let near = near_pitch_shapes(shapes, pitch);
+    let redesigned = shapes
+        .parts
+        .iter()
+        .zip(&kept)
+        .filter(|(_, k)| k.is_none())
+        .map(|(part, _)| part.target.name().to_string())
+        .collect();
+    let mut report = OnePitch {
+        pitch_target: pitch,
+        from_chain,
+        redesigned,
+        own_pitches: own.score.clone(),
+        predicted: None,
+        near_pitch: None,
+        kept: false,
+    };
+    if context.simulate.is_some() {
+        let predicted = predicted_unions(context, shapes, &near, max_chains, &kept)?;
+        let worth_it = predicted.fewer_misses_near;
+        report.predicted = Some(predicted);
+        if !worth_it {
+            return Ok((own, Some(report)));
+        }
+    }
+    let again = union_of(climb(context, &near, max_chains, kept)?, shapes, cfg)?;
+    report.kept = ranks_before(&again, &own, cfg);
+    report.near_pitch = Some(again.score.clone());
+    Ok((if report.kept { again } else { own }, Some(report)))
+}
+
+/// `shapes` with every shape's design held near `pitch`.
+fn near_pitch_shapes(shapes: &Shapes, pitch: f64) -> Shapes {
+    Shapes {
         whole: shapes.whole.clone(),
         parts: shapes
             .parts
@@ -79,42 +131,58 @@ pub(super) fn designed(
                 ..part.clone()
             })
             .collect(),
+    }
+}
+
+/// The fold table's unions of `shapes` at their own pitches and of `near` (the shapes that
+/// `kept` keeps at their own pitches' prediction, the others climbed again), and which ranks
+/// misses fewer tolerances: a few seconds of predictions against the minutes a redesign
+/// simulates.
+fn predicted_unions(
+    context: &Context,
+    shapes: &Shapes,
+    near: &Shapes,
+    max_chains: usize,
+    kept: &[Option<Chosen>],
+) -> Result<PredictedUnions, DesignError> {
+    let cfg = context.cfg;
+    let predicting = Context {
+        simulate: None,
+        ..*context
     };
-    let redesigned = shapes
-        .parts
-        .iter()
-        .zip(&kept)
-        .filter(|(_, k)| k.is_none())
-        .map(|(part, _)| part.target.name().to_string())
+    let own = union_of(
+        climb(&predicting, shapes, max_chains, Vec::new())?,
+        shapes,
+        cfg,
+    )?;
+    let keep = (0..shapes.parts.len())
+        .map(|k| kept[k].as_ref().map(|_| chosen_of(&own, k)))
         .collect();
-    let again = union_of(climb(context, &near, max_chains, kept)?, shapes, cfg)?;
-    let keep = ranks_before(&again, &own, cfg);
-    let report = OnePitch {
-        pitch_target: pitch,
-        from_chain,
-        redesigned,
-        own_pitches: own.score.clone(),
-        near_pitch: again.score.clone(),
-        kept: keep,
-    };
-    Ok((if keep { again } else { own }, Some(report)))
+    let again = union_of(climb(&predicting, near, max_chains, keep)?, shapes, cfg)?;
+    Ok(PredictedUnions {
+        fewer_misses_near: misses(&again) < misses(&own),
+        own_pitches: own.score,
+        near_pitch: again.score,
+    })
 }
 
 /// Whether union `a` ranks before `b`: fewer misses of both tolerances, counting the whole
 /// target's and every shape's alone (a union within that puts a shape outside is not better
 /// than one just outside with every shape within), then the whole's smaller misfit.
 fn ranks_before(a: &Union, b: &Union, cfg: &DesignConfig) -> bool {
-    let misses = |u: &Union| {
-        std::iter::once(&u.score)
-            .chain(&u.shape_scores)
-            .filter(|s| !s.within_tolerances)
-            .count()
-    };
     let misfit = |u: &Union| cfg.misfit(0.0, u.score.hausdorff_pitch, u.score.iou);
     misses(a)
         .cmp(&misses(b))
         .then(misfit(a).total_cmp(&misfit(b)))
         .is_lt()
+}
+
+/// How many of `union`'s scores miss a tolerance: the whole target's and every shape's alone.
+fn misses(union: &Union) -> usize {
+    std::iter::once(&union.score)
+        .chain(&union.shape_scores)
+        .filter(|s| !s.within_tolerances)
+        .count()
 }
 
 /// The chain whose pitch the shapes are designed again near: the one whose fit where the union
@@ -142,18 +210,21 @@ fn kept_near(union: &Union, shapes: usize, pitch: f64) -> Vec<Option<Chosen>> {
     };
     (0..shapes)
         .map(|k| {
-            let chains: Vec<Chain> = union
-                .chains
-                .iter()
-                .filter(|(c, _)| c.shape == k)
-                .map(|(c, _)| c.clone())
-                .collect();
-            chains
-                .iter()
-                .all(within)
-                .then(|| (chains, union.attempts[k].clone()))
+            let chosen = chosen_of(union, k);
+            chosen.0.iter().all(within).then_some(chosen)
         })
         .collect()
+}
+
+/// Shape `k`'s chains in `union` and the counts it tried.
+fn chosen_of(union: &Union, k: usize) -> Chosen {
+    let chains = union
+        .chains
+        .iter()
+        .filter(|(c, _)| c.shape == k)
+        .map(|(c, _)| c.clone())
+        .collect();
+    (chains, union.attempts[k].clone())
 }
 
 /// The shapes' chosen chains placed at their best common scale against the whole.
