@@ -617,6 +617,60 @@ fn a_picture_of_two_shapes_is_designed_as_the_cli_designs_it() {
     );
 }
 
+/// A bar and an L, a shape each: the L's chain cannot make one of its turns, and the page marks
+/// that chain's warning on the assembly's overlay where the assembly lays the chain (the
+/// overlay's units are the picture's pixels), not where its own design drew it.
+#[test]
+fn a_chains_warning_is_marked_where_the_assembly_lays_the_chain() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bar-and-l.png");
+    image::GrayImage::from_fn(160, 130, |x, y| {
+        let ink = (10..100).contains(&x) && (10..30).contains(&y)
+            || (40..60).contains(&x) && (50..120).contains(&y)
+            || (40..140).contains(&x) && (100..120).contains(&y);
+        image::Luma([if ink { 0 } else { 255 }])
+    })
+    .save(&path)
+    .unwrap();
+    let server = Server::start();
+    let mut request = upload("bar-and-l.png", &std::fs::read(&path).unwrap());
+    let mut parameters = small_search(8);
+    parameters["seed"] = json!(3);
+    request["parameters"] = parameters;
+    let answer = server.post_json("/api/designs", &request);
+    assert_eq!(answer.status, 200, "{}", answer.body);
+    let events = answer.events();
+    let (_, result) = events.last().unwrap();
+    let chains = result["design"]["chains"].as_array().unwrap();
+    let warnings = result["warnings"].as_array().unwrap();
+    let mut marked = 0;
+    for (k, chain) in chains.iter().enumerate() {
+        let prefix = format!("Chain {}: ", k + 1);
+        let cells: Vec<[f64; 2]> = chain["placed"]["centers_target"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| [p[0].as_f64().unwrap(), p[1].as_f64().unwrap()])
+            .collect();
+        let pitch = chain["target"]["pitch_target"].as_f64().unwrap();
+        for w in warnings
+            .iter()
+            .filter(|w| w["text"].as_str().unwrap().starts_with(&prefix))
+        {
+            for mark in w["marks"].as_array().unwrap() {
+                let (x, y) = (mark[0].as_f64().unwrap(), mark[1].as_f64().unwrap());
+                let nearest = cells
+                    .iter()
+                    .map(|c| (c[0] - x).hypot(c[1] - y))
+                    .fold(f64::INFINITY, f64::min);
+                assert!(nearest < pitch, "{w} lies {nearest} from chain {}", k + 1);
+                marked += 1;
+            }
+        }
+    }
+    assert!(marked > 0, "a chain's warning is marked: {warnings:?}");
+}
+
 /// The several-chain target `EPFL` is a built-in of the page; what a design of several chains
 /// refuses is refused before it starts, and such a design stops when its client goes.
 #[test]

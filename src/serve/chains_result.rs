@@ -35,7 +35,7 @@ pub fn chains_result(
         assembly_svgs(assembly, shapes, PICTURE_WIDTH_PX).map_err(|e| internal(&e))?;
     let frames =
         assembly_frame_svgs(assembly, shapes, PICTURE_WIDTH_PX).map_err(|e| internal(&e))?;
-    let mut warnings = assembly_warnings(assembly, target.target());
+    let mut warnings = assembly_warnings(assembly, shapes);
     for w in &mut warnings {
         w.text = target.renamed(&w.text);
     }

@@ -4,7 +4,7 @@
 use serde::Serialize;
 use softfold::design::chains::{Assembly, ChainFold};
 use softfold::design::{DesignConfig, DesignRun, DesignWarning};
-use softfold::shape::Target;
+use softfold::shape::{Shapes, Target};
 
 /// One warning as the page shows it.
 #[derive(Debug, Serialize)]
@@ -37,9 +37,25 @@ fn on_overlay(world: [f64; 2]) -> [f64; 2] {
 /// Every warning of `run` (a design of `target` with `cfg`) in the page's words.
 pub fn page_warnings(run: &DesignRun, target: &Target, cfg: &DesignConfig) -> Vec<PageWarning> {
     let score = &run.verified.score;
-    let from_source = |p: [f64; 2]| on_overlay(target.from_source(p));
-    let folded_cell = |i: usize| score.centers_target.get(i).map(|&p| from_source(p));
-    let planned_cell = |i: usize| run.layout.points.get(i).map(|&p| on_overlay(p));
+    let folded = |i: usize| score.centers_target.get(i).map(|&p| target.from_source(p));
+    marked_in(run, target, cfg, [0.0, 0.0], &folded)
+}
+
+/// `run`'s warnings (a design of `target` with `cfg`) marked on an overlay of a world frame in
+/// which `target`'s lies shifted by `offset` and the folded cells at `folded_world` (that frame,
+/// y up).
+fn marked_in(
+    run: &DesignRun,
+    target: &Target,
+    cfg: &DesignConfig,
+    offset: [f64; 2],
+    folded_world: &dyn Fn(usize) -> Option<[f64; 2]>,
+) -> Vec<PageWarning> {
+    let shifted = |p: [f64; 2]| on_overlay([p[0] + offset[0], p[1] + offset[1]]);
+    let from_source = |p: [f64; 2]| shifted(target.from_source(p));
+    let folded_cell = |i: usize| folded_world(i).map(on_overlay);
+    let planned_cell = |i: usize| run.layout.points.get(i).map(|&p| shifted(p));
+    let score = &run.verified.score;
     let places = Places {
         source: &from_source,
         folded_cell: &folded_cell,
@@ -50,11 +66,12 @@ pub fn page_warnings(run: &DesignRun, target: &Target, cfg: &DesignConfig) -> Ve
     run.warnings.iter().map(|w| worded(w, &places)).collect()
 }
 
-/// The warnings of a design of several chains (`assembly` of the shapes whose whole is `whole`)
-/// in the page's words: the assembly's own, marked on its overlay, then each chain's, named by
-/// its number (from 1) and unmarked (they speak of the chain's own overlay, which the page does
-/// not show).
-pub fn assembly_warnings(assembly: &Assembly, whole: &Target) -> Vec<PageWarning> {
+/// The warnings of a design of several chains (`assembly` of `shapes`) in the page's words,
+/// marked on its overlay: the assembly's own, then each chain's, named by its number (from 1)
+/// and marked where the assembly lays the chain (its cells where they lie in it, its target's
+/// places where its shape lies in the whole).
+pub fn assembly_warnings(assembly: &Assembly, shapes: &Shapes) -> Vec<PageWarning> {
+    let whole = &shapes.whole;
     let from_source = |p: [f64; 2]| on_overlay(whole.from_source(p));
     let none = |_: usize| None;
     let places = Places {
@@ -68,12 +85,15 @@ pub fn assembly_warnings(assembly: &Assembly, whole: &Target) -> Vec<PageWarning
     let chains = assembly.chains.iter().enumerate().flat_map(|(k, c)| {
         let chain = &c.chain;
         let warnings = match &chain.fold {
-            ChainFold::Designed(run) => page_warnings(run, &chain.target, &chain.cfg),
+            ChainFold::Designed(run) => {
+                let placed = |i: usize| c.placed.centres_whole.get(i).copied();
+                let offset = shapes.parts[chain.shape].offset;
+                marked_in(run, &chain.target, &chain.cfg, offset, &placed)
+            }
             ChainFold::Predicted(_) | ChainFold::Laid(_) => Vec::new(),
         };
         warnings.into_iter().map(move |w| PageWarning {
             text: format!("Chain {}: {}", k + 1, w.text),
-            marks: Vec::new(),
             ..w
         })
     });
