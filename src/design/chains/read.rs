@@ -92,8 +92,12 @@ pub fn read_chains(text: &str) -> Result<Option<Vec<ChainSequence>>, SimError> {
             let what = |e: String| SimError::InvalidSequence(format!("chain {}: {e}", k + 1));
             let entry: Entry =
                 serde_json::from_value(chain.clone()).map_err(|e| what(e.to_string()))?;
-            let sequence = Sequence::from_json(&own_design(chain).to_string())
-                .map_err(|e| what(e.to_string()))?;
+            // The chain's own reason, without a second "invalid sequence:" before it.
+            let sequence =
+                Sequence::from_json(&own_design(chain).to_string()).map_err(|e| match e {
+                    SimError::InvalidSequence(why) => what(why),
+                    other => what(other.to_string()),
+                })?;
             let pose = entry.pose.map(|p| RigidMotion {
                 angle: p.rotation_deg.to_radians(),
                 from: [0.0, 0.0],
