@@ -2,7 +2,8 @@
 # The browser test of `softfold serve`: installs Debian's chromium (if missing) and
 # playwright-core (from the lock file), builds the binary unless SOFTFOLD names one, starts the
 # server on a free port and runs test.mjs against it. With UPDATE_SCREENSHOT=1 it also saves the
-# page after its design of P as docs/serve.png (the committed screenshot changes only on request).
+# page after its design of P as docs/serve.png, and after its design of two shapes as
+# docs/serve-chains.png (the committed screenshots change only on request).
 set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"

@@ -296,6 +296,7 @@ try {
   check('the plan shows beside the fold of both chains', await page.isVisible('#plan svg') && chainFrames > 1 && await page.isHidden('#download-seq'), `${chainFrames + 1} frames`);
   const chainColours = await page.$eval('#legend li[data-swatch=chains]', (li) => li.querySelectorAll('circle').length);
   check('the legend shows each chain\'s colour', chainColours === 2, `${chainColours}`);
+  if (screenshot) await page.screenshot({ path: screenshot.replace(/\.png$/, '-chains.png'), fullPage: true });
   await page.click('#chains-table tbody tr:nth-child(2) button');
   const simulated = await page.locator('#sequence-table tbody tr').count();
   check('a chain\'s own sequence goes to Simulate', simulated === assembly.chains[1].cells.length, `${simulated} rows`);
