@@ -16,7 +16,8 @@ use softfold::sim::{ChainModel, FoldOutcome, Model, Sequence, SimError};
 #[derive(clap::Args)]
 pub struct Args {
     /// The cell sequence (SEQ.json, see the README), or a design.json or prediction.json, whose
-    /// chains (one, or several) are folded.
+    /// chains (one, or several) are folded; several are laid where the design lays them and
+    /// their union scored against the whole target.
     pub(super) seq: PathBuf,
     /// Write the measurements and all parameters as JSON here.
     #[arg(long)]
