@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The browser test of `softfold serve`: installs Debian's chromium (if missing) and
-# playwright-core (from the lock file), builds the binary unless SOFTFOLD names one, starts the
+# playwright-core (from the lock file; install.sh), builds the binary unless SOFTFOLD names one, starts the
 # server on a free port and runs test.mjs against it. With UPDATE_SCREENSHOT=1 it also saves the
 # page after its design of P as docs/serve.png, and after its design of two shapes as
 # docs/serve-chains.png (the committed screenshots change only on request).
@@ -8,11 +8,8 @@ set -euo pipefail
 here="$(cd "$(dirname "$0")" && pwd)"
 root="$(cd "$here/../.." && pwd)"
 
-if ! command -v chromium >/dev/null; then
-  apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium
-fi
-(cd "$here" && npm ci --no-audit --no-fund --loglevel=error)
+# BROWSER_INSTALLED=1: install.sh has run already (scripts/test.sh runs it while cargo builds).
+[ "${BROWSER_INSTALLED:-}" = 1 ] || bash "$here/install.sh"
 # SOFTFOLD names a binary already built (CI: the one `cargo test` built); otherwise a release build.
 if [ -z "${SOFTFOLD:-}" ]; then
   (cd "$root" && cargo build --release --locked)
