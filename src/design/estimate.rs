@@ -6,11 +6,17 @@
 //! A copy's cells lie where the judged fold's cells lie (a simulated fold, or the table's own
 //! placed prediction), each moved by what the table says the copy's softness and magnet force
 //! change: its predicted centres, rigidly aligned onto the nominal prediction, minus the nominal
-//! prediction, scaled and turned into the judged fold's frame. The table predicts rest states
-//! from a straight release at one damping, so the release bends and the damping range of the
-//! spread are left to the simulated copies ([`robustness`](super::robustness)); a softness the
-//! table does not hold is taken at its end (its folds saturate there), a force beyond its forces
-//! likewise, and both are counted.
+//! prediction, scaled and turned into the judged fold's frame. What a factor changes is the
+//! table's secant across the spread: its prediction at the factor's two ends of the spread, less
+//! each other, over their distance, so a copy's centres are the nominal prediction plus every
+//! factor's secant times its offset. The table interpolates linearly between grid points, so its
+//! own slope jumps at every grid point, and a cell whose spread straddles one (as cells the
+//! search leaves on or near them do) would lose the jump's half on average, which the folds the
+//! table samples do not. Where the table ends inside the spread (a cell at its softest pressure
+//! constant) the secant is one-sided and continued beyond it, as the simulated cells fold on;
+//! those values are counted. The table predicts rest states from a straight release at one
+//! damping, so the release bends and the damping range of the spread are left to the simulated
+//! copies ([`robustness`](super::robustness)).
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -21,6 +27,7 @@ use crate::sim::cell::{
 
 use super::evolve::{Candidate, Search};
 use super::placement::refine_pose;
+use super::secant::Secant;
 use super::spread::{draws, wilson_interval, SpreadDraw, ESTIMATE_STREAM};
 use super::verify::ShapeScore;
 use super::{DesignConfig, DesignError};
@@ -46,7 +53,8 @@ pub struct SuccessEstimate {
     /// Whether the copies' magnet force varied: only when the table holds forces within the
     /// spread on both sides of the design's.
     pub magnet_force_varied: bool,
-    /// Softness and force values beyond the table's range, taken at its end, over all copies.
+    /// Softness and force values beyond the table's range, continued by its one-sided secant,
+    /// over all copies.
     pub clamped_values: usize,
     /// Every cell's sensitivity, and the magnet force's (present in a design's reported
     /// estimate, absent where folds are ranked).
@@ -204,7 +212,8 @@ struct CopyModel<'a> {
     judged: Judged<'a>,
     /// The softness of every cell, m/N.
     softness: Vec<f64>,
-    magnet_force_n: f64,
+    /// Every cell's softness secant, then the magnet force's (when the force varies).
+    secants: Vec<Secant>,
     /// The table's nominal prediction, simulation m.
     nominal: Vec<[f64; 2]>,
     /// The judged fold's centres, target units, y up.
@@ -242,14 +251,43 @@ impl<'a> CopyModel<'a> {
         let force_varied = m > 0.0
             && forces.iter().any(|&g| g < f && g >= f * (1.0 - m) - slack)
             && forces.iter().any(|&g| g > f && g <= f * (1.0 + m) + slack);
+        let softness: Vec<f64> = c
+            .iter()
+            .map(|&c| softness_for_pressure_constant(c))
+            .collect();
+        let (c_lo, c_hi) = search.model.pressure_constant_range();
+        let held_softness = (
+            softness_for_pressure_constant(c_hi),
+            softness_for_pressure_constant(c_lo),
+        );
+        let predict = |c: &[f64], force: f64| {
+            search
+                .model
+                .predict_centres(c, &candidate.directions, force, search.rest_pitch_m)
+                .map_err(DesignError::from)
+        };
+        let r = search.cfg.spread.softness_rel;
+        let mut secants = Vec::with_capacity(c.len() + 1);
+        for (k, &s) in softness.iter().enumerate() {
+            let held = (held_softness.0 / s, held_softness.1 / s);
+            let at = |factor: f64| {
+                let mut copy = c.clone();
+                copy[k] = held_pressure_constant(s * factor, (c_lo, c_hi))?;
+                predict(&copy, f)
+            };
+            secants.push(Secant::new((1.0 - r, 1.0 + r), held, &nominal, at)?);
+        }
+        if force_varied {
+            let held = (forces[0] / f, forces[forces.len() - 1] / f);
+            let at =
+                |factor: f64| predict(&c, (f * factor).clamp(forces[0], forces[forces.len() - 1]));
+            secants.push(Secant::new((1.0 - m, 1.0 + m), held, &nominal, at)?);
+        }
         Ok(Self {
             search,
             judged,
-            softness: c
-                .iter()
-                .map(|&c| softness_for_pressure_constant(c))
-                .collect(),
-            magnet_force_n: layout.magnet_force_n,
+            softness,
+            secants,
             nominal,
             centres,
             angle,
@@ -268,41 +306,22 @@ impl<'a> CopyModel<'a> {
         Ok((self.placed_score(&moved), clamped))
     }
 
-    /// The copy of `draw` as the table predicts it, laid onto the judged fold (target units, y
-    /// up), and the softness and force values the table had to take at its end.
+    /// The copy of `draw` as the table's secants predict it, laid onto the judged fold (target
+    /// units, y up), and the softness and force values beyond the table's range.
     fn laid_copy(&self, draw: &SpreadDraw) -> Result<(Vec<[f64; 2]>, usize), DesignError> {
-        let search = self.search;
-        let model = search.model;
-        let (c_lo, c_hi) = model.pressure_constant_range();
         let (s_lo, s_hi) = calibrated_softness_range();
-        let mut clamped = 0;
-        let mut c = Vec::with_capacity(self.softness.len());
-        for ((s, f), x) in self
+        // A fabricated cell's softness is clamped to the calibrated range, as a simulated one is.
+        let factors = self
             .softness
             .iter()
             .zip(&draw.softness_factor)
-            .zip(&self.judged.candidate.log_c)
-        {
-            if *f == 1.0 {
-                c.push(x.exp());
-                continue;
-            }
-            let wanted = pressure_constant_for_softness((s * f).clamp(s_lo, s_hi))?;
-            let held = wanted.clamp(c_lo, c_hi);
-            clamped += usize::from(held != wanted);
-            c.push(held);
+            .map(|(s, f)| (s * f).clamp(s_lo, s_hi) / s)
+            .chain(self.force_varied.then_some(draw.magnet_force_factor));
+        let mut copy = self.nominal.clone();
+        let mut beyond = 0;
+        for (factor, secant) in factors.zip(&self.secants) {
+            beyond += usize::from(secant.add(factor, &mut copy));
         }
-        let force = if self.force_varied {
-            let forces = &model.table().magnet_forces_n;
-            let wanted = self.magnet_force_n * draw.magnet_force_factor;
-            let held = wanted.clamp(forces[0], forces[forces.len() - 1]);
-            clamped += usize::from(held != wanted);
-            held
-        } else {
-            self.magnet_force_n
-        };
-        let directions = &self.judged.candidate.directions;
-        let copy = model.predict_centres(&c, directions, force, search.rest_pitch_m)?;
         let onto_nominal = kabsch(&copy, &self.nominal)?;
         let (sin, cos) = self.angle.sin_cos();
         let scale = self.judged.scale;
@@ -316,7 +335,7 @@ impl<'a> CopyModel<'a> {
                 [v[0] + cos * dx - sin * dy, v[1] + sin * dx + cos * dy]
             })
             .collect();
-        Ok((moved, clamped))
+        Ok((moved, beyond))
     }
 
     /// The (Hausdorff distance, IoU) of a laid copy, placed anew when it misses a tolerance.
@@ -346,6 +365,14 @@ impl<'a> CopyModel<'a> {
             _ => (h, iou),
         }
     }
+}
+
+/// The pressure constant of `softness` (m/N), within the calibrated range and then within the
+/// table's `range` (N).
+fn held_pressure_constant(softness: f64, range: (f64, f64)) -> Result<f64, DesignError> {
+    let (s_lo, s_hi) = calibrated_softness_range();
+    let c = pressure_constant_for_softness(softness.clamp(s_lo, s_hi))?;
+    Ok(c.clamp(range.0, range.1))
 }
 
 /// Every cell's (and the force's) [`Sensitivity`], from the copies' `draws` and `scores`.

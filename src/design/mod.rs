@@ -43,6 +43,7 @@ pub mod robustness;
 pub mod screen_setting;
 pub mod screening;
 mod searched;
+mod secant;
 pub mod shortfall;
 pub mod spread;
 pub mod turning;
