@@ -142,6 +142,9 @@ def test_progress_exception_stops_the_call():
 def test_ctrl_c_interrupts_a_design():
     # SIGINT to this process a moment into a full design of E (a minute's work): the call
     # raises KeyboardInterrupt instead of returning a design.
+    # Python's own handler, whatever this process inherited: started in the background by a
+    # shell without job control, it ignores SIGINT, and Ctrl-C would never reach it.
+    inherited = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGINT))
     timer.start()
     try:
@@ -149,6 +152,7 @@ def test_ctrl_c_interrupts_a_design():
             softfold.design("E")
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, inherited)
 
 
 def test_targets_and_entropy():
