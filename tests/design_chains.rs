@@ -361,6 +361,14 @@ fn a_piece_at_a_design_pitch_keeps_its_layouts_near_it() {
     );
 }
 
+/// Two separate bars, 16 and 10 pixels wide, one above the other: two.png in `dir`.
+fn unlike_bars(dir: &Path) -> PathBuf {
+    png(dir, "two.png", |x, y| {
+        (10..100).contains(&x) && (10..26).contains(&y)
+            || (30..150).contains(&x) && (80..90).contains(&y)
+    })
+}
+
 /// Two separate bars, 16 and 10 pixels wide: each designed alone picks cells about its own
 /// width, and drawn at one scale (they are the same cells) one bar's cells are too large or too
 /// small, so their union misses. The shapes are then designed again near one pitch (the layout
@@ -370,10 +378,7 @@ fn a_piece_at_a_design_pitch_keeps_its_layouts_near_it() {
 fn separate_shapes_whose_union_misses_are_designed_again_near_one_pitch() {
     use softfold::design::layout::DESIGN_PITCH_FREEDOM;
     let dir = tempfile::tempdir().unwrap();
-    let two = png(dir.path(), "two.png", |x, y| {
-        (10..100).contains(&x) && (10..26).contains(&y)
-            || (30..150).contains(&x) && (80..90).contains(&y)
-    });
+    let two = unlike_bars(dir.path());
     let out = dir.path().join("prediction");
     succeed(&[
         "design",
@@ -410,10 +415,7 @@ fn separate_shapes_whose_union_misses_are_designed_again_near_one_pitch() {
 #[test]
 fn a_simulated_redesign_near_one_pitch_is_asked_of_the_fold_table_first() {
     let dir = tempfile::tempdir().unwrap();
-    let two = png(dir.path(), "two.png", |x, y| {
-        (10..100).contains(&x) && (10..26).contains(&y)
-            || (30..150).contains(&x) && (80..90).contains(&y)
-    });
+    let two = unlike_bars(dir.path());
     let config = dir.path().join("small.json");
     std::fs::write(
         &config,

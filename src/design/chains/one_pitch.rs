@@ -50,7 +50,7 @@ pub struct OnePitch {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub predicted: Option<PredictedUnions>,
     /// The union with those shapes designed again near the pitch; absent where the prediction
-    /// ranked it after the other, so that they were not.
+    /// near the pitch missed no fewer tolerances, so that they were not.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub near_pitch: Option<AssemblyScore>,
     /// Whether the union near the pitch ranks before the other ([`ranks_before`]), and is the
@@ -135,8 +135,8 @@ fn near_pitch_shapes(shapes: &Shapes, pitch: f64) -> Shapes {
 }
 
 /// The fold table's unions of `shapes` at their own pitches and of `near` (the shapes that
-/// `kept` keeps at their own pitches' prediction, the others climbed again), and which ranks
-/// misses fewer tolerances: a few seconds of predictions against the minutes a redesign
+/// `kept` keeps at their own pitches' prediction, the others climbed again), and whether the
+/// latter misses fewer tolerances: a few seconds of predictions against the minutes a redesign
 /// simulates.
 fn predicted_unions(
     context: &Context,
