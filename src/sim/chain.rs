@@ -468,8 +468,6 @@ pub fn for_each_area_gradient(ring: &[Vec2], mut each: impl FnMut(usize, Vec2)) 
 
 /// Signed polygon area (shoelace), positive for counter-clockwise vertices.
 pub fn polygon_area(ring: &[Vec2]) -> f64 {
-    let n = ring.len();
-    0.5 * (0..n)
-        .map(|k| ring[k].perp(&ring[(k + 1) % n]))
-        .sum::<f64>()
+    let next = ring.iter().cycle().skip(1);
+    0.5 * ring.iter().zip(next).map(|(a, b)| a.perp(b)).sum::<f64>()
 }
