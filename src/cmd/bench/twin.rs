@@ -4,7 +4,9 @@
 //! cost of the twin's rings, magnets and friction per step; and (b) until settled at each model's
 //! own defaults, the cost of a fold as a design verifies it. Each is timed by the wall clock and
 //! by the folding thread's CPU time, the ratios from the CPU time where it is known: on a shared
-//! machine the wall times vary with the other jobs, the CPU times much less.
+//! machine the wall times vary with the other jobs, the CPU times much less. The two models' folds
+//! run in turn and each ratio is the median over such pairs: a shared machine's speed drifts by
+//! a third within minutes, and runs next to each other share it.
 use std::path::PathBuf;
 use std::time::Instant;
 
@@ -21,8 +23,8 @@ pub struct TwinArgs {
     /// Steps of the fixed-length runs.
     #[arg(long, default_value_t = 1000)]
     steps: usize,
-    /// Repetitions of each run; the table shows the median.
-    #[arg(long, default_value_t = 3)]
+    /// Pairs of runs (paper, then twin) of each fold; the table shows the medians.
+    #[arg(long, default_value_t = 5)]
     repeats: usize,
     /// Also write the table as JSON here.
     #[arg(long)]
@@ -37,11 +39,16 @@ struct TwinRow {
     same_setting_wall_s: [f64; 2],
     /// Median CPU time of the folding thread over the same runs, s (absent off Linux).
     same_setting_cpu_s: Option<[f64; 2]>,
+    /// Median over the pairs of runs of the twin's time over the paper model's, CPU time where
+    /// known, else wall time.
+    same_setting_ratio: f64,
     /// Steps to settle and median wall time at each model's defaults: paper, twin.
     settled_steps: [usize; 2],
     settled_wall_s: [f64; 2],
     /// Median CPU time of the folding thread over the same runs, s (absent off Linux).
     settled_cpu_s: Option<[f64; 2]>,
+    /// The same ratio as `same_setting_ratio`, of the folds to rest.
+    settled_ratio: f64,
 }
 
 /// One fold's cost: the medians of its repeats and the steps of the last.
@@ -49,6 +56,30 @@ struct Timed {
     wall_s: f64,
     cpu_s: Option<f64>,
     steps: usize,
+}
+
+/// One run of a fold: wall and CPU time, s, and its steps.
+struct Run {
+    wall_s: f64,
+    cpu_s: Option<f64>,
+    steps: usize,
+}
+
+/// Both models' folds of one kind, timed in pairs.
+struct Paired {
+    paper: Timed,
+    twin: Timed,
+    /// Medians over the pairs of the twin's time over the paper model's: CPU time (where every
+    /// run's is known) and wall time.
+    cpu_ratio: Option<f64>,
+    wall_ratio: f64,
+}
+
+impl Paired {
+    /// The ratio the table leads with: of CPU times where known.
+    fn ratio(&self) -> f64 {
+        self.cpu_ratio.unwrap_or(self.wall_ratio)
+    }
 }
 
 #[derive(Serialize)]
@@ -102,24 +133,47 @@ fn median(mut values: Vec<f64>) -> f64 {
     values[values.len() / 2]
 }
 
-/// Median wall and CPU time of `repeats` folds of `sequence` (each folded on this thread), s,
-/// and the steps of the last.
-fn timed(sequence: &Sequence, repeats: usize) -> Result<Timed> {
-    let model = sequence.model()?;
-    let (mut wall, mut cpu) = (Vec::with_capacity(repeats), Vec::with_capacity(repeats));
-    let mut steps = 0;
-    for _ in 0..repeats {
-        let (started, cpu_started) = (Instant::now(), thread_cpu_s());
-        steps = fold(&model, Backend::Fast, &mut |_, _| {})?.steps;
-        wall.push(started.elapsed().as_secs_f64());
-        if let (Some(start), Some(end)) = (cpu_started, thread_cpu_s()) {
-            cpu.push(end - start);
-        }
-    }
-    Ok(Timed {
-        wall_s: median(wall),
-        cpu_s: (cpu.len() == repeats).then(|| median(cpu)),
+/// One fold of `model` on this thread, timed.
+fn run_once(model: &softfold::sim::ChainModel) -> Result<Run> {
+    let (started, cpu_started) = (Instant::now(), thread_cpu_s());
+    let steps = fold(model, Backend::Fast, &mut |_, _| {})?.steps;
+    let wall_s = started.elapsed().as_secs_f64();
+    let cpu_s = match (cpu_started, thread_cpu_s()) {
+        (Some(start), Some(end)) => Some(end - start),
+        _ => None,
+    };
+    Ok(Run {
+        wall_s,
+        cpu_s,
         steps,
+    })
+}
+
+/// The medians of `runs` and the steps of the last.
+fn medians(runs: &[Run]) -> Timed {
+    let cpu: Option<Vec<f64>> = runs.iter().map(|r| r.cpu_s).collect();
+    Timed {
+        wall_s: median(runs.iter().map(|r| r.wall_s).collect()),
+        cpu_s: cpu.map(median),
+        steps: runs.last().map_or(0, |r| r.steps),
+    }
+}
+
+/// `repeats` pairs of folds, `paper` then `twin`, each on this thread.
+fn timed_pairs(paper: &Sequence, twin: &Sequence, repeats: usize) -> Result<Paired> {
+    let (paper_model, twin_model) = (paper.model()?, twin.model()?);
+    let (mut papers, mut twins) = (Vec::with_capacity(repeats), Vec::with_capacity(repeats));
+    for _ in 0..repeats {
+        papers.push(run_once(&paper_model)?);
+        twins.push(run_once(&twin_model)?);
+    }
+    let pairs = || papers.iter().zip(&twins);
+    let cpu_ratios: Option<Vec<f64>> = pairs().map(|(p, t)| Some(t.cpu_s? / p.cpu_s?)).collect();
+    Ok(Paired {
+        paper: medians(&papers),
+        twin: medians(&twins),
+        cpu_ratio: cpu_ratios.map(median),
+        wall_ratio: median(pairs().map(|(p, t)| t.wall_s / p.wall_s).collect()),
     })
 }
 
@@ -129,15 +183,13 @@ fn both(paper: &Timed, twin: &Timed) -> Option<[f64; 2]> {
 }
 
 /// A table cell: paper / twin CPU seconds, or wall seconds where CPU time is not known, and
-/// their ratio.
-fn cost_cells(paper: &Timed, twin: &Timed) -> String {
-    match both(paper, twin) {
-        Some([p, t]) => format!("{p:.3} / {t:.3} | {:.2}", t / p),
-        None => format!(
+/// the median ratio of the pairs.
+fn cost_cells(pair: &Paired) -> String {
+    match (both(&pair.paper, &pair.twin), pair.cpu_ratio) {
+        (Some([p, t]), Some(ratio)) => format!("{p:.3} / {t:.3} | {ratio:.2}"),
+        _ => format!(
             "{:.3} / {:.3} (wall) | {:.2}",
-            paper.wall_s,
-            twin.wall_s,
-            twin.wall_s / paper.wall_s
+            pair.paper.wall_s, pair.twin.wall_s, pair.wall_ratio
         ),
     }
 }
@@ -160,6 +212,11 @@ pub fn run(args: TwinArgs) -> Result<()> {
         until_settled: false,
         ..sim.clone()
     };
+    // Both models' settings are checked before the table starts (the twin's shorter steps
+    // need more of them for a fold).
+    for sim in [fixed(&paper), fixed(&twin)] {
+        triple(PRESETS[0], &sim).model()?;
+    }
     let mut rows = Vec::new();
     eprintln!(
         "| preset | {} steps, paper / twin (CPU s) | ratio | (wall s) | ratio | settled at defaults, paper / twin (steps) | paper / twin (CPU s) | ratio |",
@@ -167,28 +224,36 @@ pub fn run(args: TwinArgs) -> Result<()> {
     );
     eprintln!("|---|---|---|---|---|---|---|---|");
     for preset in PRESETS {
-        let same_p = timed(&triple(preset, &fixed(&paper)), args.repeats)?;
-        let same_t = timed(&triple(preset, &fixed(&twin)), args.repeats)?;
-        let settled_p = timed(&triple(preset, &paper), args.repeats)?;
-        let settled_t = timed(&triple(preset, &twin), args.repeats)?;
+        let same = timed_pairs(
+            &triple(preset, &fixed(&paper)),
+            &triple(preset, &fixed(&twin)),
+            args.repeats,
+        )?;
+        let settled = timed_pairs(
+            &triple(preset, &paper),
+            &triple(preset, &twin),
+            args.repeats,
+        )?;
         eprintln!(
             "| {} | {} | {:.2} / {:.2} | {:.2} | {} / {} | {} |",
             preset.name(),
-            cost_cells(&same_p, &same_t),
-            same_p.wall_s,
-            same_t.wall_s,
-            same_t.wall_s / same_p.wall_s,
-            settled_p.steps,
-            settled_t.steps,
-            cost_cells(&settled_p, &settled_t),
+            cost_cells(&same),
+            same.paper.wall_s,
+            same.twin.wall_s,
+            same.wall_ratio,
+            settled.paper.steps,
+            settled.twin.steps,
+            cost_cells(&settled),
         );
         rows.push(TwinRow {
             preset: preset.name(),
-            same_setting_wall_s: [same_p.wall_s, same_t.wall_s],
-            same_setting_cpu_s: both(&same_p, &same_t),
-            settled_steps: [settled_p.steps, settled_t.steps],
-            settled_wall_s: [settled_p.wall_s, settled_t.wall_s],
-            settled_cpu_s: both(&settled_p, &settled_t),
+            same_setting_wall_s: [same.paper.wall_s, same.twin.wall_s],
+            same_setting_cpu_s: both(&same.paper, &same.twin),
+            same_setting_ratio: same.ratio(),
+            settled_steps: [settled.paper.steps, settled.twin.steps],
+            settled_wall_s: [settled.paper.wall_s, settled.twin.wall_s],
+            settled_cpu_s: both(&settled.paper, &settled.twin),
+            settled_ratio: settled.ratio(),
         });
     }
     if let Some(out) = &args.out {
