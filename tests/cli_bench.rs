@@ -29,15 +29,21 @@ fn a_bad_magnet_force_is_refused_before_any_fold() {
 #[test]
 fn an_unwritable_equilibrium_report_is_refused_before_any_fold() {
     let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().to_str().unwrap();
+    let stderr = refused(&["bench", "equilibrium", "--out", out]);
+    assert!(stderr.contains("is a directory"), "{stderr:?}");
+}
+
+/// The stderr of `softfold ARGS`, asserted to be one line with exit code 2.
+fn refused(args: &[&str]) -> String {
     let out = Command::new(env!("CARGO_BIN_EXE_softfold"))
-        .args(["bench", "equilibrium", "--out"])
-        .arg(dir.path())
+        .args(args)
         .output()
         .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
     assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr:?}");
-    assert!(stderr.contains("is a directory"), "{stderr:?}");
+    stderr
 }
 
 /// `softfold bench twin` times both models' folds of every preset in pairs and records each
@@ -81,12 +87,6 @@ fn the_twin_bench_reports_paired_ratios_of_both_models() {
 /// exit code 2 and one line.
 #[test]
 fn a_twin_bench_too_short_is_refused_before_its_table() {
-    let out = Command::new(env!("CARGO_BIN_EXE_softfold"))
-        .args(["bench", "twin", "--steps", "60"])
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{stderr}");
-    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr:?}");
+    let stderr = refused(&["bench", "twin", "--steps", "60"]);
     assert!(stderr.contains("fold_steps"), "{stderr:?}");
 }
