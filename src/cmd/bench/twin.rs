@@ -51,15 +51,9 @@ struct TwinRow {
     settled_ratio: f64,
 }
 
-/// One fold's cost: the medians of its repeats and the steps of the last.
+/// One fold's cost: wall and CPU time, s, and its steps; of one run, or the medians of its
+/// repeats and the steps of the last.
 struct Timed {
-    wall_s: f64,
-    cpu_s: Option<f64>,
-    steps: usize,
-}
-
-/// One run of a fold: wall and CPU time, s, and its steps.
-struct Run {
     wall_s: f64,
     cpu_s: Option<f64>,
     steps: usize,
@@ -134,7 +128,7 @@ fn median(mut values: Vec<f64>) -> f64 {
 }
 
 /// One fold of `model` on this thread, timed.
-fn run_once(model: &softfold::sim::ChainModel) -> Result<Run> {
+fn run_once(model: &softfold::sim::ChainModel) -> Result<Timed> {
     let (started, cpu_started) = (Instant::now(), thread_cpu_s());
     let steps = fold(model, Backend::Fast, &mut |_, _| {})?.steps;
     let wall_s = started.elapsed().as_secs_f64();
@@ -142,7 +136,7 @@ fn run_once(model: &softfold::sim::ChainModel) -> Result<Run> {
         (Some(start), Some(end)) => Some(end - start),
         _ => None,
     };
-    Ok(Run {
+    Ok(Timed {
         wall_s,
         cpu_s,
         steps,
@@ -150,7 +144,7 @@ fn run_once(model: &softfold::sim::ChainModel) -> Result<Run> {
 }
 
 /// The medians of `runs` and the steps of the last.
-fn medians(runs: &[Run]) -> Timed {
+fn medians(runs: &[Timed]) -> Timed {
     let cpu: Option<Vec<f64>> = runs.iter().map(|r| r.cpu_s).collect();
     Timed {
         wall_s: median(runs.iter().map(|r| r.wall_s).collect()),
