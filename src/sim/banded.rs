@@ -127,7 +127,7 @@ impl BandedCholesky {
     pub(crate) fn solve(&self, y: &mut [f64]) {
         match self.band {
             JOINT_BAND => self.solve_of_band::<JOINT_BAND>(y),
-            _ => solve_each(std::slice::from_ref(self), y),
+            band => self.solve_rows(y, band),
         }
     }
 
@@ -173,6 +173,16 @@ impl BandedCholesky {
         }
     }
 
+    /// [`BandedCholesky::solve`] row by row, for any half-bandwidth `band`.
+    fn solve_rows(&self, y: &mut [f64], band: usize) {
+        for i in 0..self.size {
+            self.forward_row(y, i, band);
+        }
+        for j in (0..self.size).rev() {
+            self.backward_row(y, j, band);
+        }
+    }
+
     /// Row `i` of the forward sweep of [`BandedCholesky::solve`] on `y`; `b` is the
     /// half-bandwidth (a constant where the caller knows it, so that the row's loop unrolls).
     #[inline(always)]
@@ -201,41 +211,60 @@ impl BandedCholesky {
     }
 }
 
-/// [`BandedCholesky::solve`] of several factorizations of one size and half-bandwidth, each on
-/// its block of `ys` (the blocks one after another), row by row across them: the systems' sweeps
-/// are independent chains of dependent rows, so the processor overlaps their latencies instead
-/// of waiting on each in turn. Each system's result is its own solve's, to the bit.
-pub(crate) fn solve_each(factors: &[BandedCholesky], ys: &mut [f64]) {
-    let band = factors.first().map_or(0, |f| f.band);
-    sweep_each(factors, ys, band);
-}
-
-/// [`solve_each`] for factorizations of half-bandwidth `B`, known when compiling (the twin's
-/// rings): the rows' loops unroll. The same arithmetic, so the same results to the bit.
-pub(crate) fn solve_each_of_band<const B: usize>(factors: &[BandedCholesky], ys: &mut [f64]) {
+/// [`BandedCholesky::solve`] of two systems of one size and half-bandwidth `B`, known when
+/// compiling, side by side: each row of both at once, the two sweeps' last unknowns in registers
+/// (in one register's two lanes, where the processor pairs them). The sweeps are independent
+/// chains of dependent rows, so two take about the time of one (the twin's rings, solved two by
+/// two). The arithmetic of [`BandedCholesky::solve_of_band`] for each, so each result is its own
+/// solve's to the bit; kept apart from it because a version generic in the number of systems
+/// slowed the joints' single solve by a sixth.
+pub(crate) fn solve_pair_of_band<const B: usize>(
+    [a, b]: [&BandedCholesky; 2],
+    [ya, yb]: [&mut [f64]; 2],
+) {
+    let (n, w) = (a.size, B + 1);
     assert!(
-        factors.iter().all(|f| f.band == B),
-        "every system of band {B}"
+        a.band == B && b.band == B && b.size == n && ya.len() == n && yb.len() == n,
+        "two systems of band {B} and one size"
     );
-    sweep_each(factors, ys, B);
-}
-
-#[inline(always)]
-fn sweep_each(factors: &[BandedCholesky], ys: &mut [f64], band: usize) {
-    let Some(size) = factors.first().map(|f| f.size) else {
-        return;
-    };
-    debug_assert!(factors
-        .iter()
-        .all(|f| f.size == size && f.band == band && ys.len() == size * factors.len()));
-    for i in 0..size {
-        for (factor, y) in factors.iter().zip(ys.chunks_exact_mut(size)) {
-            factor.forward_row(y, i, band);
+    let lead = n.min(B);
+    for i in 0..lead {
+        a.forward_row(ya, i, B);
+        b.forward_row(yb, i, B);
+    }
+    if n > B {
+        // Entry k is unknown i - B + k of each system.
+        let mut near: [[f64; 2]; B] = std::array::from_fn(|k| [ya[k], yb[k]]);
+        for i in B..n {
+            let (row_a, row_b) = (&a.forward[i * w..i * w + B], &b.forward[i * w..i * w + B]);
+            let mut z = [ya[i] * a.inverse_diagonal[i], yb[i] * b.inverse_diagonal[i]];
+            for k in 0..B {
+                z[0] -= row_a[k] * near[k][0];
+                z[1] -= row_b[k] * near[k][1];
+            }
+            [ya[i], yb[i]] = z;
+            near = std::array::from_fn(|k| if k + 1 < B { near[k + 1] } else { z });
         }
     }
-    for j in (0..size).rev() {
-        for (factor, y) in factors.iter().zip(ys.chunks_exact_mut(size)) {
-            factor.backward_row(y, j, band);
+    for j in (n - lead..n).rev() {
+        a.backward_row(ya, j, B);
+        b.backward_row(yb, j, B);
+    }
+    if n > B {
+        // Entry k is unknown j + 1 + k of each system.
+        let mut far: [[f64; 2]; B] = std::array::from_fn(|k| [ya[n - B + k], yb[n - B + k]]);
+        for j in (0..n - B).rev() {
+            let (column_a, column_b) = (
+                &a.backward[j * w + 1..(j + 1) * w],
+                &b.backward[j * w + 1..(j + 1) * w],
+            );
+            let mut x = [ya[j] * a.inverse_diagonal[j], yb[j] * b.inverse_diagonal[j]];
+            for k in (0..B).rev() {
+                x[0] -= column_a[k] * far[k][0];
+                x[1] -= column_b[k] * far[k][1];
+            }
+            [ya[j], yb[j]] = x;
+            far = std::array::from_fn(|k| if k == 0 { x } else { far[k - 1] });
         }
     }
 }
@@ -303,40 +332,39 @@ mod tests {
             let mut y_fast = rhs.clone();
             fast.solve(&mut y_fast);
             let mut y_any = rhs;
-            sweep_each(std::slice::from_ref(&any), &mut y_any, JOINT_BAND);
+            any.solve_rows(&mut y_any, JOINT_BAND);
             assert_eq!(y_fast, y_any, "solve of size {size}");
         }
     }
 
-    /// Systems solved together, of a band known at run time or when compiling, give each one's
-    /// own solve, to the bit.
+    /// Two systems solved side by side give each one's own solve, to the bit, and so do systems
+    /// shorter than the band.
     #[test]
-    fn systems_solved_together_are_solved_each_as_alone() {
-        let (size, band) = (23, 4);
-        let factors: Vec<BandedCholesky> = (0..3)
-            .map(|c| {
-                let mut cholesky = BandedCholesky::default();
-                cholesky.reset(size, band);
-                for i in 0..size {
-                    for j in i.saturating_sub(band)..=i {
-                        let off = ((i * 5 + j * 7 + c * 3) % 11) as f64 * 0.1 - 0.5;
-                        cholesky.add(i, j, if i == j { 9.0 + c as f64 } else { off });
+    fn systems_solved_as_a_pair_are_solved_each_as_alone() {
+        for size in [3, 5, 48] {
+            let factors: Vec<BandedCholesky> = (0..2)
+                .map(|c| {
+                    let mut cholesky = BandedCholesky::default();
+                    cholesky.reset(size, JOINT_BAND);
+                    for i in 0..size {
+                        for j in i.saturating_sub(JOINT_BAND)..=i {
+                            let off = ((i * 5 + j * 7 + c * 3) % 11) as f64 * 0.1 - 0.5;
+                            cholesky.add(i, j, if i == j { 9.0 + c as f64 } else { off });
+                        }
                     }
-                }
-                cholesky.factor();
-                cholesky
-            })
-            .collect();
-        let rhs: Vec<f64> = (0..3 * size).map(|k| (k as f64 * 0.37).cos()).collect();
-        let mut together = rhs.clone();
-        solve_each(&factors, &mut together);
-        let mut of_band = rhs.clone();
-        solve_each_of_band::<4>(&factors, &mut of_band);
-        assert_eq!(of_band, together);
-        for (c, factor) in factors.iter().enumerate() {
-            let mut alone = rhs[c * size..(c + 1) * size].to_vec();
-            factor.solve(&mut alone);
-            assert_eq!(alone, together[c * size..(c + 1) * size]);
+                    cholesky.factor();
+                    cholesky
+                })
+                .collect();
+            let rhs: Vec<f64> = (0..2 * size).map(|k| (k as f64 * 0.37).cos()).collect();
+            let mut paired = rhs.clone();
+            let (ya, yb) = paired.split_at_mut(size);
+            solve_pair_of_band::<JOINT_BAND>([&factors[0], &factors[1]], [ya, yb]);
+            for (c, factor) in factors.iter().enumerate() {
+                let mut alone = rhs[c * size..(c + 1) * size].to_vec();
+                factor.solve(&mut alone);
+                assert_eq!(alone, paired[c * size..(c + 1) * size], "size {size}");
+            }
         }
     }
 }

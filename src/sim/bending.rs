@@ -17,7 +17,7 @@
 //! in the same pass hardly undoes it; a curvature constraint on positions (the discrete
 //! Laplacian of the round ring) had stretched the hinges, and the stiffest ring then took 16
 //! substeps and passes to converge.
-use super::banded::{solve_each_of_band, BandedCholesky};
+use super::banded::{solve_pair_of_band, BandedCholesky};
 use super::chain::{ChainModel, Vec2};
 
 /// The rest turning of a ring of `n` bodies at each body, rad.
@@ -106,9 +106,9 @@ pub struct BendingSolver {
     /// Position of each body's turning in the banded order.
     order: Vec<usize>,
     cells: Vec<RingSystem>,
-    /// Every ring's factored system, solved together ([`solve_each_of_band`]).
+    /// Every ring's factored system.
     factors: Vec<BandedCholesky>,
-    /// Scratch: the right-hand sides, ring after ring.
+    /// Scratch: the right-hand sides of two rings, one after the other.
     rhs: Vec<f64>,
 }
 
@@ -150,7 +150,7 @@ impl BendingSolver {
             n,
             order: banded_order(n),
             factors: vec![BandedCholesky::default(); cells.len()],
-            rhs: vec![0.0; n * cells.len()],
+            rhs: vec![0.0; 2 * n],
             cells,
         })
     }
@@ -177,37 +177,63 @@ impl BendingSolver {
 
     /// One pass: every ring moved by one XPBD step of its bending constraints along the
     /// gradients at the substep's start, its system factored afresh there when `refactor`
-    /// (once per step).
+    /// (once per step); the rings' systems solved two by two ([`solve_pair_of_band`]).
     pub fn project(&mut self, positions: &mut [Vec2], refactor: bool) {
-        let n = self.n;
-        for (((cell, factor), rhs), ring) in self
-            .cells
-            .iter()
-            .zip(&mut self.factors)
-            .zip(self.rhs.chunks_exact_mut(n))
-            .zip(positions.chunks_exact(n))
-        {
-            if refactor {
-                *factor = ring_factor(&cell.gradients, &self.order, cell.inverse_mass, cell.alpha);
-            }
-            for k in 0..n {
-                let error = cell.offsets[k] + linear_turning(ring, k, &cell.gradients[k]);
-                rhs[self.order[k]] = -(error + cell.alpha * cell.lambda[k]);
-            }
-        }
-        solve_each_of_band::<RING_BAND>(&self.factors, &mut self.rhs);
-        for ((cell, rhs), ring) in self
+        let (n, order) = (self.n, &self.order);
+        let mut rings = self
             .cells
             .iter_mut()
-            .zip(self.rhs.chunks_exact(n))
-            .zip(positions.chunks_exact_mut(n))
-        {
-            for k in 0..n {
-                let step = rhs[self.order[k]];
-                cell.lambda[k] += step;
-                for (b, g) in turning_bodies(k, n).into_iter().zip(&cell.gradients[k]) {
-                    ring[b] += g * (step * cell.inverse_mass);
+            .zip(&mut self.factors)
+            .zip(positions.chunks_exact_mut(n));
+        let (rhs_a, rhs_b) = self.rhs.split_at_mut(n);
+        loop {
+            match (rings.next(), rings.next()) {
+                (Some(((a, factor_a), ring_a)), Some(((b, factor_b), ring_b))) => {
+                    a.prepare(factor_a, ring_a, order, rhs_a, refactor);
+                    b.prepare(factor_b, ring_b, order, rhs_b, refactor);
+                    solve_pair_of_band::<RING_BAND>([factor_a, factor_b], [rhs_a, rhs_b]);
+                    a.apply(ring_a, order, rhs_a);
+                    b.apply(ring_b, order, rhs_b);
                 }
+                (Some(((a, factor), ring)), None) => {
+                    a.prepare(factor, ring, order, rhs_a, refactor);
+                    factor.solve(rhs_a);
+                    a.apply(ring, order, rhs_a);
+                }
+                _ => break,
+            }
+        }
+    }
+}
+
+impl RingSystem {
+    /// Writes into `rhs` the right-hand side of this ring's pass at its positions `ring`, in
+    /// `order`, after factoring its system into `factor` when `refactor`.
+    fn prepare(
+        &self,
+        factor: &mut BandedCholesky,
+        ring: &[Vec2],
+        order: &[usize],
+        rhs: &mut [f64],
+        refactor: bool,
+    ) {
+        if refactor {
+            *factor = ring_factor(&self.gradients, order, self.inverse_mass, self.alpha);
+        }
+        for k in 0..ring.len() {
+            let error = self.offsets[k] + linear_turning(ring, k, &self.gradients[k]);
+            rhs[order[k]] = -(error + self.alpha * self.lambda[k]);
+        }
+    }
+
+    /// Moves `ring` by the pass's solved multipliers' steps `steps` (in `order`).
+    fn apply(&mut self, ring: &mut [Vec2], order: &[usize], steps: &[f64]) {
+        let n = ring.len();
+        for k in 0..n {
+            let step = steps[order[k]];
+            self.lambda[k] += step;
+            for (b, g) in turning_bodies(k, n).into_iter().zip(&self.gradients[k]) {
+                ring[b] += g * (step * self.inverse_mass);
             }
         }
     }

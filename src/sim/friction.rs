@@ -90,16 +90,23 @@ impl CoulombLaw {
     /// overlaps their latencies instead of waiting on each in turn; a body whose step predicts an
     /// error below [`ROOT_TOLERANCE`] (the step squared times `f''`'s bound `0.86 a / d^2`)
     /// keeps its root while the others go on.
+    #[inline(always)]
     fn kept_lengths<const L: usize>(&self, free: [f64; L]) -> [f64; L] {
         let (a, d2) = (self.budget, self.smooth_squared);
-        let (mut kept, mut active, mut s) = ([0.0; L], [false; L], [0.0; L]);
+        // A lane's mask is all ones while its body is still stepping: selecting by bits keeps
+        // the lanes' work in vector registers.
+        let (mut kept, mut active, mut s) = ([0.0; L], [0u64; L], [0.0; L]);
         for l in 0..L {
             kept[l] = free[l].max(0.0);
-            active[l] = !free[l].is_nan() && free[l] > 0.0 && a > 0.0;
+            active[l] = if free[l] > 0.0 && a > 0.0 {
+                u64::MAX
+            } else {
+                0
+            };
             s[l] = self.first_guess(free[l]);
         }
         for _ in 0..50 {
-            if !active.contains(&true) {
+            if active.iter().all(|&m| m == 0) {
                 break;
             }
             for l in 0..L {
@@ -108,10 +115,9 @@ impl CoulombLaw {
                 let step = q * ((s[l] - free[l]) * root + a * s[l]) / (q * root + a * d2);
                 let next = (s[l] - step).min(free[l]);
                 let converged = 0.5 * a * step * step <= ROOT_TOLERANCE * free[l] * d2;
-                if active[l] {
-                    kept[l] = next;
-                    active[l] = !converged;
-                }
+                kept[l] =
+                    f64::from_bits((next.to_bits() & active[l]) | (kept[l].to_bits() & !active[l]));
+                active[l] &= if converged { 0 } else { u64::MAX };
                 s[l] = next;
             }
         }
@@ -139,6 +145,9 @@ fn along(free: Vec2, kept: f64, length: f64) -> Vec2 {
 pub struct GroundFriction {
     law: CoulombLaw,
     taken: Vec<Vec2>,
+    /// Whether the processor has AVX2, whose registers hold a group's lengths in half as many.
+    #[cfg(target_arch = "x86_64")]
+    wide: bool,
 }
 
 impl GroundFriction {
@@ -148,6 +157,8 @@ impl GroundFriction {
         Self {
             law: CoulombLaw::new(coefficient * gravity * h * h, regularisation * h),
             taken: vec![Vec2::zeros(); bodies],
+            #[cfg(target_arch = "x86_64")]
+            wide: std::is_x86_feature_detected!("avx2"),
         }
     }
 
@@ -160,6 +171,25 @@ impl GroundFriction {
     /// motion without friction, [`kept`] along it, the bodies' lengths solved in groups
     /// ([`CoulombLaw::kept_lengths`]).
     pub fn project(&mut self, positions: &mut [Vec2], previous: &[Vec2]) {
+        #[cfg(target_arch = "x86_64")]
+        if self.wide {
+            // SAFETY: the processor has AVX2 (checked in `new`).
+            return unsafe { self.project_avx2(positions, previous) };
+        }
+        self.project_groups(positions, previous);
+    }
+
+    /// [`GroundFriction::project`] compiled for AVX2, four lanes to a register instead of two:
+    /// the same operations, each rounded as without it (no fused multiply-adds), so the same
+    /// result to the bit.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn project_avx2(&mut self, positions: &mut [Vec2], previous: &[Vec2]) {
+        self.project_groups(positions, previous);
+    }
+
+    #[inline(always)]
+    fn project_groups(&mut self, positions: &mut [Vec2], previous: &[Vec2]) {
         let law = &self.law;
         let mut x = positions.chunks_exact_mut(GROUP);
         let mut p = previous.chunks_exact(GROUP);
@@ -278,6 +308,33 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A pass of friction gives the same positions to the bit with AVX2 as without, for groups
+    /// and the bodies left over, bodies at rest, held and sliding.
+    #[test]
+    fn friction_is_the_same_with_avx2_as_without() {
+        let previous: Vec<Vec2> = (0..45)
+            .map(|k| Vec2::new(k as f64 * 1e-3, (k as f64).sin() * 1e-3))
+            .collect();
+        let moved: Vec<Vec2> = previous
+            .iter()
+            .enumerate()
+            .map(|(k, p)| p + Vec2::new((k % 7) as f64 * 1e-8, (k % 5) as f64 * -3e-9))
+            .collect();
+        let mut wide = GroundFriction::new(0.3, 9.81, 1e-3, 1e-3 / 16.0, previous.len());
+        let mut narrow = GroundFriction::new(0.3, 9.81, 1e-3, 1e-3 / 16.0, previous.len());
+        #[cfg(target_arch = "x86_64")]
+        {
+            narrow.wide = false;
+        }
+        let (mut x_wide, mut x_narrow) = (moved.clone(), moved);
+        for _ in 0..3 {
+            wide.project(&mut x_wide, &previous);
+            narrow.project(&mut x_narrow, &previous);
+        }
+        assert_eq!(x_wide, x_narrow);
+        assert_ne!(x_wide, previous);
     }
 
     /// The tangents' first guess never overshoots the root (so Newton's steps rise to it).
