@@ -309,20 +309,28 @@ mod tests {
         }
     }
 
+    /// A diagonally dominant system of the joints' band, `size` rows, unfactored; `variant`
+    /// shifts its entries so that systems of one size differ.
+    fn joint_band_system(size: usize, variant: usize) -> BandedCholesky {
+        let mut cholesky = BandedCholesky::default();
+        cholesky.reset(size, JOINT_BAND);
+        for i in 0..size {
+            for j in i.saturating_sub(JOINT_BAND)..=i {
+                let off = ((i * 5 + j * 7 + variant * 3) % 11) as f64 * 0.1 - 0.5;
+                let diagonal = 9.0 + (i % 4 + variant) as f64;
+                cholesky.add(i, j, if i == j { diagonal } else { off });
+            }
+        }
+        cholesky
+    }
+
     /// The factorization and the solve of the joints' band, rows of a length known when
     /// compiling, give those of any band to the bit: chains shorter than the band, one row
     /// longer, and long ones.
     #[test]
     fn the_joints_band_factors_and_solves_as_any_band() {
         for size in [3, 4, 5, 9, 1426] {
-            let mut fast = BandedCholesky::default();
-            fast.reset(size, JOINT_BAND);
-            for i in 0..size {
-                for j in i.saturating_sub(JOINT_BAND)..=i {
-                    let off = ((i * 5 + j * 7) % 11) as f64 * 0.1 - 0.5;
-                    fast.add(i, j, if i == j { 9.0 + (i % 4) as f64 } else { off });
-                }
-            }
+            let mut fast = joint_band_system(size, 0);
             let mut any = fast.clone();
             fast.factor();
             (0..size).for_each(|i| any.factor_row(i));
@@ -344,14 +352,7 @@ mod tests {
         for size in [3, 5, 48] {
             let factors: Vec<BandedCholesky> = (0..2)
                 .map(|c| {
-                    let mut cholesky = BandedCholesky::default();
-                    cholesky.reset(size, JOINT_BAND);
-                    for i in 0..size {
-                        for j in i.saturating_sub(JOINT_BAND)..=i {
-                            let off = ((i * 5 + j * 7 + c * 3) % 11) as f64 * 0.1 - 0.5;
-                            cholesky.add(i, j, if i == j { 9.0 + c as f64 } else { off });
-                        }
-                    }
+                    let mut cholesky = joint_band_system(size, c);
                     cholesky.factor();
                     cholesky
                 })
