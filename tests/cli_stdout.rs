@@ -1,6 +1,6 @@
 //! Standard output as a pipeline uses it: a reader that goes away (`softfold ... | head`) ends
 //! the command quietly with exit code 0, as ripgrep does; a full device is an error of one line.
-mod common;
+use crate::common;
 
 use std::process::{Command, Output, Stdio};
 

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 
-mod common;
+use crate::common;
 use common::design;
 
 /// The design of `target` is refused: exit code 2, one stderr line containing `expect`, and

@@ -7,7 +7,7 @@ use softfold::design::placement::Placement;
 use softfold::design::{plan_layouts, DesignConfig};
 use softfold::shape::{Frame, Mask, SourceKind, Target};
 
-mod common;
+use crate::common;
 use common::{refused, stdout_json};
 
 /// Stroke width of the test targets, px.

@@ -17,7 +17,7 @@ use softfold::shape::Target;
 use softfold::sim::cell::pressure_constant_for_softness;
 use softfold::sim::FoldDirection;
 
-mod common;
+use crate::common;
 use common::design;
 
 /// Copies simulated.

@@ -15,7 +15,7 @@ use softfold::design::DesignConfig;
 use softfold::shape::{hausdorff_farthest, Target};
 use softfold::sim::{CellType, FoldDirection, SimConfig, SoftnessPreset};
 
-mod common;
+use crate::common;
 use common::design;
 
 fn read_json(path: &Path) -> Value {

@@ -2,7 +2,7 @@
 //! SEQ.json, SVG, PNG and polyline inputs, a fixed number of each from a fixed seed, run through
 //! the command line under a memory limit. Every run must succeed (exit 0) or refuse (exit 2 and
 //! one line `error: ...`), never panic or crash, and leave no file behind when it refuses.
-mod common;
+use crate::common;
 
 use std::path::Path;
 

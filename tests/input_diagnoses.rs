@@ -1,7 +1,7 @@
 //! Hostile or odd inputs get a true diagnosis: the documented, printed and accepted numbers
 //! agree, geometry does not depend on the coordinates' scale, and encodings, duplicate keys and
 //! shapeless targets are named as such.
-mod common;
+use crate::common;
 
 use std::path::{Path, PathBuf};
 

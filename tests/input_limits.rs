@@ -1,6 +1,6 @@
 //! Every input that sets a size has a documented limit: above it, one line naming the field, the
 //! value and the limit, at once and within bounded memory. The large inputs are made here.
-mod common;
+use crate::common;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -1,6 +1,6 @@
 //! A run that fails leaves nothing new behind, and a destination that cannot be written is
 //! refused before the run's work.
-mod common;
+use crate::common;
 
 use std::path::Path;
 use std::time::{Duration, Instant};

@@ -3,7 +3,7 @@
 use softfold::sim::deflection::{deflection_curve, linearized_softness, DeflectionPoint};
 use softfold::sim::{Cell, CellType, SimConfig, Softness, SoftnessPreset};
 
-mod common;
+use crate::common;
 
 /// Gradually increasing loads, N.
 const FORCES_N: [f64; 5] = [0.5, 1.0, 2.0, 4.0, 8.0];

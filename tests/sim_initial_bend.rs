@@ -5,7 +5,7 @@ use softfold::sim::{
     fold, measure, Backend, CellType, Sequence, SimConfig, Softness, SoftnessPreset, Vec2,
 };
 
-mod common;
+use crate::common;
 
 fn sequence(initial_joint_angles_deg: Vec<f64>) -> Sequence {
     Sequence {

@@ -4,7 +4,7 @@ use softfold::sim::{
     fold, measure, Backend, CellType, ChainModel, FoldOutcome, SimConfig, Softness, SoftnessPreset,
 };
 
-mod common;
+use crate::common;
 
 /// The paper's magnet force, N (Fig. 4c: the force with the widest range of contact areas).
 const MAGNET_FORCE_N: f64 = 1.5;

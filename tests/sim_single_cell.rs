@@ -2,7 +2,7 @@
 //! it drift, shrink, swell or tear, for the stiffest and the softest preset.
 use softfold::sim::{measure, Backend, CellType, SimConfig, Softness, SoftnessPreset};
 
-mod common;
+use crate::common;
 
 /// Long enough to expose a slow leak or drift (83 s of simulated time at 60 Hz).
 const STEPS: usize = 5000;

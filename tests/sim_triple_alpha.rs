@@ -4,7 +4,7 @@ use softfold::sim::{
     fold, Backend, CellType, FoldDirection, FoldOutcome, SimConfig, Softness, SoftnessPreset,
 };
 
-mod common;
+use crate::common;
 
 const MAGNET_FORCE_N: f64 = 1.5;
 /// Alpha of three cells at max and min softness in the paper's simulator (Fig. S3b), deg.

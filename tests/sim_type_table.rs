@@ -6,7 +6,7 @@ use softfold::sim::{
     SoftnessPreset, Vec2,
 };
 
-mod common;
+use crate::common;
 
 /// The side of the pivot on which cell 0 touches cell 1 in `positions`, as the signed distance
 /// (simulation m) of the mean touching body of cell 0 from the chain axis through the pivot:
