@@ -69,7 +69,7 @@ fn bad_design_configurations_are_refused() {
     assert_refused(
         "L",
         &["--config", force.to_str().unwrap()],
-        "magnet force 1.7 N is not one of the fold table's (0.45, 0.5, 0.55, 1.35, 1.5, 1.65 N)",
+        "magnet force 1.7 N is not one of the fold table's (0.45, 0.5, 0.55, 1.35, 1.5, 1.65, 2.7, 3.0, 3.3 N)",
     );
     let none = input(dir.path(), "none.json", br#"{"magnet_forces_n": []}"#);
     assert_refused(

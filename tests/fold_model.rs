@@ -1,7 +1,7 @@
 //! The fold lookup table as a forward model: its prediction of a chain against a full
 //! simulation of the same chain, and its interpolation behaving as documented.
 use softfold::characterize::sweep::chain;
-use softfold::characterize::{FoldModel, FoldTable, TABLE_SPREAD_FORCES_N};
+use softfold::characterize::{FoldModel, FoldTable, STRONG_MAGNET_FORCE_N, TABLE_SPREAD_FORCES_N};
 use softfold::design::{DesignConfig, LOW_MAGNET_FORCE_N};
 use softfold::sim::{
     fold, measure, Backend, FoldDirection, SimConfig, Vec2, DEFAULT_MAGNET_FORCE_N,
@@ -116,14 +116,17 @@ fn force_index(table: &FoldTable, force_n: f64) -> usize {
         .unwrap_or_else(|| panic!("the table has {force_n} N"))
 }
 
-/// The shipped table holds the forces the design chooses among, and 10 % either side of each:
-/// the fabrication spread's magnets, which the success estimate predicts.
+/// The shipped table holds the forces the design chooses among, the stronger magnets a design may
+/// be asked for, and 10 % either side of each: the fabrication spread's magnets, which the success
+/// estimate predicts.
 #[test]
 fn the_table_holds_the_designs_forces_and_their_spread() {
     let table = FoldModel::builtin().unwrap().table();
     assert_eq!(table.magnet_forces_n, TABLE_SPREAD_FORCES_N);
     let spread = DesignConfig::default().spread.magnet_force_rel;
-    for f in DesignConfig::default().magnet_forces_n {
+    let mut forces = DesignConfig::default().magnet_forces_n;
+    forces.push(STRONG_MAGNET_FORCE_N);
+    for f in forces {
         for g in [f * (1.0 - spread), f, f * (1.0 + spread)] {
             assert!(
                 table.magnet_forces_n.iter().any(|t| (t - g).abs() < 1e-9),
@@ -162,29 +165,33 @@ fn ten_percent_stronger_magnets_fold_a_little_further() {
 }
 
 /// Weaker magnets pull the membranes together less: at every grid point of the table both joints
-/// folding the same way turn the chain less at 1 N than at 2.5 N, and the cells stay farther
-/// apart.
+/// folding the same way turn the chain less at 0.5 N than at 1.5 N (by 5 deg at least), and less
+/// at 1.5 N than at 3 N (by 2.9 deg at least, measured; the softest cells gain least, their
+/// contact already flat), and the cells stay farther apart.
 #[test]
 fn weaker_magnets_fold_every_cell_less() {
     let table = FoldModel::builtin().unwrap().table();
-    let (weak, strong) = (
-        force_index(table, LOW_MAGNET_FORCE_N),
-        force_index(table, DEFAULT_MAGNET_FORCE_N),
-    );
+    let pairs = [
+        (LOW_MAGNET_FORCE_N, DEFAULT_MAGNET_FORCE_N, 5.0),
+        (DEFAULT_MAGNET_FORCE_N, STRONG_MAGNET_FORCE_N, 2.5),
+    ];
     let k = table.pressure_constants.len();
-    for c in (0..k * k * k).map(|i| [i / (k * k), (i / k) % k, i % k]) {
-        let (w, s) = (
-            table.same[table.index(weak, c)],
-            table.same[table.index(strong, c)],
-        );
-        assert!(
-            w.turning_deg + 5.0 < s.turning_deg,
-            "{c:?}: {w:?} at 1 N against {s:?}"
-        );
-        assert!(
-            w.pitch_before_m > s.pitch_before_m && w.pitch_after_m > s.pitch_after_m,
-            "{c:?}: {w:?} against {s:?}"
-        );
+    for (weak_n, strong_n, least_deg) in pairs {
+        let (weak, strong) = (force_index(table, weak_n), force_index(table, strong_n));
+        for c in (0..k * k * k).map(|i| [i / (k * k), (i / k) % k, i % k]) {
+            let (w, s) = (
+                table.same[table.index(weak, c)],
+                table.same[table.index(strong, c)],
+            );
+            assert!(
+                w.turning_deg + least_deg < s.turning_deg,
+                "{c:?}: {w:?} at {weak_n} N against {s:?} at {strong_n} N"
+            );
+            assert!(
+                w.pitch_before_m > s.pitch_before_m && w.pitch_after_m > s.pitch_after_m,
+                "{c:?}: {w:?} against {s:?}"
+            );
+        }
     }
 }
 

@@ -24,10 +24,16 @@ pub const LOW_MAGNET_FORCE_N: f64 = 0.5;
 /// [`TABLE_SPREAD_FORCES_N`].
 pub const TABLE_MAGNET_FORCES_N: [f64; 2] = [LOW_MAGNET_FORCE_N, DEFAULT_MAGNET_FORCE_N];
 
+/// The fold table's stronger magnets, N: twice [`DEFAULT_MAGNET_FORCE_N`], the top of the range
+/// `softfold characterize pair` and `triple` sweep. A design chooses them only when asked
+/// (`magnet_forces_n`): their like folds turn a cell by up to 85 deg where 1.5 N ones turn 82.
+pub const STRONG_MAGNET_FORCE_N: f64 = 3.0;
+
 /// Every magnet force of the shipped fold table, N, and what `softfold characterize table` sweeps
-/// by default: [`TABLE_MAGNET_FORCES_N`] and 10 % either side of each, so that the fold table
-/// can predict copies of a design whose magnets are off by the fabrication spread's +-10 %.
-pub const TABLE_SPREAD_FORCES_N: [f64; 6] = [0.45, 0.5, 0.55, 1.35, 1.5, 1.65];
+/// by default: [`TABLE_MAGNET_FORCES_N`], [`STRONG_MAGNET_FORCE_N`] and 10 % either side of each,
+/// so that the fold table can predict copies of a design whose magnets are off by the
+/// fabrication spread's +-10 %.
+pub const TABLE_SPREAD_FORCES_N: [f64; 9] = [0.45, 0.5, 0.55, 1.35, 1.5, 1.65, 2.7, 3.0, 3.3];
 
 /// Errors of the fold model; one line each.
 #[derive(Debug, thiserror::Error)]

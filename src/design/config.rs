@@ -31,9 +31,9 @@ pub struct DesignConfig {
     pub seed: u64,
     /// Magnet forces (between two connectors in contact, N) the chain may be designed for: the
     /// search runs once per force, each force near the best is screened on its own, and the best
-    /// screened force is verified (default [0.5, 1.5], the fold table's forces; one value fixes
-    /// the force). Weaker magnets fold every cell less: 25 to 70 deg of turning at 0.5 N against
-    /// 31 to 82 at 1.5.
+    /// screened force is verified (default [0.5, 1.5]; any of the fold table's forces may be
+    /// listed, its stronger 3.0 among them; one value fixes the force). Weaker magnets fold every
+    /// cell less: 25 to 70 deg of turning at 0.5 N against 31 to 82 at 1.5 and 35 to 85 at 3.
     pub magnet_forces_n: Vec<f64>,
     /// A magnet force is screened only when the fold table's best misfit at it is within this
     /// fraction of the best force's (default 0.25): on the letters the table had ranked the two

@@ -94,7 +94,8 @@ struct GridArgs {
 #[derive(clap::Args)]
 struct TableArgs {
     /// Magnet forces of the table, N (default: the forces the design chooses among, 0.5 and
-    /// 1.5, and 10 % either side of each for the fabrication spread).
+    /// 1.5, the stronger 3 it may be asked for, and 10 % either side of each for the fabrication
+    /// spread).
     #[arg(long, value_delimiter = ',', default_values_t = TABLE_SPREAD_FORCES_N)]
     forces: Vec<f64>,
     /// Pressure-constant levels per cell, log-spaced from max_soft to max_stiff.
