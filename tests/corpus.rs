@@ -134,7 +134,7 @@ fn bench_corpus_designs_a_target_whatever_the_jobs() {
     let params = &report["parameters"];
     assert_eq!(
         serde_json::from_value::<DesignConfig>(params.clone()).unwrap(),
-        DesignConfig::default()
+        DesignConfig::default().resolved()
     );
     let rows = report["rows"].as_array().unwrap();
     assert_eq!(rows.len(), 1, "{rows:?}");

@@ -356,7 +356,7 @@ fn a_piece_at_a_design_pitch_keeps_its_layouts_near_it() {
         "{kept:?} near {pitch}"
     );
     assert!(
-        kept.len() >= cfg.magnet_forces_n.len(),
+        kept.len() >= cfg.forces_searched().len(),
         "a layout per force"
     );
 }

@@ -77,6 +77,16 @@ fn bad_design_configurations_are_refused() {
         &["--config", none.to_str().unwrap()],
         "magnet_forces_n",
     );
+    let twice = input(
+        dir.path(),
+        "twice.json",
+        br#"{"fallback_magnet_forces_n": [1.5]}"#,
+    );
+    assert_refused(
+        "L",
+        &["--config", twice.to_str().unwrap()],
+        "magnet_forces_n and fallback_magnet_forces_n must not repeat a force",
+    );
     assert_refused("L", &["--config", "no-such-config.json"], "cannot read");
     // The fabrication spread is checked field by field, and its unknown fields refused.
     for (name, config, expect) in [

@@ -59,7 +59,7 @@ fn the_l_is_predicted_to_fold_and_folds_as_predicted() {
     let params = &report["parameters"];
     assert_eq!(
         serde_json::from_value::<DesignConfig>(params.clone()).unwrap(),
-        DesignConfig::default()
+        DesignConfig::default().resolved()
     );
     let predicted = &report["predicted"];
     let (h, iou) = (num(predicted, "hausdorff_pitch"), num(predicted, "iou"));

@@ -19,8 +19,9 @@ fn small() -> DesignConfig {
         refine_breadth: 1,
         verify_candidates: 1,
         verify_refine_rounds: 0,
-        // Both forces screened, whatever the table thinks of them.
+        // Both forces screened, whatever the table thinks of them; no fallback force.
         force_screen_margin: 1e6,
+        magnet_forces_n: Some(vec![0.5, 1.5]),
         ..DesignConfig::default()
     }
 }
@@ -52,13 +53,13 @@ fn every_stage_reports_its_counts_fold_by_fold() {
     let events = events.into_inner().unwrap();
     let of = |stage| events.iter().filter(move |p| p.stage == stage);
 
-    let forces = cfg.magnet_forces_n.len();
+    let forces = cfg.forces_searched().len();
     assert_eq!(forces, 2);
     let search: Vec<&Progress> = of(Stage::Search).collect();
     assert!(search.iter().all(|p| p.total == cfg.generations * forces));
     assert_eq!(search.last().unwrap().done, cfg.generations * forces);
     // Each force's generations are reported at that force.
-    for (index, &force) in cfg.magnet_forces_n.iter().enumerate() {
+    for (index, &force) in cfg.forces_searched().iter().enumerate() {
         let at_force = search.iter().filter(|p| p.magnet_force_n == Some(force));
         assert!(at_force
             .clone()
@@ -108,7 +109,7 @@ fn every_stage_reports_its_counts_fold_by_fold() {
 #[test]
 fn a_cancelled_design_stops_inside_a_fold() {
     let cfg = DesignConfig {
-        magnet_forces_n: vec![1.5],
+        magnet_forces_n: Some(vec![1.5]),
         ..small()
     };
     let cancel = CancelFlag::default();

@@ -295,10 +295,10 @@ fn check_layout_ceiling(d: &Value, cfg: &DesignConfig, cells: usize) {
 fn check_fields(d: &Value, target: &str) {
     assert_eq!(d["softfold_design"], 1);
     assert_eq!(d["softfold_version"], env!("CARGO_PKG_VERSION"));
-    // Designed at the defaults, which the report records in full.
+    // Designed at the defaults, which the report records in full, the magnet forces written out.
     assert_eq!(d["seed"], 0);
     let parameters: DesignConfig = serde_json::from_value(d["parameters"].clone()).unwrap();
-    assert_eq!(parameters, DesignConfig::default());
+    assert_eq!(parameters, DesignConfig::default().resolved());
     // The sequence in the SEQ.json schema: every cell exactly {type, softness}.
     let cells = d["cells"].as_array().expect("cells");
     assert!(cells.len() >= 3);
@@ -330,7 +330,20 @@ fn check_fields(d: &Value, target: &str) {
         points(&d["predicted"]["centers_target"], "predicted centres").len(),
         cells.len()
     );
-    let screening = &d["screening"];
+    // One screening setting per force tried, in their order; the design's force's folded it.
+    let picks = d["screening"].as_array().expect("screening per force");
+    let picked_forces: Vec<&Value> = picks.iter().map(|p| &p["magnet_force_n"]).collect();
+    let listed = |key: &str| d["parameters"][key].as_array().unwrap().clone();
+    let tried = [
+        listed("magnet_forces_n"),
+        listed("fallback_magnet_forces_n"),
+    ]
+    .concat();
+    assert_eq!(picked_forces, tried.iter().collect::<Vec<_>>(), "{picks:?}");
+    let screening = picks
+        .iter()
+        .find(|p| p["magnet_force_n"] == d["magnet_force_n"])
+        .expect("the design's force screened");
     assert!(
         screening["model"]["membrane_bodies"].is_u64() && screening["reason"].is_string(),
         "screening model missing: {screening}"
@@ -351,7 +364,6 @@ fn check_fields(d: &Value, target: &str) {
     let forces = d["magnet_forces_screened"]
         .as_array()
         .expect("magnet_forces_screened");
-    let tried = d["parameters"]["magnet_forces_n"].as_array().unwrap();
     assert_eq!(forces.len(), tried.len());
     let screened = |f: &Value| f["misfit"].as_f64().unwrap_or(f64::INFINITY);
     let best = forces.iter().map(screened).fold(f64::INFINITY, f64::min);
@@ -369,10 +381,15 @@ fn check_fields(d: &Value, target: &str) {
         &d["parameters"]["force_screen_margin"],
         "force_screen_margin",
     );
+    // A fallback force within the margin is screened only when the design at the others fell
+    // short; the design's own force was screened.
     for f in forces {
         let worth = table(f) <= table_best * (1.0 + margin);
-        assert_eq!(f["screened"].as_bool(), Some(worth), "{f}");
-        assert_eq!(f["misfit"].is_number(), worth, "{f}");
+        let not_needed = f["skipped"] == "not_needed";
+        assert!(!not_needed || f["fallback"] == true, "{f}");
+        assert_eq!(f["screened"].as_bool(), Some(worth && !not_needed), "{f}");
+        assert_eq!(f["misfit"].is_number(), worth && !not_needed, "{f}");
+        assert_eq!(f["skipped"].is_null(), worth && !not_needed, "{f}");
     }
     check_success_estimate(d);
 }

@@ -124,8 +124,8 @@ fn the_table_holds_the_designs_forces_and_their_spread() {
     let table = FoldModel::builtin().unwrap().table();
     assert_eq!(table.magnet_forces_n, TABLE_SPREAD_FORCES_N);
     let spread = DesignConfig::default().spread.magnet_force_rel;
-    let mut forces = DesignConfig::default().magnet_forces_n;
-    forces.push(STRONG_MAGNET_FORCE_N);
+    let forces = DesignConfig::default().forces_searched().to_vec();
+    assert!(forces.contains(&STRONG_MAGNET_FORCE_N), "{forces:?}");
     for f in forces {
         for g in [f * (1.0 - spread), f, f * (1.0 + spread)] {
             assert!(

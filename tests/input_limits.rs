@@ -382,7 +382,7 @@ fn design_work_is_bounded() {
     for (config, message) in [
         (
             format!(r#"{{"magnet_forces_n": [{}]}}"#, forces.join(", ")),
-            "magnet_forces_n must have at most 16 forces, got 17".to_string(),
+            "magnet_forces_n and fallback_magnet_forces_n must have at most 16 forces together, got 17".to_string(),
         ),
         (
             r#"{"max_cells": 64, "sim": {"membrane_bodies": 400, "substeps": 8}}"#.into(),

@@ -8,6 +8,6 @@ pub mod sweep;
 pub mod table;
 
 pub use table::{
-    FoldModel, FoldTable, TableError, LOW_MAGNET_FORCE_N, STRONG_MAGNET_FORCE_N,
-    TABLE_MAGNET_FORCES_N, TABLE_SPREAD_FORCES_N,
+    fallback_magnet_forces_n, FoldModel, FoldTable, TableError, LOW_MAGNET_FORCE_N,
+    STRONG_MAGNET_FORCE_N, TABLE_MAGNET_FORCES_N, TABLE_SPREAD_FORCES_N,
 };

@@ -25,9 +25,20 @@ pub const LOW_MAGNET_FORCE_N: f64 = 0.5;
 pub const TABLE_MAGNET_FORCES_N: [f64; 2] = [LOW_MAGNET_FORCE_N, DEFAULT_MAGNET_FORCE_N];
 
 /// The fold table's stronger magnets, N: twice [`DEFAULT_MAGNET_FORCE_N`], the top of the range
-/// `softfold characterize pair` and `triple` sweep. A design chooses them only when asked
-/// (`magnet_forces_n`): their like folds turn a cell by up to 85 deg where 1.5 N ones turn 82.
+/// `softfold characterize pair` and `triple` sweep. Their like folds turn a cell by up to 85 deg
+/// where 1.5 N ones turn 82, which is what a letter's square junctions ask; a paper-model design
+/// falls back on them when its designs at [`TABLE_MAGNET_FORCES_N`] fall short.
 pub const STRONG_MAGNET_FORCE_N: f64 = 3.0;
+
+/// The forces a design at the default forces falls back on for `model`, N: the stronger magnets
+/// on the paper model; none on the hardware twin, whose fold table stops at 1.65 N because a
+/// max_soft ring collapses under magnets of 2.5 N (docs/reproducing-the-paper.md).
+pub fn fallback_magnet_forces_n(model: Model) -> &'static [f64] {
+    match model {
+        Model::Paper => &[STRONG_MAGNET_FORCE_N],
+        Model::Hardware => &[],
+    }
+}
 
 /// Every magnet force of the shipped fold table, N, and what `softfold characterize table` sweeps
 /// by default: [`TABLE_MAGNET_FORCES_N`], [`STRONG_MAGNET_FORCE_N`] and 10 % either side of each,

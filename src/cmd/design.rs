@@ -17,7 +17,7 @@ use softfold::design::job::{DesignJob, Designed};
 use softfold::design::overlay::pictures;
 use softfold::design::robustness::Robustness;
 use softfold::design::{
-    CancelFlag, DesignConfig, DesignError, DesignWarning, Reporter, SoftnessMode,
+    CancelFlag, DesignConfig, DesignError, DesignWarning, Reporter, ScreenSkip, SoftnessMode,
 };
 use softfold::shape::Shapes;
 use softfold::sim::{Backend, Model};
@@ -235,20 +235,27 @@ fn print_summary(designed: &Designed, cfg: &DesignConfig, dir: &Path, total_s: f
     } else {
         String::new()
     };
-    eprintln!(
-        "screened on the {} ({})",
-        run.screening.model.describe(),
-        run.screening.reason
-    );
+    for pick in &run.screening {
+        eprintln!(
+            "screened {:?} N on the {} ({})",
+            pick.magnet_force_n,
+            pick.model.describe(),
+            pick.reason
+        );
+    }
     if run.forces_screened.len() > 1 {
         let forces: Vec<String> = run
             .forces_screened
             .iter()
-            .map(|f| match (f.screened, f.misfit) {
+            .map(|f| match (f.skipped, f.misfit) {
                 (_, Some(m)) => format!("{:?} N: {m:.2}", f.magnet_force_n),
-                (true, None) => format!("{:?} N: nothing folded", f.magnet_force_n),
-                (false, None) => format!(
+                (None, None) => format!("{:?} N: nothing folded", f.magnet_force_n),
+                (Some(ScreenSkip::FarBehind), None) => format!(
                     "{:?} N: not screened, the fold table's best {:.2}",
+                    f.magnet_force_n, f.table_misfit
+                ),
+                (Some(ScreenSkip::NotNeeded), None) => format!(
+                    "{:?} N: not screened, a fallback the design did not need (the fold table's best {:.2})",
                     f.magnet_force_n, f.table_misfit
                 ),
             })

@@ -6,7 +6,7 @@ use super::placement::{Placement, PlacementGoal};
 use super::screen_setting::ScreenChoice;
 use super::spread::FabricationSpread;
 use super::DesignError;
-use crate::characterize::TABLE_MAGNET_FORCES_N;
+use crate::characterize::{fallback_magnet_forces_n, TABLE_MAGNET_FORCES_N};
 use crate::sim::{SimConfig, MAX_CELLS};
 
 /// Which softness values a cell may take.
@@ -31,10 +31,18 @@ pub struct DesignConfig {
     pub seed: u64,
     /// Magnet forces (between two connectors in contact, N) the chain may be designed for: the
     /// search runs once per force, each force near the best is screened on its own, and the best
-    /// screened force is verified (default [0.5, 1.5]; any of the fold table's forces may be
-    /// listed, its stronger 3.0 among them; one value fixes the force). Weaker magnets fold every
-    /// cell less: 25 to 70 deg of turning at 0.5 N against 31 to 82 at 1.5 and 35 to 85 at 3.
-    pub magnet_forces_n: Vec<f64>,
+    /// screened force is verified (default `null`: [0.5, 1.5]; any of the fold table's forces may
+    /// be listed, its stronger 3.0 among them; one value fixes the force). Weaker magnets fold
+    /// every cell less: 25 to 70 deg of turning at 0.5 N against 31 to 82 at 1.5 and 35 to 85
+    /// at 3.
+    pub magnet_forces_n: Option<Vec<f64>>,
+    /// Magnet forces (N) searched beside `magnet_forces_n` but screened only when the best
+    /// design screened at those falls short: it misses a tolerance, or the fold table expects
+    /// fewer than `target_success` of its fabricated copies within both (default `null`: [3.0]
+    /// on the paper model when `magnet_forces_n` is the default, none otherwise; the hardware
+    /// twin's table stops at 1.65 N). The stronger magnets cost twice the screening work (their
+    /// folds need 2 substeps) and are spent only where the weaker ones leave the design short.
+    pub fallback_magnet_forces_n: Option<Vec<f64>>,
     /// A magnet force is screened only when the fold table's best misfit at it is within this
     /// fraction of the best force's (default 0.25): on the letters the table had ranked the two
     /// forces up to 23 % the wrong way round with the RMSD in the misfit (L with seed 2; P with
@@ -52,13 +60,16 @@ pub struct DesignConfig {
     /// Best candidates of the search folded by the screening backend, at most one per layout
     /// (default 8).
     pub screen_candidates: usize,
-    /// Simulator setting of the screening folds (default `"auto"`: the cheapest setting that
-    /// `softfold bench accuracy` measured within `screen_tolerance_deg` of the verification's
-    /// fold angles at every force of `magnet_forces_n`, see [`screening`](super::screening); or `{"fixed":
-    /// {"backend", "membrane_bodies", "substeps"}}`).
+    /// Simulator setting of the screening folds (default `"auto"`: at each force searched
+    /// (`magnet_forces_n`, `fallback_magnet_forces_n`), the cheapest setting that `softfold bench accuracy` measured within
+    /// `screen_tolerance_deg` of the verification's fold angles at it, see
+    /// [`screen_setting`](super::screen_setting); or `{"fixed": {"backend", "membrane_bodies",
+    /// "substeps"}}` at every force).
     pub screening: ScreenChoice,
     /// Mean |d alpha| against the verification that an automatically chosen screening setting
-    /// may have, degrees (default 3.5).
+    /// may have, degrees (default 1.5: no more than the fold table's own error, 1.5 to 1.9 deg,
+    /// or the screening would judge the search's candidates worse than the table that ranked
+    /// them).
     pub screen_tolerance_deg: f64,
     /// Rounds of correcting the best screened design by what its simulation folded: the fold
     /// model's error at every cell is taken off the required turning and the softness refitted
@@ -143,14 +154,15 @@ impl Default for DesignConfig {
             max_cells: 16,
             softness: SoftnessMode::Continuous,
             seed: 0,
-            magnet_forces_n: TABLE_MAGNET_FORCES_N.to_vec(),
+            magnet_forces_n: None,
+            fallback_magnet_forces_n: None,
             force_screen_margin: 0.25,
             force_tie_margin: 0.05,
             population: 48,
             generations: 40,
             screen_candidates: 8,
             screening: ScreenChoice::Auto,
-            screen_tolerance_deg: 3.5,
+            screen_tolerance_deg: 1.5,
             refine_rounds: 2,
             refine_breadth: 2,
             verify_refine_rounds: 1,
@@ -202,6 +214,36 @@ pub const MAX_MAGNET_FORCES: usize = 16;
 pub const MAX_ESTIMATE_SAMPLES: usize = 100_000;
 
 impl DesignConfig {
+    /// The magnet forces screened first, N: the field `magnet_forces_n`, or the default.
+    pub fn base_forces(&self) -> &[f64] {
+        self.magnet_forces_n
+            .as_deref()
+            .unwrap_or(&TABLE_MAGNET_FORCES_N)
+    }
+
+    /// The magnet forces screened only when the designs at [`Self::base_forces`] fall short, N.
+    pub fn fallback_forces(&self) -> &[f64] {
+        match (&self.fallback_magnet_forces_n, &self.magnet_forces_n) {
+            (Some(forces), _) => forces,
+            (None, None) => fallback_magnet_forces_n(self.sim.model),
+            (None, Some(_)) => &[],
+        }
+    }
+
+    /// Every magnet force the design searches, N: [`Self::base_forces`], then
+    /// [`Self::fallback_forces`].
+    pub fn forces_searched(&self) -> Vec<f64> {
+        [self.base_forces(), self.fallback_forces()].concat()
+    }
+
+    /// The same parameters with the defaults that depend on others written out (the magnet
+    /// forces), as a design records them.
+    pub fn resolved(mut self) -> Self {
+        self.fallback_magnet_forces_n = Some(self.fallback_forces().to_vec());
+        self.magnet_forces_n = Some(self.base_forces().to_vec());
+        self
+    }
+
     /// Parameters from JSON (the `parameters` object of a design.json: any field of it, the
     /// rest default); anything but one object, an unknown field or a key given twice is an
     /// error.
@@ -306,16 +348,21 @@ impl DesignConfig {
         if !(0.0..1.0).contains(&self.scale_freedom) {
             return bad("scale_freedom must be a fraction in [0, 1)");
         }
-        let forces = &self.magnet_forces_n;
-        if forces.is_empty() || forces.iter().any(|f| !(f.is_finite() && *f > 0.0)) {
+        if self.base_forces().is_empty() {
             return bad("magnet_forces_n must be a non-empty list of positive numbers of N");
+        }
+        let forces = self.forces_searched();
+        if forces.iter().any(|f| !(f.is_finite() && *f > 0.0)) {
+            return bad(
+                "magnet_forces_n and fallback_magnet_forces_n must list positive numbers of N",
+            );
         }
         if forces
             .iter()
             .enumerate()
             .any(|(i, f)| forces[..i].contains(f))
         {
-            return bad("magnet_forces_n must not repeat a force");
+            return bad("magnet_forces_n and fallback_magnet_forces_n must not repeat a force");
         }
         for (name, margin) in [
             ("force_screen_margin", self.force_screen_margin),
@@ -329,7 +376,7 @@ impl DesignConfig {
         }
         if forces.len() > MAX_MAGNET_FORCES {
             return Err(DesignError::InvalidConfig(format!(
-                "magnet_forces_n must have at most {MAX_MAGNET_FORCES} forces, got {}",
+                "magnet_forces_n and fallback_magnet_forces_n must have at most {MAX_MAGNET_FORCES} forces together, got {}",
                 forces.len()
             )));
         }
@@ -345,6 +392,19 @@ impl DesignConfig {
 
     /// Whether a verified fold meets both tolerances: Hausdorff distance (pitches) at most
     /// `hausdorff_tolerance_pitch` and IoU at least `iou_tolerance`.
+    /// Whether a fold (simulated or predicted) at `(hausdorff_pitch, iou)`, of which the fold
+    /// table expects the fraction `success` of copies within both tolerances (`None`: not
+    /// estimated), falls short of what the design asks, so that a fallback force is tried: it
+    /// misses a tolerance, or `success` is below [`Self::target_success`].
+    pub(super) fn falls_short(
+        &self,
+        (hausdorff_pitch, iou): (f64, f64),
+        success: Option<f64>,
+    ) -> bool {
+        !self.within_tolerance(hausdorff_pitch, iou)
+            || success.is_some_and(|s| s < self.target_success)
+    }
+
     pub fn within_tolerance(&self, hausdorff_pitch: f64, iou: f64) -> bool {
         within_tolerances(
             (hausdorff_pitch, iou),

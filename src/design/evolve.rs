@@ -393,7 +393,7 @@ mod tests {
                     cfg: &cfg,
                     rest_pitch_m: cfg.sim.rest_pitch(),
                 };
-                let group = 0..search.layouts.len() / cfg.magnet_forces_n.len();
+                let group = 0..search.layouts.len() / cfg.forces_searched().len();
                 let ranked = search.run(group, &Reporter::silent()).unwrap();
                 assert!(ranked.windows(2).all(|w| w[0].misfit <= w[1].misfit));
                 assert!(ranked
@@ -416,7 +416,7 @@ mod tests {
             let cfg = DesignConfig {
                 softness,
                 population,
-                magnet_forces_n: vec![1.5],
+                magnet_forces_n: Some(vec![1.5]),
                 max_cells: 8,
                 ..DesignConfig::default()
             };

@@ -20,6 +20,24 @@ pub(super) struct Simulator<'a> {
     pub(super) sim: &'a SimConfig,
 }
 
+/// The simulator of a stage at each magnet force, in the order of
+/// [`DesignConfig::forces_searched`]: a candidate is folded by its force's.
+#[derive(Clone, Copy)]
+pub(super) struct Simulators<'a>(pub(super) &'a [Simulator<'a>]);
+
+impl<'a> Simulators<'a> {
+    /// The simulator of candidates at the magnet force `magnet_force_n` of `cfg`'s.
+    pub(super) fn at(&self, cfg: &DesignConfig, magnet_force_n: f64) -> Simulator<'a> {
+        let index = cfg
+            .forces_searched()
+            .iter()
+            .position(|&f| f == magnet_force_n)
+            // Every layout is planned at one of cfg's forces.
+            .unwrap_or(0);
+        self.0[index]
+    }
+}
+
 /// Folds candidates of the search by simulation, collecting the failures for the warnings and
 /// telling `progress` of every fold.
 pub(super) struct Folder<'a> {
@@ -34,10 +52,10 @@ impl Folder<'_> {
     pub(super) fn fold_all(
         &mut self,
         picks: Vec<(Candidate, f64)>,
-        simulator: Simulator,
+        simulators: Simulators,
     ) -> Result<Vec<Folded>, DesignError> {
         let picks = picks.into_iter().map(|(c, scale)| (c, scale, None));
-        self.fold_picks(picks.collect(), simulator)
+        self.fold_picks(picks.collect(), simulators)
     }
 
     /// [`Self::fold_all`], each pick with a screening fold it may continue from
@@ -45,13 +63,14 @@ impl Folder<'_> {
     pub(super) fn fold_picks(
         &mut self,
         picks: Vec<Pick>,
-        simulator: Simulator,
+        simulators: Simulators,
     ) -> Result<Vec<Folded>, DesignError> {
         let (search, cfg, progress) = (self.search, self.search.cfg, self.progress);
         let results: Vec<_> = picks
             .into_par_iter()
             .map(|(candidate, scale, coarse_rest)| {
                 let layout = &search.layouts[candidate.layout];
+                let simulator = simulators.at(cfg, layout.magnet_force_n);
                 let sequence =
                     candidate.sequence(cfg.softness, layout.magnet_force_n, simulator.sim);
                 let mut watch = progress.watch();
@@ -100,7 +119,7 @@ impl Folder<'_> {
         &mut self,
         folded: &mut Vec<Folded>,
         attempted: usize,
-        simulator: Simulator,
+        simulators: Simulators,
         (rounds, breadth): (usize, usize),
     ) -> Result<(), DesignError> {
         let (search, cfg) = (self.search, self.search.cfg);
@@ -121,7 +140,7 @@ impl Folder<'_> {
                 })
                 .collect::<Result<Vec<_>, DesignError>>()?;
             self.progress.drop_planned(planned - picks.len());
-            folded.extend(self.fold_all(picks, simulator)?);
+            folded.extend(self.fold_all(picks, simulators)?);
             folded.sort_by(|a, b| a.rank(cfg, b));
         }
         Ok(())

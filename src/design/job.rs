@@ -36,6 +36,7 @@ impl DesignJob {
     /// The job of designing with `cfg` and simulating `copies` perturbed copies on `backend`;
     /// everything that can be refused is refused here, before the search, which takes a minute.
     pub fn new(cfg: DesignConfig, copies: usize, backend: Backend) -> Result<Self, DesignError> {
+        let cfg = cfg.resolved();
         cfg.validate()?;
         let robustness = RobustnessConfig::new(copies, &cfg);
         robustness.validate()?;

@@ -94,7 +94,7 @@ pub fn plan_layouts_of(
 ) -> Result<Vec<Layout>, DesignError> {
     let trims = layout_trims(target)?;
     let layouts: Vec<Layout> = cfg
-        .magnet_forces_n
+        .forces_searched()
         .iter()
         .flat_map(|&force| {
             counts.iter().flat_map(move |&n| {

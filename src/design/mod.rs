@@ -57,7 +57,7 @@ pub use crate::characterize::LOW_MAGNET_FORCE_N;
 use crate::characterize::{FoldModel, TableError};
 use crate::render::RenderError;
 use crate::shape::{ShapeError, Target};
-use crate::sim::{Backend, SimError};
+use crate::sim::{Backend, SimConfig, SimError};
 use ceiling::LayoutCeiling;
 pub(crate) use config::within_tolerances;
 pub use config::{
@@ -65,7 +65,7 @@ pub use config::{
     MAX_QP_ITERATIONS, MAX_ROUNDS, MAX_SCREEN_CANDIDATES, MIN_CELLS, MIN_POPULATION,
 };
 use estimate::{estimate, Judged, SuccessEstimate};
-use folder::{Folder, Simulator};
+use folder::{Folder, Simulator, Simulators};
 use layout::Layout;
 pub use layout::{cell_counts, plan_layouts, plan_layouts_of};
 pub use progress::{CancelFlag, ChainStep, Progress, Reporter, Stage};
@@ -134,15 +134,31 @@ pub struct Timing {
     pub estimate_s: f64,
 }
 
+/// Why a magnet force's candidates were not screened.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ScreenSkip {
+    /// The fold table's best misfit at it was more than [`DesignConfig::force_screen_margin`]
+    /// above the best force's.
+    FarBehind,
+    /// A fallback force, and the best design screened at the other forces met both tolerances
+    /// and the success target.
+    NotNeeded,
+}
+
 /// The best screened design at one magnet force.
 #[derive(Clone, Debug, Serialize)]
 pub struct ForceScreened {
     pub magnet_force_n: f64,
+    /// Whether it is a fallback force ([`DesignConfig::fallback_forces`]), screened only when
+    /// the design at the others fell short.
+    pub fallback: bool,
     /// The best [`DesignConfig::misfit`] the fold table predicted at this force.
     pub table_misfit: f64,
-    /// Whether its candidates were screened: not when `table_misfit` was more than
-    /// [`DesignConfig::force_screen_margin`] above the best force's.
+    /// Whether its candidates were screened; `skipped` says why not.
     pub screened: bool,
+    /// Why its candidates were not screened (`null` when they were).
+    pub skipped: Option<ScreenSkip>,
     /// Cells of the best screened design; the fields below are `None` when nothing of this force
     /// was screened or folded.
     pub cells: Option<usize>,
@@ -164,14 +180,15 @@ pub struct DesignRun {
     /// The fold table's estimate of how often the design survives the fabrication spread, with
     /// every cell's sensitivity.
     pub estimate: SuccessEstimate,
-    /// The simulator setting of the screening folds.
-    pub screening: ScreenPick,
+    /// The simulator setting of the screening folds at each magnet force, in the order of
+    /// [`DesignConfig::forces_searched`].
+    pub screening: Vec<ScreenPick>,
     /// Candidates verified, with their verified Hausdorff distance (pitches).
     pub candidates_verified: Vec<f64>,
     /// The screened candidates verified, best screened first: their fit screened and verified.
     pub screening_checks: Vec<ScreeningCheck>,
     /// The best screened design of every magnet force, in the order of
-    /// [`DesignConfig::magnet_forces_n`]: the design's force is the best one's, or, when another is
+    /// [`DesignConfig::forces_searched`]: the design's force is the best one's, or, when another is
     /// within [`DesignConfig::force_tie_margin`] of it, whichever the verification folds better.
     pub forces_screened: Vec<ForceScreened>,
     /// Every interior cell's turning: asked by the layout, reachable by its folds, verified.
@@ -206,7 +223,7 @@ pub fn design(
     let screening = choose_screening(
         cfg.screening,
         cfg.screen_tolerance_deg,
-        &cfg.magnet_forces_n,
+        &cfg.forces_searched(),
         backend,
         &cfg.sim,
     )?;
@@ -215,21 +232,31 @@ pub fn design(
         failures: Vec::new(),
         progress,
     };
-    let screen_sim = screening.model.apply(&cfg.sim);
-    let screen_model = Simulator {
-        backend: screening.model.backend,
-        sim: &screen_sim,
-    };
+    let screen_sims: Vec<SimConfig> = screening.iter().map(|s| s.model.apply(&cfg.sim)).collect();
+    let screen_models: Vec<Simulator> = screening
+        .iter()
+        .zip(&screen_sims)
+        .map(|(s, sim)| Simulator {
+            backend: s.model.backend,
+            sim,
+        })
+        .collect();
     let (per_force, forces_screened) =
-        screen_and_correct(&mut folder, &ranked_per_force, screen_model)?;
+        screen_and_correct(&mut folder, &ranked_per_force, Simulators(&screen_models))?;
     let screening_s = clock.lap();
-    let verification_sim = verification_config(cfg, &screening, backend);
-    let verification_model = Simulator {
-        backend,
-        sim: &verification_sim,
-    };
-    let (chosen, candidates_verified, screening_checks) =
-        verify_best(&mut folder, &per_force, (screen_model, verification_model))?;
+    let verification_sims: Vec<SimConfig> = screening
+        .iter()
+        .map(|s| verification_config(cfg, s, backend))
+        .collect();
+    let verification_models: Vec<Simulator> = verification_sims
+        .iter()
+        .map(|sim| Simulator { backend, sim })
+        .collect();
+    let (chosen, candidates_verified, screening_checks) = verify_best(
+        &mut folder,
+        &per_force,
+        (Simulators(&screen_models), Simulators(&verification_models)),
+    )?;
     let verification_s = clock.lap();
     progress.check()?;
     let judged = Judged {

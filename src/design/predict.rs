@@ -91,8 +91,14 @@ pub fn predict(
         plan_s,
         search_s,
     } = searched(target, cfg, model, progress)?;
-    let mut best: Option<(FoldRank, Candidate, f64, ShapeScore)> = None;
-    for ranked in &ranked_per_force {
+    // The best so far, with whether it falls short.
+    let mut best: Option<(FoldRank, bool, Candidate, f64, ShapeScore)> = None;
+    for (index, ranked) in ranked_per_force.iter().enumerate() {
+        // A fallback force only where the others' best falls short, as the design screens it.
+        let fallback = index >= cfg.base_forces().len();
+        if fallback && best.as_ref().is_some_and(|(_, short, ..)| !short) {
+            continue;
+        }
         for (candidate, _) in best_per_layout(ranked, cfg.screen_candidates) {
             let (scale, score) = placed_prediction(&search, &candidate)?;
             let judged = Judged {
@@ -100,15 +106,16 @@ pub fn predict(
                 placed: &score,
                 scale,
             };
-            let success = ranking_success(&search, judged)?.map_or(0.0, |e| e.fraction);
+            let success = ranking_success(&search, judged)?.map(|e| e.fraction);
             // Ranked as simulated folds are; the first of equals.
-            let rank = FoldRank::of(cfg, &score, success);
+            let rank = FoldRank::of(cfg, &score, success.unwrap_or(0.0));
             if best.as_ref().is_none_or(|(b, ..)| rank.cmp(b).is_lt()) {
-                best = Some((rank, candidate, scale, score));
+                let short = cfg.falls_short((score.hausdorff_pitch, score.iou), success);
+                best = Some((rank, short, candidate, scale, score));
             }
         }
     }
-    let (rank, candidate, scale, score) =
+    let (rank, _, candidate, scale, score) =
         best.expect("every force's search ranks at least its seeds");
     let judged = Judged {
         candidate: &candidate,

@@ -66,7 +66,7 @@ pub struct Progress {
     pub magnet_force_n: Option<f64>,
     /// Which magnet force is searched or screened, from 1, of `forces`.
     pub force: Option<usize>,
-    /// The magnet forces the design tries ([`DesignConfig::magnet_forces_n`](super::DesignConfig)).
+    /// The magnet forces the design tries ([`DesignConfig::forces_searched`](super::DesignConfig::forces_searched)).
     pub forces: usize,
     /// Simulation steps taken by the stage's folds so far, all together (0 in the search).
     pub steps: usize,

@@ -101,8 +101,9 @@ pub struct DesignReport<'a> {
     best_layout_ceiling: &'a LayoutCeiling,
     /// The fold table's prediction of this sequence.
     predicted: &'a ShapeScore,
-    /// The simulator setting that folded the screened candidates, and why it was chosen.
-    screening: &'a ScreenPick,
+    /// The simulator setting that folded the screened candidates at each magnet force, and why
+    /// it was chosen.
+    screening: &'a [ScreenPick],
     /// The best screened design at every magnet force tried (screening model): the design's
     /// `magnet_force_n` is the best one's, or that of one within `force_tie_margin` of it which
     /// the verification folded better.

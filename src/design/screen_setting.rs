@@ -1,7 +1,7 @@
-//! The simulator setting of the design's screening folds, chosen from the error and the work of
-//! every setting as measured by `softfold bench accuracy` (`data/accuracy.json`): the cheapest
-//! one by a cost model, of those whose fold angles agree with the verification's within a
-//! tolerance.
+//! The simulator setting of the design's screening folds at each of its magnet forces, chosen
+//! from the error and the work of every setting as measured by `softfold bench accuracy`
+//! (`data/accuracy.json`): the cheapest one by a cost model, of those whose fold angles agree with
+//! the verification's within a tolerance at that force.
 //!
 //! The cost model counts work, not seconds: a fold costs its membrane bodies times its substeps
 //! times the steps it took (rapier's counted [`RAPIER_COST_FACTOR`] times), all of which the
@@ -11,7 +11,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::sim::{Backend, SimConfig, SimSetting};
 
-use super::config::list_forces;
 use super::DesignError;
 
 /// How the screening setting is chosen: `"auto"`, or `{"fixed": {"backend": "fast",
@@ -25,12 +24,14 @@ pub enum ScreenChoice {
     Fixed(SimSetting),
 }
 
-/// The screening setting used, and why.
+/// The screening setting used at one magnet force, and why.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ScreenPick {
+    /// The magnet force whose candidates it screens, N.
+    pub magnet_force_n: f64,
     pub model: SimSetting,
-    /// Measured mean |d alpha| against the verification setting at the worst of the design's
-    /// magnet forces, degrees (`null` when the setting was not measured at all of them).
+    /// Measured mean |d alpha| against the verification setting at this force, degrees (`null`
+    /// when the setting was not measured at it).
     pub alpha_error_vs_verification_deg: Option<f64>,
     /// Its cost per fold by the cost model ([`MeasuredModel::cost_per_fold`]; `null` when not
     /// measured).
@@ -146,44 +147,55 @@ impl MeasuredRow {
     }
 }
 
-/// The screening setting for a design at the magnet forces `magnet_forces_n`, verified by
-/// `verification_backend` at `verification`.
+/// The screening setting of each of a design's magnet forces `magnet_forces_n`, in their order,
+/// verified by `verification_backend` at `verification`. Each force is screened on its own
+/// (a design's forces compete only in the verification), so each takes the cheapest setting
+/// within the tolerance at that force: a setting that goes unstable at one force (the fast
+/// backend at N = 64 and 1 substep, at 3 N) leaves the others their own.
 pub fn choose_screening(
     choice: ScreenChoice,
     tolerance_deg: f64,
     magnet_forces_n: &[f64],
     verification_backend: Backend,
     verification: &SimConfig,
-) -> Result<ScreenPick, DesignError> {
-    Ok(MeasuredSettings::builtin()?.choose(
-        choice,
-        tolerance_deg,
-        magnet_forces_n,
-        (verification_backend, verification),
-    ))
+) -> Result<Vec<ScreenPick>, DesignError> {
+    let measured = MeasuredSettings::builtin()?;
+    Ok(magnet_forces_n
+        .iter()
+        .map(|&force| {
+            measured.choose(
+                choice,
+                tolerance_deg,
+                force,
+                (verification_backend, verification),
+            )
+        })
+        .collect())
 }
 
 impl MeasuredSettings {
-    /// [`choose_screening`] by these measurements.
+    /// [`choose_screening`] by these measurements, at the magnet force `magnet_force_n`.
     fn choose(
         &self,
         choice: ScreenChoice,
         tolerance_deg: f64,
-        magnet_forces_n: &[f64],
+        magnet_force_n: f64,
         (verification_backend, verification): (Backend, &SimConfig),
     ) -> ScreenPick {
-        let models = self.models(magnet_forces_n);
+        let models = self.models(&[magnet_force_n]);
         let comparable = SimSetting::of(verification_backend, verification) == self.verification
             && same_physics(verification, &self.sim);
-        let forces = list_forces(magnet_forces_n, " and ");
+        let forces = format!("{magnet_force_n:?}");
         let lookup = |model: SimSetting| models.iter().find(|m| m.model == model);
         let pick = |m: &MeasuredModel, reason: String| ScreenPick {
+            magnet_force_n,
             model: m.model,
             alpha_error_vs_verification_deg: Some(m.alpha_error_vs_verification_deg),
             cost_per_fold: Some(m.cost_per_fold),
             reason,
         };
         let unmeasured = |model: SimSetting, reason: String| ScreenPick {
+            magnet_force_n,
             model,
             alpha_error_vs_verification_deg: None,
             cost_per_fold: None,
@@ -317,12 +329,12 @@ mod tests {
             .1
     }
 
-    fn auto(measured: &MeasuredSettings, forces: &[f64], tolerance_deg: f64) -> ScreenPick {
+    fn auto(measured: &MeasuredSettings, force: f64, tolerance_deg: f64) -> ScreenPick {
         let sim = crate::design::DesignConfig::default().sim;
         measured.choose(
             ScreenChoice::Auto,
             tolerance_deg,
-            forces,
+            force,
             (Backend::Fast, &sim),
         )
     }
@@ -340,11 +352,11 @@ mod tests {
             MeasuredSettings::from_json(&swapped.to_string()).unwrap(),
         );
         let mut clock_moved = false;
-        for forces in [&[0.5, 1.5][..], &[0.5], &[1.5]] {
-            for tolerance in [0.5, 1.0, 2.5, 3.5, 5.0, 50.0] {
-                assert_eq!(auto(&a, forces, tolerance), auto(&b, forces, tolerance));
-                clock_moved |= quickest_by_the_clock(&original, forces, tolerance)
-                    != quickest_by_the_clock(&swapped, forces, tolerance);
+        for force in [0.5, 1.5, 3.0] {
+            for tolerance in [0.5, 1.0, 1.5, 2.5, 3.5, 5.0, 50.0] {
+                assert_eq!(auto(&a, force, tolerance), auto(&b, force, tolerance));
+                clock_moved |= quickest_by_the_clock(&original, &[force], tolerance)
+                    != quickest_by_the_clock(&swapped, &[force], tolerance);
             }
         }
         assert!(
@@ -354,7 +366,8 @@ mod tests {
     }
 
     /// More substeps cost more at every resolution, and more bodies at like steps; at the
-    /// design's tolerance the pick is the one the seconds picked too.
+    /// design's tolerance each force's pick is the one the seconds picked too: N = 64 and 1
+    /// substep where it folds stably, 2 substeps at 3 N, where 1 goes unstable.
     #[test]
     fn the_cost_of_a_fold_grows_with_its_bodies_and_substeps() {
         let measured = MeasuredSettings::builtin().unwrap();
@@ -377,11 +390,17 @@ mod tests {
             assert!(cost(bodies, 1) < cost(bodies, 2) && cost(bodies, 2) < cost(bodies, 4));
         }
         assert!(cost(32, 2) < cost(64, 2) && cost(64, 2) < cost(100, 2));
-        let pick = auto(&measured, &[0.5, 1.5], 3.5);
-        assert_eq!(
-            (pick.model.membrane_bodies, pick.model.substeps),
-            (64, 1),
-            "{pick:?}"
-        );
+        let tolerance = crate::design::DesignConfig::default().screen_tolerance_deg;
+        let original: Value = serde_json::from_str(ACCURACY_JSON).unwrap();
+        for (force, substeps) in [(0.5, 1), (1.5, 1), (3.0, 2)] {
+            let pick = auto(&measured, force, tolerance);
+            assert_eq!(
+                (pick.model.membrane_bodies, pick.model.substeps),
+                (64, substeps),
+                "{pick:?}"
+            );
+            let by_the_clock = quickest_by_the_clock(&original, &[force], tolerance);
+            assert_eq!(serde_json::to_value(pick.model).unwrap(), by_the_clock);
+        }
     }
 }

@@ -46,8 +46,8 @@ pub(super) fn searched<'a>(
             cfg.sim.model.name()
         )));
     }
-    check_forces_in_table(&cfg.magnet_forces_n, model)?;
-    let forces = cfg.magnet_forces_n.len();
+    check_forces_in_table(&cfg.forces_searched(), model)?;
+    let forces = cfg.forces_searched().len();
     progress.begin(Stage::Search, cfg.generations * forces, forces, &cfg.sim);
     let search = Search {
         model,
@@ -111,8 +111,8 @@ pub(super) fn layout_report(
 
 /// The layouts of every magnet force, as ranges of indices into [`plan_layouts`]'s list.
 fn force_groups(search: &Search) -> impl Iterator<Item = Range<usize>> {
-    let per_force = search.layouts.len() / search.cfg.magnet_forces_n.len();
-    (0..search.cfg.magnet_forces_n.len()).map(move |g| g * per_force..(g + 1) * per_force)
+    let per_force = search.layouts.len() / search.cfg.forces_searched().len();
+    (0..search.cfg.forces_searched().len()).map(move |g| g * per_force..(g + 1) * per_force)
 }
 
 /// The directions, QP and search stages: every layout seeded by its fold directions
@@ -120,9 +120,9 @@ fn force_groups(search: &Search) -> impl Iterator<Item = Range<usize>> {
 /// search, once per magnet force; each force's candidates best first.
 fn search_per_force(search: &Search, progress: &Reporter) -> Result<Vec<Vec<Scored>>, DesignError> {
     force_groups(search)
-        .zip(&search.cfg.magnet_forces_n)
+        .zip(search.cfg.forces_searched())
         .enumerate()
-        .map(|(index, (group, &force_n))| {
+        .map(|(index, (group, force_n))| {
             progress.at_force(index, force_n);
             search.run(group, progress)
         })

@@ -1,15 +1,16 @@
 //! The verification stage: the best screened designs folded in full by the verification setting,
 //! on from their screening folds' rest states, and corrected; the best verified one is the
 //! design.
-use super::folder::{planned_folds, FoldRank, Folded, Folder, Simulator};
+use super::folder::{planned_folds, FoldRank, Folded, Folder, Simulators};
 use super::screen_setting::ScreenPick;
 use super::screening::ScreeningCheck;
 use super::verify::CoarseRest;
 use super::{DesignConfig, DesignError, Stage};
 use crate::sim::{Backend, SimConfig, SimSetting};
 
-/// The verification's simulation parameters: the design's, started from the screening setting's
-/// rest state when [`DesignConfig::verify_from_screening`] asks for it and it applies.
+/// The verification's simulation parameters at one magnet force: the design's, started from the
+/// rest state of that force's screening setting when [`DesignConfig::verify_from_screening`] asks
+/// for it and it applies.
 pub(super) fn verification_config(
     cfg: &DesignConfig,
     screening: &ScreenPick,
@@ -33,25 +34,28 @@ pub(super) fn verification_config(
 pub(super) fn verify_best(
     folder: &mut Folder,
     per_force: &[Vec<Folded>],
-    (screen_model, verification_model): (Simulator, Simulator),
+    (screen_models, verification_models): (Simulators, Simulators),
 ) -> Result<(Folded, Vec<f64>, Vec<ScreeningCheck>), DesignError> {
-    let cfg = folder.search.cfg;
+    let (search, cfg) = (folder.search, folder.search.cfg);
     let screened = verification_picks(per_force, cfg);
     let planned = planned_folds(screened.len(), cfg.verify_refine_rounds, 1);
-    let forces = cfg.magnet_forces_n.len();
-    (folder.progress).begin(Stage::Verification, planned, forces, verification_model.sim);
+    let forces = cfg.forces_searched().len();
+    // Every force's verification folds for as many steps.
+    let nominal_sim = verification_models.0[0].sim;
+    (folder.progress).begin(Stage::Verification, planned, forces, nominal_sim);
     let picks = screened
         .iter()
         .map(|f| {
+            let force = search.layouts[f.candidate.layout].magnet_force_n;
             let coarse_rest = CoarseRest {
-                backend: screen_model.backend,
+                backend: screen_models.at(cfg, force).backend,
                 screened: &f.verified,
             };
             (f.candidate.clone(), f.scale, Some(coarse_rest))
         })
         .collect();
     let attempted = screened.len();
-    let mut verified = folder.fold_picks(picks, verification_model)?;
+    let mut verified = folder.fold_picks(picks, verification_models)?;
     let checks = screened
         .iter()
         .filter_map(|s| {
@@ -65,7 +69,7 @@ pub(super) fn verify_best(
     folder.refine(
         &mut verified,
         attempted,
-        verification_model,
+        verification_models,
         (cfg.verify_refine_rounds, 1),
     )?;
     let hausdorff_pitch = verified

@@ -53,7 +53,7 @@ impl DesignRequest {
     /// answer of its own rather than an error after the search.
     pub fn prepare(self) -> Result<DesignJob, ApiError> {
         let target = self.target.load()?;
-        let cfg = self.parameters;
+        let cfg = self.parameters.resolved();
         let checked = match several(&target, self.chains) {
             false => cfg
                 .validate()

@@ -9,7 +9,8 @@ use crate::cmd::output::{check_outputs, write_figure, write_json};
 use crate::cmd::progress;
 use crate::cmd::stdout::outln;
 use softfold::benchmark::accuracy::{self, AccuracyRow};
-use softfold::characterize::{FoldModel, TABLE_MAGNET_FORCES_N};
+use softfold::characterize::FoldModel;
+use softfold::design::DesignConfig;
 use softfold::render::figure::{ramp, Plot};
 use softfold::sim::Backend;
 
@@ -21,8 +22,8 @@ pub struct AccuracyArgs {
     /// The Pareto plot (time against error); an SVG is written beside it.
     #[arg(long, default_value = "pareto.png")]
     png: PathBuf,
-    /// Magnet forces every chain is folded at, N, comma-separated (default: the forces a design
-    /// chooses among and screens at, 0.5 and 1.5).
+    /// Magnet forces every chain is folded at, N, comma-separated (default: every force a design
+    /// searches and may screen at, 0.5, 1.5 and 3.0).
     #[arg(long, value_delimiter = ',')]
     forces: Vec<f64>,
 }
@@ -31,7 +32,7 @@ pub fn run(args: AccuracyArgs) -> Result<()> {
     check_outputs([args.out.as_path()], [args.png.as_path()])?;
     let table = FoldModel::builtin()?;
     let forces = if args.forces.is_empty() {
-        TABLE_MAGNET_FORCES_N.to_vec()
+        DesignConfig::default().forces_searched()
     } else {
         args.forces.clone()
     };

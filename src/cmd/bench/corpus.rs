@@ -107,7 +107,8 @@ pub fn run(args: CorpusArgs) -> Result<()> {
         max_cells: args.cells.unwrap_or(given.max_cells),
         seed: args.seed.unwrap_or(given.seed),
         ..given
-    };
+    }
+    .resolved();
     cfg.validate().map_err(with_flags)?;
     if let Some(out) = &args.out {
         check_destination(out, &[])?;

@@ -45,9 +45,9 @@ pub(super) fn cut(
     let piece = (shape, chains);
     let mut best: Option<Cut> = None;
     let mut cuts = Vec::new();
-    for &force in &context.cfg.magnet_forces_n {
+    for force in context.cfg.forces_searched() {
         let cfg = DesignConfig {
-            magnet_forces_n: vec![force],
+            magnet_forces_n: Some(vec![force]),
             ..context.cfg.clone()
         };
         let (lo, hi) =
@@ -169,7 +169,7 @@ fn piece_chain(
     width: f64,
     cfg: &DesignConfig,
 ) -> Result<Chain, DesignError> {
-    let force = cfg.magnet_forces_n[0];
+    let force = cfg.forces_searched()[0];
     let pitch = target.design_pitch().unwrap_or(width);
     let fold = if is_short(target.centreline_graph().total_length(), pitch) {
         ChainFold::Laid(Box::new(lay(&target, pitch, force, cfg, None)?))

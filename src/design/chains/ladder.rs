@@ -229,7 +229,7 @@ fn one_chain(context: &Context, shape: usize, target: &Target) -> Result<Rung, D
         Some(pitch) => ChainFold::Laid(Box::new(lay(
             target,
             pitch,
-            cfg.magnet_forces_n[0],
+            cfg.forces_searched()[0],
             cfg,
             None,
         )?)),

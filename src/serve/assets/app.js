@@ -244,7 +244,8 @@ function parametersOfForm() {
   return {
     max_cells: integerField('cells', l.max_cells),
     softness: $('softness').value,
-    magnet_forces_n: $('forces').value.split(',').map(Number),
+    // The default leaves the forces to the server: 0.5 and 1.5 N, and 3 N where they fall short.
+    magnet_forces_n: $('forces').value === '' ? undefined : $('forces').value.split(',').map(Number),
     seed: integerField('seed', l.seed),
     population: integerField('population', l.population),
     generations: integerField('generations', l.generations),
