@@ -141,24 +141,28 @@ fn two_shapes_are_two_chains_and_fold_back_into_place() {
     assert_eq!(v["cells"], designed["cells"]);
 }
 
-/// The corpus's sans H walks two strokes twice as one chain. With up to three chains it is cut
-/// into three, one count after another: one and two are predicted to miss, three to meet both
-/// tolerances, with no stroke walked twice; with up to two it stays short of them.
+/// The corpus's sans H walks two strokes twice as one chain. With up to three chains at 0.5 and
+/// 1.5 N it is cut into three, one count after another: one and two are predicted to miss,
+/// three to meet both tolerances, with no stroke walked twice; with up to two it stays short of
+/// them. With the 3 N fallback, whose like folds turn further, two chains meet both (each
+/// chain of the shape at 3 N), and two is the fewest.
 #[test]
 fn an_h_is_cut_into_the_fewest_chains_that_meet_both() {
     let dir = tempfile::tempdir().unwrap();
     let h = "targets/corpus/sans-H.png";
-    let three = dir.path().join("three");
-    succeed(&[
-        "design",
-        h,
-        "--chains",
-        "3",
-        "--predict-only",
-        "--out",
-        three.to_str().unwrap(),
-    ]);
-    let p = read(&three.join("prediction.json"));
+    let weak = dir.path().join("weak.json");
+    std::fs::write(&weak, r#"{"magnet_forces_n": [0.5, 1.5]}"#).unwrap();
+    let predict = |chains: &str, config: Option<&Path>, name: &str| {
+        let out = dir.path().join(name);
+        let mut args = vec!["design", h, "--chains", chains, "--predict-only"];
+        if let Some(config) = config {
+            args.extend(["--config", config.to_str().unwrap()]);
+        }
+        args.extend(["--out", out.to_str().unwrap()]);
+        succeed(&args);
+        read(&out.join("prediction.json"))
+    };
+    let p = predict("3", Some(&weak), "three");
     assert_eq!(p["chains"].as_array().unwrap().len(), 3);
     assert!(p["verification"]["within_tolerances"].as_bool().unwrap());
     let attempts = p["shapes"][0]["attempts"].as_array().unwrap();
@@ -173,19 +177,17 @@ fn an_h_is_cut_into_the_fewest_chains_that_meet_both() {
         .as_f64()
         .unwrap_or(0.0);
     assert!(overlap <= 0.25, "chains overlap by {overlap} pitch");
-    let two = dir.path().join("two");
-    succeed(&[
-        "design",
-        h,
-        "--chains",
-        "2",
-        "--predict-only",
-        "--out",
-        two.to_str().unwrap(),
-    ]);
-    let p = read(&two.join("prediction.json"));
+    let p = predict("2", Some(&weak), "two");
     assert_eq!(p["chains"].as_array().unwrap().len(), 2);
     assert!(!p["verification"]["within_tolerances"].as_bool().unwrap());
+    let p = predict("3", None, "fallback");
+    let chains = p["chains"].as_array().unwrap();
+    assert_eq!(chains.len(), 2);
+    assert!(p["verification"]["within_tolerances"].as_bool().unwrap());
+    assert!(
+        chains.iter().all(|c| c["magnet_force_n"] == 3.0),
+        "{chains:?}"
+    );
 }
 
 /// EPFL: four chains, one per letter, each the letter's own prediction to the bit, and their

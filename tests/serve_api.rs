@@ -617,7 +617,8 @@ fn a_picture_of_two_shapes_is_designed_as_the_cli_designs_it() {
     );
 }
 
-/// A bar and an L, a shape each: the L's chain cannot make one of its turns, and the page marks
+/// A bar and an L, a shape each: the L's chain cannot make its corner with 0.5 N magnets (77 deg
+/// asked of one cell, whose folds reach 71), and the page marks
 /// that chain's warning on the assembly's overlay where the assembly lays the chain (the
 /// overlay's units are the picture's pixels), not where its own design drew it.
 #[test]
@@ -636,6 +637,7 @@ fn a_chains_warning_is_marked_where_the_assembly_lays_the_chain() {
     let mut request = upload("bar-and-l.png", &std::fs::read(&path).unwrap());
     let mut parameters = small_search(8);
     parameters["seed"] = json!(3);
+    parameters["magnet_forces_n"] = json!([0.5]);
     request["parameters"] = parameters;
     let answer = server.post_json("/api/designs", &request);
     assert_eq!(answer.status, 200, "{}", answer.body);

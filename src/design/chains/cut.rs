@@ -47,7 +47,9 @@ pub(super) fn cut(
     let mut cuts = Vec::new();
     for force in context.cfg.forces_searched() {
         let cfg = DesignConfig {
+            // Every chain of one shape at one force.
             magnet_forces_n: Some(vec![force]),
+            fallback_magnet_forces_n: Some(Vec::new()),
             ..context.cfg.clone()
         };
         let (lo, hi) =
