@@ -133,8 +133,8 @@ impl Target {
 }
 
 /// The design parameters of a call: `config` (JSON of design.json's `parameters`, any field,
-/// the rest default) for `model`'s cells, with `cells`, `softness` and `seed` over it, as
-/// `softfold design` takes them.
+/// the rest default) for `model`'s cells, with `cells`, `softness` and `seed` over it and the
+/// defaults that depend on them written out, as `softfold design` takes them.
 fn design_config(
     config: Option<&str>,
     model: Option<&str>,
@@ -153,7 +153,7 @@ fn design_config(
             .sim
             .with_model(parse_name("model", model, "\"paper\" or \"hardware\"")?);
     }
-    Ok(cfg.overridden(cells, softness, seed))
+    Ok(cfg.overridden(cells, softness, seed).resolved())
 }
 
 /// Designs a chain for `target`, or at most `chains` chains (at least one per shape); returns
