@@ -13,28 +13,25 @@ use crate::sim::{Backend, SimConfig};
 /// A candidate to fold, its scale, and the screening fold it may continue from.
 pub(super) type Pick<'a> = (Candidate, f64, Option<CoarseRest<'a>>);
 
-/// A simulator setting candidates are folded by.
+/// A simulator setting candidates at one magnet force are folded by.
 #[derive(Clone, Copy)]
 pub(super) struct Simulator<'a> {
+    pub(super) magnet_force_n: f64,
     pub(super) backend: Backend,
     pub(super) sim: &'a SimConfig,
 }
 
-/// The simulator of a stage at each magnet force, in the order of
-/// [`DesignConfig::forces_searched`]: a candidate is folded by its force's.
+/// The simulator of a stage at each magnet force the design searches: a candidate is folded by
+/// its force's.
 #[derive(Clone, Copy)]
 pub(super) struct Simulators<'a>(pub(super) &'a [Simulator<'a>]);
 
 impl<'a> Simulators<'a> {
-    /// The simulator of candidates at the magnet force `magnet_force_n` of `cfg`'s.
-    pub(super) fn at(&self, cfg: &DesignConfig, magnet_force_n: f64) -> Simulator<'a> {
-        let index = cfg
-            .forces_searched()
-            .iter()
-            .position(|&f| f == magnet_force_n)
-            // Every layout is planned at one of cfg's forces.
-            .unwrap_or(0);
-        self.0[index]
+    /// The simulator of candidates at the magnet force `magnet_force_n`.
+    pub(super) fn at(&self, magnet_force_n: f64) -> Simulator<'a> {
+        let at_force = self.0.iter().find(|s| s.magnet_force_n == magnet_force_n);
+        // Every layout is planned at one of the design's forces.
+        *at_force.unwrap_or(&self.0[0])
     }
 }
 
@@ -70,7 +67,7 @@ impl Folder<'_> {
             .into_par_iter()
             .map(|(candidate, scale, coarse_rest)| {
                 let layout = &search.layouts[candidate.layout];
-                let simulator = simulators.at(cfg, layout.magnet_force_n);
+                let simulator = simulators.at(layout.magnet_force_n);
                 let sequence =
                     candidate.sequence(cfg.softness, layout.magnet_force_n, simulator.sim);
                 let mut watch = progress.watch();

@@ -237,6 +237,7 @@ pub fn design(
         .iter()
         .zip(&screen_sims)
         .map(|(s, sim)| Simulator {
+            magnet_force_n: s.magnet_force_n,
             backend: s.model.backend,
             sim,
         })
@@ -248,9 +249,14 @@ pub fn design(
         .iter()
         .map(|s| verification_config(cfg, s, backend))
         .collect();
-    let verification_models: Vec<Simulator> = verification_sims
+    let verification_models: Vec<Simulator> = screening
         .iter()
-        .map(|sim| Simulator { backend, sim })
+        .zip(&verification_sims)
+        .map(|(s, sim)| Simulator {
+            magnet_force_n: s.magnet_force_n,
+            backend,
+            sim,
+        })
         .collect();
     let (chosen, candidates_verified, screening_checks) = verify_best(
         &mut folder,

@@ -63,7 +63,6 @@ pub(super) fn screen_and_correct(
             Some(picks) => (Some(picks), None),
             None => (None, Some(ScreenSkip::FarBehind)),
         };
-        let worth_screening = picks.is_some();
         let folded = if let Some(picks) = picks {
             folder.progress.at_force(index, magnet_force_n);
             let attempted = picks.len();
@@ -79,7 +78,7 @@ pub(super) fn screen_and_correct(
             magnet_force_n,
             fallback,
             table_misfit,
-            screened: worth_screening,
+            screened: skipped.is_none(),
             skipped,
             cells: best.map(|f| f.candidate.log_c.len()),
             misfit: best.map(|f| f.misfit(cfg)),

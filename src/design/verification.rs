@@ -48,7 +48,7 @@ pub(super) fn verify_best(
         .map(|f| {
             let force = search.layouts[f.candidate.layout].magnet_force_n;
             let coarse_rest = CoarseRest {
-                backend: screen_models.at(cfg, force).backend,
+                backend: screen_models.at(force).backend,
                 screened: &f.verified,
             };
             (f.candidate.clone(), f.scale, Some(coarse_rest))
