@@ -15,12 +15,10 @@ const MAGNET_FORCE_N: f64 = 1.5;
 
 /// A chain of like-folding (upward) twin's cells of one preset, folded until settled.
 fn chain(cells: usize, preset: SoftnessPreset) -> Sequence {
-    let types = [CellType::A, CellType::B, CellType::B];
     Sequence {
-        cells: types[..cells]
-            .iter()
-            .map(|&cell_type| CellSpec {
-                cell_type,
+        cells: (0..cells)
+            .map(|i| CellSpec {
+                cell_type: if i == 0 { CellType::A } else { CellType::B },
                 softness: Some(Softness::Preset(preset)),
                 pressure_constant: None,
             })
@@ -109,6 +107,25 @@ fn softer_cells_fold_further_and_walls_do_not_interpenetrate() {
             "{closest} m against a core of {core} m"
         );
     }
+}
+
+/// The paper's fabricated chains of up to 16 cells fold into its letters on a "low-friction
+/// ground" with the final configurations of its frictionless simulator (Fig. 5b, c): on the
+/// twin's bench every joint of an arc of eight like-folding max_stiff cells closes as a pair's
+/// does, the middle one swinging four cells either side. (At a friction of 0.1 the three middle
+/// joints stay open.)
+#[test]
+fn every_joint_of_a_long_arc_closes_on_the_bench() {
+    let outcome = folded(&chain(8, SoftnessPreset::MaxStiff));
+    eprintln!("arc of 8: contact {:?}", outcome.contact_fraction);
+    assert!(
+        outcome
+            .contact_fraction
+            .iter()
+            .all(|&c| (c - 0.35).abs() <= 0.07),
+        "{:?}",
+        outcome.contact_fraction
+    );
 }
 
 /// Coulomb friction: a body sliding at `v0` on the bench stops after `v0^2 / (2 mu g)`, its

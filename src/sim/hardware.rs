@@ -71,9 +71,11 @@ pub struct HardwareConfig {
     /// sheet's 69 kPa 100 % modulus): touching walls give way like a layer of it, two walls of 3.5 mm in
     /// series, until the magnets inside meet ([`super::twin`]).
     pub ecoflex_modulus_kpa: f64,
-    /// Coulomb friction coefficient between the cells' Velcro pads and the bench (default 0.1;
-    /// calibrated, the twin's one free parameter of the ground). Each membrane body carries its share of the
-    /// cell's weight.
+    /// Coulomb friction coefficient between the cells' Velcro pads and the bench (default 0.02;
+    /// calibrated, the twin's one free parameter of the ground): the paper's chains of up to 16
+    /// cells fold on its "low-friction ground" (Fig. 5c), and from 0.03 the middle joint of an
+    /// arc of eight like-folding cells stays open (docs/reproducing-the-paper.md).
+    /// Each membrane body carries its share of the cell's weight.
     pub friction_coefficient: f64,
     /// Speed below which the friction is regularised, m/s (default 1e-5): below it the friction
     /// force falls smoothly to zero, as viscous drag of `mu m g / speed`, so that it is a
@@ -104,7 +106,7 @@ impl Default for HardwareConfig {
             magnet_depth_mm: 1.75,
             pivot_gap_mm: 1.5,
             ecoflex_modulus_kpa: 15.0,
-            friction_coefficient: 0.1,
+            friction_coefficient: 0.02,
             friction_regularisation_m_per_s: 1e-5,
             gravity_m_per_s2: STANDARD_GRAVITY_M_PER_S2,
             ring_calibration: vec![
