@@ -235,8 +235,126 @@ pub fn at_best_common_scale(
             best = Some((k, scale, placed, score));
         }
     }
-    let (_, scale, placed, score) = best.expect("an assembly has chains");
+    let (_, scale, mut placed, score) = best.expect("an assembly has chains");
+    let score = if placed.len() > 1 {
+        let moved = refine_poses(&mut placed, whole, cfg, score);
+        for ((chain, offset), p) in chains.iter().zip(&mut placed) {
+            p.score = own_score_where_placed(chain, *offset, p, cfg);
+        }
+        moved
+    } else {
+        score
+    };
     Ok((scale, placed, score))
+}
+
+/// Shifts and turns of a chain tried by [`refine_poses`] at first: a tenth of a pitch, 3 deg.
+const POSE_STEPS: (f64, f64) = (0.1, 3.0);
+
+/// Rounds of [`refine_poses`]; each that moves no chain halves the steps.
+const POSE_ROUNDS: usize = 12;
+
+/// Each chain of an assembly moved as a rigid body (shifted along x and y, turned about its
+/// centroid) while its union with the others gains margin on the tolerances: the chains fold
+/// apart and are laid by hand, and each was placed on its own piece, not against the whole.
+/// A move is kept when the union meets both tolerances where it did not, or its smaller margin
+/// grows (IoU above its tolerance, and the Hausdorff distance below its own weighed at 0.2 per
+/// pitch: 0.05 pitch as 0.01 IoU). Returns the union's score at the poses reached.
+fn refine_poses(
+    placed: &mut [Placed],
+    whole: &Target,
+    cfg: &DesignConfig,
+    score: AssemblyScore,
+) -> AssemblyScore {
+    let key = |s: &AssemblyScore| {
+        let iou_margin = s.iou - cfg.iou_tolerance;
+        let hausdorff_margin = 0.2 * (cfg.hausdorff_tolerance_pitch - s.hausdorff_pitch);
+        (!s.within_tolerances, -iou_margin.min(hausdorff_margin))
+    };
+    let ahead = |a: (bool, f64), b: (bool, f64)| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)).is_lt();
+    let mut best = score;
+    let (mut shift, mut turn) = (POSE_STEPS.0 * best.pitch_target, POSE_STEPS.1.to_radians());
+    for _ in 0..POSE_ROUNDS {
+        let mut moved = false;
+        for i in 0..placed.len() {
+            for (dx, dy, da) in [
+                (shift, 0.0, 0.0),
+                (-shift, 0.0, 0.0),
+                (0.0, shift, 0.0),
+                (0.0, -shift, 0.0),
+                (0.0, 0.0, turn),
+                (0.0, 0.0, -turn),
+            ] {
+                let before = std::mem::take(&mut placed[i].centres_whole);
+                placed[i].centres_whole = moved_rigidly(&before, [dx, dy], da);
+                let refs: Vec<&Placed> = placed.iter().collect();
+                let trial = score_union(&refs, whole, cfg);
+                if ahead(key(&trial), key(&best)) {
+                    best = trial;
+                    moved = true;
+                } else {
+                    placed[i].centres_whole = before;
+                }
+            }
+        }
+        if !moved {
+            shift *= 0.5;
+            turn *= 0.5;
+        }
+    }
+    best
+}
+
+/// `points` turned by `angle` (rad) about their centroid and shifted by `shift`.
+fn moved_rigidly(points: &[[f64; 2]], shift: [f64; 2], angle: f64) -> Vec<[f64; 2]> {
+    let c = crate::shape::centroid(points);
+    let (s, co) = angle.sin_cos();
+    points
+        .iter()
+        .map(|p| {
+            let (x, y) = (p[0] - c[0], p[1] - c[1]);
+            [
+                c[0] + co * x - s * y + shift[0],
+                c[1] + s * x + co * y + shift[1],
+            ]
+        })
+        .collect()
+}
+
+/// A chain's score against its own target where the assembly lays it (`placed.centres_whole`,
+/// moved back by its shape's `offset`): as [`place_at`] scores it, without placing it again.
+fn own_score_where_placed(
+    chain: &Chain,
+    offset: [f64; 2],
+    placed: &Placed,
+    cfg: &DesignConfig,
+) -> ShapeScore {
+    let world: Vec<[f64; 2]> = placed
+        .centres_whole
+        .iter()
+        .map(|q| [q[0] - offset[0], q[1] - offset[1]])
+        .collect();
+    let cells = [ChainCells {
+        centres_whole: &world,
+        radius: placed.radius,
+    }];
+    let union = score_cells(&cells, placed.pitch, &chain.target, cfg);
+    let layout = chain.fold.layout();
+    let sq: f64 = world
+        .iter()
+        .zip(&layout.points)
+        .map(|(a, b)| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2))
+        .sum();
+    ShapeScore {
+        centers_target: world.iter().map(|&p| chain.target.to_source(p)).collect(),
+        cell_radius_target: placed.radius,
+        rmsd_pitch: (sq / world.len().max(1) as f64).sqrt() / placed.pitch,
+        hausdorff_pitch: union.hausdorff_pitch,
+        hausdorff_farthest_target: union.hausdorff_farthest_target,
+        iou: union.iou,
+        deepest_uncovered: union.deepest_uncovered,
+        ..placed.score.clone()
+    }
 }
 
 /// The scales an assembly of `chains` is tried at: their own, their mean weighted by their
@@ -327,5 +445,39 @@ mod tests {
             union.hausdorff_pitch,
             twice.score.hausdorff_pitch
         );
+    }
+
+    /// Two copies of one chain on a bar, one laid a third of a pitch off it: moving the chains
+    /// as rigid bodies brings the stray one back, so their union covers more of the bar, and a
+    /// chain that was not moved scores where it lies as its own placement scored it.
+    #[test]
+    fn a_stray_chain_is_moved_back_onto_the_target() {
+        let chain = laid_bar();
+        let cfg = &chain.cfg;
+        let scale = chain.fold.scale();
+        let on = place_at(&chain, scale, [0.0; 2]).unwrap();
+        let mut off = on.clone();
+        let third = on.pitch / 3.0;
+        off.centres_whole = moved_rigidly(&on.centres_whole, [0.0, third], 0.0);
+        let before = score_union(&[&on, &off], &chain.target, cfg);
+        let mut placed = vec![on.clone(), off];
+        let after = refine_poses(&mut placed, &chain.target, cfg, before.clone());
+        assert!(
+            after.iou > before.iou + 0.05,
+            "{} -> {}",
+            before.iou,
+            after.iou
+        );
+        let stray = &placed[1].centres_whole;
+        let back = (stray[0][1] - on.centres_whole[0][1]).abs();
+        assert!(
+            back < 0.5 * third,
+            "still {back} off, a third of a pitch is {third}"
+        );
+
+        let rescored = own_score_where_placed(&chain, [0.0; 2], &on, cfg);
+        assert!((rescored.iou - on.score.iou).abs() < 1e-9);
+        assert!((rescored.hausdorff_pitch - on.score.hausdorff_pitch).abs() < 1e-9);
+        assert!((rescored.rmsd_pitch - on.score.rmsd_pitch).abs() < 1e-9);
     }
 }
