@@ -236,7 +236,10 @@ pub fn at_best_common_scale(
         }
     }
     let (_, scale, mut placed, score) = best.expect("an assembly has chains");
-    let score = if placed.len() > 1 {
+    // Separate shapes keep their own placements: each must fit its own shape too (the letters
+    // of a logo), where a cut shape's pieces are judged only as their union.
+    let one_shape = chains.iter().all(|(c, _)| c.shape == chains[0].0.shape);
+    let score = if placed.len() > 1 && one_shape {
         let moved = refine_poses(&mut placed, whole, cfg, score);
         for ((chain, offset), p) in chains.iter().zip(&mut placed) {
             p.score = own_score_where_placed(chain, *offset, p, cfg);
