@@ -185,14 +185,9 @@ pub fn fit_to_layout(
     }
     let cell_radius = cell_radius_world * scale_factor;
     let (hausdorff, hausdorff_farthest) = hausdorff_farthest(&aligned, centreline);
-    let sq: f64 = aligned
-        .iter()
-        .zip(&layout.points)
-        .map(|(a, b)| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2))
-        .sum();
     let coverage = disc_coverage(&aligned, cell_radius, target, find_uncovered);
     Ok(LayoutFit {
-        rmsd_pitch: (sq / aligned.len() as f64).sqrt() / layout.pitch,
+        rmsd_pitch: rmsd_pitch(&aligned, &layout.points, layout.pitch),
         hausdorff_pitch: hausdorff / layout.pitch,
         hausdorff_farthest,
         iou: coverage.iou,
@@ -201,6 +196,16 @@ pub fn fit_to_layout(
         scale_factor,
         cell_radius,
     })
+}
+
+/// Index-wise RMSD of `centres` to a layout's `points`, in its `pitch`.
+pub fn rmsd_pitch(centres: &[[f64; 2]], points: &[[f64; 2]], pitch: f64) -> f64 {
+    let sq: f64 = centres
+        .iter()
+        .zip(points)
+        .map(|(a, b)| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2))
+        .sum();
+    (sq / centres.len().max(1) as f64).sqrt() / pitch
 }
 
 #[cfg(test)]

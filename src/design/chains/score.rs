@@ -6,7 +6,7 @@ use crate::shape::{disc_coverage, hausdorff_farthest, Target};
 
 use super::super::ceiling::Uncovered;
 use super::super::layout::Layout;
-use super::super::placement::Placement;
+use super::super::placement::{rmsd_pitch, Placement};
 use super::super::verify::{shape_score, ShapeScore};
 use super::super::{DesignConfig, DesignError};
 use super::Chain;
@@ -342,16 +342,10 @@ fn own_score_where_placed(
         radius: placed.radius,
     }];
     let union = score_cells(&cells, placed.pitch, &chain.target, cfg);
-    let layout = chain.fold.layout();
-    let sq: f64 = world
-        .iter()
-        .zip(&layout.points)
-        .map(|(a, b)| (a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2))
-        .sum();
     ShapeScore {
         centers_target: world.iter().map(|&p| chain.target.to_source(p)).collect(),
         cell_radius_target: placed.radius,
-        rmsd_pitch: (sq / world.len().max(1) as f64).sqrt() / placed.pitch,
+        rmsd_pitch: rmsd_pitch(&world, &chain.fold.layout().points, placed.pitch),
         hausdorff_pitch: union.hausdorff_pitch,
         hausdorff_farthest_target: union.hausdorff_farthest_target,
         iou: union.iou,
