@@ -141,6 +141,78 @@ fn two_shapes_are_two_chains_and_fold_back_into_place() {
     assert_eq!(v["cells"], designed["cells"]);
 }
 
+/// The two bars of four cells, designed by a short search with `--robustness` copies: without a
+/// spread every copy is the design, each chain folded again and laid where the assembly lays it,
+/// so their union scores as the design's verification; with the default spread each chain of a
+/// copy draws its own, and the copies are the same for any `--jobs`.
+#[test]
+fn an_assemblys_copies_are_its_chains_fabricated_each_on_its_own() {
+    let dir = tempfile::tempdir().unwrap();
+    let two = png(dir.path(), "two.png", |x, y| {
+        (10..100).contains(&x) && (10..30).contains(&y)
+            || (40..130).contains(&x) && (80..100).contains(&y)
+    });
+    let quick = r#""population": 12, "generations": 6, "screen_candidates": 2, "refine_rounds": 0,
+        "verify_candidates": 1, "verify_refine_rounds": 0"#;
+    let no_spread = r#""spread": {"softness_rel": 0, "magnet_force_rel": 0, "release_deg": 0,
+        "drag_rate_per_s": [0.05, 0.05], "pivot_damping_rate_per_s": [2, 2]}"#;
+    let design = |name: &str, config: String, jobs: &str| {
+        let path = dir.path().join(format!("{name}.json"));
+        std::fs::write(&path, config).unwrap();
+        let out = dir.path().join(name);
+        let stderr = succeed(&[
+            "design",
+            two.to_str().unwrap(),
+            "--config",
+            path.to_str().unwrap(),
+            "--robustness",
+            "3",
+            "--jobs",
+            jobs,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        assert!(stderr.contains("simulated copies: "), "{stderr}");
+        read(&out.join("design.json"))
+    };
+    let d = design("none", format!("{{{quick}, {no_spread}}}"), "2");
+    let (v, r) = (&d["verification"], &d["robustness"]);
+    assert_eq!(r["copies"], 3);
+    for copy in r["per_copy"].as_array().unwrap() {
+        for key in ["hausdorff_pitch", "iou"] {
+            assert!(
+                (num(&copy[key]) - num(&v[key])).abs() < 1e-9,
+                "{key}: {copy}"
+            );
+        }
+        assert_eq!(copy["within_tolerance"], v["within_tolerances"]);
+    }
+
+    let spread = |jobs| design(&format!("jobs{jobs}"), format!("{{{quick}}}"), jobs);
+    let (one, two_jobs) = (spread("1"), spread("2"));
+    assert_eq!(
+        one["robustness"], two_jobs["robustness"],
+        "the same for any --jobs"
+    );
+    let r = &one["robustness"];
+    let copies = r["per_copy"].as_array().unwrap();
+    let within = copies
+        .iter()
+        .filter(|c| c["within_tolerance"] == true)
+        .count();
+    assert_eq!(r["within"], within);
+    let [lo, hi] = [num(&r["interval_95"][0]), num(&r["interval_95"][1])];
+    assert!(lo <= num(&r["within_fraction"]) && num(&r["within_fraction"]) <= hi);
+    for copy in copies {
+        let draws = copy["draws"].as_array().unwrap();
+        assert_eq!(draws.len(), 2, "a draw per chain");
+        assert_ne!(draws[0], draws[1], "each chain fabricated on its own");
+        let factor = num(&draws[0]["magnet_force_factor"]);
+        assert!((0.9..=1.1).contains(&factor), "{factor}");
+    }
+    assert!(num(&one["timing"]["robustness_s"]) > 0.0);
+}
+
 /// The corpus's sans H walks two strokes twice as one chain. With up to three chains at 0.5 and
 /// 1.5 N it is cut into three, one count after another: one and two are predicted to miss,
 /// three to meet both tolerances, with no stroke walked twice; with up to two it stays short of
@@ -281,7 +353,7 @@ fn chains_flags_are_checked() {
     for (args, word) in [
         (vec!["design", "L", "--chains", "0"], "chains"),
         (
-            vec!["design", "L", "--chains", "2", "--robustness", "2"],
+            vec!["design", "L", "--chains", "2", "--robustness", "300"],
             "--robustness",
         ),
     ] {

@@ -24,7 +24,7 @@ def main(argv: Optional[List[str]] = None) -> int:
     commands = parser.add_subparsers(dest="command", required=True)
     table = commands.add_parser("table", help="the fold table (softfold characterize table)")
     table.add_argument("--dask", metavar="SCHEDULER_ADDRESS", help="a Dask scheduler (tcp://host:8786); without it, this machine's threads")
-    table.add_argument("--forces", type=_forces, default=list(TABLE_FORCES_N), help="magnet forces, N (default 0.5,1.5)")
+    table.add_argument("--forces", type=_forces, default=list(TABLE_FORCES_N), help="magnet forces, N (default: the shipped table's, " + ",".join(f"{f:g}" for f in TABLE_FORCES_N) + ")")
     table.add_argument("--levels", type=int, default=TABLE_LEVELS, help="pressure-constant levels per cell (default 8)")
     table.add_argument("--backend", choices=["fast", "rapier"], default="fast")
     table.add_argument("--out", default="data/fold_table.json", help="where to write the table")

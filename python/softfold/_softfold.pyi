@@ -7,6 +7,8 @@ release the GIL, report to ``progress(stage, done, total)`` and stop on Ctrl-C.
 from typing import Any, Callable, List, Optional, Sequence, Tuple
 
 __version__: str
+#: The magnet forces of the shipped fold table, N, which `softfold characterize table` sweeps.
+TABLE_FORCES_N: List[float]
 
 Progress = Callable[[str, int, int], Any]
 

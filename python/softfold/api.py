@@ -304,6 +304,14 @@ class Assembly(_Report):
         return self.report["verification"]["within_tolerances"]
 
     @property
+    def robustness_fraction(self) -> Optional[float]:
+        """Fraction of the simulated fabricated copies of the assembly (every chain drawn from
+        ``parameters.spread`` on its own) whose union is within both tolerances (None without
+        copies)."""
+        copies = self.report.get("robustness")
+        return None if copies is None else copies["within_fraction"]
+
+    @property
     def warnings(self) -> List[Dict[str, Any]]:
         """The assembly's warnings (each chain's own are in its ``warnings``)."""
         return list(self.report["warnings"])
@@ -480,8 +488,8 @@ def design(
     chains: the most chains, as ``softfold design --chains K``: 1 (default) designs one chain;
         more may cut the target where one chain cannot fold it, using the fewest that meet both
         tolerances. A target of several shapes (``"EPFL"``, a picture of separate shapes) gets a
-        chain per shape at least. A design of several chains is an Assembly (no robustness
-        copies; the paper's cells only).
+        chain per shape at least. A design of several chains is an Assembly (the paper's cells
+        only), whose robustness copies fabricate every chain on its own and score their union.
     config: design parameters (design.json's ``parameters``: any field, the rest default; unknown
         fields are an error); cells, softness and seed override it.
     model: the cells designed for, "paper" (the paper's simulator, default) or "hardware" (the

@@ -15,8 +15,9 @@ from typing import Any, Callable, Iterable, List, Optional, Sequence
 from . import _softfold
 from .api import Design, Fold, Progress, SequenceLike, design, simulate
 
-#: The fold table's default magnet forces, N (``softfold characterize table``).
-TABLE_FORCES_N = (0.5, 1.5)
+#: The fold table's default magnet forces, N: those ``softfold characterize table`` sweeps and
+#: the shipped table holds (the design's forces and 10 % either side of each).
+TABLE_FORCES_N = tuple(_softfold.TABLE_FORCES_N)
 #: The fold table's default pressure-constant levels per cell.
 TABLE_LEVELS = 8
 

@@ -7,13 +7,15 @@ use std::time::Instant;
 
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use softfold::characterize::FoldModel;
+use softfold::characterize::{FoldModel, TABLE_SPREAD_FORCES_N};
+use softfold::design::chains::copies::assembly_robustness;
 use softfold::design::chains::refold::{ChainsToFold, FoldSettings};
 use softfold::design::chains::report::AssemblyReport;
 use softfold::design::chains::{design_chains, predict_chains, Assembly};
 use softfold::design::job::DesignJob;
 use softfold::design::predict::predict as predict_design;
 use softfold::design::report::prediction_json;
+use softfold::design::robustness::RobustnessConfig;
 use softfold::design::{DesignConfig, DesignError, Reporter, SoftnessMode};
 use softfold::output::pretty_json;
 use softfold::shape::{
@@ -181,14 +183,12 @@ fn design(
     let job = DesignJob::new(cfg, robustness, backend).map_err(value_error)?;
     let pool = pool(jobs)?;
     if target.several(chains) {
-        if robustness > 0 {
-            return Err(value_error("robustness copies one chain; it does not apply to a design of several chains (chains above 1, or a target of several shapes)"));
-        }
         let several = Several {
             shapes: &target.inner,
             cfg: &job.cfg,
             chains,
             backend: Some(backend),
+            copies: &job.robustness,
         };
         return several.run(py, &pool, progress);
     }
@@ -231,6 +231,7 @@ fn predict(
             cfg: &cfg,
             chains,
             backend: None,
+            copies: &RobustnessConfig::new(0, &cfg),
         };
         return several.run(py, &pool, progress);
     }
@@ -251,6 +252,8 @@ struct Several<'a> {
     chains: usize,
     /// The verification's integrator; none for a prediction.
     backend: Option<Backend>,
+    /// The assembly's fabricated copies to simulate (none when `copies` is 0).
+    copies: &'a RobustnessConfig,
 }
 
 impl Several<'_> {
@@ -261,15 +264,26 @@ impl Several<'_> {
         pool: &rayon::ThreadPool,
         progress: Option<Py<PyAny>>,
     ) -> PyResult<String> {
-        let assembly = run_interruptible(py, progress, |progress: &Progress| {
-            let model = FoldModel::builtin_for(self.cfg.sim.model)?;
-            pool.install(|| self.assemble(model, &progress.reporter()))
-        })?
-        .map_err(value_error)?;
         // A prediction's report names no backend.
         let backend = self.backend.unwrap_or(Backend::Fast);
-        let report =
-            AssemblyReport::new(&assembly, self.shapes, self.cfg, backend).map_err(value_error)?;
+        let (assembly, copies) = run_interruptible(py, progress, |progress: &Progress| {
+            let model = FoldModel::builtin_for(self.cfg.sim.model)?;
+            let reporter = progress.reporter();
+            let assembly = pool.install(|| self.assemble(model, &reporter))?;
+            if self.copies.copies == 0 {
+                return Ok::<_, DesignError>((assembly, None));
+            }
+            let started = Instant::now();
+            let designed = (&self.shapes.whole, self.cfg);
+            let copies = pool.install(|| {
+                assembly_robustness(&assembly, designed, backend, self.copies, &reporter)
+            })?;
+            Ok((assembly, Some((copies, started.elapsed().as_secs_f64()))))
+        })?
+        .map_err(value_error)?;
+        let report = AssemblyReport::new(&assembly, self.shapes, self.cfg, backend)
+            .map_err(value_error)?
+            .with_robustness(copies.as_ref());
         pretty_json(&report).map_err(value_error)
     }
 
@@ -432,6 +446,7 @@ fn entropy(
 #[pymodule]
 fn _softfold(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("TABLE_FORCES_N", TABLE_SPREAD_FORCES_N.to_vec())?;
     m.add_class::<Target>()?;
     m.add_function(wrap_pyfunction!(design, m)?)?;
     m.add_function(wrap_pyfunction!(predict, m)?)?;

@@ -83,11 +83,24 @@ def test_chains_k_is_the_cli_chains_k(cli, tmp_path):
     assert isinstance(softfold.predict(h), softfold.Prediction)
 
 
+def test_an_assemblys_copies_are_the_clis(two_png, cli, tmp_path):
+    config = dict(SMALL, max_cells=8)
+    design = softfold.design(str(two_png), config=config, robustness=2)
+    small = tmp_path / "small.json"
+    small.write_text(json.dumps(config))
+    out = tmp_path / "cli"
+    cli("design", str(two_png), "--config", str(small), "--robustness", "2", "--out", str(out))
+    written = json.loads((out / "design.json").read_text())["robustness"]
+    assert design.report["robustness"] == written
+    assert len(written["per_copy"]) == 2 and len(written["per_copy"][0]["draws"]) == 2
+    assert design.robustness_fraction == written["within_fraction"]
+
+
 def test_what_several_chains_refuse_is_a_value_error():
     with pytest.raises(ValueError, match="1 to 32"):
         softfold.predict("L", chains=33)
     with pytest.raises(ValueError, match="robustness"):
-        softfold.design("EPFL", robustness=2)
+        softfold.design("EPFL", robustness=10**9)
     with pytest.raises(ValueError, match="paper model"):
         softfold.predict("EPFL", model="hardware")
     assert "EPFL" in softfold.targets()

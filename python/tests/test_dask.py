@@ -1,10 +1,12 @@
 """Batches on Dask: a 2-worker LocalCluster (processes, loopback only) gives the serial results
 in the serial order."""
+import json
+
 import numpy as np
 import pytest
 
 import softfold
-from conftest import SMALL, without_timing
+from conftest import ROOT, SMALL, without_timing
 
 distributed = pytest.importorskip("distributed")
 
@@ -54,3 +56,9 @@ def test_the_fold_table_on_a_cluster_is_the_clis(client, cli, tmp_path):
     cli("characterize", "table", "--forces", "1.5", "--levels", "2", "--out", str(tmp_path / "cli.json"))
     text = softfold.characterize_table([1.5], 2, client=client, out=str(tmp_path / "dask.json"))
     assert text == (tmp_path / "cli.json").read_text() == (tmp_path / "dask.json").read_text()
+
+
+def test_the_default_table_forces_are_the_shipped_tables():
+    # characterize_table() with no forces makes the table the design reads, not a part of it.
+    shipped = json.loads((ROOT / "data" / "fold_table.json").read_text())["magnet_forces_n"]
+    assert list(softfold.scale.TABLE_FORCES_N) == shipped

@@ -2,19 +2,22 @@
 //! (or predicted, with `--predict-only`), their assembly scored, written and summarized
 //! (`softfold::design::chains`).
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use anyhow::Result;
 
-use super::design::{print_warnings, with_flags, with_remedy};
+use super::design::{copy_scores_line, print_warnings, with_flags, with_remedy};
 use super::output::{check_destinations, json_bytes, write_each};
 use super::stdout::outln;
 use super::{progress, workers};
 use softfold::characterize::FoldModel;
+use softfold::design::chains::copies::assembly_robustness;
 use softfold::design::chains::one_pitch::OnePitch;
 use softfold::design::chains::pictures::assembly_pictures;
 use softfold::design::chains::report::AssemblyReport;
 use softfold::design::chains::score::AssemblyScore;
 use softfold::design::chains::{design_chains, predict_chains, Assembly, ChainFold};
+use softfold::design::robustness::RobustnessConfig;
 use softfold::design::{CancelFlag, DesignConfig, DesignWarning, Reporter};
 use softfold::shape::Shapes;
 use softfold::sim::Backend;
@@ -42,6 +45,8 @@ pub struct ChainsRun<'a> {
     pub shapes: &'a Shapes,
     pub cfg: &'a DesignConfig,
     pub max_chains: usize,
+    /// The fabricated copies of the assembly to simulate (none when `copies` is 0).
+    pub copies: &'a RobustnessConfig,
     pub backend: Backend,
     pub predict_only: bool,
     pub jobs: Option<usize>,
@@ -70,9 +75,22 @@ pub fn run(request: ChainsRun, (dir, inputs): (&Path, &[&Path])) -> Result<()> {
             design_chains(shapes, cfg, k, model, request.backend, &reporter)
         }
     });
-    bar.finish_and_clear();
     let assembly = assembly.map_err(with_flags)?;
-    let report = AssemblyReport::new(&assembly, shapes, cfg, request.backend)?;
+    let robustness = (request.copies.copies > 0)
+        .then(|| {
+            let started = Instant::now();
+            let designed = (&shapes.whole, cfg);
+            let copies = request.copies;
+            pool.install(|| {
+                assembly_robustness(&assembly, designed, request.backend, copies, &reporter)
+            })
+            .map(|r| (r, started.elapsed().as_secs_f64()))
+        })
+        .transpose()
+        .map_err(with_flags)?;
+    bar.finish_and_clear();
+    let report = AssemblyReport::new(&assembly, shapes, cfg, request.backend)?
+        .with_robustness(robustness.as_ref());
     let contents: Vec<Vec<u8>> = [json_bytes(&report)?]
         .into_iter()
         .chain(assembly_pictures(&assembly, shapes)?)
@@ -82,6 +100,14 @@ pub fn run(request: ChainsRun, (dir, inputs): (&Path, &[&Path])) -> Result<()> {
         outln!("{}", serde_json::to_string_pretty(&report)?);
     }
     print_summary(&assembly, cfg, dir);
+    if let Some((r, seconds)) = &robustness {
+        let chains = r.misses_at_chain.iter().enumerate();
+        let misses = chains.map(|(k, &n)| (format!("chain {}", k + 1), n));
+        eprintln!(
+            "{} ({seconds:.1} s)",
+            copy_scores_line(&r.scores, "", misses)
+        );
+    }
     for (k, c) in assembly.chains.iter().enumerate() {
         for w in own_warnings(&c.chain.fold) {
             eprintln!("warning: chain {}: {}", k + 1, with_remedy(w));

@@ -15,7 +15,7 @@ use softfold::characterize::FoldModel;
 use softfold::design::estimate::{mattering_most, SuccessEstimate, Tolerance};
 use softfold::design::job::{DesignJob, Designed};
 use softfold::design::overlay::pictures;
-use softfold::design::robustness::Robustness;
+use softfold::design::robustness::{CopyScores, Robustness};
 use softfold::design::{
     CancelFlag, DesignConfig, DesignError, DesignWarning, Reporter, ScreenSkip, SoftnessMode,
 };
@@ -105,13 +105,16 @@ pub fn run(args: Args) -> Result<()> {
         if !job.cfg.sim.model.is_paper() {
             bail!("a design of several chains (--chains, or a target of several shapes) is the paper model's; --model hardware designs one chain");
         }
-        if args.robustness > 0 {
-            bail!("--robustness copies one chain; it does not apply to a design of several chains (--chains, or a target of several shapes)");
+        if args.robustness > 0 && args.predict_only {
+            bail!(
+                "--robustness simulates copies of a design; a prediction (--predict-only) has none"
+            );
         }
         let request = ChainsRun {
             shapes: &shapes,
             cfg: &job.cfg,
             max_chains: args.chains,
+            copies: &job.robustness,
             backend: Backend::from(args.backend),
             predict_only: args.predict_only,
             jobs: args.jobs,
@@ -324,45 +327,57 @@ pub(crate) fn estimate_line(e: &SuccessEstimate) -> String {
 
 /// The summary line of the simulated copies.
 fn copies_line(r: &Robustness) -> String {
-    let f = |x: Option<f64>| x.map_or("-".into(), |x| format!("{x:.3}"));
-    let [lo, hi] = r.interval_95;
-    let mut line = format!(
-        "simulated copies: {}/{} within both tolerances ({:.0} %, 95 %: {:.0} to {:.0} %; the \
-         fold table's estimate lies {} it); Hausdorff median {}, worst {} pitch; IoU median {}, \
-         worst {}",
-        r.within,
-        r.copies,
-        pct(r.within_fraction),
-        pct(lo),
-        pct(hi),
-        if r.estimate_inside_interval {
-            "inside"
-        } else {
-            "outside"
-        },
-        f(r.median_hausdorff_pitch),
-        f(r.worst_hausdorff_pitch),
-        f(r.median_iou),
-        f(r.worst_iou),
+    let estimate = if r.estimate_inside_interval {
+        "inside"
+    } else {
+        "outside"
+    };
+    let cells = r.misses_at_cell.iter().enumerate();
+    let mut line = copy_scores_line(
+        &r.scores,
+        &format!("; the fold table's estimate lies {estimate} it"),
+        cells.map(|(i, &n)| (format!("cell {i}"), n)),
     );
-    let misses: Vec<String> = r
-        .misses_at_cell
-        .iter()
-        .enumerate()
-        .filter(|(_, &n)| n > 0)
-        .map(|(i, n)| format!("cell {i} ({n})"))
-        .collect();
-    if !misses.is_empty() {
-        line += &format!("; the misses lie most at {}", misses.join(", "));
-    }
-    if r.failed > 0 {
-        line += &format!("; {} failed to simulate", r.failed);
-    }
     if r.clamped_softness_values > 0 {
         line += &format!(
             "; {} softness values clamped to the calibrated range",
             r.clamped_softness_values
         );
+    }
+    line
+}
+
+/// The summary line of simulated copies' `scores` (`about_interval` added inside the
+/// interval's brackets), with the parts the misses lie most at (`misses`: each part's count).
+pub(crate) fn copy_scores_line(
+    scores: &CopyScores,
+    about_interval: &str,
+    misses: impl Iterator<Item = (String, usize)>,
+) -> String {
+    let f = |x: Option<f64>| x.map_or("-".into(), |x| format!("{x:.3}"));
+    let [lo, hi] = scores.interval_95;
+    let mut line = format!(
+        "simulated copies: {}/{} within both tolerances ({:.0} %, 95 %: {:.0} to {:.0} %\
+         {about_interval}); Hausdorff median {}, worst {} pitch; IoU median {}, worst {}",
+        scores.within,
+        scores.copies,
+        pct(scores.within_fraction),
+        pct(lo),
+        pct(hi),
+        f(scores.median_hausdorff_pitch),
+        f(scores.worst_hausdorff_pitch),
+        f(scores.median_iou),
+        f(scores.worst_iou),
+    );
+    let misses: Vec<String> = misses
+        .filter(|(_, n)| *n > 0)
+        .map(|(part, n)| format!("{part} ({n})"))
+        .collect();
+    if !misses.is_empty() {
+        line += &format!("; the misses lie most at {}", misses.join(", "));
+    }
+    if scores.failed > 0 {
+        line += &format!("; {} failed to simulate", scores.failed);
     }
     line
 }

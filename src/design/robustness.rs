@@ -109,18 +109,16 @@ pub struct CopySensitivity {
     pub hausdorff_correlation: f64,
 }
 
-/// The robustness of a design, by simulation.
+/// What a design's fabricated copies scored, whatever was copied: one chain, or an assembly of
+/// several.
 #[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct Robustness {
+pub struct CopyScores {
     pub copies: usize,
-    pub seed: u64,
     /// Copies within both tolerances.
     pub within: usize,
     pub within_fraction: f64,
     /// Wilson 95 % interval of `within_fraction`.
     pub interval_95: [f64; 2],
-    /// Whether the fold table's estimate of the design's success lies inside `interval_95`.
-    pub estimate_inside_interval: bool,
     pub below_iou: usize,
     pub above_hausdorff: usize,
     /// Over the copies that simulated, pitches and IoU; `null` when none did.
@@ -130,6 +128,46 @@ pub struct Robustness {
     pub worst_iou: Option<f64>,
     /// Copies whose simulation failed.
     pub failed: usize,
+}
+
+impl CopyScores {
+    /// The summary of every copy's (Hausdorff distance in pitches, IoU), `None` for a copy whose
+    /// simulation failed (outside the tolerances).
+    pub fn of(scores: &[Option<(f64, f64)>], tolerances: (f64, f64)) -> Self {
+        let copies = scores.len();
+        let (h_tol, iou_tol) = tolerances;
+        let simulated = scores.iter().flatten();
+        let within = simulated
+            .clone()
+            .filter(|&&s| super::within_tolerances(s, tolerances))
+            .count();
+        let mut h: Vec<f64> = simulated.clone().map(|s| s.0).collect();
+        let mut iou: Vec<f64> = simulated.map(|s| s.1).collect();
+        let finite = |v: f64| v.is_finite().then_some(v);
+        Self {
+            copies,
+            within,
+            within_fraction: within as f64 / copies.max(1) as f64,
+            interval_95: wilson_interval(within, copies),
+            below_iou: iou.iter().filter(|&&v| v < iou_tol).count(),
+            above_hausdorff: h.iter().filter(|&&v| v > h_tol).count(),
+            median_hausdorff_pitch: finite(median(&mut h)),
+            worst_hausdorff_pitch: h.iter().copied().reduce(f64::max),
+            median_iou: finite(median(&mut iou)),
+            worst_iou: iou.iter().copied().reduce(f64::min),
+            failed: scores.iter().filter(|s| s.is_none()).count(),
+        }
+    }
+}
+
+/// The robustness of a design, by simulation.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Robustness {
+    #[serde(flatten)]
+    pub scores: CopyScores,
+    pub seed: u64,
+    /// Whether the fold table's estimate of the design's success lies inside `interval_95`.
+    pub estimate_inside_interval: bool,
     /// For every cell, how many copies outside the tolerances miss most next to it.
     pub misses_at_cell: Vec<usize>,
     /// Every cell's correlation with the scores, then the magnet force's.
@@ -249,19 +287,19 @@ fn summarize(
     cells: usize,
     estimate: f64,
 ) -> Robustness {
-    let within = per_copy.iter().filter(|c| c.within_tolerance).count();
-    let interval_95 = wilson_interval(within, cfg.copies);
-    let mut h: Vec<f64> = per_copy.iter().filter_map(|c| c.hausdorff_pitch).collect();
-    let mut iou: Vec<f64> = per_copy.iter().filter_map(|c| c.iou).collect();
-    let (h_tol, iou_tol) = cfg.tolerances;
+    let score = |c: &PerturbedCopy| Some((c.hausdorff_pitch?, c.iou?));
+    let scores = CopyScores::of(
+        &per_copy.iter().map(score).collect::<Vec<_>>(),
+        cfg.tolerances,
+    );
     let mut misses_at_cell = vec![0; cells];
     for i in per_copy.iter().filter_map(|c| c.missing_at_cell) {
         misses_at_cell[i] += 1;
     }
     let simulated = || per_copy.iter().filter(|c| c.iou.is_some());
-    let scores: Vec<(f64, f64)> = simulated()
+    let (ious, hs): (Vec<f64>, Vec<f64>) = simulated()
         .map(|c| (c.iou.unwrap_or(0.0), c.hausdorff_pitch.unwrap_or(0.0)))
-        .collect();
+        .unzip();
     let sensitivity_of = |cell: Option<usize>| {
         let factor: Vec<f64> = simulated()
             .map(|c| match cell {
@@ -269,28 +307,17 @@ fn summarize(
                 None => c.draw.magnet_force_factor,
             })
             .collect();
-        let (ious, hs): (Vec<f64>, Vec<f64>) = scores.iter().copied().unzip();
         CopySensitivity {
             cell,
             iou_correlation: correlation(&factor, &ious),
             hausdorff_correlation: correlation(&factor, &hs),
         }
     };
-    let finite = |v: f64| v.is_finite().then_some(v);
+    let [lo, hi] = scores.interval_95;
     Robustness {
-        copies: cfg.copies,
+        scores,
         seed: cfg.seed,
-        within,
-        within_fraction: within as f64 / cfg.copies.max(1) as f64,
-        interval_95,
-        estimate_inside_interval: (interval_95[0]..=interval_95[1]).contains(&estimate),
-        below_iou: iou.iter().filter(|&&v| v < iou_tol).count(),
-        above_hausdorff: h.iter().filter(|&&v| v > h_tol).count(),
-        median_hausdorff_pitch: finite(median(&mut h)),
-        worst_hausdorff_pitch: h.iter().copied().reduce(f64::max),
-        median_iou: finite(median(&mut iou)),
-        worst_iou: iou.iter().copied().reduce(f64::min),
-        failed: per_copy.iter().filter(|c| c.error.is_some()).count(),
+        estimate_inside_interval: (lo..=hi).contains(&estimate),
         misses_at_cell,
         sensitivity: (0..cells)
             .map(Some)

@@ -130,6 +130,9 @@ impl SpreadDraw {
 /// copies, and the fold table's estimates.
 pub const COPIES_STREAM: u64 = 1;
 pub const ESTIMATE_STREAM: u64 = 2;
+/// The stream of the simulated copies of an assembly's first chain; chain `k` (from 0) draws
+/// from this plus `k`, so each chain of a copy is fabricated on its own.
+pub const ASSEMBLY_COPIES_STREAM: u64 = 16;
 
 /// `count` draws for a chain of `cells` cells, in order from `seed` and `stream`: the same
 /// arguments give the same draws, so every candidate of one length is judged on the same copies.

@@ -12,6 +12,7 @@
 //! shape have one magnet force, the one their prediction prefers; separate shapes choose their
 //! own. Where separate shapes, each at the pitch its own design prefers, miss as a union, they
 //! are designed again near one pitch ([`one_pitch`]).
+pub mod copies;
 mod cut;
 mod ladder;
 pub mod laid;

@@ -176,14 +176,7 @@ impl Scoring {
                     .map_err(|e| format!("chain {}: {e}", k + 1))
             })
             .collect::<Result<Vec<_>, _>>()?;
-        let cells: Vec<ChainCells> = laid
-            .iter()
-            .map(|c| ChainCells {
-                centres_whole: &c.centres_whole,
-                radius: c.radius,
-            })
-            .collect();
-        let score = score_cells(&cells, self.pitch, &self.whole, &self.cfg);
+        let score = score_laid(&laid, self.pitch, &self.whole, &self.cfg);
         Ok(LaidAssembly {
             chains: laid,
             score,
@@ -199,20 +192,47 @@ impl Scoring {
             .iter()
             .map(|&p| self.whole.from_source(p))
             .collect();
-        let scale = chain.scale_target_per_m;
-        let scaled: Vec<[f64; 2]> = fold
-            .outcome
-            .centers
-            .iter()
-            .map(|c| [c[0] * scale, c[1] * scale])
-            .collect();
-        let motion = kabsch(&scaled, &placed).map_err(|e| e.to_string())?;
-        Ok(LaidChain {
-            motion,
-            centres_whole: scaled.iter().map(|&p| motion.apply(p)).collect(),
-            radius: fold.model.cfg.cell_outer_radius() * scale,
-        })
+        lay_fold(fold, chain.scale_target_per_m, &placed)
     }
+}
+
+/// The union of `laid` chains against `whole`, its errors in `pitch` (target units).
+pub(super) fn score_laid<'a>(
+    laid: impl IntoIterator<Item = &'a LaidChain>,
+    pitch: f64,
+    whole: &Target,
+    cfg: &DesignConfig,
+) -> AssemblyScore {
+    let cells: Vec<ChainCells> = laid
+        .into_iter()
+        .map(|c| ChainCells {
+            centres_whole: &c.centres_whole,
+            radius: c.radius,
+        })
+        .collect();
+    score_cells(&cells, pitch, whole, cfg)
+}
+
+/// `fold` at `scale` target units per simulation metre, laid onto `placed` (its cells' centres
+/// where the assembly lays them, whole target's world frame) by the rigid motion of its centres
+/// that best fits them.
+pub(super) fn lay_fold(
+    fold: &Simulated,
+    scale: f64,
+    placed: &[[f64; 2]],
+) -> Result<LaidChain, String> {
+    let scaled: Vec<[f64; 2]> = fold
+        .outcome
+        .centers
+        .iter()
+        .map(|c| [c[0] * scale, c[1] * scale])
+        .collect();
+    let motion = kabsch(&scaled, placed).map_err(|e| e.to_string())?;
+    Ok(LaidChain {
+        motion,
+        centres_whole: scaled.iter().map(|&p| motion.apply(p)).collect(),
+        radius: fold.model.cfg.cell_outer_radius() * scale,
+    })
 }
 
 /// What `softfold simulate design.json --out` writes for several chains.

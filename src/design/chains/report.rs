@@ -12,6 +12,7 @@ use super::super::report::{
 };
 use super::super::verify::ShapeScore;
 use super::super::{DesignConfig, DesignError, DesignWarning};
+use super::copies::AssemblyRobustness;
 use super::one_pitch::OnePitch;
 use super::score::AssemblyScore;
 use super::{AssembledChain, Assembly, Attempt, ChainFold};
@@ -44,6 +45,9 @@ pub struct AssemblyReport<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
     one_pitch: Option<&'a OnePitch>,
     warnings: &'a [DesignWarning],
+    /// The assembly's fabricated copies, simulated (`--robustness K`); absent without.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    robustness: Option<&'a AssemblyRobustness>,
     timing: Timing,
 }
 
@@ -67,7 +71,11 @@ struct ShapeFrame {
 
 #[derive(Serialize)]
 struct Timing {
+    /// The design's seconds.
     total_s: f64,
+    /// The copies' seconds; absent without `--robustness`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    robustness_s: Option<f64>,
 }
 
 /// One chain: which shape it covers, where it lies, and its design.
@@ -214,10 +222,24 @@ impl<'a> AssemblyReport<'a> {
                 .collect(),
             one_pitch: assembly.one_pitch.as_ref(),
             warnings: &assembly.warnings,
+            robustness: None,
             timing: Timing {
                 total_s: assembly.total_s,
+                robustness_s: None,
             },
         })
+    }
+
+    /// The report with the assembly's simulated copies and the seconds they took.
+    pub fn with_robustness(self, copies: Option<&'a (AssemblyRobustness, f64)>) -> Self {
+        Self {
+            robustness: copies.map(|(r, _)| r),
+            timing: Timing {
+                robustness_s: copies.map(|&(_, s)| s),
+                ..self.timing
+            },
+            ..self
+        }
     }
 }
 
