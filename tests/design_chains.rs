@@ -173,7 +173,17 @@ fn an_assemblys_copies_are_its_chains_fabricated_each_on_its_own() {
             out.to_str().unwrap(),
         ]);
         assert!(stderr.contains("simulated copies: "), "{stderr}");
-        read(&out.join("design.json"))
+        let d = read(&out.join("design.json"));
+        // Each copy's cells are dotted where it was laid: one teal dot per cell and copy.
+        let svg = std::fs::read_to_string(out.join("overlay.svg")).unwrap();
+        let cells: usize = d["chains"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c["cells"].as_array().unwrap().len())
+            .sum();
+        assert_eq!(svg.matches(r##"fill="#008080""##).count(), 3 * cells);
+        d
     };
     let d = design("none", format!("{{{quick}, {no_spread}}}"), "2");
     let (v, r) = (&d["verification"], &d["robustness"]);
@@ -186,6 +196,20 @@ fn an_assemblys_copies_are_its_chains_fabricated_each_on_its_own() {
             );
         }
         assert_eq!(copy["within_tolerance"], v["within_tolerances"]);
+        for (laid, chain) in copy["centers_target"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(d["chains"].as_array().unwrap())
+        {
+            let (laid, placed) = (points(laid), points(&chain["placed"]["centers_target"]));
+            for (a, b) in laid.iter().zip(&placed) {
+                assert!(
+                    (a[0] - b[0]).hypot(a[1] - b[1]) < 1e-6,
+                    "{a:?} laid where {b:?} is placed"
+                );
+            }
+        }
     }
 
     let spread = |jobs| design(&format!("jobs{jobs}"), format!("{{{quick}}}"), jobs);

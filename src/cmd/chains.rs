@@ -93,7 +93,11 @@ pub fn run(request: ChainsRun, (dir, inputs): (&Path, &[&Path])) -> Result<()> {
         .with_robustness(robustness.as_ref());
     let contents: Vec<Vec<u8>> = [json_bytes(&report)?]
         .into_iter()
-        .chain(assembly_pictures(&assembly, shapes)?)
+        .chain(assembly_pictures(
+            &assembly,
+            shapes,
+            robustness.as_ref().map(|(r, _)| r),
+        )?)
         .collect();
     write_each(&outputs, &contents)?;
     if request.json {

@@ -49,6 +49,9 @@ pub struct AssemblyCopy {
     /// is attained.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub missing_at_chain: Option<usize>,
+    /// Every chain's cell centres where the copy was laid, in the whole target's source frame
+    /// (dotted teal in the overlay); empty when a chain's simulation failed.
+    pub centers_target: Vec<Vec<[f64; 2]>>,
     /// Why a chain's simulation failed, when one did (the copy then counts as outside).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub error: Option<String>,
@@ -130,6 +133,7 @@ fn scored_copy(
         iou: None,
         within_tolerance: false,
         missing_at_chain: None,
+        centers_target: Vec::new(),
         error: None,
     };
     let laid: Vec<&LaidChain> = match laid.iter().map(Result::as_ref).collect() {
@@ -148,6 +152,15 @@ fn scored_copy(
     copy.hausdorff_pitch = Some(score.hausdorff_pitch);
     copy.iou = Some(score.iou);
     copy.within_tolerance = score.within_tolerances;
+    copy.centers_target = laid
+        .iter()
+        .map(|c| {
+            c.centres_whole
+                .iter()
+                .map(|&p| whole.to_source(p))
+                .collect()
+        })
+        .collect();
     if !score.within_tolerances {
         copy.missing_at_chain = nearest_chain(&laid, whole.from_source(miss_point(&score, design)));
     }

@@ -2,14 +2,15 @@
 //! target), the assembly plan (where each chain goes, its first cell marked) and the fold of
 //! every chain into its place.
 use crate::render::{
-    self, add_number, Picture, Primitive, Rgb, CHAIN_COLOURS, CHAIN_INKS, MEMBRANE_GREY,
-    TARGET_FILL,
+    self, add_number, Picture, Primitive, Rgb, CHAIN_COLOURS, CHAIN_INKS, COPY_CLOUD_TEAL,
+    MEMBRANE_GREY, TARGET_FILL,
 };
 use crate::shape::Shapes;
 use crate::sim::Vec2;
 
 use super::super::overlay::{circle, ScoreMarks};
 use super::super::DesignError;
+use super::copies::AssemblyRobustness;
 use super::{AssembledChain, Assembly};
 
 /// Width of the overlay and the plan, px.
@@ -18,13 +19,18 @@ const PICTURE_WIDTH_PX: u32 = 1000;
 const ANIMATION_WIDTH_PX: u32 = 640;
 
 /// The overlay (SVG, PNG), the plan (SVG, PNG) and, when the chains were simulated, the fold's
-/// animation, in that order.
+/// animation, in that order; with `copies`, the overlay dots every copy's cell centres.
 pub fn assembly_pictures(
     assembly: &Assembly,
     shapes: &Shapes,
+    copies: Option<&AssemblyRobustness>,
 ) -> Result<Vec<Vec<u8>>, DesignError> {
+    let mut overlay = overlay(assembly, shapes)?;
+    if let Some(copies) = copies {
+        add_copy_clouds(&mut overlay, assembly, shapes, copies);
+    }
     let mut files = Vec::new();
-    for picture in [overlay(assembly, shapes)?, plan(assembly, shapes)] {
+    for picture in [overlay, plan(assembly, shapes)] {
         let b = bounds(assembly, &picture);
         files.push(render::to_svg(&picture, b, PICTURE_WIDTH_PX).into_bytes());
         files.push(render::encode_png(&render::rasterize(
@@ -91,6 +97,24 @@ fn overlay(assembly: &Assembly, shapes: &Shapes) -> Result<Picture, DesignError>
     add_labels(&mut picture, assembly);
     add_score_marks(&mut picture, assembly, shapes);
     Ok(picture)
+}
+
+/// Every simulated copy's cell centres where it was laid, as small dots: each cell's cloud.
+fn add_copy_clouds(
+    picture: &mut Picture,
+    assembly: &Assembly,
+    shapes: &Shapes,
+    copies: &AssemblyRobustness,
+) {
+    let laid = copies.per_copy.iter().flat_map(|c| c.centers_target.iter());
+    for &centre in laid.flatten() {
+        picture.push(Primitive::Disc {
+            centre: shapes.whole.from_source(centre),
+            radius: 0.035 * assembly.score.pitch_target,
+            fill: COPY_CLOUD_TEAL,
+            stroke: None,
+        });
+    }
 }
 
 /// Where each chain goes: its cells' outlines and the line through them in its colour, its
