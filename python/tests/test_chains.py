@@ -99,7 +99,7 @@ def test_an_assemblys_copies_are_the_clis(two_png, cli, tmp_path):
 def test_what_several_chains_refuse_is_a_value_error():
     with pytest.raises(ValueError, match="1 to 32"):
         softfold.predict("L", chains=33)
-    with pytest.raises(ValueError, match="robustness"):
+    with pytest.raises(ValueError, match="perturbed copies"):
         softfold.design("EPFL", robustness=10**9)
     with pytest.raises(ValueError, match="paper model"):
         softfold.predict("EPFL", model="hardware")
