@@ -255,9 +255,27 @@ fn an_h_is_cut_into_the_fewest_chains_that_meet_both() {
             args.extend(["--config", config.to_str().unwrap()]);
         }
         args.extend(["--out", out.to_str().unwrap()]);
-        succeed(&args);
-        read(&out.join("prediction.json"))
+        let stderr = succeed(&args);
+        let p = read(&out.join("prediction.json"));
+        assert!(
+            !stderr.contains("hint: "),
+            "several chains need no hint: {stderr}"
+        );
+        p
     };
+    // One chain misses, and says that several may not.
+    let one = dir.path().join("one");
+    let stderr = succeed(&[
+        "design",
+        h,
+        "--predict-only",
+        "--out",
+        one.to_str().unwrap(),
+    ]);
+    assert!(
+        stderr.contains("hint: one chain misses the tolerances here; --chains 3"),
+        "{stderr}"
+    );
     let p = predict("3", Some(&weak), "three");
     assert_eq!(p["chains"].as_array().unwrap().len(), 3);
     assert!(p["verification"]["within_tolerances"].as_bool().unwrap());

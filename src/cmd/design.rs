@@ -161,7 +161,21 @@ pub fn run(args: Args) -> Result<()> {
     }
     print_summary(&designed, &job.cfg, &dir, total_s);
     print_warnings(&designed.run.warnings);
+    let score = &designed.run.verified.score;
+    print_chains_hint(&job.cfg, (score.hausdorff_pitch, score.iou));
     Ok(())
+}
+
+/// Where one chain of the paper's cells misses a tolerance, says that several chains may not:
+/// the way out of a stroke walked twice or a turn beyond the cells' folds.
+pub(crate) fn print_chains_hint(cfg: &DesignConfig, (hausdorff_pitch, iou): (f64, f64)) {
+    if cfg.sim.model.is_paper() && !cfg.within_tolerance(hausdorff_pitch, iou) {
+        eprintln!(
+            "hint: one chain misses the tolerances here; --chains 3 lets the design cut the target \
+             into up to three chains where one cannot fold it (a stroke walked twice, a turn \
+             beyond the cells' folds)"
+        );
+    }
 }
 
 /// A design error in this command's words: with the flag that fixes it.

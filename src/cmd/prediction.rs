@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use anyhow::Result;
 
-use super::design::{print_warnings, with_flags};
+use super::design::{print_chains_hint, print_warnings, with_flags};
 use super::output::{check_destinations, write_each};
 use super::{progress, workers};
 use crate::cmd::stdout::outln;
@@ -52,6 +52,8 @@ pub fn run(
     }
     print_summary(&prediction, cfg, dir, total_s);
     print_warnings(&prediction.warnings);
+    let score = &prediction.score;
+    print_chains_hint(cfg, (score.hausdorff_pitch, score.iou));
     Ok(())
 }
 
