@@ -142,9 +142,10 @@ fn two_shapes_are_two_chains_and_fold_back_into_place() {
 }
 
 /// The two bars of four cells, designed by a short search with `--robustness` copies: without a
-/// spread every copy is the design, each chain folded again and laid where the assembly lays it,
-/// so their union scores as the design's verification; with the default spread each chain of a
-/// copy draws its own, and the copies are the same for any `--jobs`.
+/// spread every copy is the design, each chain folded again (or predicted by the fold table) and
+/// laid where the assembly lays it, so their union scores as the design's verification; with the
+/// default spread each chain of a copy draws its own, and the copies are the same for any
+/// `--jobs`.
 #[test]
 fn an_assemblys_copies_are_its_chains_fabricated_each_on_its_own() {
     let dir = tempfile::tempdir().unwrap();
@@ -186,8 +187,14 @@ fn an_assemblys_copies_are_its_chains_fabricated_each_on_its_own() {
         d
     };
     let d = design("none", format!("{{{quick}, {no_spread}}}"), "2");
-    let (v, r) = (&d["verification"], &d["robustness"]);
+    let (v, r) = (&d["verification"], &d["robustness"]["simulated"]);
     assert_eq!(r["copies"], 3);
+    // The fold table's copies are the design too: each chain's prediction laid onto its fold.
+    let e = &d["robustness"]["estimate"];
+    assert_eq!(e["copies"], 500);
+    assert!((num(&e["median_iou"]) - num(&v["iou"])).abs() < 1e-9, "{e}");
+    assert!((num(&e["median_hausdorff_pitch"]) - num(&v["hausdorff_pitch"])).abs() < 1e-9);
+    assert_eq!(e["within"] == 500, v["within_tolerances"] == true);
     for copy in r["per_copy"].as_array().unwrap() {
         for key in ["hausdorff_pitch", "iou"] {
             assert!(
@@ -218,7 +225,7 @@ fn an_assemblys_copies_are_its_chains_fabricated_each_on_its_own() {
         one["robustness"], two_jobs["robustness"],
         "the same for any --jobs"
     );
-    let r = &one["robustness"];
+    let r = &one["robustness"]["simulated"];
     let copies = r["per_copy"].as_array().unwrap();
     let within = copies
         .iter()

@@ -304,12 +304,18 @@ class Assembly(_Report):
         return self.report["verification"]["within_tolerances"]
 
     @property
+    def success_estimate(self) -> float:
+        """The fold table's estimate of the fraction of fabricated copies of the assembly (every
+        chain drawn from ``parameters.spread`` on its own) whose union folds within both
+        tolerances; every assembly has it."""
+        return self.report["robustness"]["estimate"]["within_fraction"]
+
+    @property
     def robustness_fraction(self) -> Optional[float]:
-        """Fraction of the simulated fabricated copies of the assembly (every chain drawn from
-        ``parameters.spread`` on its own) whose union is within both tolerances (None without
-        copies)."""
-        copies = self.report.get("robustness")
-        return None if copies is None else copies["within_fraction"]
+        """Fraction of the simulated fabricated copies of the assembly whose union is within
+        both tolerances (None without copies)."""
+        simulated = self.report["robustness"].get("simulated")
+        return None if simulated is None else simulated["within_fraction"]
 
     @property
     def warnings(self) -> List[Dict[str, Any]]:

@@ -92,8 +92,10 @@ def test_an_assemblys_copies_are_the_clis(two_png, cli, tmp_path):
     cli("design", str(two_png), "--config", str(small), "--robustness", "2", "--out", str(out))
     written = json.loads((out / "design.json").read_text())["robustness"]
     assert design.report["robustness"] == written
-    assert len(written["per_copy"]) == 2 and len(written["per_copy"][0]["draws"]) == 2
-    assert design.robustness_fraction == written["within_fraction"]
+    simulated = written["simulated"]
+    assert len(simulated["per_copy"]) == 2 and len(simulated["per_copy"][0]["draws"]) == 2
+    assert design.robustness_fraction == simulated["within_fraction"]
+    assert design.success_estimate == written["estimate"]["within_fraction"]
 
 
 def test_what_several_chains_refuse_is_a_value_error():

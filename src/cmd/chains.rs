@@ -17,7 +17,7 @@ use softfold::design::chains::pictures::assembly_pictures;
 use softfold::design::chains::report::AssemblyReport;
 use softfold::design::chains::score::AssemblyScore;
 use softfold::design::chains::{design_chains, predict_chains, Assembly, ChainFold};
-use softfold::design::robustness::RobustnessConfig;
+use softfold::design::robustness::{CopyScores, RobustnessConfig};
 use softfold::design::{CancelFlag, DesignConfig, DesignWarning, Reporter};
 use softfold::shape::Shapes;
 use softfold::sim::Backend;
@@ -104,12 +104,19 @@ pub fn run(request: ChainsRun, (dir, inputs): (&Path, &[&Path])) -> Result<()> {
         outln!("{}", serde_json::to_string_pretty(&report)?);
     }
     print_summary(&assembly, cfg, dir);
+    eprintln!("{}", estimate_line(&assembly.estimate));
     if let Some((r, seconds)) = &robustness {
         let chains = r.misses_at_chain.iter().enumerate();
         let misses = chains.map(|(k, &n)| (format!("chain {}", k + 1), n));
+        let inside = if r.estimate_inside_interval {
+            "inside"
+        } else {
+            "outside"
+        };
+        let about = format!("; the fold table's estimate lies {inside} it");
         eprintln!(
             "{} ({seconds:.1} s)",
-            copy_scores_line(&r.scores, "", misses)
+            copy_scores_line(&r.scores, &about, misses)
         );
     }
     for (k, c) in assembly.chains.iter().enumerate() {
@@ -119,6 +126,20 @@ pub fn run(request: ChainsRun, (dir, inputs): (&Path, &[&Path])) -> Result<()> {
     }
     print_warnings(&assembly.warnings);
     Ok(())
+}
+
+/// The summary line of the fold table's estimate of the assembly's success.
+fn estimate_line(e: &CopyScores) -> String {
+    let [lo, hi] = e.interval_95;
+    format!(
+        "success under the spread, by the fold table: {:.1} % of {} copies of the assembly \
+         within both tolerances (95 %: {:.1} to {:.1} %; every chain drawn on its own; release \
+         bends and damping are left to --robustness)",
+        100.0 * e.within_fraction,
+        e.copies,
+        100.0 * lo,
+        100.0 * hi
+    )
 }
 
 /// A chain's own design's warnings.

@@ -197,6 +197,21 @@ pub fn predicted_scores(
         .collect())
 }
 
+/// Where the fold table predicts each of `draws`'s copies of `judged` (only their softness and
+/// force factors count), laid onto the judged fold as [`estimate`] lays them before it scores
+/// them: cell centres in target units, y up.
+pub fn predicted_copies(
+    search: &Search,
+    judged: Judged,
+    draws: &[SpreadDraw],
+) -> Result<Vec<Vec<[f64; 2]>>, DesignError> {
+    let copies = CopyModel::new(search, judged)?;
+    draws
+        .par_iter()
+        .map(|d| Ok(copies.laid_copy(d)?.0))
+        .collect()
+}
+
 /// Rounds of the placement search a copy outside a tolerance is placed anew by: its finest
 /// alone. On E's design, one round, two and the full search from the least-squares pose
 /// estimate 42, 42 and 43 % of 300 copies within both tolerances, none 19 %

@@ -133,6 +133,9 @@ pub const ESTIMATE_STREAM: u64 = 2;
 /// The stream of the simulated copies of an assembly's first chain; chain `k` (from 0) draws
 /// from this plus `k`, so each chain of a copy is fabricated on its own.
 pub const ASSEMBLY_COPIES_STREAM: u64 = 16;
+/// The stream of the fold table's estimate for an assembly's first chain, chain `k` this plus
+/// `k` (at most [`MAX_CHAINS`](super::chains::MAX_CHAINS) chains, so no stream is shared).
+pub const ASSEMBLY_ESTIMATE_STREAM: u64 = ASSEMBLY_COPIES_STREAM + 64;
 
 /// `count` draws for a chain of `cells` cells, in order from `seed` and `stream`: the same
 /// arguments give the same draws, so every candidate of one length is judged on the same copies.

@@ -29,6 +29,8 @@ pub struct AssemblyRobustness {
     #[serde(flatten)]
     pub scores: CopyScores,
     pub seed: u64,
+    /// Whether the fold table's estimate of the assembly's success lies inside `interval_95`.
+    pub estimate_inside_interval: bool,
     /// For every chain, how many copies outside the tolerances miss most next to one of its
     /// cells.
     pub misses_at_chain: Vec<usize>,
@@ -112,8 +114,11 @@ pub fn assembly_robustness(
     for k in per_copy.iter().filter_map(|c| c.missing_at_chain) {
         misses_at_chain[k] += 1;
     }
+    let scores = CopyScores::of(&scores, cfg.tolerances);
+    let [lo, hi] = scores.interval_95;
     Ok(AssemblyRobustness {
-        scores: CopyScores::of(&scores, cfg.tolerances),
+        estimate_inside_interval: (lo..=hi).contains(&assembly.estimate.within_fraction),
+        scores,
         seed: cfg.seed,
         misses_at_chain,
         per_copy,

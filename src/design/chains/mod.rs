@@ -14,6 +14,7 @@
 //! are designed again near one pitch ([`one_pitch`]).
 pub mod copies;
 mod cut;
+mod estimate;
 mod ladder;
 pub mod laid;
 pub mod one_pitch;
@@ -31,9 +32,11 @@ use crate::sim::{Backend, Sequence};
 
 use super::layout::Layout;
 use super::predict::Prediction;
+use super::robustness::CopyScores;
 use super::verify::ShapeScore;
 use super::warnings::{overlap_warning, tolerance_warning};
 use super::{DesignConfig, DesignError, DesignRun, DesignWarning, Reporter};
+use estimate::assembly_estimate;
 pub use ladder::Attempt;
 use laid::Laid;
 use one_pitch::OnePitch;
@@ -149,6 +152,9 @@ pub struct Assembly {
     pub scale: f64,
     /// The union of every chain against the whole target.
     pub score: AssemblyScore,
+    /// The fold table's estimate of how often a fabricated copy's union meets both tolerances
+    /// under the spread ([`DesignConfig::estimate_samples`] copies).
+    pub estimate: CopyScores,
     /// Whether nothing was simulated: every chain is the fold table's prediction.
     pub predicted_only: bool,
     /// The separate shapes designed again near one pitch, where their own pitches' union
@@ -231,6 +237,8 @@ fn assemble(
             score,
         })
         .collect();
+    let pitch = union.score.pitch_target;
+    let estimate = assembly_estimate(&chains, (scale, pitch), (&shapes.whole, cfg), model)?;
     let warnings = assembly_warnings(cfg, &union.score);
     Ok(Assembly {
         chains,
@@ -238,6 +246,7 @@ fn assemble(
         max_chains,
         scale,
         score: union.score,
+        estimate,
         predicted_only: simulate.is_none(),
         one_pitch,
         warnings,

@@ -10,6 +10,8 @@ use super::super::fabrication::CellFabrication;
 use super::super::report::{
     fabrication, DesignReport, PredictionReport, DESIGN_FORMAT_VERSION, PREDICTION_FORMAT_VERSION,
 };
+use super::super::robustness::CopyScores;
+use super::super::spread::FabricationSpread;
 use super::super::verify::ShapeScore;
 use super::super::{DesignConfig, DesignError, DesignWarning};
 use super::copies::AssemblyRobustness;
@@ -45,10 +47,20 @@ pub struct AssemblyReport<'a> {
     #[serde(skip_serializing_if = "Option::is_none")]
     one_pitch: Option<&'a OnePitch>,
     warnings: &'a [DesignWarning],
-    /// The assembly's fabricated copies, simulated (`--robustness K`); absent without.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    robustness: Option<&'a AssemblyRobustness>,
+    /// How often the assembly survives fabrication: the fold table's estimate, and with
+    /// `--robustness K` the simulated copies.
+    robustness: RobustnessReport<'a>,
     timing: Timing,
+}
+
+#[derive(Serialize)]
+struct RobustnessReport<'a> {
+    spread: &'a FabricationSpread,
+    target_success: f64,
+    /// The fold table's estimate (`copies` is its samples).
+    estimate: &'a CopyScores,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    simulated: Option<&'a AssemblyRobustness>,
 }
 
 #[derive(Serialize)]
@@ -222,7 +234,12 @@ impl<'a> AssemblyReport<'a> {
                 .collect(),
             one_pitch: assembly.one_pitch.as_ref(),
             warnings: &assembly.warnings,
-            robustness: None,
+            robustness: RobustnessReport {
+                spread: &cfg.spread,
+                target_success: cfg.target_success,
+                estimate: &assembly.estimate,
+                simulated: None,
+            },
             timing: Timing {
                 total_s: assembly.total_s,
                 robustness_s: None,
@@ -233,7 +250,10 @@ impl<'a> AssemblyReport<'a> {
     /// The report with the assembly's simulated copies and the seconds they took.
     pub fn with_robustness(self, copies: Option<&'a (AssemblyRobustness, f64)>) -> Self {
         Self {
-            robustness: copies.map(|(r, _)| r),
+            robustness: RobustnessReport {
+                simulated: copies.map(|(r, _)| r),
+                ..self.robustness
+            },
             timing: Timing {
                 robustness_s: copies.map(|&(_, s)| s),
                 ..self.timing
