@@ -392,6 +392,11 @@ fn bench_corpus_counts_the_chains() {
     let r = read(&report);
     assert_eq!(r["rows"][0]["chains"], 2);
     assert_eq!(r["rows"][0]["outcome"], "assembled");
+    // The assembly's success under the spread is the fold table's estimate for its union.
+    let success = num(&r["rows"][0]["success_under_spread"]);
+    assert!((0.0..=1.0).contains(&success), "{success}");
+    let robust = success >= 0.9 && r["rows"][0]["success"] == true;
+    assert_eq!(r["robust_succeeded"], usize::from(robust));
 }
 
 /// Bad requests are refused in one line before any work.

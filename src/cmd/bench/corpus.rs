@@ -83,12 +83,10 @@ struct CorpusReport<'a> {
     /// Targets within both tolerances, of all targets (refused ones included).
     success_rate: f64,
     /// Targets within both tolerances whose fabricated copies the fold table expects to fold
-    /// within them at least `parameters.target_success` of the time, and their share of all
-    /// targets; absent with several chains, whose assemblies have no such estimate.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    robust_succeeded: Option<usize>,
-    #[serde(skip_serializing_if = "Option::is_none")]
-    robust_success_rate: Option<f64>,
+    /// within them at least `parameters.target_success` of the time (an assembly's: its union),
+    /// and their share of all targets.
+    robust_succeeded: usize,
+    robust_success_rate: f64,
     rows: &'a [CorpusRow],
 }
 
@@ -177,26 +175,24 @@ pub fn run(args: CorpusArgs) -> Result<()> {
         designed - succeeded,
         designed - succeeded - fold_missed
     );
-    let robust_succeeded = (args.chains == 1).then(|| {
-        rows.iter()
-            .filter(|r| r.robust_success(cfg.target_success))
-            .count()
-    });
-    let robust_success_rate = robust_succeeded.map(|n| n as f64 / rows.len() as f64);
-    match robust_succeeded {
-        Some(n) => outln!(
-            "Within both tolerances and expected by the fold table to stay so for at least {:.0} % of \
-             fabricated copies ({}): {n} of {} targets ({:.0} %).",
-            100.0 * cfg.target_success,
-            cfg.spread.describe(),
-            rows.len(),
-            100.0 * n as f64 / rows.len() as f64
-        ),
-        None => outln!(
-            "Success under the fabrication spread is not estimated for assemblies of several \
-             chains (each chain's design.json has its own); `--chains 1` estimates every target."
-        ),
-    }
+    let robust_succeeded = rows
+        .iter()
+        .filter(|r| r.robust_success(cfg.target_success))
+        .count();
+    let robust_success_rate = robust_succeeded as f64 / rows.len().max(1) as f64;
+    outln!(
+        "Within both tolerances and expected by the fold table to stay so for at least {:.0} % of \
+         fabricated copies ({}{}): {robust_succeeded} of {} targets ({:.0} %).",
+        100.0 * cfg.target_success,
+        cfg.spread.describe(),
+        if args.chains > 1 {
+            "; an assembly's copies every chain drawn on its own, their union scored"
+        } else {
+            ""
+        },
+        rows.len(),
+        100.0 * robust_success_rate
+    );
     if args.chains > 1 {
         let used: Vec<usize> = rows.iter().filter_map(|r| r.chains).collect();
         outln!("{}", chains_used(&used, args.chains));

@@ -63,6 +63,9 @@ pub(super) struct Assembled {
     pub predicted_iou: Option<f64>,
     /// Both tolerances met by the union (and, when simulated, verified).
     pub success: bool,
+    /// The fold table's estimate of how often fabricated copies' union folds within both
+    /// tolerances.
+    pub success_under_spread: f64,
     /// Whether nothing was simulated.
     #[serde(skip_serializing_if = "std::ops::Not::not")]
     pub predict_only: bool,
@@ -123,6 +126,7 @@ impl Assembled {
             overlap_pitch: assembly.score.overlap.map(|o| o.depth_pitch),
             predicted_iou,
             success: assembly.score.within_tolerances,
+            success_under_spread: assembly.estimate.within_fraction,
             predict_only: assembly.predicted_only,
             near_tolerance: assembly
                 .predicted_only
@@ -146,12 +150,13 @@ impl Assembled {
             (false, None) => "- | ".into(),
         };
         format!(
-            "{} | {} | {:.3} | {:.3} | {entropy} | {predicted}- | {wall_s:.1} | {} |",
+            "{} | {} | {:.3} | {:.3} | {entropy} | {predicted}- | {wall_s:.1} | {} | {:.2} |",
             self.chains,
             self.cells,
             self.hausdorff_pitch,
             self.iou,
-            if self.success { "yes" } else { "no" }
+            if self.success { "yes" } else { "no" },
+            self.success_under_spread
         )
     }
 }

@@ -143,13 +143,14 @@ impl CorpusRow {
     }
 
     /// Within both tolerances, and expected to stay so under the spread at least `target` of the
-    /// time (an assembly of several chains carries no estimate of its own).
+    /// time.
     pub(super) fn robust_success(&self, target: f64) -> bool {
         self.success()
             && match &self.outcome {
                 Outcome::Designed(d) => d.success_under_spread >= target,
                 Outcome::Predicted(p) => p.success_under_spread >= target,
-                Outcome::Assembled(_) | Outcome::Refused { .. } => false,
+                Outcome::Assembled(a) => a.success_under_spread >= target,
+                Outcome::Refused { .. } => false,
             }
     }
 
@@ -232,8 +233,7 @@ fn verdict_word(success: bool, layout_can_succeed: bool) -> &'static str {
 pub(super) fn table_row(row: &CorpusRow, wall_s: f64, predict_only: bool) -> String {
     let path = row.path.as_ref().map_or("-".into(), PathSummary::describe);
     match &row.outcome {
-        // An assembly of several chains carries no estimate of its own.
-        Outcome::Assembled(a) => format!("| {} | {path} | {} - |", row.target, a.table_cells(wall_s)),
+        Outcome::Assembled(a) => format!("| {} | {path} | {}", row.target, a.table_cells(wall_s)),
         Outcome::Designed(d) => format!(
             "| {} | {path} | 1 | {} | {:.3} | {:.3} | {:.2} | {:.3} | {:.3} | {wall_s:.1} | {} | {:.2} |",
             row.target,
