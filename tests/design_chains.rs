@@ -399,6 +399,44 @@ fn bench_corpus_counts_the_chains() {
     assert_eq!(r["robust_succeeded"], usize::from(robust));
 }
 
+/// The corpus's serif E cut into two chains: the union meets both tolerances on the IoU bound
+/// (0.700), and the fold table's estimate for its copies' union is short of the 90 % asked, which
+/// the prediction warns of in the estimate's own numbers.
+#[test]
+fn an_assembly_short_of_the_target_success_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("serif-E");
+    let stderr = succeed(&[
+        "design",
+        "targets/corpus/serif-E.png",
+        "--chains",
+        "3",
+        "--cells",
+        "20",
+        "--predict-only",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let p = read(&out.join("prediction.json"));
+    assert!(p["verification"]["within_tolerances"].as_bool().unwrap());
+    let estimate = &p["robustness"]["estimate"];
+    let fraction = num(&estimate["within_fraction"]);
+    assert!(fraction < 0.9, "{estimate}");
+    let warning = p["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|w| w["kind"] == "assembly_below_target_success")
+        .unwrap_or_else(|| panic!("{}", p["warnings"]));
+    assert_eq!(num(&warning["estimated"]), fraction);
+    let below = num(&warning["below_iou"]) * num(&estimate["copies"]);
+    assert!((below - num(&estimate["below_iou"])).abs() < 1e-9);
+    assert!(
+        stderr.contains("of the assembly's fabricated copies to fold within both tolerances"),
+        "{stderr}"
+    );
+}
+
 /// Bad requests are refused in one line before any work.
 #[test]
 fn chains_flags_are_checked() {

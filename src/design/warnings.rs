@@ -80,6 +80,15 @@ pub enum DesignWarning {
     /// The fold table expects fewer fabricated copies than the target success to fold within
     /// both tolerances under the fabrication spread, and says where they miss.
     BelowTargetSuccess(SuccessShortfall),
+    /// The fold table expects fewer fabricated copies of an assembly than `target_success` to
+    /// fold within both tolerances as a union (`estimated`; `below_iou` and `above_hausdorff`
+    /// are fractions of the copies); each chain's own design names its limiting cells.
+    AssemblyBelowTargetSuccess {
+        estimated: f64,
+        target_success: f64,
+        below_iou: f64,
+        above_hausdorff: f64,
+    },
 }
 
 /// A screened candidate that verified far worse than it screened.
@@ -240,6 +249,22 @@ impl fmt::Display for DesignWarning {
                 Ok(())
             }
             DesignWarning::BelowTargetSuccess(shortfall) => shortfall.fmt(f),
+            DesignWarning::AssemblyBelowTargetSuccess {
+                estimated,
+                target_success,
+                below_iou,
+                above_hausdorff,
+            } => write!(
+                f,
+                "the fold table expects {:.0} % of the assembly's fabricated copies to fold within \
+                 both tolerances as a union, fewer than the {:.0} % asked: {:.0} % of them cover \
+                 too little (IoU), {:.0} % stray too far (Hausdorff); each chain's own warning \
+                 names the cells that matter most",
+                100.0 * estimated,
+                100.0 * target_success,
+                100.0 * below_iou,
+                100.0 * above_hausdorff
+            ),
         }
     }
 }

@@ -151,6 +151,21 @@ fn worded(w: &DesignWarning, places: &Places) -> PageWarning {
             ),
             Vec::new(),
         ),
+        DesignWarning::AssemblyBelowTargetSuccess {
+            estimated,
+            target_success,
+            ..
+        } => (
+            "assembly_below_target_success",
+            format!(
+                "Of fabricated copies of the chains (softness, magnets and release varied), the \
+                 fold table expects {:.0} % to fold within both tolerances together, fewer than \
+                 the {:.0} % asked; each chain's own warnings name its cells that matter most.",
+                100.0 * estimated,
+                100.0 * target_success
+            ),
+            Vec::new(),
+        ),
         DesignWarning::NotSettled { steps } => (
             "not_settled",
             format!(

@@ -239,7 +239,7 @@ fn assemble(
         .collect();
     let pitch = union.score.pitch_target;
     let estimate = assembly_estimate(&chains, (scale, pitch), (&shapes.whole, cfg), model)?;
-    let warnings = assembly_warnings(cfg, &union.score);
+    let warnings = assembly_warnings(cfg, &union.score, &estimate);
     Ok(Assembly {
         chains,
         shapes: shapes_out,
@@ -294,9 +294,14 @@ fn pose_of(chain: &Chain, placed: &Placed, scale: f64) -> Option<RigidMotion> {
     kabsch(&simulated, &placed.centres_whole).ok()
 }
 
-/// What the assembly's report warns of: a fit outside the tolerances, and chains whose cells
-/// overlap deeper than [`OVERLAP_WARNING_PITCH`].
-fn assembly_warnings(cfg: &DesignConfig, score: &AssemblyScore) -> Vec<DesignWarning> {
+/// What the assembly's report warns of: a fit outside the tolerances, chains whose cells
+/// overlap deeper than [`OVERLAP_WARNING_PITCH`], and an `estimate` of fewer copies within both
+/// than [`DesignConfig::target_success`] (for a fit within them).
+fn assembly_warnings(
+    cfg: &DesignConfig,
+    score: &AssemblyScore,
+    estimate: &CopyScores,
+) -> Vec<DesignWarning> {
     let fit = ShapeScore {
         centers_target: Vec::new(),
         cell_radius_target: 0.0,
@@ -313,8 +318,19 @@ fn assembly_warnings(cfg: &DesignConfig, score: &AssemblyScore) -> Vec<DesignWar
         .overlap
         .filter(|o| o.depth_pitch > OVERLAP_WARNING_PITCH)
         .map(|o| overlap_warning([o.chains[0] + 1, o.chains[1] + 1], o.depth_pitch));
+    let copies = estimate.copies.max(1) as f64;
+    let short =
+        (score.within_tolerances && estimate.within_fraction < cfg.target_success).then(|| {
+            DesignWarning::AssemblyBelowTargetSuccess {
+                estimated: estimate.within_fraction,
+                target_success: cfg.target_success,
+                below_iou: estimate.below_iou as f64 / copies,
+                above_hausdorff: estimate.above_hausdorff as f64 / copies,
+            }
+        });
     tolerance_warning(cfg, &fit)
         .into_iter()
         .chain(overlap)
+        .chain(short)
         .collect()
 }
