@@ -270,15 +270,11 @@ impl Several<'_> {
             let model = FoldModel::builtin_for(self.cfg.sim.model)?;
             let reporter = progress.reporter();
             let assembly = pool.install(|| self.assemble(model, &reporter))?;
-            if self.copies.copies == 0 {
-                return Ok::<_, DesignError>((assembly, None));
-            }
-            let started = Instant::now();
             let designed = (&self.shapes.whole, self.cfg);
             let copies = pool.install(|| {
                 assembly_robustness(&assembly, designed, backend, self.copies, &reporter)
             })?;
-            Ok((assembly, Some((copies, started.elapsed().as_secs_f64()))))
+            Ok::<_, DesignError>((assembly, copies))
         })?
         .map_err(value_error)?;
         let report = AssemblyReport::new(&assembly, self.shapes, self.cfg, backend)

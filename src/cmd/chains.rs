@@ -2,7 +2,6 @@
 //! (or predicted, with `--predict-only`), their assembly scored, written and summarized
 //! (`softfold::design::chains`).
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 use anyhow::Result;
 
@@ -76,17 +75,17 @@ pub fn run(request: ChainsRun, (dir, inputs): (&Path, &[&Path])) -> Result<()> {
         }
     });
     let assembly = assembly.map_err(with_flags)?;
-    let robustness = (request.copies.copies > 0)
-        .then(|| {
-            let started = Instant::now();
-            let designed = (&shapes.whole, cfg);
-            let copies = request.copies;
-            pool.install(|| {
-                assembly_robustness(&assembly, designed, request.backend, copies, &reporter)
-            })
-            .map(|r| (r, started.elapsed().as_secs_f64()))
+    let designed = (&shapes.whole, cfg);
+    let robustness = pool
+        .install(|| {
+            assembly_robustness(
+                &assembly,
+                designed,
+                request.backend,
+                request.copies,
+                &reporter,
+            )
         })
-        .transpose()
         .map_err(with_flags)?;
     bar.finish_and_clear();
     let report = AssemblyReport::new(&assembly, shapes, cfg, request.backend)?
@@ -108,16 +107,8 @@ pub fn run(request: ChainsRun, (dir, inputs): (&Path, &[&Path])) -> Result<()> {
     if let Some((r, seconds)) = &robustness {
         let chains = r.misses_at_chain.iter().enumerate();
         let misses = chains.map(|(k, &n)| (format!("chain {}", k + 1), n));
-        let inside = if r.estimate_inside_interval {
-            "inside"
-        } else {
-            "outside"
-        };
-        let about = format!("; the fold table's estimate lies {inside} it");
-        eprintln!(
-            "{} ({seconds:.1} s)",
-            copy_scores_line(&r.scores, &about, misses)
-        );
+        let line = copy_scores_line(&r.scores, r.estimate_inside_interval, misses);
+        eprintln!("{line} ({seconds:.1} s)");
     }
     for (k, c) in assembly.chains.iter().enumerate() {
         for w in own_warnings(&c.chain.fold) {

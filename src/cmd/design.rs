@@ -105,11 +105,6 @@ pub fn run(args: Args) -> Result<()> {
         if !job.cfg.sim.model.is_paper() {
             bail!("a design of several chains (--chains, or a target of several shapes) is the paper model's; --model hardware designs one chain");
         }
-        if args.robustness > 0 && args.predict_only {
-            bail!(
-                "--robustness simulates copies of a design; a prediction (--predict-only) has none"
-            );
-        }
         let request = ChainsRun {
             shapes: &shapes,
             cfg: &job.cfg,
@@ -341,15 +336,10 @@ pub(crate) fn estimate_line(e: &SuccessEstimate) -> String {
 
 /// The summary line of the simulated copies.
 fn copies_line(r: &Robustness) -> String {
-    let estimate = if r.estimate_inside_interval {
-        "inside"
-    } else {
-        "outside"
-    };
     let cells = r.misses_at_cell.iter().enumerate();
     let mut line = copy_scores_line(
         &r.scores,
-        &format!("; the fold table's estimate lies {estimate} it"),
+        r.estimate_inside_interval,
         cells.map(|(i, &n)| (format!("cell {i}"), n)),
     );
     if r.clamped_softness_values > 0 {
@@ -361,15 +351,21 @@ fn copies_line(r: &Robustness) -> String {
     line
 }
 
-/// The summary line of simulated copies' `scores` (`about_interval` added inside the
-/// interval's brackets), with the parts the misses lie most at (`misses`: each part's count).
+/// The summary line of simulated copies' `scores`, whether the fold table's estimate lies
+/// inside their interval (`estimate_inside`), and the parts the misses lie most at (`misses`:
+/// each part's count).
 pub(crate) fn copy_scores_line(
     scores: &CopyScores,
-    about_interval: &str,
+    estimate_inside: bool,
     misses: impl Iterator<Item = (String, usize)>,
 ) -> String {
     let f = |x: Option<f64>| x.map_or("-".into(), |x| format!("{x:.3}"));
     let [lo, hi] = scores.interval_95;
+    let about_interval = if estimate_inside {
+        "; the fold table's estimate lies inside it"
+    } else {
+        "; the fold table's estimate lies outside it"
+    };
     let mut line = format!(
         "simulated copies: {}/{} within both tolerances ({:.0} %, 95 %: {:.0} to {:.0} %\
          {about_interval}); Hausdorff median {}, worst {} pitch; IoU median {}, worst {}",

@@ -9,6 +9,8 @@
 //! ([`ASSEMBLY_COPIES_STREAM`] plus its index) before anything is folded; the folds of all copies
 //! and chains then run in parallel and are collected in order, so the result does not depend on
 //! the number of threads.
+use std::time::Instant;
+
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -61,9 +63,25 @@ pub struct AssemblyCopy {
 
 /// Folds `cfg.copies` fabricated copies of every chain of `assembly` (designed with `design`
 /// against `whole`) on `backend`, lays each where the assembly lays it and scores every copy's
-/// union. `progress` is told of every chain's fold, step by step, as [`Stage::Robustness`]; once
-/// it is cancelled, [`DesignError::Cancelled`].
+/// union; returns them with the seconds they took, or `None` when no copies are asked for.
+/// `progress` is told of every chain's fold, step by step, as [`Stage::Robustness`]; once it is
+/// cancelled, [`DesignError::Cancelled`].
 pub fn assembly_robustness(
+    assembly: &Assembly,
+    designed: (&Target, &DesignConfig),
+    backend: Backend,
+    cfg: &RobustnessConfig,
+    progress: &Reporter,
+) -> Result<Option<(AssemblyRobustness, f64)>, DesignError> {
+    if cfg.copies == 0 {
+        return Ok(None);
+    }
+    let started = Instant::now();
+    let copies = simulated_copies(assembly, designed, backend, cfg, progress)?;
+    Ok(Some((copies, started.elapsed().as_secs_f64())))
+}
+
+fn simulated_copies(
     assembly: &Assembly,
     (whole, design): (&Target, &DesignConfig),
     backend: Backend,
