@@ -1,7 +1,8 @@
 //! Several chains (`softfold design TARGET --chains K`, a target of several shapes): a picture of
 //! two shapes is designed one chain per shape and `softfold simulate` folds both back to where
 //! the assembly lays them; an H is cut into the fewest chains the fold table says meet both
-//! tolerances; EPFL is four chains, each the letter's own; `bench corpus --chains` counts them.
+//! tolerances, and climbs further for the target success; EPFL is four chains, each the letter's
+//! own; `bench corpus --chains` counts them.
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -248,7 +249,8 @@ fn an_assemblys_copies_are_its_chains_fabricated_each_on_its_own() {
 /// 1.5 N it is cut into three, one count after another: one and two are predicted to miss,
 /// three to meet both tolerances, with no stroke walked twice; with up to two it stays short of
 /// them. With the 3 N fallback, whose like folds turn further, two chains meet both (each
-/// chain of the shape at 3 N), and two is the fewest.
+/// chain of the shape at 3 N), but laid side by side they overlap by more than a quarter pitch:
+/// the ladder expects none of their copies to lie as planned and takes the three.
 #[test]
 fn an_h_is_cut_into_the_fewest_chains_that_meet_both() {
     let dir = tempfile::tempdir().unwrap();
@@ -302,13 +304,140 @@ fn an_h_is_cut_into_the_fewest_chains_that_meet_both() {
     assert_eq!(p["chains"].as_array().unwrap().len(), 2);
     assert!(!p["verification"]["within_tolerances"].as_bool().unwrap());
     let p = predict("3", None, "fallback");
-    let chains = p["chains"].as_array().unwrap();
-    assert_eq!(chains.len(), 2);
-    assert!(p["verification"]["within_tolerances"].as_bool().unwrap());
+    let two = &p["shapes"][0]["attempts"][1];
+    assert!(two["predicted"]["within_tolerances"].as_bool().unwrap());
+    assert_eq!(two["magnet_force_n"], 3.0);
     assert!(
-        chains.iter().all(|c| c["magnet_force_n"] == 3.0),
-        "{chains:?}"
+        num(&two["predicted"]["overlap"]["depth_pitch"]) > 0.25,
+        "{two}"
     );
+    assert_eq!(p["chains"].as_array().unwrap().len(), 3);
+    assert!(p["verification"]["within_tolerances"].as_bool().unwrap());
+    let overlap = p["verification"]["overlap"]["depth_pitch"]
+        .as_f64()
+        .unwrap_or(0.0);
+    assert!(overlap <= 0.25, "chains overlap by {overlap} pitch");
+}
+
+/// The ladder climbs for success, not only for the tolerances: E folds within both as one chain,
+/// but where the target success is above what the fold table expects of that chain's copies,
+/// the ladder cuts it into more chains, and takes the fewest that reach the target (else the
+/// count within both tolerances of the highest expected success; chains overlapping deeply
+/// expect none). Every count within both tolerances carries its expected success; a count that
+/// misses carries none.
+#[test]
+fn a_shape_climbs_to_the_fewest_chains_expected_to_survive_the_spread() {
+    let dir = tempfile::tempdir().unwrap();
+    let predict = |target_success: f64| {
+        let config = dir.path().join(format!("{target_success}.json"));
+        std::fs::write(
+            &config,
+            format!(r#"{{"target_success": {target_success}}}"#),
+        )
+        .unwrap();
+        let out = dir.path().join(format!("{target_success}"));
+        succeed(&[
+            "design",
+            "E",
+            "--chains",
+            "3",
+            "--predict-only",
+            "--config",
+            config.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        read(&out.join("prediction.json"))
+    };
+    // (chains, within both, expected success as ranked) of every count tried, and the count
+    // chosen. Chains that overlap by more than a quarter pitch rank as expecting no success.
+    let ladder = |p: &Value| {
+        let tried: Vec<(usize, bool, Option<f64>)> = p["shapes"][0]["attempts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|a| {
+                let within = a["predicted"]["within_tolerances"].as_bool().unwrap();
+                let success = a.get("predicted_success").map(num);
+                assert_eq!(success.is_some(), within, "{a}");
+                assert!(success.is_none_or(|s| (0.0..=1.0).contains(&s)), "{a}");
+                let overlap = a["predicted"]["overlap"]["depth_pitch"].as_f64();
+                let ranked = success.map(|s| if overlap > Some(0.25) { 0.0 } else { s });
+                (a["chains"].as_u64().unwrap() as usize, within, ranked)
+            })
+            .collect();
+        (tried, p["chains"].as_array().unwrap().len())
+    };
+    let (tried, chosen) = ladder(&predict(0.9));
+    let one_chain = tried[0].2.expect("E as one chain is predicted within both");
+    if one_chain >= 0.9 {
+        assert_eq!((tried.len(), chosen), (1, 1), "{tried:?}");
+    }
+    let target = 0.999;
+    assert!(one_chain < target, "{tried:?}");
+    let (tried, chosen) = ladder(&predict(target));
+    // One chain alone, short of that success, points to several.
+    let config = dir.path().join(format!("{target}.json"));
+    let out = dir.path().join("one");
+    let stderr = succeed(&[
+        "design",
+        "E",
+        "--predict-only",
+        "--config",
+        config.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        stderr.contains("hint: one chain is expected to survive the fabrication spread in"),
+        "{stderr}"
+    );
+    assert!(tried.len() > 1, "the ladder should climb: {tried:?}");
+    let reaching = tried
+        .iter()
+        .find(|(_, within, s)| *within && s.is_some_and(|s| s >= target));
+    let most = tried
+        .iter()
+        .filter_map(|&(n, _, s)| Some((n, s?)))
+        .reduce(|a, b| if b.1 > a.1 { b } else { a });
+    let expected = reaching.map(|r| r.0).or(most.map(|m| m.0)).unwrap();
+    assert_eq!(chosen, expected, "{tried:?}");
+    if reaching.is_none() {
+        assert_eq!(
+            tried.len(),
+            3,
+            "a shape short of the target climbs to the budget: {tried:?}"
+        );
+    }
+}
+
+/// An assembly of one chain is fabricated as the chain's own design is: its first chain draws
+/// the one-chain design's copies, so the fold table's estimate for the assembly is the chain's
+/// own (the corpus's sans C, one chain on the IoU bound, with no success asked so that the
+/// ladder stops at one chain).
+#[test]
+fn an_assembly_of_one_chain_is_estimated_as_its_chain() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("any-success.json");
+    std::fs::write(&config, r#"{"target_success": 0}"#).unwrap();
+    let out = dir.path().join("sans-C");
+    succeed(&[
+        "design",
+        "targets/corpus/sans-C.png",
+        "--chains",
+        "2",
+        "--predict-only",
+        "--config",
+        config.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let p = read(&out.join("prediction.json"));
+    assert_eq!(p["chains"].as_array().unwrap().len(), 1);
+    let own = num(&p["shapes"][0]["attempts"][0]["predicted_success"]);
+    assert!(0.0 < own && own < 1.0, "{own}: too sure to compare");
+    let estimate = &p["robustness"]["estimate"];
+    assert_eq!(num(&estimate["within_fraction"]), own, "{estimate}");
 }
 
 /// EPFL: four chains, one per letter, each the letter's own prediction to the bit, and their

@@ -65,8 +65,9 @@ pub struct Args {
     #[arg(long, conflicts_with = "robustness")]
     predict_only: bool,
     /// Most chains: where one chain cannot fold the target (a stroke walked twice, a corner
-    /// sharper than a cell turns), cut it into up to K pieces, a chain each, using the fewest
-    /// that meet both tolerances. A target of several shapes gets one chain per shape at least
+    /// sharper than a cell turns, too little margin for the fabrication spread), cut it into up
+    /// to K pieces, a chain each, using the fewest that meet both tolerances at the target
+    /// success. A target of several shapes gets one chain per shape at least
     /// [default: 1].
     #[arg(long, value_name = "K", default_value_t = 1)]
     chains: usize,
@@ -157,20 +158,41 @@ pub fn run(args: Args) -> Result<()> {
     print_summary(&designed, &job.cfg, &dir, total_s);
     print_warnings(&designed.run.warnings);
     let score = &designed.run.verified.score;
-    print_chains_hint(&job.cfg, (score.hausdorff_pitch, score.iou));
+    print_chains_hint(
+        &job.cfg,
+        (score.hausdorff_pitch, score.iou),
+        designed.run.estimate.fraction,
+    );
     Ok(())
 }
 
-/// Where one chain of the paper's cells misses a tolerance, says that several chains may not:
-/// the way out of a stroke walked twice or a turn beyond the cells' folds.
-pub(crate) fn print_chains_hint(cfg: &DesignConfig, (hausdorff_pitch, iou): (f64, f64)) {
-    if cfg.sim.model.is_paper() && !cfg.within_tolerance(hausdorff_pitch, iou) {
-        eprintln!(
-            "hint: one chain misses the tolerances here; --chains 3 lets the design cut the target \
-             into up to three chains where one cannot fold it (a stroke walked twice, a turn \
-             beyond the cells' folds)"
-        );
+/// Where one chain of the paper's cells misses a tolerance, or the fold table expects fewer
+/// than the target success of its copies (`success`, a fraction) within both, says that several
+/// chains may not: the way out of a stroke walked twice or a turn beyond the cells' folds.
+pub(crate) fn print_chains_hint(
+    cfg: &DesignConfig,
+    (hausdorff_pitch, iou): (f64, f64),
+    success: f64,
+) {
+    if !cfg.sim.model.is_paper() {
+        return;
     }
+    let why = if !cfg.within_tolerance(hausdorff_pitch, iou) {
+        "one chain misses the tolerances here".to_string()
+    } else if success < cfg.target_success {
+        format!(
+            "one chain is expected to survive the fabrication spread in {:.0} % of copies here, \
+             fewer than the {:.0} % asked",
+            100.0 * success,
+            100.0 * cfg.target_success
+        )
+    } else {
+        return;
+    };
+    eprintln!(
+        "hint: {why}; --chains 3 lets the design cut the target into up to three chains where \
+         one cannot fold it (a stroke walked twice, a turn beyond the cells' folds)"
+    );
 }
 
 /// A design error in this command's words: with the flag that fixes it.

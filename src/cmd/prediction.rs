@@ -53,7 +53,11 @@ pub fn run(
     print_summary(&prediction, cfg, dir, total_s);
     print_warnings(&prediction.warnings);
     let score = &prediction.score;
-    print_chains_hint(cfg, (score.hausdorff_pitch, score.iou));
+    print_chains_hint(
+        cfg,
+        (score.hausdorff_pitch, score.iou),
+        prediction.estimate.fraction,
+    );
     Ok(())
 }
 

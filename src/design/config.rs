@@ -390,8 +390,6 @@ impl DesignConfig {
         self.rmsd_weight * rmsd_pitch + hausdorff_pitch + self.iou_weight * (1.0 - iou)
     }
 
-    /// Whether a verified fold meets both tolerances: Hausdorff distance (pitches) at most
-    /// `hausdorff_tolerance_pitch` and IoU at least `iou_tolerance`.
     /// Whether a fold (simulated or predicted) at `(hausdorff_pitch, iou)`, of which the fold
     /// table expects the fraction `success` of copies within both tolerances (`None`: not
     /// estimated), falls short of what the design asks, so that a fallback force is tried: it
@@ -405,6 +403,8 @@ impl DesignConfig {
             || success.is_some_and(|s| s < self.target_success)
     }
 
+    /// Whether a verified fold meets both tolerances: Hausdorff distance (pitches) at most
+    /// `hausdorff_tolerance_pitch` and IoU at least `iou_tolerance`.
     pub fn within_tolerance(&self, hausdorff_pitch: f64, iou: f64) -> bool {
         within_tolerances(
             (hausdorff_pitch, iou),

@@ -216,7 +216,7 @@ pub fn predicted_copies(
 /// alone. On E's design, one round, two and the full search from the least-squares pose
 /// estimate 42, 42 and 43 % of 300 copies within both tolerances, none 19 %
 /// (docs/design-method.md#the-fold-tables-estimate).
-const REPLACEMENT_ROUNDS: usize = 1;
+pub(super) const REPLACEMENT_ROUNDS: usize = 1;
 
 /// One copy's score: (Hausdorff distance in pitches, IoU), and the values clamped.
 type CopyScore = ((f64, f64), usize);

@@ -64,7 +64,7 @@ impl PlacementGoal {
 const PLACEMENT_STEPS: [f64; 4] = [0.1, 0.1, 0.05, 0.03];
 
 /// Rounds of the placement search: its finest shift is 0.1 / 2^3 pitch.
-const PLACEMENT_ROUNDS: usize = 4;
+pub(super) const PLACEMENT_ROUNDS: usize = 4;
 
 /// A pose of a chain about its centroid: shift (target units), turn (rad) and scale factor.
 type Pose = [f64; 4];

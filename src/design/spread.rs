@@ -130,12 +130,24 @@ impl SpreadDraw {
 /// copies, and the fold table's estimates.
 pub const COPIES_STREAM: u64 = 1;
 pub const ESTIMATE_STREAM: u64 = 2;
-/// The stream of the simulated copies of an assembly's first chain; chain `k` (from 0) draws
-/// from this plus `k`, so each chain of a copy is fabricated on its own.
+/// The streams of the simulated copies of an assembly's chains after the first: chain `k` draws
+/// from this plus `k`, so each chain of a copy is fabricated on its own
+/// ([`assembly_chain_stream`]).
 pub const ASSEMBLY_COPIES_STREAM: u64 = 16;
-/// The stream of the fold table's estimate for an assembly's first chain, chain `k` this plus
-/// `k` (at most [`MAX_CHAINS`](super::chains::MAX_CHAINS) chains, so no stream is shared).
+/// The same for the fold table's estimate (at most [`MAX_CHAINS`](super::chains::MAX_CHAINS)
+/// chains, so no stream is shared).
 pub const ASSEMBLY_ESTIMATE_STREAM: u64 = ASSEMBLY_COPIES_STREAM + 64;
+
+/// The stream chain `k` (from 0) of an assembly draws from, for the one-chain design's stream
+/// `one_chain` ([`COPIES_STREAM`] or [`ESTIMATE_STREAM`]) and the assembly's `assembly`: the
+/// first chain draws as a design of one chain does, so that an assembly of one chain is fabricated
+/// as its chain's own design is; chain `k` from `assembly` plus `k`.
+pub fn assembly_chain_stream((one_chain, assembly): (u64, u64), k: usize) -> u64 {
+    match k {
+        0 => one_chain,
+        k => assembly + k as u64,
+    }
+}
 
 /// `count` draws for a chain of `cells` cells, in order from `seed` and `stream`: the same
 /// arguments give the same draws, so every candidate of one length is judged on the same copies.

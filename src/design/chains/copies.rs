@@ -3,10 +3,11 @@
 //! verification folds it, laid where the assembly lays it (the rigid motion of its centres that
 //! best fits the design's, as the folded chains are arranged into the figure on the bench), and
 //! the union of the copy's chains scored against the whole target as the design's verification
-//! scores it.
+//! scores it; a union outside a tolerance is placed anew as one rigid body by the placement
+//! search, as a one-chain copy is placed anew.
 //!
 //! Every chain's draws come from its own ChaCha8 stream of the design seed
-//! ([`ASSEMBLY_COPIES_STREAM`] plus its index) before anything is folded; the folds of all copies
+//! ([`assembly_chain_stream`]: the first chain's a one-chain design's) before anything is folded; the folds of all copies
 //! and chains then run in parallel and are collected in order, so the result does not depend on
 //! the number of threads.
 use std::time::Instant;
@@ -18,11 +19,14 @@ use crate::shape::Target;
 use crate::sim::run::simulate;
 use crate::sim::{Backend, Sequence};
 
+use super::super::placement::PLACEMENT_ROUNDS;
 use super::super::robustness::{CopyScores, RobustnessConfig};
-use super::super::spread::{draws, fabricated, SpreadDraw, ASSEMBLY_COPIES_STREAM};
+use super::super::spread::{
+    assembly_chain_stream, draws, fabricated, SpreadDraw, ASSEMBLY_COPIES_STREAM, COPIES_STREAM,
+};
 use super::super::{DesignConfig, DesignError, Reporter, Stage};
-use super::refold::{lay_fold, score_laid, LaidChain};
-use super::score::AssemblyScore;
+use super::refold::{lay_fold, LaidChain};
+use super::score::{score_cells, union_placed_anew, AssemblyScore, ChainCells};
 use super::Assembly;
 
 /// The robustness of an assembly, by simulation.
@@ -95,7 +99,7 @@ fn simulated_copies(
         .enumerate()
         .map(|(k, c)| {
             let cells = c.chain.fold.sequence().cells.len();
-            let stream = ASSEMBLY_COPIES_STREAM + k as u64;
+            let stream = assembly_chain_stream((COPIES_STREAM, ASSEMBLY_COPIES_STREAM), k);
             draws(&cfg.spread, cells, cfg.copies, (cfg.seed, stream))
         })
         .collect();
@@ -166,28 +170,63 @@ fn scored_copy(
             return copy;
         }
     };
-    let score = score_laid(
-        laid.iter().copied(),
-        assembly.score.pitch_target,
-        whole,
-        design,
-    );
+    let mut cells: Vec<Vec<[f64; 2]>> = laid.iter().map(|c| c.centres_whole.clone()).collect();
+    let radius = laid.first().map_or(0.0, |c| c.radius);
+    let cells_of = (radius, assembly.score.pitch_target);
+    let score = union_score(&mut cells, cells_of, (whole, design));
     copy.hausdorff_pitch = Some(score.hausdorff_pitch);
     copy.iou = Some(score.iou);
     copy.within_tolerance = score.within_tolerances;
-    copy.centers_target = laid
+    copy.centers_target = cells
         .iter()
-        .map(|c| {
-            c.centres_whole
-                .iter()
-                .map(|&p| whole.to_source(p))
-                .collect()
-        })
+        .map(|c| c.iter().map(|&p| whole.to_source(p)).collect())
         .collect();
     if !score.within_tolerances {
-        copy.missing_at_chain = nearest_chain(&laid, whole.from_source(miss_point(&score, design)));
+        copy.missing_at_chain =
+            nearest_chain(&cells, whole.from_source(miss_point(&score, design)));
     }
     copy
+}
+
+/// The union of a copy's `cells` (by chain, whole target's world frame; of `radius`, errors in
+/// `pitch`, target units) scored against `whole`, and where it misses a tolerance as laid, placed
+/// anew as one rigid body (the full placement search from where it lies) with `cells` moved to
+/// where it was scored.
+fn union_score(
+    cells: &mut [Vec<[f64; 2]>],
+    (radius, pitch): (f64, f64),
+    (whole, design): (&Target, &DesignConfig),
+) -> AssemblyScore {
+    let scored = |cells: &[Vec<[f64; 2]>]| {
+        let chains: Vec<ChainCells> = cells
+            .iter()
+            .map(|c| ChainCells {
+                centres_whole: c,
+                radius,
+            })
+            .collect();
+        score_cells(&chains, pitch, whole, design)
+    };
+    let laid = scored(cells);
+    if laid.within_tolerances {
+        return laid;
+    }
+    let centreline = whole.centreline_polylines();
+    let context = (whole, centreline.as_slice());
+    let Some(moved) = union_placed_anew(
+        &cells.concat(),
+        (radius, pitch),
+        context,
+        design,
+        PLACEMENT_ROUNDS,
+    ) else {
+        return laid;
+    };
+    let mut moved = moved.into_iter();
+    for chain in cells.iter_mut() {
+        chain.iter_mut().zip(&mut moved).for_each(|(p, q)| *p = q);
+    }
+    scored(cells)
 }
 
 /// Where a union outside the tolerances misses most, in the target's source frame.
@@ -198,9 +237,10 @@ fn miss_point(score: &AssemblyScore, design: &DesignConfig) -> [f64; 2] {
     }
 }
 
-/// The chain with the cell nearest to `at` (whole target's world frame).
-fn nearest_chain(laid: &[&LaidChain], at: [f64; 2]) -> Option<usize> {
+/// The chain with the cell nearest to `at`, of chains' cells by chain (whole target's world
+/// frame).
+fn nearest_chain(cells: &[Vec<[f64; 2]>], at: [f64; 2]) -> Option<usize> {
     let d2 = |p: &[f64; 2]| (p[0] - at[0]).powi(2) + (p[1] - at[1]).powi(2);
-    let nearest_of = |c: &LaidChain| c.centres_whole.iter().map(d2).fold(f64::INFINITY, f64::min);
-    (0..laid.len()).min_by(|&a, &b| nearest_of(laid[a]).total_cmp(&nearest_of(laid[b])))
+    let nearest_of = |c: &[[f64; 2]]| c.iter().map(d2).fold(f64::INFINITY, f64::min);
+    (0..cells.len()).min_by(|&a, &b| nearest_of(&cells[a]).total_cmp(&nearest_of(&cells[b])))
 }

@@ -1,7 +1,10 @@
 //! A shape's ladder of chain counts: one chain as [`design`] designs it, then the shape cut into
 //! two, three, ... pieces while the assembly's budget of chains lasts. Each count is predicted by
 //! the fold table first and designed unless the prediction clearly misses; the first designed
-//! count within both tolerances ends the ladder.
+//! count within both tolerances whose fabricated copies the fold table expects within them at
+//! `target_success` ends the ladder (a count whose chains overlap deeply expects none). Where none
+//! does, the count within both tolerances with the highest expected success is chosen, else the
+//! best fit.
 use serde::Serialize;
 
 use crate::characterize::FoldModel;
@@ -11,9 +14,10 @@ use crate::sim::Backend;
 use super::super::predict::{near_tolerance, predict};
 use super::super::{design, ChainStep, DesignConfig, DesignError, Reporter};
 use super::cut::{cut, Cut};
+use super::estimate::assembly_estimate;
 use super::laid::{is_short, lay};
-use super::score::{at_best_common_scale, better, AssemblyScore};
-use super::{Chain, ChainFold};
+use super::score::{at_best_common_scale, better, AssemblyScore, Placed};
+use super::{Chain, ChainFold, OVERLAP_WARNING_PITCH};
 
 /// What a ladder needs: the design's parameters and fold table, how chains are verified (none:
 /// predicted only), and what every design and prediction reports its progress to.
@@ -62,9 +66,17 @@ pub struct Attempt {
     /// The fold table's prediction of the chains' union against the shape.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub predicted: Option<AssemblyScore>,
+    /// The fold table's estimate of the fraction of the predicted chains' fabricated copies whose
+    /// union meets both tolerances against the shape; absent where the prediction misses one.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub predicted_success: Option<f64>,
     /// The designed chains' union against the shape; absent when this count was not designed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub verified: Option<AssemblyScore>,
+    /// The same estimate for the designed chains; absent where they miss a tolerance or were not
+    /// designed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub verified_success: Option<f64>,
     /// Why this count was not designed, or could not be planned.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub note: Option<String>,
@@ -83,7 +95,8 @@ struct Ladder {
     rungs: Vec<Rung>,
     /// Why one chain could not be planned, if it could not.
     error: Option<DesignError>,
-    /// A count met both tolerances (designed, or predicted when nothing is simulated).
+    /// A count met both tolerances at the target success (designed, or predicted when nothing
+    /// is simulated).
     done: bool,
     /// No more chains can be cut from the shape.
     exhausted: bool,
@@ -95,7 +108,7 @@ struct Ladder {
 pub(super) type Chosen = (Vec<Chain>, Vec<Attempt>);
 
 /// Climbs every shape's ladder, round by round while `max_chains` allows one more chain to a
-/// shape that has not met both tolerances; returns every shape's chosen chains and the counts
+/// shape that has not met both tolerances at the target success; returns every shape's chosen chains and the counts
 /// it tried. A shape given chains in `kept` (by shape; missing ones are none) keeps them and
 /// climbs nothing.
 pub(super) fn climb(
@@ -179,14 +192,13 @@ fn step(
     let worth = predicted.as_ref().is_some_and(|p| {
         p.within_tolerances || near_tolerance(context.cfg, (p.hausdorff_pitch, p.iou))
     });
+    if let Some(p) = &predicted {
+        rung.attempt.predicted_success = rung_success(context, &rung.predicted, target, p)?;
+    }
     match (context.simulate, predicted) {
-        (None, Some(p)) => ladder.done = p.within_tolerances,
+        (None, Some(p)) => ladder.done = meets(context.cfg, &p, rung.attempt.predicted_success),
         (Some(backend), Some(_)) if worth || !more => {
-            let designed = realize(context, &rung.predicted, backend)?;
-            let score = rung_score(context.cfg, &designed, target)?;
-            ladder.done = score.within_tolerances;
-            rung.attempt.verified = Some(score);
-            rung.designed = Some(designed);
+            verify_rung(context, &mut rung, target, backend)?
         }
         (Some(_), Some(_)) => {
             rung.attempt.note =
@@ -194,8 +206,80 @@ fn step(
         }
         (_, None) => {}
     }
+    ladder.done |= rung
+        .attempt
+        .verified
+        .as_ref()
+        .is_some_and(|v| meets(context.cfg, v, rung.attempt.verified_success));
     ladder.rungs.push(rung);
     Ok(true)
+}
+
+/// Designs and verifies a rung's predicted chains on `backend`, with their score and the fold
+/// table's estimate of their success.
+fn verify_rung(
+    context: &Context,
+    rung: &mut Rung,
+    target: &Target,
+    backend: Backend,
+) -> Result<(), DesignError> {
+    let designed = realize(context, &rung.predicted, backend)?;
+    let score = rung_score(context.cfg, &designed, target)?;
+    rung.attempt.verified_success = rung_success(context, &designed, target, &score)?;
+    rung.attempt.verified = Some(score);
+    rung.attempt.note = None;
+    rung.designed = Some(designed);
+    Ok(())
+}
+
+/// Whether a count's union, of which the fold table expects the fraction `success` of copies
+/// within both tolerances, meets both at the target success ([`ranked_success`]).
+fn meets(cfg: &DesignConfig, score: &AssemblyScore, success: Option<f64>) -> bool {
+    !cfg.falls_short(
+        (score.hausdorff_pitch, score.iou),
+        ranked_success(score, success),
+    )
+}
+
+/// The expected success a count is ranked by: its own, but none at all where its chains overlap
+/// deeper than [`OVERLAP_WARNING_PITCH`], since laid side by side they would push each other
+/// and no copy would lie where its success was estimated.
+fn ranked_success(score: &AssemblyScore, success: Option<f64>) -> Option<f64> {
+    let overlapping = score
+        .overlap
+        .is_some_and(|o| o.depth_pitch > OVERLAP_WARNING_PITCH);
+    success.map(|s| if overlapping { 0.0 } else { s })
+}
+
+/// The fold table's estimate of the fraction of fabricated copies of a shape's `chains` (whose
+/// union scored `score`) that meet both tolerances against it: a single chain's own design's
+/// estimate, or several placed at their best common scale and estimated as an assembly is. None
+/// where the union misses a tolerance: no copy's success can make it meet them.
+fn rung_success(
+    context: &Context,
+    chains: &[Chain],
+    target: &Target,
+    score: &AssemblyScore,
+) -> Result<Option<f64>, DesignError> {
+    if !score.within_tolerances {
+        return Ok(None);
+    }
+    if let [chain] = chains {
+        if let Some(estimate) = chain.fold.estimate() {
+            return Ok(Some(estimate.fraction));
+        }
+    }
+    let cfg = context.cfg;
+    let refs: Vec<(&Chain, [f64; 2])> = chains.iter().map(|c| (c, [0.0, 0.0])).collect();
+    let (scale, placed, union) = at_best_common_scale(&refs, target, cfg)?;
+    let laid: Vec<(&Chain, &Placed)> = chains.iter().zip(&placed).collect();
+    let estimate = assembly_estimate(
+        &laid,
+        (scale, union.pitch_target),
+        (target, cfg),
+        context.model,
+    )?;
+    Ok(Some(estimate.within_fraction))
 }
 
 /// A count that could not be planned: its reason as the attempt's note.
@@ -207,7 +291,9 @@ fn refused(chains: usize, e: &DesignError) -> Rung {
             doubling_back: 0,
             laid: 0,
             predicted: None,
+            predicted_success: None,
             verified: None,
+            verified_success: None,
             note: Some(e.to_string()),
         },
         predicted: Vec::new(),
@@ -258,7 +344,9 @@ fn one_chain(context: &Context, shape: usize, target: &Target) -> Result<Rung, D
             doubling_back: doubling_back * (1 - laid),
             laid,
             predicted: Some(rung_score(cfg, std::slice::from_ref(&chain), target)?),
+            predicted_success: None,
             verified: None,
+            verified_success: None,
             note: None,
         },
         predicted: vec![chain],
@@ -280,7 +368,9 @@ fn cut_rung(chains: usize, cut: Cut) -> Rung {
             doubling_back: cut.doubling_back,
             laid,
             predicted: Some(cut.score),
+            predicted_success: None,
             verified: None,
+            verified_success: None,
             note: None,
         },
         predicted: cut.chains,
@@ -344,9 +434,11 @@ pub(super) fn rung_score(
     Ok(at_best_common_scale(&refs, target, cfg)?.2)
 }
 
-/// A shape's chosen chains: the fewest designed that meet both tolerances, else the best
-/// designed; when nothing is simulated, the same of the predictions. A shape none of whose counts
-/// was designed has its best predicted count designed now.
+/// A shape's chosen chains: the fewest designed that meet both tolerances at the target success,
+/// else of those within both tolerances the one of the highest expected success (the fewest
+/// chains on a tie), else the best designed; when nothing is simulated, the same of the
+/// predictions. A shape none of whose counts was designed has its best predicted count designed
+/// now.
 fn choose(
     context: &Context,
     shapes: &Shapes,
@@ -357,45 +449,70 @@ fn choose(
         return Ok(kept);
     }
     let cfg = context.cfg;
-    let pick = |rungs: &[Rung], score: &dyn Fn(&Rung) -> Option<AssemblyScore>| {
-        let scored: Vec<(usize, AssemblyScore)> = rungs
-            .iter()
-            .enumerate()
-            .filter_map(|(i, r)| Some((i, score(r)?)))
-            .collect();
-        scored
-            .iter()
-            .find(|(_, s)| s.within_tolerances)
-            .or_else(|| {
-                scored
-                    .iter()
-                    .reduce(|a, b| if better(&b.1, &a.1, cfg) { b } else { a })
-            })
-            .map(|(i, _)| *i)
-    };
-    let verified = |r: &Rung| r.attempt.verified.clone();
-    let predicted = |r: &Rung| r.attempt.predicted.clone();
     let Some(backend) = context.simulate else {
-        let Some(i) = pick(&ladder.rungs, &predicted) else {
+        let Some(i) = pick(cfg, &ladder.rungs, Of::Predicted) else {
             return Err(no_chain(ladder));
         };
         let chains = ladder.rungs[i].predicted.clone();
         return Ok((chains, attempts(ladder)));
     };
-    if pick(&ladder.rungs, &verified).is_none() {
-        let Some(i) = pick(&ladder.rungs, &predicted) else {
+    if pick(cfg, &ladder.rungs, Of::Verified).is_none() {
+        let Some(i) = pick(cfg, &ladder.rungs, Of::Predicted) else {
             return Err(no_chain(ladder));
         };
         let target = &shapes.parts[shape].target;
-        let designed = realize(context, &ladder.rungs[i].predicted, backend)?;
-        let rung = &mut ladder.rungs[i];
-        rung.attempt.verified = Some(rung_score(cfg, &designed, target)?);
-        rung.attempt.note = None;
-        rung.designed = Some(designed);
+        verify_rung(context, &mut ladder.rungs[i], target, backend)?;
     }
-    let i = pick(&ladder.rungs, &verified).expect("a count was designed");
+    let i = pick(cfg, &ladder.rungs, Of::Verified).expect("a count was designed");
     let chains = ladder.rungs[i].designed.clone().expect("designed");
     Ok((chains, attempts(ladder)))
+}
+
+/// Which of a count's unions, with its expected success, [`pick`] ranks.
+#[derive(Clone, Copy)]
+enum Of {
+    Predicted,
+    Verified,
+}
+
+impl Of {
+    fn scored(self, rung: &Rung) -> Option<(&AssemblyScore, Option<f64>)> {
+        let a = &rung.attempt;
+        match self {
+            Of::Predicted => Some((a.predicted.as_ref()?, a.predicted_success)),
+            Of::Verified => Some((a.verified.as_ref()?, a.verified_success)),
+        }
+    }
+}
+
+/// The count [`choose`] takes, by the unions `of` says: the first that meets both tolerances at
+/// the target success, else the one of the highest expected success (the first on a tie), else
+/// the best fit; `None` when no count has such a union.
+fn pick(cfg: &DesignConfig, rungs: &[Rung], of: Of) -> Option<usize> {
+    let scored: Vec<(usize, &AssemblyScore, Option<f64>)> = rungs
+        .iter()
+        .enumerate()
+        .filter_map(|(i, r)| of.scored(r).map(|(s, success)| (i, s, success)))
+        .collect();
+    let most_successful = || {
+        scored
+            .iter()
+            .filter_map(|&(i, s, success)| Some((i, ranked_success(s, success)?)))
+            .reduce(|a, b| if b.1 > a.1 { b } else { a })
+            .map(|(i, _)| i)
+    };
+    let best_fit = || {
+        scored
+            .iter()
+            .reduce(|a, b| if better(b.1, a.1, cfg) { b } else { a })
+            .map(|&(i, ..)| i)
+    };
+    scored
+        .iter()
+        .find(|&&(_, s, success)| meets(cfg, s, success))
+        .map(|&(i, ..)| i)
+        .or_else(most_successful)
+        .or_else(best_fit)
 }
 
 fn attempts(ladder: Ladder) -> Vec<Attempt> {

@@ -1,14 +1,14 @@
 //! Several chains (docs/design-method.md, "Several chains"): a target of several shapes gets one
 //! chain per shape at least, and a shape one chain cannot fold is cut into pieces
 //! ([`crate::shape::split_centreline`]), each designed as [`design`](super::design) designs one
-//! chain, with the fewest chains that meet both tolerances. The chains fold separately; their
+//! chain, with the fewest chains that meet both tolerances at the target success. The chains fold separately; their
 //! assembly, every chain placed at one scale (they are the same cells), is scored as one union
 //! against the whole target ([`score`]).
 //!
 //! A shape's ladder of chain counts ([`ladder`]): one chain as today, then two, three, ... while
 //! the budget of `max_chains` lasts, each count predicted by the fold table first
 //! ([`predict`](super::predict::predict)) and designed when the prediction does not clearly miss;
-//! the first designed count that meets both tolerances ends the ladder. All chains cut from one
+//! the first designed count that meets both tolerances at the target success ends the ladder. All chains cut from one
 //! shape have one magnet force, the one their prediction prefers; separate shapes choose their
 //! own. Where separate shapes, each at the pitch its own design prefers, miss as a union, they
 //! are designed again near one pitch ([`one_pitch`]).
@@ -30,6 +30,7 @@ use crate::characterize::FoldModel;
 use crate::shape::{kabsch, RigidMotion, Shapes, Target};
 use crate::sim::{Backend, Sequence};
 
+use super::estimate::SuccessEstimate;
 use super::layout::Layout;
 use super::predict::Prediction;
 use super::robustness::CopyScores;
@@ -93,6 +94,16 @@ impl ChainFold {
             ChainFold::Designed(run) => run.scale,
             ChainFold::Predicted(p) => p.scale,
             ChainFold::Laid(laid) => laid.scale,
+        }
+    }
+
+    /// The fold table's estimate of its success under the fabrication spread; none for a chain
+    /// laid without folding.
+    pub fn estimate(&self) -> Option<&SuccessEstimate> {
+        match self {
+            ChainFold::Designed(run) => Some(&run.estimate),
+            ChainFold::Predicted(p) => Some(&p.estimate),
+            ChainFold::Laid(_) => None,
         }
     }
 
@@ -238,7 +249,8 @@ fn assemble(
         })
         .collect();
     let pitch = union.score.pitch_target;
-    let estimate = assembly_estimate(&chains, (scale, pitch), (&shapes.whole, cfg), model)?;
+    let placed: Vec<(&Chain, &Placed)> = chains.iter().map(|c| (&c.chain, &c.placed)).collect();
+    let estimate = assembly_estimate(&placed, (scale, pitch), (&shapes.whole, cfg), model)?;
     let warnings = assembly_warnings(cfg, &union.score, &estimate);
     Ok(Assembly {
         chains,

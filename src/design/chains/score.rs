@@ -6,7 +6,7 @@ use crate::shape::{disc_coverage, hausdorff_farthest, Target};
 
 use super::super::ceiling::Uncovered;
 use super::super::layout::Layout;
-use super::super::placement::{rmsd_pitch, Placement};
+use super::super::placement::{refine_pose, rmsd_pitch, Placement};
 use super::super::verify::{shape_score, ShapeScore};
 use super::super::{DesignConfig, DesignError};
 use super::Chain;
@@ -147,6 +147,28 @@ pub fn score_cells(
         overlap: deepest_overlap(chains, pitch),
         within_tolerances: cfg.within_tolerance(hausdorff_pitch, coverage.iou),
     }
+}
+
+/// A fabricated copy's cells (`centres`, every chain's, whole target's world frame) placed anew
+/// as one rigid body by the last `rounds` rounds of the placement search, turned and shifted at
+/// the assembly's scale: the freedom a one-chain copy outside a tolerance has, its whole fold
+/// placed anew, given here to the union (each chain keeps its place in it). `None` where the
+/// configuration places nothing by a goal.
+pub(super) fn union_placed_anew(
+    centres: &[[f64; 2]],
+    (radius, pitch): (f64, f64),
+    (whole, centreline): (&Target, &[Vec<[f64; 2]>]),
+    cfg: &DesignConfig,
+    rounds: usize,
+) -> Option<Vec<[f64; 2]>> {
+    let goal = cfg.placement().goal?;
+    Some(refine_pose(
+        centres,
+        radius,
+        &goal,
+        (pitch, centreline, whole),
+        rounds,
+    ))
 }
 
 /// The deepest overlap between cells of two different chains, pitches.
