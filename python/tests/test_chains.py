@@ -72,13 +72,14 @@ def test_a_boolean_image_of_two_shapes_is_its_png(two_png, cli, tmp_path):
 
 
 def test_chains_k_is_the_cli_chains_k(cli, tmp_path):
-    # The corpus's sans H, cut into at most three chains by the fold table alone: two, at 3 N.
+    # The corpus's sans H, cut into at most three chains by the fold table alone: three (two, at
+    # 3 N, would overlap by half a pitch).
     h = str(ROOT / "targets" / "corpus" / "sans-H.png")
     cli("design", h, "--chains", "3", "--predict-only", "--out", str(tmp_path / "cli"))
     prediction = softfold.predict(h, chains=3)
     written = (tmp_path / "cli" / "prediction.json").read_text()
     assert without_timing(prediction.to_json()) == without_timing(written)
-    assert len(prediction.chains) == 2 and prediction.report["chains_max"] == 3
+    assert len(prediction.chains) == 3 and prediction.report["chains_max"] == 3
     # One chain asked of a one-shape target stays the one-chain format.
     assert isinstance(softfold.predict(h), softfold.Prediction)
 
