@@ -7,9 +7,9 @@
 //! search, as a one-chain copy is placed anew.
 //!
 //! Every chain's draws come from its own ChaCha8 stream of the design seed
-//! ([`assembly_chain_stream`]: the first chain's a one-chain design's) before anything is folded; the folds of all copies
-//! and chains then run in parallel and are collected in order, so the result does not depend on
-//! the number of threads.
+//! ([`assembly_chain_stream`]: the first chain's is a one-chain design's) before anything is
+//! folded; the folds of all copies and chains then run in parallel and are collected in order, so
+//! the result does not depend on the number of threads.
 use std::time::Instant;
 
 use rayon::prelude::*;

@@ -1,12 +1,13 @@
 //! The fold table's estimate of an assembly's success under the fabrication spread: every chain of
 //! a copy drawn on its own (its own ChaCha8 stream of the seed, [`assembly_chain_stream`]: the
-//! first chain's a one-chain estimate's), predicted by the fold table as a one-chain design's estimate predicts it
-//! ([`predicted_copies`]), laid where the assembly lays the chain (the rigid fit of its centres,
-//! at the assembly's scale, to the chain's placed ones, as a simulated copy is laid) and the
-//! union scored against the whole target; a union outside a tolerance is placed anew as one rigid
-//! body by the placement search's finest round, as a one-chain copy is placed anew. Chains laid
-//! without folding (pieces too short for three cells) stay where they lie. The draws' release bends and damping are left to the simulated
-//! copies, as in a one-chain estimate.
+//! first chain's is a one-chain estimate's), predicted by the fold table as a one-chain design's
+//! estimate predicts it ([`predicted_copies`]), laid where the assembly lays the chain (the rigid
+//! fit of its centres, at the assembly's scale, to the chain's placed ones, as a simulated copy
+//! is laid) and the union scored against the whole target; a union outside a tolerance is placed
+//! anew as one rigid body by the placement search's finest round, as a one-chain copy is placed
+//! anew. Chains laid without folding (pieces too short for three cells) stay where they lie. The
+//! draws' release bends and damping are left to the simulated copies, as in a one-chain
+//! estimate.
 use rayon::prelude::*;
 
 use crate::characterize::FoldModel;

@@ -108,9 +108,9 @@ struct Ladder {
 pub(super) type Chosen = (Vec<Chain>, Vec<Attempt>);
 
 /// Climbs every shape's ladder, round by round while `max_chains` allows one more chain to a
-/// shape that has not met both tolerances at the target success; returns every shape's chosen chains and the counts
-/// it tried. A shape given chains in `kept` (by shape; missing ones are none) keeps them and
-/// climbs nothing.
+/// shape that has not met both tolerances at the target success; returns every shape's chosen
+/// chains and the counts it tried. A shape given chains in `kept` (by shape; missing ones are
+/// none) keeps them and climbs nothing.
 pub(super) fn climb(
     context: &Context,
     shapes: &Shapes,

@@ -1,17 +1,17 @@
 //! Several chains (docs/design-method.md, "Several chains"): a target of several shapes gets one
 //! chain per shape at least, and a shape one chain cannot fold is cut into pieces
 //! ([`crate::shape::split_centreline`]), each designed as [`design`](super::design) designs one
-//! chain, with the fewest chains that meet both tolerances at the target success. The chains fold separately; their
-//! assembly, every chain placed at one scale (they are the same cells), is scored as one union
-//! against the whole target ([`score`]).
+//! chain, with the fewest chains that meet both tolerances at the target success. The chains fold
+//! separately; their assembly, every chain placed at one scale (they are the same cells), is
+//! scored as one union against the whole target ([`score`]).
 //!
 //! A shape's ladder of chain counts ([`ladder`]): one chain as today, then two, three, ... while
 //! the budget of `max_chains` lasts, each count predicted by the fold table first
 //! ([`predict`](super::predict::predict)) and designed when the prediction does not clearly miss;
-//! the first designed count that meets both tolerances at the target success ends the ladder. All chains cut from one
-//! shape have one magnet force, the one their prediction prefers; separate shapes choose their
-//! own. Where separate shapes, each at the pitch its own design prefers, miss as a union, they
-//! are designed again near one pitch ([`one_pitch`]).
+//! the first designed count that meets both tolerances at the target success ends the ladder. All
+//! chains cut from one shape have one magnet force, the one their prediction prefers; separate
+//! shapes choose their own. Where separate shapes, each at the pitch its own design prefers, miss
+//! as a union, they are designed again near one pitch ([`one_pitch`]).
 pub mod copies;
 mod cut;
 mod estimate;
