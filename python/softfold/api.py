@@ -493,8 +493,8 @@ def design(
         design --robustness K``; 0: none (the fold table's estimate is always made).
     chains: the most chains, as ``softfold design --chains K``: 1 (default) designs one chain;
         more may cut the target where one chain cannot fold it, using the fewest that meet both
-        tolerances at the target success. A target of several shapes (``"EPFL"``, a picture of separate shapes) gets a
-        chain per shape at least. A design of several chains is an Assembly (the paper's cells
+        tolerances at the target success. A target of several shapes (``"EPFL"``, a picture of
+        separate shapes) gets a chain per shape at least. A design of several chains is an Assembly (the paper's cells
         only), whose robustness copies fabricate every chain on its own and score their union.
     config: design parameters (design.json's ``parameters``: any field, the rest default; unknown
         fields are an error); cells, softness and seed override it.

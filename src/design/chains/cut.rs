@@ -7,9 +7,10 @@ use crate::sim::FoldDirection;
 use super::super::predict::predict;
 use super::super::turning::BEYOND_RANGE_WARNING_DEG;
 use super::super::{DesignConfig, DesignError};
-use super::ladder::{rung_score, Context};
+use super::ladder::Context;
 use super::laid::{is_short, lay};
-use super::score::{better, AssemblyScore};
+use super::rung::{rung_union, RungUnion};
+use super::score::better;
 use super::{Chain, ChainFold};
 
 /// A shape cut into chains, predicted.
@@ -19,7 +20,7 @@ pub(super) struct Cut {
     /// Pieces whose chain walks a stroke twice.
     pub doubling_back: usize,
     /// The fold table's prediction of the chains' union against the shape.
-    pub score: AssemblyScore,
+    pub union: RungUnion,
     pub chains: Vec<Chain>,
 }
 
@@ -71,7 +72,11 @@ pub(super) fn cut(
         cuts.push((force, cfg, doubling_back, targets, own));
     }
     // A shape at a design pitch has its pieces at it already.
-    if target.design_pitch().is_some() || best.as_ref().is_some_and(|b| b.score.within_tolerances) {
+    if target.design_pitch().is_some()
+        || best
+            .as_ref()
+            .is_some_and(|b| b.union.score.within_tolerances)
+    {
         return Ok(best);
     }
     for (force, cfg, doubling_back, targets, own) in cuts {
@@ -96,12 +101,15 @@ fn consider(
     target: &Target,
     cfg: &DesignConfig,
 ) -> Result<(), DesignError> {
-    let score = rung_score(cfg, &predicted, target)?;
-    if best.as_ref().is_none_or(|b| better(&score, &b.score, cfg)) {
+    let union = rung_union(cfg, &predicted, target)?;
+    if best
+        .as_ref()
+        .is_none_or(|b| better(&union.score, &b.union.score, cfg))
+    {
         *best = Some(Cut {
             magnet_force_n: force,
             doubling_back,
-            score,
+            union,
             chains: predicted,
         });
     }

@@ -14,10 +14,10 @@ use crate::sim::Backend;
 use super::super::predict::{near_tolerance, predict};
 use super::super::{design, ChainStep, DesignConfig, DesignError, Reporter};
 use super::cut::{cut, Cut};
-use super::estimate::assembly_estimate;
 use super::laid::{is_short, lay};
-use super::score::{at_best_common_scale, better, AssemblyScore, Placed};
-use super::{Chain, ChainFold, OVERLAP_WARNING_PITCH};
+use super::rung::{meets, ranked_success, rung_success, rung_union};
+use super::score::{better, AssemblyScore};
+use super::{Chain, ChainFold};
 
 /// What a ladder needs: the design's parameters and fold table, how chains are verified (none:
 /// predicted only), and what every design and prediction reports its progress to.
@@ -31,6 +31,11 @@ pub(super) struct Context<'a> {
 }
 
 impl Context<'_> {
+    /// The design's parameters and fold table, as a rung's success is estimated with them.
+    fn tables(&self) -> (&DesignConfig, &FoldModel) {
+        (self.cfg, self.model)
+    }
+
     /// Tells the progress that chain `chain` (from 0) of `chains` for `piece` of shape `shape`
     /// (from 0) is predicted or designed next.
     pub(super) fn at_chain(
@@ -173,7 +178,10 @@ fn step(
     let planned = if chains == 1 {
         one_chain(context, shape, target).map(Some)
     } else {
-        cut(context, shape, target, chains).map(|c| c.map(|c| cut_rung(chains, c)))
+        cut(context, shape, target, chains).and_then(|c| {
+            c.map(|c| cut_rung(context, (chains, target), c))
+                .transpose()
+        })
     };
     let mut rung = match planned {
         Ok(Some(rung)) => rung,
@@ -192,9 +200,6 @@ fn step(
     let worth = predicted.as_ref().is_some_and(|p| {
         p.within_tolerances || near_tolerance(context.cfg, (p.hausdorff_pitch, p.iou))
     });
-    if let Some(p) = &predicted {
-        rung.attempt.predicted_success = rung_success(context, &rung.predicted, target, p)?;
-    }
     match (context.simulate, predicted) {
         (None, Some(p)) => ladder.done = meets(context.cfg, &p, rung.attempt.predicted_success),
         (Some(backend), Some(_)) if worth || !more => {
@@ -224,62 +229,12 @@ fn verify_rung(
     backend: Backend,
 ) -> Result<(), DesignError> {
     let designed = realize(context, &rung.predicted, backend)?;
-    let score = rung_score(context.cfg, &designed, target)?;
-    rung.attempt.verified_success = rung_success(context, &designed, target, &score)?;
-    rung.attempt.verified = Some(score);
+    let union = rung_union(context.cfg, &designed, target)?;
+    rung.attempt.verified_success = rung_success(context.tables(), &designed, target, &union)?;
+    rung.attempt.verified = Some(union.score);
     rung.attempt.note = None;
     rung.designed = Some(designed);
     Ok(())
-}
-
-/// Whether a count's union, of which the fold table expects the fraction `success` of copies
-/// within both tolerances, meets both at the target success ([`ranked_success`]).
-fn meets(cfg: &DesignConfig, score: &AssemblyScore, success: Option<f64>) -> bool {
-    !cfg.falls_short(
-        (score.hausdorff_pitch, score.iou),
-        ranked_success(score, success),
-    )
-}
-
-/// The expected success a count is ranked by: its own, but none at all where its chains overlap
-/// deeper than [`OVERLAP_WARNING_PITCH`], since laid side by side they would push each other
-/// and no copy would lie where its success was estimated.
-fn ranked_success(score: &AssemblyScore, success: Option<f64>) -> Option<f64> {
-    let overlapping = score
-        .overlap
-        .is_some_and(|o| o.depth_pitch > OVERLAP_WARNING_PITCH);
-    success.map(|s| if overlapping { 0.0 } else { s })
-}
-
-/// The fold table's estimate of the fraction of fabricated copies of a shape's `chains` (whose
-/// union scored `score`) that meet both tolerances against it: a single chain's own design's
-/// estimate, or several placed at their best common scale and estimated as an assembly is. None
-/// where the union misses a tolerance: no copy's success can make it meet them.
-fn rung_success(
-    context: &Context,
-    chains: &[Chain],
-    target: &Target,
-    score: &AssemblyScore,
-) -> Result<Option<f64>, DesignError> {
-    if !score.within_tolerances {
-        return Ok(None);
-    }
-    if let [chain] = chains {
-        if let Some(estimate) = chain.fold.estimate() {
-            return Ok(Some(estimate.fraction));
-        }
-    }
-    let cfg = context.cfg;
-    let refs: Vec<(&Chain, [f64; 2])> = chains.iter().map(|c| (c, [0.0, 0.0])).collect();
-    let (scale, placed, union) = at_best_common_scale(&refs, target, cfg)?;
-    let laid: Vec<(&Chain, &Placed)> = chains.iter().zip(&placed).collect();
-    let estimate = assembly_estimate(
-        &laid,
-        (scale, union.pitch_target),
-        (target, cfg),
-        context.model,
-    )?;
-    Ok(Some(estimate.within_fraction))
 }
 
 /// A count that could not be planned: its reason as the attempt's note.
@@ -337,14 +292,17 @@ fn one_chain(context: &Context, shape: usize, target: &Target) -> Result<Rung, D
     };
     let laid = usize::from(matches!(chain.fold, ChainFold::Laid(_)));
     let doubling_back = usize::from(target.chain_path().is_ok_and(|p| !p.retraced().is_empty()));
+    let chains = std::slice::from_ref(&chain);
+    let union = rung_union(cfg, chains, target)?;
+    let predicted_success = rung_success(context.tables(), chains, target, &union)?;
     Ok(Rung {
         attempt: Attempt {
             chains: 1,
             magnet_force_n: None,
             doubling_back: doubling_back * (1 - laid),
             laid,
-            predicted: Some(rung_score(cfg, std::slice::from_ref(&chain), target)?),
-            predicted_success: None,
+            predicted: Some(union.score),
+            predicted_success,
             verified: None,
             verified_success: None,
             note: None,
@@ -354,28 +312,34 @@ fn one_chain(context: &Context, shape: usize, target: &Target) -> Result<Rung, D
     })
 }
 
-/// A cut's rung: its chains predicted, none designed yet.
-fn cut_rung(chains: usize, cut: Cut) -> Rung {
+/// A cut's rung: its chains predicted, with the fold table's estimate of their success, none
+/// designed yet.
+fn cut_rung(
+    context: &Context,
+    (chains, target): (usize, &Target),
+    cut: Cut,
+) -> Result<Rung, DesignError> {
     let laid = cut
         .chains
         .iter()
         .filter(|c| matches!(c.fold, ChainFold::Laid(_)))
         .count();
-    Rung {
+    let predicted_success = rung_success(context.tables(), &cut.chains, target, &cut.union)?;
+    Ok(Rung {
         attempt: Attempt {
             chains,
             magnet_force_n: Some(cut.magnet_force_n),
             doubling_back: cut.doubling_back,
             laid,
-            predicted: Some(cut.score),
-            predicted_success: None,
+            predicted: Some(cut.union.score),
+            predicted_success,
             verified: None,
             verified_success: None,
             note: None,
         },
         predicted: cut.chains,
         designed: None,
-    }
+    })
 }
 
 /// The predicted chains designed and verified on `backend` (laid ones simulated).
@@ -408,30 +372,6 @@ fn realize(
             Ok(Chain { fold, ..c.clone() })
         })
         .collect()
-}
-
-/// The union of a shape's chains against it: a single chain's own score, or several placed at
-/// their best common scale.
-pub(super) fn rung_score(
-    cfg: &DesignConfig,
-    chains: &[Chain],
-    target: &Target,
-) -> Result<AssemblyScore, DesignError> {
-    if let [chain] = chains {
-        let s = chain.fold.score();
-        return Ok(AssemblyScore {
-            cells: s.centers_target.len(),
-            pitch_target: chain.fold.layout().pitch,
-            hausdorff_pitch: s.hausdorff_pitch,
-            hausdorff_farthest_target: s.hausdorff_farthest_target,
-            iou: s.iou,
-            deepest_uncovered: s.deepest_uncovered,
-            overlap: None,
-            within_tolerances: cfg.within_tolerance(s.hausdorff_pitch, s.iou),
-        });
-    }
-    let refs: Vec<(&Chain, [f64; 2])> = chains.iter().map(|c| (c, [0.0, 0.0])).collect();
-    Ok(at_best_common_scale(&refs, target, cfg)?.2)
 }
 
 /// A shape's chosen chains: the fewest designed that meet both tolerances at the target success,

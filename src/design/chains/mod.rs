@@ -22,6 +22,7 @@ pub mod pictures;
 pub mod read;
 pub mod refold;
 pub mod report;
+mod rung;
 pub mod score;
 
 use std::time::Instant;
